@@ -1,0 +1,96 @@
+"""CLI commands on engine descriptions: ``freepiston engines`` and ``freepiston show``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..cli import add_engine_arguments, engine_from_args, print_json
+from ..units import format_quantity, parse_quantity
+from .loading import bundled_engines, read_engine_file
+from .model import Engine
+from .schema import SECTIONS
+from .summary import OperatingPoint, derived_quantities
+from .writing import engine_to_raw
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("engines", help="list the bundled engines")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run_engines)
+
+    p = subparsers.add_parser(
+        "show", help="print an engine with derived quantities and a Schmidt estimate",
+        description="Print the engine (SI values shown with units), derived volumes, "
+        "hydraulic diameters, charge mass and a Schmidt-analysis estimate of indicated power "
+        "at a stated stroke (default: 60%% of each stroke limit, 60 deg, the piston's natural "
+        "frequency).",
+    )
+    add_engine_arguments(p)
+    p.add_argument("--piston-amplitude", help="piston amplitude for the Schmidt estimate (m)")
+    p.add_argument("--displacer-amplitude", help="displacer amplitude (m)")
+    p.add_argument("--phase", help="phase, displacer leading piston (deg, default 60)")
+    p.add_argument("--frequency", help="frequency (Hz)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run_show)
+
+
+def run_engines(args: argparse.Namespace) -> int:
+    rows = []
+    for name, path in sorted(bundled_engines().items()):
+        raw, _ = read_engine_file(path)
+        rows.append({"name": name, "description": raw.get("description", ""), "path": str(path)})
+    if args.json:
+        print_json(rows)
+    else:
+        width = max(len(r["name"]) for r in rows)
+        for r in rows:
+            print(f"{r['name']:<{width}}  {r['description']}")
+    return 0
+
+
+def operating_point(args: argparse.Namespace, engine: Engine) -> OperatingPoint:
+    """The stated stroke of ``show``: options given on the command line, else defaults."""
+    d = OperatingPoint.default(engine)
+
+    def opt(text, unit, field, default):
+        return default if text is None else parse_quantity(text, unit, field)
+
+    return OperatingPoint(
+        opt(args.piston_amplitude, "m", "--piston-amplitude", d.piston_amplitude),
+        opt(args.displacer_amplitude, "m", "--displacer-amplitude", d.displacer_amplitude),
+        math.radians(opt(args.phase, "dimensionless", "--phase", math.degrees(d.phase))),
+        opt(args.frequency, "Hz", "--frequency", d.frequency),
+    )
+
+
+def run_show(args: argparse.Namespace) -> int:
+    engine = engine_from_args(args)
+    derived = derived_quantities(engine, operating_point(args, engine))
+    raw = engine_to_raw(engine)
+    if args.json:
+        print_json({"engine": raw,
+                    "derived": {q.key: {"value": q.value, "unit": q.unit} for q in derived}})
+        return 0
+    print(f"{engine.name}: {engine.description}")
+    for section, table in raw.items():
+        if isinstance(table, dict) and table:
+            print(f"\n[{section}]")
+            units = {f.name: f.unit for f in SECTIONS[section]}
+            for key, value in table.items():
+                print(f"  {key:<28} {_shown(value, units.get(key))}")
+    print("\nderived")
+    for q in derived:
+        print(f"  {q.label:<48} {_shown(q.value, q.unit)}")
+    return 0
+
+
+def _shown(value: object, unit: str | None) -> str:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return str(value)
+    if not math.isfinite(value):
+        return str(value)
+    if unit in (None, "", "dimensionless", "deg", "K", "Hz"):
+        suffix = f" {unit}" if unit not in (None, "", "dimensionless") else ""
+        return f"{value:.5g}{suffix}"
+    return format_quantity(value, unit, 5)

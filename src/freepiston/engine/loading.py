@@ -1,0 +1,389 @@
+"""Read, override, validate and convert an engine file into an :class:`Engine`.
+
+Every user mistake becomes one :class:`EngineInputError` naming the dotted field
+path, the value given, and what is allowed, with a "did you mean" for misspelt
+names. Physically impossible engines are refused here, before any solve.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from collections.abc import Mapping, Sequence
+from importlib import resources
+from pathlib import Path
+
+from ..errors import EngineInputError
+from ..units import parse_quantity
+from . import model as m
+from .schema import ALTERNATOR_FIELDS, DASHPOT_FIELDS, REQUIRED, SECTIONS, TOP_LEVEL, Field
+
+MATERIALS = {
+    # density kg/m^3, specific heat J/(kg K), conductivity W/(m K): Incropera et al.,
+    # Fundamentals of Heat and Mass Transfer, Table A.1 (AISI 304, pure Cu, pure Ni, 300 K)
+    "stainless_steel": m.MatrixMaterial("stainless_steel", 7900.0, 477.0, 14.9),
+    "copper": m.MatrixMaterial("copper", 8933.0, 385.0, 401.0),
+    "nickel": m.MatrixMaterial("nickel", 8900.0, 444.0, 90.7),
+}
+
+
+# --- sources ----------------------------------------------------------------------
+def bundled_engines() -> dict[str, Path]:
+    """Names of the engines shipped with freepiston and their files."""
+    folder = resources.files("freepiston") / "engines"
+    return {Path(p.name).stem: Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml")}
+
+
+def read_engine_file(source: str | Path) -> tuple[dict, str]:
+    """The raw TOML table of a bundled name or a file path, and a label for messages."""
+    path = Path(source)
+    bundled = bundled_engines()
+    if str(source) in bundled and not path.exists():
+        path = bundled[str(source)]
+    if not path.is_file():
+        allowed = f"a bundled engine ({', '.join(sorted(bundled))}) or a path to a TOML file"
+        raise EngineInputError("ENGINE", str(source), allowed, _did_you_mean(str(source), bundled))
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8")), str(path)
+    except tomllib.TOMLDecodeError as exc:
+        raise EngineInputError(str(path), "file", f"is not valid TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise EngineInputError(str(path), "file", f"could not be read: {exc}") from None
+
+
+def _did_you_mean(word: str, candidates) -> str:
+    close = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
+    return f"did you mean {close[0]!r}?" if close else ""
+
+
+# --- overrides --------------------------------------------------------------------
+def parse_overrides(items: Sequence[str]) -> dict[str, object]:
+    """``["load.resistance=2 ohm", "solver.max_cycles=50"]`` -> ``{path: value}``.
+
+    A value that reads as a TOML literal (number, boolean, quoted text) is taken as
+    that; anything else as text (so units need no quotes).
+    """
+    out: dict[str, object] = {}
+    for item in items:
+        path, sep, text = item.partition("=")
+        if not sep or not path.strip():
+            raise EngineInputError("--set", item, "expected PATH=VALUE, e.g. load.resistance=2ohm")
+        out[path.strip()] = _literal(text.strip())
+    return out
+
+
+def _literal(text: str) -> object:
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(raw: dict, overrides: Mapping[str, object]) -> dict:
+    """A copy of ``raw`` with each dotted path set; unknown paths are refused."""
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in raw.items()}
+    top = {f.name for f in TOP_LEVEL}
+    known = [f"{s}.{f.name}" for s, fs in SECTIONS.items() for f in fs] + sorted(top)
+    for path, value in overrides.items():
+        section, _, name = path.partition(".")
+        if path in top:
+            out[path] = value
+        elif section in SECTIONS and name in {f.name for f in SECTIONS[section]}:
+            out.setdefault(section, {})[name] = value
+        else:
+            raise EngineInputError(path, value, "not a field of the engine file",
+                                   _did_you_mean(path, known))
+    return out
+
+
+# --- field conversion ---------------------------------------------------------------
+class _Table:
+    """One table of the raw file, converting its fields on demand."""
+
+    def __init__(self, section: str, data: object):
+        if not isinstance(data, dict):
+            raise EngineInputError(section, data, "expected a table [" + section + "]")
+        self.section, self.data = section, data
+        self.fields = {f.name: f for f in SECTIONS[section]}
+        for key in data:
+            if key not in self.fields:
+                raise EngineInputError(f"{section}.{key}", data[key], "unknown field",
+                                       _did_you_mean(key, self.fields))
+
+    def path(self, name: str) -> str:
+        return f"{self.section}.{name}"
+
+    def has(self, name: str) -> bool:
+        return name in self.data
+
+    def get(self, name: str):
+        f = self.fields[name]
+        if name not in self.data:
+            if f.default is REQUIRED:
+                raise EngineInputError(self.path(name), None, f"missing required field; "
+                                       f"{f.allowed()}")
+            return f.default
+        return convert(f, self.data[name], self.path(name))
+
+    def one_of(self, *names: str) -> str:
+        """The one field of ``names`` that is given (exactly one must be)."""
+        given = [n for n in names if n in self.data]
+        if len(given) != 1:
+            value = {n: self.data[n] for n in given} if given else None
+            raise EngineInputError(self.path(names[0]), value,
+                                   f"give exactly one of {', '.join(names)}")
+        return given[0]
+
+    def reject(self, names, reason: str) -> None:
+        for n in names:
+            if n in self.data:
+                raise EngineInputError(self.path(n), self.data[n], f"not allowed {reason}")
+
+
+def convert(f: Field, value: object, path: str):
+    """Check and convert one raw value of field ``f`` (SI for quantities)."""
+    if f.kind == "quantity":
+        number = parse_quantity(value, f.unit, path)
+        _check_bounds(f, number, value, path)
+        return number
+    if f.kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise EngineInputError(path, value, f.allowed())
+        _check_bounds(f, value, value, path)
+        return value
+    if f.kind == "bool":
+        if not isinstance(value, bool):
+            raise EngineInputError(path, value, f.allowed())
+        return value
+    if f.kind == "choice":
+        if value not in f.choices:
+            raise EngineInputError(path, value, f.allowed(), _did_you_mean(str(value), f.choices))
+        return value
+    if not isinstance(value, str):
+        raise EngineInputError(path, value, f.allowed())
+    return value
+
+
+def _check_bounds(f: Field, number: float, raw: object, path: str) -> None:
+    too_low = f.low is not None and (number <= f.low if f.low_open else number < f.low)
+    too_high = f.high is not None and (number >= f.high if f.high_open else number > f.high)
+    if too_low or too_high:
+        raise EngineInputError(path, raw, f.allowed())
+
+
+# --- sections -------------------------------------------------------------------------
+def _area(t: _Table, diameter: str, area: str, default: float | None = None) -> float:
+    if default is not None and not (t.has(diameter) or t.has(area)):
+        return default
+    name = t.one_of(diameter, area)
+    value = t.get(name)
+    return m.circle_area(value) if name == diameter else value
+
+
+def _body(t: _Table) -> m.Body:
+    rod = _area(t, "rod_diameter", "rod_area", 0.0) if "rod_area" in t.fields else 0.0
+    return m.Body(
+        mass=t.get("mass"), area=_area(t, "diameter", "area"), rod_area=rod,
+        spring_stiffness=t.get("spring_stiffness"), damping=t.get("damping"),
+        stroke_limit=t.get("stroke_limit"),
+    )
+
+
+def _exchanger(t: _Table) -> m.HeatExchanger:
+    fluid = [t.has("fluid_inlet_temperature"), t.has("fluid_heat_capacity_rate")]
+    if any(fluid) and not all(fluid):
+        missing = "fluid_heat_capacity_rate" if fluid[0] else "fluid_inlet_temperature"
+        raise EngineInputError(t.path(missing), None,
+                               "give both fluid_inlet_temperature and fluid_heat_capacity_rate")
+    length = t.get("length")
+    if t.has("tube_count") or t.has("inner_diameter"):
+        t.reject(("free_flow_area", "hydraulic_diameter", "wetted_area"),
+                 "with tube_count/inner_diameter")
+        count, diameter = t.get("tube_count"), t.get("inner_diameter")
+        if count is None or diameter is None:
+            raise EngineInputError(t.path("tube_count" if count is None else "inner_diameter"),
+                                   None, "give both tube_count and inner_diameter")
+    else:
+        area = t.get("free_flow_area")
+        if area is None:
+            raise EngineInputError(t.path("free_flow_area"), None,
+                                   "give tube_count and inner_diameter, or free_flow_area with "
+                                   "hydraulic_diameter or wetted_area")
+        second = t.one_of("hydraulic_diameter", "wetted_area")
+        diameter = t.get(second) if second == "hydraulic_diameter" else (
+            4.0 * area * length / t.get("wetted_area"))
+        count = area / m.circle_area(diameter)
+    inlet = t.get("fluid_inlet_temperature")
+    wall = t.get("wall_temperature")
+    if wall is None:
+        if inlet is None:
+            raise EngineInputError(t.path("wall_temperature"), None,
+                                   "missing: give wall_temperature or an external fluid")
+        wall = inlet
+    return m.HeatExchanger(
+        tube_count=count, inner_diameter=diameter, length=length, wall_temperature=wall,
+        fluid_inlet_temperature=inlet, fluid_heat_capacity_rate=t.get("fluid_heat_capacity_rate"),
+        turbulent_friction_factor=t.get("turbulent_friction_factor"),
+    )
+
+
+def _regenerator(t: _Table) -> m.Regenerator:
+    return m.Regenerator(
+        housing_area=_area(t, "housing_diameter", "housing_area"), length=t.get("length"),
+        matrix=t.get("matrix"), wire_diameter=t.get("wire_diameter"),
+        porosity=t.get("porosity"), material=MATERIALS[t.get("material")],
+    )
+
+
+def _gas_volume(t: _Table, cold_temperature: float) -> m.GasVolume:
+    model = t.get("model")
+    index = t.get("polytropic_index")
+    if model == "polytropic" and index is None:
+        raise EngineInputError(t.path("polytropic_index"), None,
+                               "required with model = 'polytropic'; expected a number in [1, 2]")
+    if model != "polytropic":
+        t.reject(("polytropic_index",), f"with model = {model!r}")
+    temperature = t.get("temperature")
+    return m.GasVolume(
+        mean_volume=t.get("mean_volume"), model=model, polytropic_index=index,
+        hysteresis_damping=t.get("hysteresis_damping"),
+        temperature=cold_temperature if temperature is None else temperature,
+    )
+
+
+def _load(t: _Table) -> m.Load:
+    kind = t.get("type")
+    if kind == "dashpot":
+        t.reject(set(t.fields) - DASHPOT_FIELDS, "for a load of type 'dashpot'")
+        damping = t.get("damping")
+        if damping is None:
+            raise EngineInputError(t.path("damping"), None, "required for a dashpot load")
+        stiffness = t.get("stiffness")
+        return m.DashpotLoad(
+            damping=damping, damping_exponent=t.get("damping_exponent"),
+            stiffness=0.0 if stiffness is None else stiffness,
+            stiffness_exponent=t.get("stiffness_exponent"),
+        )
+    t.reject(set(t.fields) - ALTERNATOR_FIELDS, "for a load of type 'alternator'")
+    values = {n: t.get(n) for n in ("emf_constant", "coil_resistance", "coil_inductance",
+                                    "resistance")}
+    for name, value in values.items():
+        if value is None:
+            raise EngineInputError(t.path(name), None, "required for an alternator load")
+    return m.AlternatorLoad(**values, tuning_capacitance=t.get("tuning_capacitance"))
+
+
+def _space(t: _Table, face_area: float) -> m.WorkingSpace:
+    name = t.one_of("clearance_volume", "clearance_length")
+    value = t.get(name)
+    return m.WorkingSpace(value if name == "clearance_volume" else value * face_area)
+
+
+def _gas(t: _Table) -> tuple[str, float | None, float | None, bool]:
+    t.one_of("mean_pressure", "charge_mass")
+    return t.get("species"), t.get("mean_pressure"), t.get("charge_mass"), t.get("real_gas")
+
+
+# --- assembly -------------------------------------------------------------------------
+def build_engine(raw: Mapping) -> m.Engine:
+    """Validate a raw engine table (as read from TOML) and convert it to SI."""
+    for key in raw:
+        if key not in SECTIONS and key not in {f.name for f in TOP_LEVEL}:
+            raise EngineInputError(key, raw[key], "unknown table or field",
+                                   _did_you_mean(key, [*SECTIONS, "name", "description"]))
+    tables = {s: _Table(s, raw.get(s, {})) for s in SECTIONS}
+    for section in ("gas", "piston", "displacer", "expansion_space", "compression_space",
+                    "heater", "regenerator", "cooler", "gas_spring", "bounce_space", "load"):
+        if section not in raw:
+            raise EngineInputError(section, None, f"missing required table [{section}]")
+    top = {f.name: convert(f, raw[f.name], f.name) if f.name in raw else f.default
+           for f in TOP_LEVEL}
+    if top["name"] is REQUIRED:
+        raise EngineInputError("name", None, "missing required field; expected text")
+    piston, displacer = _body(tables["piston"]), _body(tables["displacer"])
+    heater, cooler = _exchanger(tables["heater"]), _exchanger(tables["cooler"])
+    species, pressure, charge, real_gas = _gas(tables["gas"])
+    engine = m.Engine(
+        name=top["name"], description=top["description"],
+        gas=m.Gas(species, pressure if pressure is not None else 1.0, real_gas),
+        piston=piston, displacer=displacer, casing=_casing(tables["casing"]),
+        expansion_space=_space(tables["expansion_space"], displacer.area),
+        compression_space=_space(tables["compression_space"], piston.area),
+        heater=heater, regenerator=_regenerator(tables["regenerator"]), cooler=cooler,
+        gas_spring=_gas_volume(tables["gas_spring"], cooler.wall_temperature),
+        bounce_space=_gas_volume(tables["bounce_space"], cooler.wall_temperature),
+        pressure_drop=m.PressureDrop(tables["pressure_drop"].get("laminar"),
+                                     tables["pressure_drop"].get("turbulent")),
+        load=_load(tables["load"]),
+        solver=m.SolverSettings(**{f.name: tables["solver"].get(f.name)
+                                   for f in SECTIONS["solver"]}),
+    )
+    if charge is not None:
+        engine = _with_charge(engine, charge)
+    check_physics(engine)
+    return engine
+
+
+def _casing(t: _Table) -> m.Casing:
+    fixed = t.get("fixed")
+    mass = t.get("mass")
+    if not fixed and mass is None:
+        raise EngineInputError("casing.mass", None, "required when casing.fixed = false")
+    return m.Casing(fixed, mass if mass is not None else math.inf, t.get("mount_stiffness"),
+                    t.get("mount_damping"))
+
+
+def _with_charge(engine: m.Engine, charge: float) -> m.Engine:
+    from ..physics.gas import gas_properties
+
+    r = gas_properties(engine.gas.species).gas_constant
+    pressure = charge * r / engine.reduced_volume()
+    return engine.with_changes(gas=m.Gas(engine.gas.species, pressure, engine.gas.real_gas))
+
+
+def check_physics(e: m.Engine) -> None:
+    """Refuse engines that cannot exist, naming the field that makes it so."""
+    if e.displacer.rod_area >= e.displacer.area:
+        raise EngineInputError("displacer.rod_diameter", _diameter(e.displacer.rod_area),
+                               f"must be smaller than the displacer diameter "
+                               f"{_diameter(e.displacer.area):.6g} m")
+    if e.heater.wall_temperature <= e.cooler.wall_temperature:
+        raise EngineInputError("heater.wall_temperature", e.heater.wall_temperature,
+                               f"must be above cooler.wall_temperature "
+                               f"({e.cooler.wall_temperature:g} K) for an engine")
+    h_in, k_in = e.heater.fluid_inlet_temperature, e.cooler.fluid_inlet_temperature
+    if h_in is not None and k_in is not None and h_in <= k_in:
+        raise EngineInputError("heater.fluid_inlet_temperature", h_in,
+                               f"must be above cooler.fluid_inlet_temperature ({k_in:g} K)")
+    swings = (
+        ("displacer.stroke_limit", e.displacer.stroke_limit, e.displacer.area,
+         e.expansion_space.clearance_volume, "expansion space"),
+        ("piston.stroke_limit", e.piston.stroke_limit, e.piston.area,
+         e.compression_space.clearance_volume, "compression space"),
+        ("displacer.stroke_limit", e.displacer.stroke_limit, e.displacer.rod_area,
+         e.gas_spring.mean_volume, "gas spring"),
+        ("piston.stroke_limit", e.piston.stroke_limit, e.piston.area,
+         e.bounce_space.mean_volume, "bounce space"),
+    )
+    for path, limit, area, volume, space in swings:
+        if area * limit >= volume:
+            raise EngineInputError(path, limit, f"must leave the {space} a positive volume: "
+                                   f"below {volume / area:.6g} m")
+    if e.casing.fixed and (e.casing.mount_stiffness or e.casing.mount_damping):
+        raise EngineInputError("casing.mount_stiffness", e.casing.mount_stiffness,
+                               "has no effect with casing.fixed = true; set fixed = false")
+
+
+def _diameter(area: float) -> float:
+    return math.sqrt(4.0 * area / math.pi)
+
+
+def load_engine(source: str | Path | Mapping, overrides: Mapping[str, object] | None = None
+                ) -> m.Engine:
+    """Load a bundled engine by name, a TOML file, or a raw table, with overrides.
+
+    >>> engine = load_engine("re1000", overrides={"load.damping": "600 N*s/m"})
+    """
+    raw = dict(source) if isinstance(source, Mapping) else read_engine_file(source)[0]
+    return build_engine(apply_overrides(raw, overrides or {}))

@@ -1,0 +1,332 @@
+"""The validated engine description, in SI units, with derived geometry.
+
+Every solver takes an :class:`Engine`. It is built from a TOML file by
+:func:`freepiston.engine.load_engine`, which converts units and validates; the
+dataclasses here hold plain floats in SI units (m, kg, s, K, Pa, ohm, ...).
+
+Sign conventions (see ``docs/conventions.md``): displacements are measured from
+mid-stroke, relative to the casing (``y_p = x_p - x_c``, ``y_d = x_d - x_c``), and
+the volumes move as
+
+* expansion (hot) space   ``V_e  = V_e0 + A_d y_d``
+* compression (cold) space ``V_c  = V_c0 + A_p y_p - (A_d - A_r) y_d``
+* displacer gas spring    ``V_gs = V_gs0 - A_r y_d``
+* bounce space            ``V_b  = V_b0 - A_p y_p``
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+GasSpecies = Literal["helium", "hydrogen", "nitrogen", "air"]
+VolumeModel = Literal["adiabatic", "isothermal", "polytropic"]
+MatrixType = Literal["woven_screen", "random_fiber", "tubes"]
+
+
+def circle_area(diameter: float) -> float:
+    """Area of a circle of the given diameter."""
+    return math.pi * diameter**2 / 4.0
+
+
+@dataclass(frozen=True)
+class Gas:
+    """Working gas and its charge.
+
+    ``mean_pressure`` is the pressure of the working gas with both pistons at
+    mid-stroke and every space at its nominal temperature; gas spring and bounce
+    space are charged to the same pressure. ``charge_mass`` is derived from it.
+    """
+
+    species: GasSpecies
+    mean_pressure: float
+    real_gas: bool = False
+
+
+@dataclass(frozen=True)
+class Body:
+    """A moving body (power piston or displacer).
+
+    ``area`` is the face area, ``rod_area`` the rod's section (displacer only; the
+    rod works in the gas spring). ``stroke_limit`` is the clearance to the stops:
+    the largest displacement from mid-stroke, relative to the casing, before a
+    collision (an amplitude, half the largest stroke).
+    """
+
+    mass: float
+    area: float
+    rod_area: float
+    spring_stiffness: float
+    damping: float
+    stroke_limit: float
+
+
+@dataclass(frozen=True)
+class Casing:
+    """The engine casing: fixed to ground, or a mass on a spring-damper mount."""
+
+    fixed: bool
+    mass: float
+    mount_stiffness: float
+    mount_damping: float
+
+
+@dataclass(frozen=True)
+class WorkingSpace:
+    """Expansion or compression space: its volume at mid-stroke (clearance)."""
+
+    clearance_volume: float
+
+
+@dataclass(frozen=True)
+class HeatExchanger:
+    """Heater or cooler: a bundle of parallel tubes.
+
+    The wall is either held at ``wall_temperature``, or heated (cooled) by an
+    external fluid entering at ``fluid_inlet_temperature`` with heat-capacity rate
+    ``fluid_heat_capacity_rate``; in that case ``wall_temperature`` is the
+    nominal value used to size the charge.
+    """
+
+    tube_count: float
+    inner_diameter: float
+    length: float
+    wall_temperature: float
+    fluid_inlet_temperature: float | None = None
+    fluid_heat_capacity_rate: float | None = None
+    turbulent_friction_factor: float = 0.03
+
+    @property
+    def free_flow_area(self) -> float:
+        return self.tube_count * circle_area(self.inner_diameter)
+
+    @property
+    def hydraulic_diameter(self) -> float:
+        return self.inner_diameter
+
+    @property
+    def volume(self) -> float:
+        return self.free_flow_area * self.length
+
+    @property
+    def wetted_area(self) -> float:
+        return self.tube_count * math.pi * self.inner_diameter * self.length
+
+    @property
+    def has_external_fluid(self) -> bool:
+        return self.fluid_heat_capacity_rate is not None
+
+
+@dataclass(frozen=True)
+class MatrixMaterial:
+    """Solid of the regenerator matrix."""
+
+    name: str
+    density: float
+    specific_heat: float
+    conductivity: float
+
+
+@dataclass(frozen=True)
+class Regenerator:
+    """Regenerator: a housing filled with a porous matrix.
+
+    For screens and fibres the hydraulic diameter is
+    ``d_h = d_w * porosity / (1 - porosity)`` (4 x void volume / wetted area).
+    """
+
+    housing_area: float
+    length: float
+    matrix: MatrixType
+    wire_diameter: float
+    porosity: float
+    material: MatrixMaterial
+
+    @property
+    def free_flow_area(self) -> float:
+        return self.porosity * self.housing_area
+
+    @property
+    def volume(self) -> float:
+        """Void (gas) volume."""
+        return self.porosity * self.housing_area * self.length
+
+    @property
+    def hydraulic_diameter(self) -> float:
+        return self.wire_diameter * self.porosity / (1.0 - self.porosity)
+
+    @property
+    def wetted_area(self) -> float:
+        return 4.0 * self.volume / self.hydraulic_diameter
+
+    @property
+    def matrix_mass(self) -> float:
+        return (1.0 - self.porosity) * self.housing_area * self.length * self.material.density
+
+    @property
+    def matrix_heat_capacity(self) -> float:
+        return self.matrix_mass * self.material.specific_heat
+
+
+@dataclass(frozen=True)
+class GasVolume:
+    """Gas spring or bounce space.
+
+    ``model`` is the pressure-volume law, ``p V^n = const`` with ``n = gamma``
+    (adiabatic), ``1`` (isothermal) or ``polytropic_index``.
+    ``hysteresis_damping`` is the equivalent viscous damping (N s/m) of the
+    hysteresis loss, acting on the relative velocity of the body.
+    """
+
+    mean_volume: float
+    model: VolumeModel
+    polytropic_index: float | None
+    hysteresis_damping: float
+    temperature: float
+
+
+@dataclass(frozen=True)
+class PressureDrop:
+    """Lumped pressure-drop law ``dp = Psi_lm V' + Psi_tr V'|V'|`` (seed 000 Eq. 9).
+
+    ``None`` means: compute from the exchanger geometry.
+    """
+
+    laminar: float | None = None
+    turbulent: float | None = None
+
+
+@dataclass(frozen=True)
+class DashpotLoad:
+    """Load force ``F = -S y|y|^(nS-1) - D v|v|^(nD-1)`` on the power piston."""
+
+    damping: float
+    damping_exponent: float = 1.0
+    stiffness: float = 0.0
+    stiffness_exponent: float = 1.0
+    kind: Literal["dashpot"] = "dashpot"
+
+
+@dataclass(frozen=True)
+class AlternatorLoad:
+    """Linear alternator: EMF ``K v``, coil ``R_c``, ``L_c``, optional series
+    tuning capacitor ``C`` and resistive load ``R``. Force on the piston ``-K i``.
+    """
+
+    emf_constant: float
+    coil_resistance: float
+    coil_inductance: float
+    resistance: float
+    tuning_capacitance: float | None = None
+    kind: Literal["alternator"] = "alternator"
+
+
+Load = DashpotLoad | AlternatorLoad
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Numerical settings shared by the solvers (each documents its own use)."""
+
+    heater_cells: int = 1
+    cooler_cells: int = 1
+    regenerator_cells: int = 4
+    rtol: float = 1e-7
+    atol: float = 1e-10
+    max_cycles: int = 400
+    steady_tolerance: float = 1e-4
+    initial_displacement: float = 1e-4
+
+
+@dataclass(frozen=True)
+class Engine:
+    """A single-cylinder beta free-piston Stirling engine, in SI units."""
+
+    name: str
+    gas: Gas
+    piston: Body
+    displacer: Body
+    casing: Casing
+    expansion_space: WorkingSpace
+    compression_space: WorkingSpace
+    heater: HeatExchanger
+    regenerator: Regenerator
+    cooler: HeatExchanger
+    gas_spring: GasVolume
+    bounce_space: GasVolume
+    pressure_drop: PressureDrop
+    load: Load
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    description: str = ""
+
+    # --- temperatures -------------------------------------------------------
+    @property
+    def hot_temperature(self) -> float:
+        """Nominal heater wall (= hot gas) temperature, K."""
+        return self.heater.wall_temperature
+
+    @property
+    def cold_temperature(self) -> float:
+        """Nominal cooler wall (= cold gas) temperature, K."""
+        return self.cooler.wall_temperature
+
+    @property
+    def temperature_ratio(self) -> float:
+        return self.hot_temperature / self.cold_temperature
+
+    @property
+    def regenerator_temperature(self) -> float:
+        """Effective regenerator gas temperature for a linear profile (log mean)."""
+        th, tk = self.hot_temperature, self.cold_temperature
+        return (th - tk) / math.log(th / tk)
+
+    # --- volumes ------------------------------------------------------------
+    @property
+    def piston_swept_volume(self) -> float:
+        """Volume swept by the power piston over its largest stroke (2 x limit)."""
+        return 2.0 * self.piston.area * self.piston.stroke_limit
+
+    @property
+    def displacer_swept_volume(self) -> float:
+        """Volume swept in the expansion space over the displacer's largest stroke."""
+        return 2.0 * self.displacer.area * self.displacer.stroke_limit
+
+    @property
+    def dead_volume(self) -> float:
+        """Heater + regenerator (void) + cooler gas volume."""
+        return self.heater.volume + self.regenerator.volume + self.cooler.volume
+
+    @property
+    def working_gas_volume(self) -> float:
+        """Total working-gas volume with both pistons at mid-stroke."""
+        return (
+            self.expansion_space.clearance_volume
+            + self.compression_space.clearance_volume
+            + self.dead_volume
+        )
+
+    def reduced_volume(self) -> float:
+        """``sum V_i / T_i`` of the working gas at mid-stroke (m^3/K)."""
+        return (
+            self.expansion_space.clearance_volume / self.hot_temperature
+            + self.heater.volume / self.hot_temperature
+            + self.regenerator.volume / self.regenerator_temperature
+            + self.cooler.volume / self.cold_temperature
+            + self.compression_space.clearance_volume / self.cold_temperature
+        )
+
+    # --- mass ratios (seed 000 Eq. 4) -----------------------------------------
+    @property
+    def mu_pc(self) -> float:
+        """Piston/casing mass ratio (0 for a fixed casing)."""
+        return 0.0 if self.casing.fixed else self.piston.mass / self.casing.mass
+
+    @property
+    def mu_dc(self) -> float:
+        """Displacer/casing mass ratio (0 for a fixed casing)."""
+        return 0.0 if self.casing.fixed else self.displacer.mass / self.casing.mass
+
+    def with_changes(self, **sections: object) -> Engine:
+        """A copy with whole sections replaced (``engine.with_changes(load=...)``)."""
+        return replace(self, **sections)

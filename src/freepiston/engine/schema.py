@@ -1,0 +1,235 @@
+"""The engine file format: every table and field, its unit, default and bounds.
+
+This table is the single source of truth for parsing, validation, the
+field-by-field documentation (``docs/engine-file.md`` is generated from it by
+``python -m freepiston.engine.schema``) and ``--set`` overrides.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+REQUIRED = object()  # marker: the field has no default
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of an engine table.
+
+    ``unit``: SI unit of a quantity (text with units accepted), ``None`` for a
+    non-quantity. ``kind``: ``quantity``, ``number``, ``int``, ``bool``, ``choice``
+    or ``text``. ``low``/``high`` bound the SI value (``low_open``: strictly above).
+    """
+
+    name: str
+    doc: str
+    kind: str = "quantity"
+    unit: str | None = None
+    default: object = None
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    choices: tuple[str, ...] = ()
+
+    def allowed(self) -> str:
+        """Human description of the accepted values."""
+        if self.kind == "choice":
+            return "allowed: " + ", ".join(repr(c) for c in self.choices)
+        if self.kind == "bool":
+            return "allowed: true or false"
+        if self.kind == "text":
+            return "expected text"
+        parts = []
+        if self.low is not None:
+            parts.append(f"{'>' if self.low_open else '>='} {self.low:g}")
+        if self.high is not None:
+            parts.append(f"{'<' if self.high_open else '<='} {self.high:g}")
+        what = {"int": "a whole number", "number": "a number"}.get(self.kind, "a quantity")
+        unit = f" in {self.unit}" if self.unit and self.unit != "dimensionless" else ""
+        bounds = f" {' and '.join(parts)}" if parts else ""
+        return f"expected {what}{unit}{bounds}"
+
+
+def _q(name, unit, doc, default=REQUIRED, low=None, high=None, low_open=False, high_open=False):
+    return Field(name, doc, "quantity", unit, default, low, high, low_open, high_open)
+
+
+def _positive(name, unit, doc, default=REQUIRED):
+    return _q(name, unit, doc, default, low=0.0, low_open=True)
+
+
+def _nonneg(name, unit, doc, default=0.0):
+    return _q(name, unit, doc, default, low=0.0)
+
+
+def _body(kind: str) -> tuple[Field, ...]:
+    fields = [
+        _positive("mass", "kg", f"{kind} mass"),
+        _positive("diameter", "m", f"{kind} diameter (or give `area`)", None),
+        _positive("area", "m^2", f"{kind} face area (or give `diameter`)", None),
+        _nonneg("spring_stiffness", "N/m", "mechanical spring to the casing"),
+        _nonneg("damping", "N*s/m", "viscous friction on the velocity relative to the casing"),
+        _positive("stroke_limit", "m",
+                  "clearance to the stops: largest displacement from mid-stroke (an amplitude)"),
+    ]
+    if kind == "displacer":
+        fields[3:3] = [
+            _nonneg("rod_diameter", "m", "displacer rod diameter (or give `rod_area`)", None),
+            _nonneg("rod_area", "m^2", "displacer rod area (or give `rod_diameter`)", None),
+        ]
+    return tuple(fields)
+
+
+def _exchanger(kind: str) -> tuple[Field, ...]:
+    return (
+        _positive("tube_count", "dimensionless", "number of parallel tubes (with `inner_diameter`)",
+                  None),
+        _positive("inner_diameter", "m", "tube inner diameter", None),
+        _positive("free_flow_area", "m^2",
+                  "total free-flow area (instead of tube count and diameter)", None),
+        _positive("hydraulic_diameter", "m", "hydraulic diameter (with `free_flow_area`)", None),
+        _positive("wetted_area", "m^2", "wetted area (with `free_flow_area`)", None),
+        _positive("length", "m", "tube length"),
+        _positive("wall_temperature", "K",
+                  f"{kind} wall temperature (default: the external fluid's inlet temperature)",
+                  None),
+        _positive("fluid_inlet_temperature", "K",
+                  "external fluid inlet temperature (with `fluid_heat_capacity_rate`)", None),
+        _positive("fluid_heat_capacity_rate", "W/K", "external fluid heat-capacity rate m'c_p",
+                  None),
+        _nonneg("turbulent_friction_factor", "dimensionless",
+                "constant (turbulent) term C_tr of the Darcy law f = 64/Re + C_tr", 0.03),
+    )
+
+
+def _gas_volume(kind: str) -> tuple[Field, ...]:
+    return (
+        _positive("mean_volume", "m^3", f"{kind} volume at mid-stroke"),
+        Field("model", "pressure-volume law p V^n = const", "choice", None, "adiabatic",
+              choices=("adiabatic", "isothermal", "polytropic")),
+        _q("polytropic_index", "dimensionless", "n of the polytropic model", None, 1.0, 2.0),
+        _nonneg("hysteresis_damping", "N*s/m", "equivalent viscous damping of hysteresis loss"),
+        _positive("temperature", "K", "gas temperature (default: the cooler wall temperature)",
+                  None),
+    )
+
+
+SECTIONS: dict[str, tuple[Field, ...]] = {
+    "gas": (
+        Field("species", "working gas", "choice", None, REQUIRED,
+              choices=("helium", "hydrogen", "nitrogen", "air")),
+        _positive("mean_pressure", "Pa",
+                  "pressure at mid-stroke with nominal temperatures (or give `charge_mass`)", None),
+        _positive("charge_mass", "kg", "working-gas mass (instead of `mean_pressure`)", None),
+        Field("real_gas", "real-gas density (needs CoolProp)", "bool", None, False),
+    ),
+    "piston": _body("power piston"),
+    "displacer": _body("displacer"),
+    "casing": (
+        Field("fixed", "casing fixed to ground (true) or free on its mount", "bool", None, True),
+        _positive("mass", "kg", "casing mass (required when not fixed)", None),
+        _nonneg("mount_stiffness", "N/m", "stiffness of the casing mount"),
+        _nonneg("mount_damping", "N*s/m", "damping of the casing mount"),
+    ),
+    "expansion_space": (
+        _positive("clearance_volume", "m^3", "volume at mid-stroke (or `clearance_length`)", None),
+        _positive("clearance_length", "m", "volume at mid-stroke / displacer area", None),
+    ),
+    "compression_space": (
+        _positive("clearance_volume", "m^3", "volume at mid-stroke (or `clearance_length`)", None),
+        _positive("clearance_length", "m", "volume at mid-stroke / piston area", None),
+    ),
+    "heater": _exchanger("heater"),
+    "regenerator": (
+        _positive("housing_area", "m^2", "frontal area of the housing (or `housing_diameter`)",
+                  None),
+        _positive("housing_diameter", "m", "housing diameter", None),
+        _positive("length", "m", "matrix length"),
+        Field("matrix", "matrix type", "choice", None, "woven_screen",
+              choices=("woven_screen", "random_fiber")),
+        _positive("wire_diameter", "m", "wire (fibre) diameter"),
+        _q("porosity", "dimensionless", "void fraction of the matrix", REQUIRED, 0.0, 1.0,
+           True, True),
+        Field("material", "matrix material", "choice", None, "stainless_steel",
+              choices=("stainless_steel", "copper", "nickel")),
+    ),
+    "cooler": _exchanger("cooler"),
+    "gas_spring": _gas_volume("displacer gas spring"),
+    "bounce_space": _gas_volume("bounce space"),
+    "pressure_drop": (
+        _nonneg("laminar", "Pa*s/m^3", "Psi_lm of dp = Psi_lm V' + Psi_tr V'|V'| (seed 000 Eq. 9)",
+                None),
+        _nonneg("turbulent", "Pa*s^2/m^6", "Psi_tr of the same law", None),
+    ),
+    "load": (
+        Field("type", "load kind", "choice", None, REQUIRED, choices=("dashpot", "alternator")),
+        _nonneg("damping", "N*s/m", "dashpot D of F = -S y|y|^(nS-1) - D v|v|^(nD-1)", None),
+        _q("damping_exponent", "dimensionless", "dashpot exponent nD", 1.0, 1.0, 5.0),
+        _nonneg("stiffness", "N/m", "load spring S", None),
+        _q("stiffness_exponent", "dimensionless", "spring exponent nS", 1.0, 1.0, 5.0),
+        _positive("emf_constant", "V*s/m", "alternator EMF (= force) constant K", None),
+        _nonneg("coil_resistance", "ohm", "alternator coil resistance", None),
+        _nonneg("coil_inductance", "H", "alternator coil inductance", None),
+        _positive("tuning_capacitance", "F", "series tuning capacitor (omit for none)", None),
+        _positive("resistance", "ohm", "load resistance of the alternator", None),
+    ),
+    "solver": (
+        Field("heater_cells", "gas cells in the heater (nodal model)", "int", None, 1, 1, 50),
+        Field("cooler_cells", "gas cells in the cooler (nodal model)", "int", None, 1, 1, 50),
+        Field("regenerator_cells", "gas/matrix cells in the regenerator", "int", None, 4, 1, 100),
+        _q("rtol", "dimensionless", "relative tolerance of time integration", 1e-7, 0.0, 0.1,
+           True),
+        _q("atol", "dimensionless", "absolute tolerance (scaled states)", 1e-10, 0.0, 1.0, True),
+        Field("max_cycles", "cycles before giving up on a steady state", "int", None, 400, 1,
+              1_000_000),
+        _q("steady_tolerance", "dimensionless", "cycle-to-cycle relative change at steady state",
+           1e-4, 0.0, 0.1, True),
+        _positive("initial_displacement", "m", "starting disturbance of a free run", 1e-4),
+    ),
+}
+
+TOP_LEVEL = (
+    Field("name", "engine name", "text", None, REQUIRED),
+    Field("description", "one-line description", "text", None, ""),
+)
+
+DASHPOT_FIELDS = {"type", "damping", "damping_exponent", "stiffness", "stiffness_exponent"}
+ALTERNATOR_FIELDS = {"type", "emf_constant", "coil_resistance", "coil_inductance",
+                     "tuning_capacitance", "resistance"}
+
+
+def section_fields(section: str) -> dict[str, Field]:
+    return {f.name: f for f in SECTIONS[section]}
+
+
+def markdown_reference() -> str:
+    """The field-by-field reference of the engine file, as Markdown."""
+    lines = ["# Engine file reference", "",
+             "Generated from `freepiston/engine/schema.py` by "
+             "`python -m freepiston.engine.schema`. Quantities are plain SI numbers or "
+             "text with units (`\"57.18 mm\"`, `\"7.1 MPa\"`).", "",
+             "## Top level", "", "| field | kind | default | meaning |", "|---|---|---|---|"]
+    lines += [_row(f) for f in TOP_LEVEL]
+    for section, fields in SECTIONS.items():
+        lines += ["", f"## `[{section}]`", "", "| field | unit / values | default | meaning |",
+                  "|---|---|---|---|"]
+        lines += [_row(f) for f in fields]
+    return "\n".join(lines) + "\n"
+
+
+def _row(f: Field) -> str:
+    if f.default is REQUIRED:
+        default = "required"
+    elif f.default is None:
+        default = "-"
+    else:
+        default = f"`{f.default}`"
+    unit = f.unit if f.kind == "quantity" else f.kind
+    if f.kind == "choice":
+        unit = ", ".join(f"`{c}`" for c in f.choices)
+    return f"| `{f.name}` | {unit} | {default} | {f.doc}; {f.allowed()} |"
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(markdown_reference(), end="")

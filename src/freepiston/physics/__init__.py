@@ -1,0 +1,1 @@
+"""Physics shared by both solvers: gas properties, correlations, loads, Schmidt analysis."""
