@@ -8,9 +8,13 @@ raises :class:`~freepiston.errors.EngineInputError` naming the field.
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
 
 from .errors import EngineInputError
+
+
+_NUMBER_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([^\d\s].*)?$")
 
 
 @lru_cache(maxsize=1)
@@ -52,8 +56,12 @@ def _parse_text(text: str, unit: str, field: str, example: str) -> float:
     import pint
 
     ureg = registry()
+    match = _NUMBER_UNIT.match(text)
     try:
-        quantity = ureg.Quantity(text.strip())
+        if match and match.group(2):  # "541 degC": offset units need number and unit apart
+            quantity = ureg.Quantity(float(match.group(1)), match.group(2))
+        else:
+            quantity = ureg.Quantity(text.strip())
     except (pint.errors.PintError, ValueError, TypeError, SyntaxError, AttributeError):
         raise EngineInputError(field, text, f"expected {example}") from None
     target = _si_unit(unit)

@@ -1,0 +1,81 @@
+"""The stabilizing elements of seed 000, each switchable on its own.
+
+``--elements all`` keeps every element, ``--elements none`` is the seed's linear
+case (all a, b = 1, no turbulent pressure drop, isothermal working spaces, ideal
+heat exchangers), and a comma list keeps only the named ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import astuple, dataclass, fields
+
+from ..errors import EngineInputError
+
+ELEMENT_NAMES = (
+    "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
+)
+
+
+@dataclass(frozen=True)
+class Elements:
+    """Which stabilizing elements are on (seed 000, section "Stable Operation").
+
+    * ``gas``: nonlinearity of the working-gas pressure (``a_w``, ``b_w``, Eq. 8);
+    * ``gas_spring`` / ``bounce``: nonlinearity of ``p_gs`` / ``p_b`` (``b_gs``, ``b_b``);
+    * ``pressure_drop``: the turbulent term ``Psi_tr V|V|`` (``b_wD``, Eq. 12);
+    * ``load``: load exponents ``n_S``, ``n_D`` (``b_ld,S``, ``b_ld,D``, Eq. 19);
+    * ``adiabatic``: adiabatic instead of isothermal working spaces;
+    * ``heat_transfer``: finite heater, cooler and regenerator effectiveness (Eqs. 43-44).
+    """
+
+    gas: bool = True
+    gas_spring: bool = True
+    bounce: bool = True
+    pressure_drop: bool = True
+    load: bool = True
+    adiabatic: bool = True
+    heat_transfer: bool = True
+
+    @classmethod
+    def all(cls) -> Elements:
+        return cls()
+
+    @classmethod
+    def none(cls) -> Elements:
+        return cls(*([False] * len(ELEMENT_NAMES)))
+
+    @classmethod
+    def only(cls, *names: str) -> Elements:
+        for name in names:
+            if name not in ELEMENT_NAMES:
+                raise EngineInputError("elements", name, "allowed: all, none or a comma list of "
+                                       + ", ".join(ELEMENT_NAMES))
+        return cls(**{name: name in names for name in ELEMENT_NAMES})
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(self) if getattr(self, f.name))
+
+    @property
+    def is_linear(self) -> bool:
+        """True for the seed's linear case (no element on)."""
+        return not any(astuple(self))
+
+    def label(self) -> str:
+        if all(astuple(self)):
+            return "all"
+        return ",".join(self.names) or "none"
+
+
+def parse_elements(text: str | Elements | None) -> Elements:
+    """``"all"``, ``"none"`` or ``"gas,pressure_drop"`` -> :class:`Elements`."""
+    if text is None:
+        return Elements.all()
+    if isinstance(text, Elements):
+        return text
+    word = text.strip().lower()
+    if word == "all":
+        return Elements.all()
+    if word in ("none", ""):
+        return Elements.none()
+    return Elements.only(*[part.strip() for part in word.split(",") if part.strip()])

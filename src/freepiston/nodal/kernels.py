@@ -1,0 +1,511 @@
+"""Compiled kernels of the nodal model: right-hand side and a DOPRI5 stepping loop.
+
+Everything here is Numba-compiled (``cache=True``, ``error_model='numpy'``) and
+works on the flat arrays described in :mod:`freepiston.nodal.layout`. Nothing
+above :mod:`freepiston.nodal.solver` sees these functions. The equations are
+those of ``docs/nodal.md``; :mod:`freepiston.nodal.reference` evaluates the same
+equations with NumPy (baseline and cross-check).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..physics import correlations
+from .layout import (
+    A_DISS, A_LOAD, A_MECH, A_USEFUL, A_WC, A_WE, C_ACC, C_AFLOW, C_AW, C_CM, C_DH, C_DVD,
+    C_DVP, C_FLAM, C_FLUID, C_FTUR, C_HALF_I, C_HT, C_HTMULT, C_MATIDX, C_NUA, C_NUB, C_TNOM,
+    C_TWALL, C_V0, C_WALL, HT_NONE, HT_TUBE, I_N, I_NH, I_NK, I_NPHYS, I_NY, I_OACC, I_OALT,
+    I_OF, I_OM, I_OMECH, I_OT, I_OU, LOAD_ALTERNATOR, M_VC, M_VD, M_VP, M_XC, M_YD, M_YP,
+    MODE_DRIVEN, MODE_DRIVEN_PRESSURE, MODE_FREE, MODE_KINEMATIC, S_ALT_INVC, S_ALT_K,
+    S_ALT_LC, S_ALT_R, S_ALT_RC, S_AD, S_AP, S_AR, S_B, S_CASING_FREE, S_CDD, S_CMD, S_CP,
+    S_CPD, S_CV, S_FLUID_C_H, S_FLUID_C_K, S_FLUID_TIN_H, S_FLUID_TIN_K, S_KD, S_KM, S_KP,
+    S_LD_D, S_LD_ND, S_LD_NS, S_LD_S, S_LIM_D, S_LIM_P, S_LOAD_KIND, S_MC, S_MD, S_MODE, S_MP,
+    S_NB, S_NGS, S_OMEGA, S_PB0, S_PDRIVE, S_PGS0, S_PHI, S_PR, S_R, S_SUTH_S, S_SUTH_T0,
+    S_THERMAL, S_VB0, S_VGS0, S_VISC_A, S_VISC_B, S_VISC_KIND, S_XD, S_XP, THERMAL_ISOTHERMAL,
+    WALL_FIXED, WALL_FLUID, WALL_MATRIX,
+)
+
+JIT = {"cache": True, "error_model": "numpy"}
+
+tube_nusselt = njit(**JIT)(correlations.tube_nusselt)
+matrix_nusselt = njit(**JIT)(correlations.matrix_nusselt)
+
+# work-array rows
+W_P, W_RHO, W_T, W_DV, W_H, W_MU, W_HA, W_Q, W_DM, W_E = range(10)
+NWORK = 10
+
+# integrator status codes
+ST_CYCLE, ST_COLLISION, ST_TIMEOUT, ST_FAIL, ST_MAXSTEPS = range(5)
+
+
+@njit(**JIT)
+def viscosity(temperature, scal):
+    """Dynamic viscosity: helium power law (kind 0) or Sutherland's law (see physics/gas.py)."""
+    if scal[S_VISC_KIND] == 0.0:
+        return scal[S_VISC_A] * temperature ** scal[S_VISC_B]
+    t0, s = scal[S_SUTH_T0], scal[S_SUTH_S]
+    return scal[S_VISC_A] * (temperature / t0) ** 1.5 * (t0 + s) / (temperature + s)
+
+
+@njit(**JIT)
+def conductivity(temperature, pressure, mu, scal):
+    """Thermal conductivity: Petersen's helium law (kind 0), else ``mu c_p / Pr``."""
+    if scal[S_VISC_KIND] == 0.0:
+        p_bar = pressure * 1e-5
+        return 2.682e-3 * (1.0 + 1.123e-3 * p_bar) * temperature ** (0.71 * (1.0 - 2e-4 * p_bar))
+    return mu * scal[S_CP] / scal[S_PR]
+
+
+@njit(**JIT)
+def prescribed_motion(t, scal):
+    """``(y_p, v_p, a_p, y_d, v_d, a_d)`` of the prescribed sinusoids (kinematic/driven)."""
+    w = scal[S_OMEGA]
+    sd, cd = math.sin(w * t), math.cos(w * t)
+    sp, cp = math.sin(w * t - scal[S_PHI]), math.cos(w * t - scal[S_PHI])
+    xp, xd = scal[S_XP], scal[S_XD]
+    return xp * sp, xp * w * cp, -w * w * xp * sp, xd * sd, xd * w * cd, -w * w * xd * sd
+
+
+@njit(**JIT)
+def fill_nan(dy):
+    for k in range(dy.shape[0]):
+        dy[k] = np.nan
+
+
+@njit(**JIT)
+def gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
+    """Volumes, pressures, densities, temperatures and enthalpies of the cells; False if unphysical."""
+    n, om, ou = ip[I_N], ip[I_OM], ip[I_OU]
+    r, cv, b = scal[S_R], scal[S_CV], scal[S_B]
+    isothermal = scal[S_THERMAL] == THERMAL_ISOTHERMAL
+    for i in range(n):
+        vol = cell[C_V0, i] + cell[C_DVP, i] * yp + cell[C_DVD, i] * yd
+        m = y[om + i]
+        temp = cell[C_TNOM, i] if isothermal else y[ou + i] / (m * cv)
+        if not (vol > 0.0 and m > 0.0 and temp > 0.0):
+            return False
+        rho = m / vol
+        p = rho * r * temp * (1.0 + b * rho)
+        wk[W_P, i] = p
+        wk[W_RHO, i] = rho
+        wk[W_T, i] = temp
+        wk[W_DV, i] = cell[C_DVP, i] * vp + cell[C_DVD, i] * vd
+        wk[W_H, i] = cv * temp + p / rho
+        wk[W_MU, i] = viscosity(temp, scal) if cell[C_HT, i] != HT_NONE else 0.0
+        wk[W_DM, i] = 0.0
+        wk[W_E, i] = 0.0
+    return True
+
+
+@njit(**JIT)
+def flows(y, cell, ip, wk, dy):
+    """Flow momentum ``I dm'/dt = p_j - p_j+1 - dp_friction``, upwind enthalpy and mass fluxes.
+
+    Returns the flow-friction dissipation rate (sum of dp_friction times volume flow).
+    """
+    n, of = ip[I_N], ip[I_OF]
+    diss = 0.0
+    for j in range(n - 1):
+        md = y[of + j]
+        a, b = j, j + 1
+        dpa = (cell[C_FLAM, a] * wk[W_MU, a] * md + cell[C_FTUR, a] * md * abs(md)) / wk[W_RHO, a]
+        dpb = (cell[C_FLAM, b] * wk[W_MU, b] * md + cell[C_FTUR, b] * md * abs(md)) / wk[W_RHO, b]
+        inertance = cell[C_HALF_I, a] + cell[C_HALF_I, b]
+        dy[of + j] = (wk[W_P, a] - wk[W_P, b] - dpa - dpb) / inertance
+        diss += (dpa / wk[W_RHO, a] + dpb / wk[W_RHO, b]) * md
+        h_up = wk[W_H, a] if md >= 0.0 else wk[W_H, b]
+        wk[W_DM, a] -= md
+        wk[W_DM, b] += md
+        wk[W_E, a] -= md * h_up
+        wk[W_E, b] += md * h_up
+    return diss
+
+
+@njit(**JIT)
+def film_conductances(y, scal, cell, ip, wk):
+    """``h A_w`` of every cell from the tube or matrix Nusselt number at the local state."""
+    n, of = ip[I_N], ip[I_OF]
+    pr = scal[S_PR]
+    for i in range(n):
+        kind = cell[C_HT, i]
+        if kind == HT_NONE:
+            wk[W_HA, i] = 0.0
+            continue
+        m_in = abs(y[of + i - 1]) if i > 0 else 0.0
+        m_out = abs(y[of + i]) if i < n - 1 else 0.0
+        mu = wk[W_MU, i]
+        re = 0.5 * (m_in + m_out) * cell[C_DH, i] / (cell[C_AFLOW, i] * mu)
+        if kind == HT_TUBE:
+            nu = tube_nusselt(re, pr)
+        else:
+            nu = matrix_nusselt(re, pr, 1.0, cell[C_NUA, i], 0.0) * cell[C_NUB, i]
+        k = conductivity(wk[W_T, i], wk[W_P, i], mu, scal)
+        wk[W_HA, i] = cell[C_HTMULT, i] * nu * k / cell[C_DH, i] * cell[C_AW, i]
+
+
+@njit(**JIT)
+def fluid_march(cell, wk, first, last, step, t_in, c_rate):
+    """Wall at the local temperature of an external stream (inlet ``t_in``, capacity rate ``C``).
+
+    Cell by cell from the inlet: ``Q = hA (T_f - T) / (1 + hA / 2C)``, ``T_f -= Q / C``.
+    """
+    t_f = t_in
+    i = first
+    while True:
+        if cell[C_WALL, i] == WALL_FLUID:
+            ha = wk[W_HA, i]
+            q = ha * (t_f - wk[W_T, i]) / (1.0 + ha / (2.0 * c_rate))
+            wk[W_Q, i] = q
+            t_f -= q / c_rate
+        if i == last:
+            break
+        i += step
+
+
+@njit(**JIT)
+def wall_heat(y, scal, cell, ip, wk):
+    """Heat flow from wall (fixed, matrix node or external fluid) into each cell's gas."""
+    n, ot = ip[I_N], ip[I_OT]
+    for i in range(n):
+        wall = cell[C_WALL, i]
+        if wall == WALL_FIXED:
+            wk[W_Q, i] = wk[W_HA, i] * (cell[C_TWALL, i] - wk[W_T, i])
+        elif wall == WALL_MATRIX:
+            wk[W_Q, i] = wk[W_HA, i] * (y[ot + int(cell[C_MATIDX, i])] - wk[W_T, i])
+        else:
+            wk[W_Q, i] = 0.0
+    nh, nk = ip[I_NH], ip[I_NK]
+    if scal[S_FLUID_C_H] > 0.0:
+        fluid_march(cell, wk, 1, nh, 1, scal[S_FLUID_TIN_H], scal[S_FLUID_C_H])
+    if scal[S_FLUID_C_K] > 0.0:
+        fluid_march(cell, wk, n - 2, n - 1 - nk, -1, scal[S_FLUID_TIN_K], scal[S_FLUID_C_K])
+
+
+@njit(**JIT)
+def energy(scal, cell, ip, wk, dy):
+    """Mass and open-system energy equations of the cells, matrix nodes, heat integrals."""
+    n, om, ou, ot, oc = ip[I_N], ip[I_OM], ip[I_OU], ip[I_OT], ip[I_OACC]
+    isothermal = scal[S_THERMAL] == THERMAL_ISOTHERMAL
+    cv = scal[S_CV]
+    for i in range(n):
+        dm = wk[W_DM, i]
+        work = wk[W_P, i] * wk[W_DV, i]
+        if isothermal:
+            du = cv * wk[W_T, i] * dm
+            wk[W_Q, i] = du - wk[W_E, i] + work
+        else:
+            du = wk[W_E, i] - work + wk[W_Q, i]
+        dy[om + i] = dm
+        dy[ou + i] = du
+        if cell[C_WALL, i] == WALL_MATRIX:
+            dy[ot + int(cell[C_MATIDX, i])] = 0.0 if isothermal else -wk[W_Q, i] / cell[C_CM, i]
+        dy[oc + int(cell[C_ACC, i])] += wk[W_Q, i]
+    dy[oc + A_WE] = wk[W_P, 0] * wk[W_DV, 0]
+    dy[oc + A_WC] = wk[W_P, n - 1] * wk[W_DV, n - 1]
+
+
+@njit(**JIT)
+def load_force(y, scal, ip, yp, vp, dy):
+    """Load force on the piston (dashpot, seed 000 Eq. 18, or alternator circuit); sets circuit
+    derivatives. Returns ``(force, useful power)``."""
+    oa = ip[I_OALT]
+    dy[oa] = 0.0
+    dy[oa + 1] = 0.0
+    if scal[S_LOAD_KIND] == LOAD_ALTERNATOR:
+        k, rc, lc, r, inv_c = (scal[S_ALT_K], scal[S_ALT_RC], scal[S_ALT_LC], scal[S_ALT_R],
+                               scal[S_ALT_INVC])
+        q = y[oa + 1]
+        if lc > 0.0:
+            cur = y[oa]
+            dy[oa] = (k * vp - (rc + r) * cur - q * inv_c) / lc
+        else:
+            cur = (k * vp - q * inv_c) / (rc + r)
+        if inv_c > 0.0:
+            dy[oa + 1] = cur
+        return -k * cur, cur * cur * r
+    ns, nd = scal[S_LD_NS], scal[S_LD_ND]
+    spring = scal[S_LD_S] * yp * (1.0 if ns == 1.0 else abs(yp) ** (ns - 1.0))
+    damper = scal[S_LD_D] * vp * (1.0 if nd == 1.0 else abs(vp) ** (nd - 1.0))
+    force = -spring - damper
+    return force, -force * vp
+
+
+@njit(**JIT)
+def mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add):
+    """Piston, displacer and casing (seed 000 Eqs. 1-4 with a casing mount); False if unphysical."""
+    n, ome, oc = ip[I_N], ip[I_OMECH], ip[I_OACC]
+    mode = scal[S_MODE]
+    ap_, ad_, ar = scal[S_AP], scal[S_AD], scal[S_AR]
+    v_gs = scal[S_VGS0] - ar * yd
+    v_b = scal[S_VB0] - ap_ * yp
+    if not (v_gs > 0.0 and v_b > 0.0):
+        return False
+    p_gs = scal[S_PGS0] * (scal[S_VGS0] / v_gs) ** scal[S_NGS]
+    p_b = scal[S_PB0] * (scal[S_VB0] / v_b) ** scal[S_NB]
+    p_e, p_c = wk[W_P, 0], wk[W_P, n - 1]
+    f_load, useful = load_force(y, scal, ip, yp, vp, dy)
+    f_p = (p_c - p_b) * ap_ - scal[S_KP] * yp - scal[S_CPD] * vp + f_load
+    f_d = (p_e * ad_ - p_c * (ad_ - ar) - p_gs * ar - scal[S_KD] * yd - scal[S_CDD] * vd
+           - ar * scal[S_PDRIVE] * math.sin(scal[S_OMEGA] * t))
+    acc_c = 0.0
+    if mode == MODE_FREE and scal[S_CASING_FREE] > 0.0:
+        acc_c = (-(f_p + f_d) - scal[S_KM] * xc - scal[S_CMD] * vc) / scal[S_MC]
+    if mode == MODE_FREE:
+        app = f_p / scal[S_MP] - acc_c
+    if mode == MODE_FREE or mode == MODE_DRIVEN_PRESSURE:
+        add = f_d / scal[S_MD] - acc_c
+    dy[ome + M_YP] = vp
+    dy[ome + M_VP] = app
+    dy[ome + M_YD] = vd
+    dy[ome + M_VD] = add
+    dy[ome + M_XC] = vc
+    dy[ome + M_VC] = acc_c
+    dy[oc + A_LOAD] = -f_load * vp
+    dy[oc + A_USEFUL] = useful
+    dy[oc + A_MECH] = scal[S_CPD] * vp * vp + scal[S_CDD] * vd * vd + scal[S_CMD] * vc * vc
+    return True
+
+
+@njit(**JIT)
+def rhs(t, y, scal, cell, ip, dy, wk):
+    """Right-hand side ``dy/dt`` of the nodal model (all equations of docs/nodal.md).
+
+    An unphysical state (non-positive mass, temperature or volume) gives NaN
+    derivatives, which the step control rejects.
+    """
+    ome, oc = ip[I_OMECH], ip[I_OACC]
+    mode = scal[S_MODE]
+    yp, vp, yd, vd = y[ome + M_YP], y[ome + M_VP], y[ome + M_YD], y[ome + M_VD]
+    xc, vc = y[ome + M_XC], y[ome + M_VC]
+    app, add = 0.0, 0.0
+    if mode != MODE_FREE:
+        pp, pv, pa, dp_, dv, da = prescribed_motion(t, scal)
+        xc, vc = 0.0, 0.0
+        if mode == MODE_KINEMATIC:
+            yp, vp, app = pp, pv, pa
+        else:
+            yp, vp = 0.0, 0.0
+        if mode == MODE_KINEMATIC or mode == MODE_DRIVEN:
+            yd, vd, add = dp_, dv, da
+    for k in range(oc, ip[I_NY]):
+        dy[k] = 0.0
+    if not gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
+        fill_nan(dy)
+        return
+    dy[oc + A_DISS] = flows(y, cell, ip, wk, dy)
+    film_conductances(y, scal, cell, ip, wk)
+    wall_heat(y, scal, cell, ip, wk)
+    energy(scal, cell, ip, wk, dy)
+    if not mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add):
+        fill_nan(dy)
+
+
+# --- DOPRI5 ----------------------------------------------------------------------------
+A21 = 1.0 / 5.0
+A31, A32 = 3.0 / 40.0, 9.0 / 40.0
+A41, A42, A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+A61, A62, A63, A64, A65 = (9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0,
+                           -5103.0 / 18656.0)
+B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+E1, E3, E4, E5, E6, E7 = (71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0,
+                          22.0 / 525.0, -1.0 / 40.0)
+
+
+@njit(**JIT)
+def dopri_step(t, y, h, k, ytmp, scal, cell, ip, wk):
+    """One DOPRI5 step from ``(t, y)`` with ``k[0] = f(t, y)``; fills ``ytmp`` (new state),
+    ``k[6]`` (its derivative, FSAL) and returns the error estimate vector in ``k[1]``."""
+    ny = y.shape[0]
+    for i in range(ny):
+        ytmp[i] = y[i] + h * A21 * k[0, i]
+    rhs(t + 0.2 * h, ytmp, scal, cell, ip, k[1], wk)
+    for i in range(ny):
+        ytmp[i] = y[i] + h * (A31 * k[0, i] + A32 * k[1, i])
+    rhs(t + 0.3 * h, ytmp, scal, cell, ip, k[2], wk)
+    for i in range(ny):
+        ytmp[i] = y[i] + h * (A41 * k[0, i] + A42 * k[1, i] + A43 * k[2, i])
+    rhs(t + 0.8 * h, ytmp, scal, cell, ip, k[3], wk)
+    for i in range(ny):
+        ytmp[i] = y[i] + h * (A51 * k[0, i] + A52 * k[1, i] + A53 * k[2, i] + A54 * k[3, i])
+    rhs(t + h * 8.0 / 9.0, ytmp, scal, cell, ip, k[4], wk)
+    for i in range(ny):
+        ytmp[i] = y[i] + h * (A61 * k[0, i] + A62 * k[1, i] + A63 * k[2, i] + A64 * k[3, i]
+                              + A65 * k[4, i])
+    rhs(t + h, ytmp, scal, cell, ip, k[5], wk)
+    for i in range(ny):
+        ytmp[i] = y[i] + h * (B1 * k[0, i] + B3 * k[2, i] + B4 * k[3, i] + B5 * k[4, i]
+                              + B6 * k[5, i])
+    rhs(t + h, ytmp, scal, cell, ip, k[6], wk)
+    for i in range(ny):
+        k[1, i] = h * (E1 * k[0, i] + E3 * k[2, i] + E4 * k[3, i] + E5 * k[4, i] + E6 * k[5, i]
+                       + E7 * k[6, i])
+
+
+@njit(**JIT)
+def error_norm(y, ynew, errv, nphys, rtol, atol):
+    """RMS error norm over the physical states (Hairer & Wanner), NaN-safe (NaN -> inf)."""
+    s = 0.0
+    for i in range(nphys):
+        sc = atol[i] + rtol * max(abs(y[i]), abs(ynew[i]))
+        s += (errv[i] / sc) ** 2
+    err = math.sqrt(s / nphys)
+    if not math.isfinite(err):
+        return np.inf
+    for i in range(ynew.shape[0]):
+        if not math.isfinite(ynew[i]):
+            return np.inf
+    return err
+
+
+@njit(**JIT)
+def hermite(theta, h, y0, f0, y1, f1, i):
+    """Cubic Hermite interpolant of component ``i`` at ``t0 + theta h``."""
+    t2 = theta * theta
+    t3 = t2 * theta
+    return ((2 * t3 - 3 * t2 + 1) * y0[i] + (t3 - 2 * t2 + theta) * h * f0[i]
+            + (-2 * t3 + 3 * t2) * y1[i] + (t3 - t2) * h * f1[i])
+
+
+@njit(**JIT)
+def hermite_all(theta, h, y0, f0, y1, f1, out):
+    for i in range(y0.shape[0]):
+        out[i] = hermite(theta, h, y0, f0, y1, f1, i)
+
+
+@njit(**JIT)
+def hermite_root(h, y0, f0, y1, f1, i, level):
+    """``theta`` in [0, 1] where component ``i`` crosses ``level`` (bisection on the cubic)."""
+    lo, hi = 0.0, 1.0
+    g_lo = hermite(0.0, h, y0, f0, y1, f1, i) - level
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        g = hermite(mid, h, y0, f0, y1, f1, i) - level
+        if (g > 0.0) == (g_lo > 0.0):
+            lo, g_lo = mid, g
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@njit(**JIT)
+def collision_check(h, y0, f0, y1, f1, ip, scal, info):
+    """Earliest stroke-limit crossing in the step: ``theta`` (or 2.0 if none); fills ``info``."""
+    ome = ip[I_OMECH]
+    best = 2.0
+    for body, idx, lim in ((0.0, ome + M_YP, scal[S_LIM_P]), (1.0, ome + M_YD, scal[S_LIM_D])):
+        if lim > 0.0 and abs(y1[idx]) >= lim:
+            level = lim if y1[idx] > 0.0 else -lim
+            theta = hermite_root(h, y0, f0, y1, f1, idx, level) if abs(y0[idx]) < lim else 0.0
+            if theta < best:
+                best = theta
+                info[0] = body
+                info[1] = level
+    return best
+
+
+@njit(**JIT)
+def store_samples(t, h, theta_end, y0, f0, y1, f1, t_samp0, dt_samp, samp, nsamp, ts_out):
+    """Dense output at ``t_samp0 + k dt`` inside ``(t, t + theta_end h]``; returns the new count."""
+    while nsamp < samp.shape[0]:
+        ts = t_samp0 + nsamp * dt_samp
+        theta = (ts - t) / h
+        if theta > theta_end:
+            break
+        hermite_all(max(theta, 0.0), h, y0, f0, y1, f1, samp[nsamp])
+        ts_out[nsamp] = ts
+        nsamp += 1
+    return nsamp
+
+
+@njit(**JIT)
+def advance(y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing, arm_level,
+            t_samp0, dt_samp, samp, ts_out, max_steps, ycross, info):
+    """Integrate to the end of one cycle (or an event) with DOPRI5 and cubic dense output.
+
+    ``by_crossing`` false: the cycle ends at ``t_end`` exactly (prescribed period). True:
+    it ends at the first downward zero crossing of the displacer velocity (top dead
+    centre) after it fell below ``-arm_level``; ``t_end`` is then a timeout. On exit
+    ``y`` holds the state at the last step end (continue from it), ``ycross`` the state
+    at the cycle end or event, ``info = [body, position, t_event, steps, rejected]``.
+    Returns ``(status, t, h_next, t_cross, n_samples)``.
+    """
+    ny = y.shape[0]
+    nphys = ip[I_NPHYS]
+    ivd = ip[I_OMECH] + M_VD
+    k = np.empty((7, ny))
+    ytmp = np.empty(ny)
+    wk = np.empty((NWORK, ip[I_N]))
+    rhs(t, y, scal, cell, ip, k[0], wk)
+    armed = False
+    nsamp = 0
+    steps = 0
+    rejected = 0
+    hmin = 1e-14 * max(1.0, abs(t_end))
+    f0 = np.empty(ny)
+    y0 = np.empty(ny)
+    while steps < max_steps:
+        last = False
+        hstep = min(h, hmax)
+        if not by_crossing and t + hstep >= t_end:
+            hstep = t_end - t
+            last = True
+        dopri_step(t, y, hstep, k, ytmp, scal, cell, ip, wk)
+        err = error_norm(y, ytmp, k[1], nphys, rtol, atol)
+        if err > 1.0:
+            rejected += 1
+            h = hstep * (0.25 if err == np.inf else max(0.2, 0.9 * err ** -0.2))
+            if h < hmin:
+                info[2] = t
+                return ST_FAIL, t, h, t, nsamp
+            continue
+        steps += 1
+        y0[:] = y
+        f0[:] = k[0]
+        y[:] = ytmp
+        k[0, :] = k[6]
+        t_old = t
+        t = t_old + hstep
+        fac = 5.0 if err < 1e-10 else min(5.0, max(0.2, 0.9 * err ** -0.2))
+        h = hstep * fac if not last else max(h, hstep * fac)
+        theta = collision_check(hstep, y0, f0, y, k[0], ip, scal, info)
+        if theta <= 1.0:
+            hermite_all(theta, hstep, y0, f0, y, k[0], ycross)
+            info[2] = t_old + theta * hstep
+            nsamp = store_samples(t_old, hstep, theta, y0, f0, y, k[0], t_samp0, dt_samp, samp,
+                                  nsamp, ts_out)
+            info[3], info[4] = steps, rejected
+            return ST_COLLISION, t, h, info[2], nsamp
+        if by_crossing:
+            armed = armed or y[ivd] < -arm_level
+            if armed and y0[ivd] > 0.0 and y[ivd] <= 0.0:
+                theta = hermite_root(hstep, y0, f0, y, k[0], ivd, 0.0)
+                hermite_all(theta, hstep, y0, f0, y, k[0], ycross)
+                nsamp = store_samples(t_old, hstep, theta, y0, f0, y, k[0], t_samp0, dt_samp,
+                                      samp, nsamp, ts_out)
+                info[3], info[4] = steps, rejected
+                return ST_CYCLE, t, h, t_old + theta * hstep, nsamp
+        nsamp = store_samples(t_old, hstep, 1.0, y0, f0, y, k[0], t_samp0, dt_samp, samp, nsamp,
+                              ts_out)
+        if last:
+            ycross[:] = y
+            info[3], info[4] = steps, rejected
+            return ST_CYCLE, t, h, t, nsamp
+        if by_crossing and t >= t_end:
+            info[3], info[4] = steps, rejected
+            return ST_TIMEOUT, t, h, t, nsamp
+    info[3], info[4] = steps, rejected
+    return ST_MAXSTEPS, t, h, t, nsamp
+
+
+@njit(**JIT)
+def rhs_into(t, y, scal, cell, ip):
+    """Allocate and return ``dy/dt`` (for Python callers: tests, baseline, post-processing)."""
+    dy = np.empty(y.shape[0])
+    wk = np.empty((NWORK, ip[I_N]))
+    rhs(t, y, scal, cell, ip, dy, wk)
+    return dy

@@ -1,0 +1,78 @@
+"""Index constants shared by the model assembly, the compiled kernels and the NumPy reference.
+
+The nodal model is held in three flat arrays:
+
+* ``scal`` (float64): scalar parameters, indexed by the ``S_*`` constants;
+* ``cell`` (float64, shape ``(NCELL_ROWS, n_cells)``): per-cell parameters, rows ``C_*``;
+* ``ip`` (int64): counts and state offsets, indexed by the ``I_*`` constants.
+
+Gas cells are numbered from the expansion space (0) through heater, regenerator and
+cooler cells to the compression space (``n_cells - 1``); flow ``j`` runs from cell
+``j`` to cell ``j + 1`` (positive from hot to cold).
+"""
+
+from __future__ import annotations
+
+# --- operating modes ---------------------------------------------------------
+MODE_FREE = 0
+MODE_DRIVEN = 1  # piston locked, displacer motion prescribed
+MODE_DRIVEN_PRESSURE = 2  # piston locked, displacer driven by an oscillating gas-spring pressure
+MODE_KINEMATIC = 3  # both motions prescribed
+
+# --- cell thermal models -------------------------------------------------------
+WALL_ADIABATIC = 0
+WALL_FIXED = 1
+WALL_MATRIX = 2
+WALL_FLUID = 3  # wall at the local temperature of an external fluid stream
+
+HT_NONE = 0
+HT_TUBE = 1
+HT_MATRIX = 2
+
+THERMAL_NORMAL = 0
+THERMAL_ISOTHERMAL = 1  # every cell held at its nominal temperature
+
+LOAD_DASHPOT = 0
+LOAD_ALTERNATOR = 1
+
+# --- scalar parameters ---------------------------------------------------------
+(
+    S_R, S_CV, S_B, S_VISC_KIND, S_VISC_A, S_VISC_B, S_SUTH_T0, S_SUTH_S, S_PR, S_CP,
+    S_AP, S_AD, S_AR, S_MP, S_MD, S_MC, S_KP, S_KD, S_CPD, S_CDD, S_KM, S_CMD, S_CASING_FREE,
+    S_VGS0, S_VB0, S_PGS0, S_PB0, S_NGS, S_NB,
+    S_LOAD_KIND, S_LD_D, S_LD_ND, S_LD_S, S_LD_NS,
+    S_ALT_K, S_ALT_RC, S_ALT_LC, S_ALT_R, S_ALT_INVC,
+    S_MODE, S_OMEGA, S_XP, S_XD, S_PHI, S_PDRIVE, S_THERMAL,
+    S_FLUID_TIN_H, S_FLUID_C_H, S_FLUID_TIN_K, S_FLUID_C_K,
+    S_LIM_P, S_LIM_D,
+    NSCAL,
+) = range(53)
+
+# --- per-cell rows ---------------------------------------------------------------
+(
+    C_V0, C_DVP, C_DVD, C_AW, C_AFLOW, C_DH, C_FLAM, C_FTUR, C_HALF_I, C_HT, C_NUA, C_NUB,
+    C_TWALL, C_WALL, C_MATIDX, C_CM, C_TNOM, C_HTMULT, C_ACC, C_FLUID,
+    NCELL_ROWS,
+) = range(21)
+
+# --- integer parameters -----------------------------------------------------------
+I_N, I_NH, I_NR, I_NK, I_OM, I_OU, I_OF, I_OT, I_OMECH, I_OALT, I_OACC, I_NPHYS, I_NY, NIP = range(
+    14
+)
+
+# --- mechanical state order (offset I_OMECH) ------------------------------------------
+M_YP, M_VP, M_YD, M_VD, M_XC, M_VC = range(6)
+NMECH = 6
+NALT = 2  # alternator current and capacitor charge
+
+# --- cycle integrals (offset I_OACC) ------------------------------------------------
+(
+    A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH,
+    NACC,
+) = range(12)
+
+ACC_NAMES = (
+    "work_expansion", "work_compression", "heat_expansion", "heat_heater", "heat_regenerator",
+    "heat_cooler", "heat_compression", "dissipation_flow", "work_load", "work_useful",
+    "dissipation_mechanical",
+)

@@ -1,0 +1,1 @@
+"""Studies built on the solvers: sizing, sweeps, validation."""
