@@ -262,7 +262,7 @@ def test_misspelt_key_suggests_the_right_one():
 def test_override_sets_a_field_and_refuses_unknown_paths():
     engine = load_engine("re1000", overrides={"load.damping": "600 N*s/m"})
     assert engine.load.damping == 600.0
-    with pytest.raises(EngineInputError, match="did you mean 'load.damping'") as err:
+    with pytest.raises(EngineInputError, match=r"did you mean 'load\.damping'") as err:
         load_engine("re1000", overrides={"load.dampin": 600})
     assert err.value.field == "load.dampin"
 
@@ -285,4 +285,5 @@ def test_docs_reference_is_up_to_date():
     from pathlib import Path
 
     docs = Path(__file__).resolve().parents[1] / "docs" / "engine-file.md"
-    assert docs.read_text() == markdown_reference(), "regenerate: python -m freepiston.engine.schema"
+    message = "regenerate: python -m freepiston.engine.schema > docs/engine-file.md"
+    assert docs.read_text() == markdown_reference(), message

@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "freepiston.engine.commands",
     "freepiston.nodal.commands",
     "freepiston.linearized.commands",
+    "freepiston.studies.commands",
 )
 
 

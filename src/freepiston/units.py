@@ -13,7 +13,6 @@ from functools import lru_cache
 
 from .errors import EngineInputError
 
-
 _NUMBER_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([^\d\s].*)?$")
 
 

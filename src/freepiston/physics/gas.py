@@ -111,10 +111,25 @@ def _coolprop_state(fluid: str):
     return cp.AbstractState("HEOS", fluid)
 
 
-def compressibility(species: str, pressure: float, temperature: float) -> float:
-    """Real-gas compressibility factor ``Z = p / (rho R T)`` from CoolProp."""
+def _real_state(species: str, pressure: float, temperature: float):
+    state = _coolprop_state(gas_properties(species).coolprop_name)
     import CoolProp.CoolProp as cp  # noqa: N813
 
-    state = _coolprop_state(gas_properties(species).coolprop_name)
     state.update(cp.PT_INPUTS, pressure, temperature)
-    return float(state.compressibility_factor())
+    return state
+
+
+def compressibility(species: str, pressure: float, temperature: float) -> float:
+    """Real-gas compressibility factor ``Z = p / (rho R T)`` (CoolProp, HEOS)."""
+    return float(_real_state(species, pressure, temperature).compressibility_factor())
+
+
+def real_density(species: str, pressure: float, temperature: float) -> float:
+    """Real-gas density, kg/m^3 (CoolProp, HEOS)."""
+    return float(_real_state(species, pressure, temperature).rhomass())
+
+
+def real_enthalpy_change(species: str, pressure: float, t_from: float, t_to: float) -> float:
+    """Real-gas specific enthalpy rise at constant pressure from ``t_from`` to ``t_to``, J/kg."""
+    return float(_real_state(species, pressure, t_to).hmass()
+                 - _real_state(species, pressure, t_from).hmass())

@@ -1,0 +1,1 @@
+"""Equivalent-linearization solver (seed 000): steady state, powers, design, stability."""

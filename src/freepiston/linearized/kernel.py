@@ -1,0 +1,438 @@
+"""Compiled kernel: the equivalently linearized coefficients at one operating state.
+
+``evaluate(par, xp, r, phi, omega, twh, twk, out)`` fills ``out`` (indices in
+``OUT``) with the stiffness and damping coefficients per unit mass (Appendix B),
+every a and b (Appendix A), the relative motions (Appendix C), the powers
+(Eqs. 39-42) and the heat flows (Eqs. 43-44). State: absolute piston amplitude
+``xp`` (m), displacer/piston amplitude ratio ``r``, displacer lead ``phi`` (rad),
+``omega`` (rad/s), heater and cooler gas temperatures ``twh``, ``twk`` (K).
+Phasors follow ``y = Im(y_hat e^{i w t})``: ``x_p_hat = xp e^{-i phi}``,
+``x_d_hat = r xp``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numpy as np
+from numba import njit
+
+from ..physics.correlations import matrix_nusselt, tube_nusselt
+from .parameters import (  # noqa: F401  (indices are compile-time constants)
+    AD, AP, AR, CDM, CH, CK, CMAT, CP, CPM, CTUNE, DBH, DGS, F_ADIABATIC, F_BOUNCE, F_GAS,
+    F_GAS_SPRING, F_HEAT_TRANSFER, F_LOAD, F_PRESSURE_DROP, GAMMA, KAH, KAK, KAR, KDM, KEMF,
+    KPM, LCOIL, LD, LKIND, LND, LNS, LS, METHOD, MD, MP, MR, MUD, MUP, NB, NGS, NUA, NUB,
+    ORDER, PM, POR, PR, PSILM, PSITR, RCOIL, REH, REK, RER, RLOAD,
+    VB, VC0, VE0, VGS, VH, VK, VR,
+)
+
+OUT_NAMES = (
+    "Spp", "Spd", "Sdp", "Sdd", "Dpp", "Dpd", "Ddp", "Ddd",
+    "Yp", "Yd", "theta", "phi_yd", "b_w", "a_w", "b_gs", "a_gs", "b_b", "a_b", "b_wD",
+    "b_ldS", "b_ldD", "P_p", "P_d", "G_gs", "B_b", "p_w0", "T_e", "T_c", "T_r",
+    "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
+    "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
+    "eps_h", "eps_k", "m_dot_max", "W_dis_tr",
+)
+OUT = {name: i for i, name in enumerate(OUT_NAMES)}
+O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))
+NOUT = len(OUT_NAMES)
+NQ = 64  # quadrature points over a cycle: exact for trigonometric polynomials of degree < 64
+_T = 2.0 * np.pi * np.arange(NQ) / NQ
+SIN = np.sin(_T)
+COS = np.cos(_T)
+
+_tube_nu = njit(cache=True)(tube_nusselt)
+_matrix_nu = njit(cache=True)(matrix_nusselt)
+
+
+# --- nonlinear coefficients (Appendix A) ----------------------------------------------
+@njit(cache=True, error_model="numpy")
+def binomial_series(n: float, order: int) -> np.ndarray:
+    """``c_m`` of ``(1 - s)^-n = sum c_m s^m``, m = 0..order."""
+    c = np.ones(order + 1)
+    for m in range(1, order + 1):
+        c[m] = c[m - 1] * (n + m - 1.0) / m
+    return c
+
+
+@njit(cache=True, error_model="numpy")
+def spring_b(xi: float, n: float, series: bool, order: int) -> float:
+    """``b`` of a gas spring ``p = p0 (1 - xi_y)^-n`` (Eq. 17, quarter-cycle work).
+
+    ``xi = A Y / V0`` (area x amplitude / mean volume). Exact form:
+    ``b = (I+ - I-)/(n xi^2)``, ``I+- = int_0^xi (1 -+ s)^-n ds``; series:
+    ``b = 1 + sum_{m=3,5..} 2 c_m xi^(m-1) / ((m+1) n)``.
+    """
+    xi = min(abs(xi), 0.99)
+    if series or xi < 1e-3:
+        top = order if series else 15
+        c = binomial_series(n, top)
+        b = 1.0
+        for m in range(3, top + 1, 2):
+            b += 2.0 * c[m] * xi ** (m - 1) / ((m + 1.0) * n)
+        return b
+    if abs(n - 1.0) < 1e-12:
+        ip, im = -math.log(1.0 - xi), math.log(1.0 + xi)
+    else:
+        ip = ((1.0 - xi) ** (1.0 - n) - 1.0) / (n - 1.0)
+        im = (1.0 - (1.0 + xi) ** (1.0 - n)) / (n - 1.0)
+    return (ip - im) / (n * xi * xi)
+
+
+@njit(cache=True, error_model="numpy")
+def spring_a(xi: float, n: float, series: bool, order: int) -> float:
+    """``a`` of a gas spring (Eq. 16): cycle mean of ``(1 - xi sin wt)^-n``.
+
+    Series: ``1 + sum_{m=2,4..} c_m xi^m C(m, m/2) / 2^m``.
+    """
+    xi = min(abs(xi), 0.99)
+    if series:
+        c = binomial_series(n, order)
+        a, mean_sin = 1.0, 1.0
+        for m in range(2, order + 1, 2):
+            mean_sin *= (m - 1.0) / m  # <sin^m> = (m-1)!!/m!!
+            a += c[m] * xi**m * mean_sin
+        return a
+    s = 0.0
+    for j in range(NQ):
+        s += (1.0 - xi * SIN[j]) ** (-n)
+    return s / NQ
+
+
+@njit(cache=True, error_model="numpy")
+def load_b_stiffness(amplitude: float, n_s: float) -> float:
+    """``b_ld,S = 2/(n_S+1) Y^(n_S-1)`` (Eq. 22; Y the relative piston amplitude)."""
+    return 2.0 / (n_s + 1.0) * amplitude ** (n_s - 1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def load_b_damping(speed_amplitude: float, n_d: float) -> float:
+    """``b_ld,D = 2 (w Y)^(n_D-1) B(n_D/2+1, 1/2)/pi`` (Eq. 21, beta function)."""
+    beta = math.exp(math.lgamma(0.5 * n_d + 1.0) + math.lgamma(0.5) - math.lgamma(0.5 * n_d + 1.5))
+    return 2.0 * speed_amplitude ** (n_d - 1.0) * beta / math.pi
+
+
+@njit(cache=True, error_model="numpy")
+def pressure_series(a: float, gamma: float, order: int) -> np.ndarray:
+    """Taylor coefficients ``x_m`` of the reduced working-gas pressure ``x(w) = p/p0``.
+
+    ``x`` solves ``a (1+w) x^(1/gamma) + (1-a) x = 1`` (see :func:`pressure_exact`);
+    with ``z = x^(1/gamma)`` the power recursion of ``x = z^gamma`` gives ``z_m``.
+    """
+    z = np.zeros(order + 1)
+    x = np.zeros(order + 1)
+    z[0] = 1.0
+    x[0] = 1.0
+    for m in range(1, order + 1):
+        rest = 0.0
+        for k in range(1, m):
+            rest += ((gamma + 1.0) * k - m) * z[k] * x[m - k]
+        rest /= m
+        z[m] = -(a * z[m - 1] + (1.0 - a) * rest) / (a + (1.0 - a) * gamma)
+        x[m] = rest + gamma * z[m]
+    return x
+
+
+@njit(cache=True, error_model="numpy")
+def pressure_exact(w: float, a: float, gamma: float) -> float:
+    """Reduced pressure ``x = p/p0`` of the working gas at ``w = u / S_s0``.
+
+    Working spaces of reduced volume ``S_s = S_s0 (1 + w)`` (adiabatic, gas at
+    ``T = T_bar (p/p0)^((gamma-1)/gamma)``) and dead spaces ``S_d`` (isothermal),
+    ``a = S_s0/(S_s0 + S_d)``. Mass conservation reads ``a (1+w) x^(1/gamma) +
+    (1-a) x = 1``; for ``gamma = 1`` (isothermal) ``x = 1/(1 + a w)`` (Schmidt).
+    """
+    x = 1.0 / (1.0 + a * w)
+    if abs(gamma - 1.0) < 1e-14:
+        return x
+    g = 1.0 / gamma
+    for _ in range(30):
+        xg = x**g
+        f = a * (1.0 + w) * xg + (1.0 - a) * x - 1.0
+        df = a * (1.0 + w) * g * xg / x + (1.0 - a)
+        dx = f / df
+        x -= dx
+        if abs(dx) < 1e-15 * x:
+            break
+    return x
+
+
+@njit(cache=True, error_model="numpy")
+def gas_b_a(a: float, gamma: float, kp: float, kd: float, s0: float, yp: float, yd: float,
+            theta: float, ap: float, ar: float, series: bool, order: int) -> tuple:
+    """``(b_w, a_w)`` of Eqs. (6)-(8) for ``y_d = Yd sin t``, ``y_p = Yp sin(t - theta)``.
+
+    The pressure depends on the motions only through ``w = (k_p y_p + k_d y_d)/S_s0``,
+    so the double Maclaurin series (Eq. 5) collapses to ``sum x_m w^m``. Work is
+    taken on ``d(V_c + V_e) = A_p dy_p + A_r dy_d`` (Eq. 7).
+    """
+    ct, st = math.cos(theta), math.sin(theta)
+    coeffs = pressure_series(a, gamma, order if series else 1)
+    x1 = coeffs[1]
+    num, den, mean, scale_w, scale_v = 0.0, 0.0, 0.0, 0.0, 0.0
+    for j in range(NQ):
+        s, c = SIN[j], COS[j]
+        w = (kp * yp * (s * ct - c * st) + kd * yd * s) / s0
+        dv = ap * yp * (c * ct + s * st) + ar * yd * c
+        den += w * dv
+        scale_w = max(scale_w, abs(w))
+        scale_v = max(scale_v, abs(dv))
+        if series:
+            wm = w
+            for m in range(2, order + 1):
+                wm *= w
+                if m % 2 == 1:
+                    num += coeffs[m] * wm * dv
+                else:
+                    mean += coeffs[m] * wm
+        else:
+            x = pressure_exact(w, a, gamma)
+            num += (x - 1.0 - x1 * w) * dv
+            mean += x - 1.0
+    if abs(den) <= 1e-9 * scale_w * scale_v * NQ or scale_w == 0.0:
+        b = 1.0  # in-phase motions: no cyclic work, b undefined; take the linear value
+    else:
+        b = 1.0 + num / (x1 * den)
+    return b, 1.0 + mean / NQ
+
+
+# --- working gas (isothermal / adiabatic) ---------------------------------------------
+@njit(cache=True, error_model="numpy")
+def gas_state(par, te: float, tc: float, twh: float, twk: float, gamma: float) -> tuple:
+    """Mid-stroke pressure and first derivatives (``P_p``, ``P_d``) of ``p_w``.
+
+    ``S_s0 = V_e0/T_e + V_c0/T_c``, ``S_d = V_h/T_wh + V_r/T_r + V_k/T_wk``,
+    ``p0 = M R/(S_s0 + S_d)``, ``dp/dy_j = -p0 k_j/(S_s0/gamma + S_d)`` with
+    ``k_p = A_p/T_c``, ``k_d = A_d/T_e - (A_d - A_r)/T_c``.
+    """
+    tr = twh if abs(twh - twk) < 1e-9 * twh else (twh - twk) / math.log(twh / twk)
+    ss0 = par[VE0] / te + par[VC0] / tc
+    sd = par[VH] / twh + par[VR] / tr + par[VK] / twk
+    p0 = par[MR] / (ss0 + sd)
+    kp = par[AP] / tc
+    kd = par[AD] / te - (par[AD] - par[AR]) / tc
+    dpdu = -p0 / (ss0 / gamma + sd)
+    return p0, ss0 / (ss0 + sd), ss0, kp, kd, dpdu * kp, dpdu * kd, tr
+
+
+@njit(cache=True, error_model="numpy")
+def adiabatic_mean_temperatures(par, yph: complex, ydh: complex, twh: float,
+                                twk: float) -> tuple:
+    """Cycle-mean ``T_e``, ``T_c`` of the ideal-adiabatic cycle, first order in stroke.
+
+    ``T_e = T_wh [1 - (gamma-1) W_e / (4 gamma |p0 V_e + V_e0 p/gamma|)]`` and
+    ``T_c = T_wk [1 + (gamma-1) W_c / (4 gamma |p0 V_c + V_c0 p/gamma|)]`` (phasors;
+    works per cycle, ``W_c`` rejected > 0). Derivation in docs/linearized.md.
+    """
+    gam = par[GAMMA]
+    p0, _, _, _, _, pp, pd, _ = gas_state(par, twh, twk, twh, twk, gam)
+    ph = pp * yph + pd * ydh
+    ve = par[AD] * ydh
+    vc = par[AP] * yph - (par[AD] - par[AR]) * ydh
+    we = math.pi * (ph * ve.conjugate()).imag
+    wc = -math.pi * (ph * vc.conjugate()).imag
+    me = abs(p0 * ve + par[VE0] * ph / gam)
+    mc = abs(p0 * vc + par[VC0] * ph / gam)
+    te = twh if me == 0.0 else twh * (1.0 - (gam - 1.0) * we / (4.0 * gam * me))
+    tc = twk if mc == 0.0 else twk * (1.0 + (gam - 1.0) * wc / (4.0 * gam * mc))
+    return te, tc
+
+
+# --- load -----------------------------------------------------------------------------
+@njit(cache=True, error_model="numpy")
+def load_coefficients(par, omega: float) -> tuple:
+    """``(S_ld, D_ld, useful fraction)`` of the load at ``omega``.
+
+    Alternator: ``Z_m = K^2 i w / (R_c + R + i w L_c + 1/(i w C))``,
+    ``S = Re Z_m``, ``D = Im Z_m / w`` (same law as ``physics.loads``).
+    """
+    if par[LKIND] == 0.0:
+        return par[LS], par[LD], 1.0
+    z = complex(par[RCOIL] + par[RLOAD], omega * par[LCOIL])
+    if par[CTUNE] > 0.0:
+        z += 1.0 / complex(0.0, omega * par[CTUNE])
+    zm = par[KEMF] ** 2 * complex(0.0, omega) / z
+    return zm.real, zm.imag / omega, par[RLOAD] / (par[RLOAD] + par[RCOIL])
+
+
+# --- the whole state ------------------------------------------------------------------
+@njit(cache=True, error_model="numpy")
+def evaluate(par, xp, r, phi, omega, twh, twk, out):
+    """Fill ``out`` with everything the linearized machine needs at one state."""
+    series = par[METHOD] == 1.0
+    order = int(par[ORDER])
+    mup, mud = par[MUP], par[MUD]
+    xph = xp * complex(math.cos(phi), -math.sin(phi))
+    xdh = complex(r * xp, 0.0)
+    yph = (1.0 + mup) * xph + mud * xdh  # Eqs. (3)-(4)
+    ydh = mup * xph + (1.0 + mud) * xdh
+    yp, yd = abs(yph), abs(ydh)
+    theta = math.atan2((ydh * yph.conjugate()).imag, (ydh * yph.conjugate()).real)
+    out[O.Yp], out[O.Yd], out[O.theta] = yp, yd, theta
+    out[O.phi_yd] = -math.atan2(ydh.imag, ydh.real)
+    _working_gas(par, yph, ydh, yp, yd, theta, twh, twk, series, order, out)
+    _springs(par, yp, yd, series, order, out)
+    _pressure_drop(par, yph, ydh, omega, out)
+    _load(par, yp, omega, out)
+    _matrices(par, out)
+    _powers(par, yph, ydh, omega, out)
+    _heat(par, omega, twh, twk, out)
+
+
+@njit(cache=True, error_model="numpy")
+def _working_gas(par, yph, ydh, yp, yd, theta, twh, twk, series, order, out):
+    adiabatic = par[F_ADIABATIC] == 1.0
+    gam = par[GAMMA] if adiabatic else 1.0
+    te, tc = twh, twk
+    if adiabatic:
+        te, tc = adiabatic_mean_temperatures(par, yph, ydh, twh, twk)
+    p0, a, ss0, kp, kd, pp, pd, tr = gas_state(par, te, tc, twh, twk, gam)
+    b_w, a_w = 1.0, 1.0
+    if par[F_GAS] == 1.0:
+        b_w, a_w = gas_b_a(a, gam, kp, kd, ss0, yp, yd, theta, par[AP], par[AR], series, order)
+    out[O.T_e], out[O.T_c], out[O.T_r], out[O.p_w0] = te, tc, tr, p0
+    out[O.P_p], out[O.P_d] = pp, pd
+    out[O.b_w], out[O.a_w] = b_w, a_w
+
+
+@njit(cache=True, error_model="numpy")
+def _springs(par, yp, yd, series, order, out):
+    pm = par[PM]
+    out[O.G_gs] = par[NGS] * pm * par[AR] / par[VGS] if par[VGS] > 0 else 0.0
+    out[O.B_b] = par[NB] * pm * par[AP] / par[VB] if par[VB] > 0 else 0.0
+    xi_gs = par[AR] * yd / par[VGS] if par[VGS] > 0 else 0.0
+    xi_b = par[AP] * yp / par[VB] if par[VB] > 0 else 0.0
+    on_gs, on_b = par[F_GAS_SPRING] == 1.0, par[F_BOUNCE] == 1.0
+    out[O.b_gs] = spring_b(xi_gs, par[NGS], series, order) if on_gs else 1.0
+    out[O.a_gs] = spring_a(xi_gs, par[NGS], series, order) if on_gs else 1.0
+    out[O.b_b] = spring_b(xi_b, par[NB], series, order) if on_b else 1.0
+    out[O.a_b] = spring_a(xi_b, par[NB], series, order) if on_b else 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def _pressure_drop(par, yph, ydh, omega, out):
+    """``b_wD = 8/(3 pi) V_max`` (Eq. 11), ``Psi_wl = Psi_lm + b_wD Psi_tr`` (Eq. 12)."""
+    ap, ad, ar = par[AP], par[AD], par[AR]
+    vmax = 0.5 * omega * abs(ap * yph - (2.0 * ad - ar) * ydh)
+    b_wd = 8.0 / (3.0 * math.pi) * vmax if par[F_PRESSURE_DROP] == 1.0 else 0.0
+    psi = par[PSILM] + b_wd * par[PSITR]
+    out[O.Vdot_max], out[O.b_wD], out[O.Psi_wl] = vmax, b_wd, psi
+    out[O.D_fldp] = 0.5 * psi * ap * (ad - 0.5 * ar)
+    out[O.D_flp] = 0.25 * psi * ap * ((2.0 * ad - ar) - ap)
+    out[O.D_fld] = 0.5 * psi * ((2.0 * ad - ar) - ap) * (ad - 0.5 * ar)
+
+
+@njit(cache=True, error_model="numpy")
+def _load(par, yp, omega, out):
+    s_ld, d_ld, _ = load_coefficients(par, omega)
+    b_s, b_d = 1.0, 1.0
+    if par[F_LOAD] == 1.0 and par[LKIND] == 0.0:
+        b_s = load_b_stiffness(yp, par[LNS])
+        b_d = load_b_damping(omega * yp, par[LND])
+    out[O.S_ld], out[O.D_ld] = s_ld, d_ld
+    out[O.b_ldS], out[O.b_ldD] = b_s, b_d
+
+
+@njit(cache=True, error_model="numpy")
+def relative_stiffness_damping(par, out) -> tuple:
+    """Stiffness ``K`` and damping ``C`` (N/m, N s/m) on the relative motions y.
+
+    Forces: ``F = -K y - C y'`` from Eqs. (1)-(2) with the linearized pressures,
+    pressure drop (Eqs. 13-14), hysteresis, load (Eq. 19) and mechanical parts.
+    """
+    ap, ar, ad = par[AP], par[AR], par[AD]
+    bw = out[O.b_w]
+    k = np.empty((2, 2))
+    k[0, 0] = (-ap * bw * out[O.P_p] + ap * out[O.b_b] * out[O.B_b]
+               + out[O.b_ldS] * out[O.S_ld] + par[KPM])
+    k[0, 1] = -ap * bw * out[O.P_d]
+    k[1, 0] = -ar * bw * out[O.P_p]
+    k[1, 1] = -ar * bw * out[O.P_d] + ar * out[O.b_gs] * out[O.G_gs] + par[KDM]
+    c = np.empty((2, 2))
+    psi, e = out[O.Psi_wl], 2.0 * ad - ar
+    c[0, 0] = 0.25 * psi * ap * ap + par[DBH] + par[CPM]
+    c[0, 1] = -0.25 * psi * ap * e
+    c[1, 0] = -0.25 * psi * ap * e
+    c[1, 1] = 0.25 * psi * e * e + par[DGS] + par[CDM]
+    load_damping = out[O.b_ldD] * out[O.D_ld]
+    return k, c, load_damping
+
+
+@njit(cache=True, error_model="numpy")
+def _matrices(par, out):
+    """``S' = M^-1 K T``, ``D' = M^-1 C T`` with ``y = T x`` (Appendix B, casing Eq. 4)."""
+    k, c, dl = relative_stiffness_damping(par, out)
+    c[0, 0] += dl
+    mup, mud = par[MUP], par[MUD]
+    t = np.array([[1.0 + mup, mud], [mup, 1.0 + mud]])
+    s = k @ t
+    d = c @ t
+    m = (par[MP], par[MD])
+    for i in range(2):
+        for j in range(2):
+            out[O.Spp + 2 * i + j] = s[i, j] / m[i]
+            out[O.Dpp + 2 * i + j] = d[i, j] / m[i]
+
+
+@njit(cache=True, error_model="numpy")
+def _powers(par, yph, ydh, omega, out):
+    """Eqs. (39)-(42): mean powers of the linearized motions (W)."""
+    bw = out[O.b_w]
+    ph = bw * (out[O.P_p] * yph + out[O.P_d] * ydh)
+    ve = par[AD] * ydh
+    vc = par[AP] * yph - (par[AD] - par[AR]) * ydh
+    out[O.W_e] = 0.5 * omega * (ph * ve.conjugate()).imag
+    out[O.W_c] = -0.5 * omega * (ph * vc.conjugate()).imag
+    _, c, dl = relative_stiffness_damping(par, out)
+    w2 = 0.5 * omega * omega
+    out[O.W_u] = w2 * dl * abs(yph) ** 2
+    out[O.W_el] = out[O.W_u] * load_coefficients(par, omega)[2]
+    diss = (c[0, 0] * abs(yph) ** 2 + (c[0, 1] + c[1, 0]) * (yph.conjugate() * ydh).real
+            + c[1, 1] * abs(ydh) ** 2)
+    out[O.W_dis] = w2 * diss
+    vmax = out[O.Vdot_max]
+    out[O.W_dis_tr] = 0.5 * out[O.b_wD] * par[PSITR] * vmax * vmax
+
+
+@njit(cache=True, error_model="numpy")
+def _heat(par, omega, twh, twk, out):
+    """Eqs. (43)-(44): heater and cooler heat, regenerator loss, exchanger conductances.
+
+    ``m_max = p0 V_max/(R T_ref)``, ``T_ref = (T_wh + T_wk)/2``; film coefficients at the
+    cycle-mean mass flow ``2 m_max/pi``; ``Q_rg = c_p m_max (T_wh - T_wk)/pi``;
+    regenerator ``eps = NTU/(1+NTU)`` with the matrix-capacity correction
+    ``1 - 1/(9 C_r^1.93)``; exchanger ``G = C (1 - exp(-UA/C))`` or ``UA`` if the wall is held.
+    """
+    cp = par[CP]
+    tref = 0.5 * (twh + twk)
+    mmax = out[O.p_w0] * out[O.Vdot_max] / ((cp - cp / par[GAMMA]) * tref)
+    mmean = 2.0 * mmax / math.pi
+    out[O.m_dot_max] = mmax
+    q_rg = cp * mmax * (twh - twk) / math.pi
+    eps_rg = 1.0
+    ua_h = _tube_nu(mmean * par[REH], par[PR]) * par[KAH]
+    ua_k = _tube_nu(mmean * par[REK], par[PR]) * par[KAK]
+    if par[F_HEAT_TRANSFER] == 1.0 and mmax > 0.0:
+        ua_r = _matrix_nu(mmean * par[RER], par[PR], par[POR], par[NUA], par[NUB]) * par[KAR]
+        ntu = ua_r / (cp * mmean)
+        cr = par[CMAT] * omega / (2.0 * cp * mmax)
+        eps_rg = ntu / (1.0 + ntu) * max(0.0, 1.0 - 1.0 / (9.0 * cr**1.93))
+    g_h, eps_h = _conductance(ua_h, par[CH])
+    g_k, eps_k = _conductance(ua_k, par[CK])
+    loss = q_rg * (1.0 - eps_rg)
+    out[O.Q_rg], out[O.eps_rg] = q_rg, eps_rg
+    out[O.UA_h], out[O.UA_k], out[O.G_h], out[O.G_k] = ua_h, ua_k, g_h, g_k
+    out[O.eps_h], out[O.eps_k] = eps_h, eps_k
+    out[O.Q_h] = out[O.W_e] + loss
+    out[O.Q_k] = out[O.W_c] + loss
+
+
+@njit(cache=True, error_model="numpy")
+def _conductance(ua: float, capacity_rate: float) -> tuple:
+    """``Q = G (T_source - T_gas)``: ``G = eps C``, ``eps = 1 - exp(-UA/C)``; ``G = UA`` if C = 0."""
+    if capacity_rate <= 0.0:
+        return ua, math.nan
+    eps = 1.0 - math.exp(-ua / capacity_rate)
+    return eps * capacity_rate, eps

@@ -1,0 +1,181 @@
+"""The engine as a flat parameter array for the compiled kernel (SI units).
+
+Indices are module constants so the kernel reads them as compile-time numbers.
+:func:`engine_parameters` fills the array from an :class:`~freepiston.engine.model.Engine`
+and the chosen elements; :func:`with_param` changes one dotted field of the engine.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields, is_dataclass, replace
+
+import numpy as np
+
+from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
+from ..errors import EngineInputError
+from ..physics.correlations import MATRIX_NUSSELT, engine_passages, pressure_drop_coefficients
+from ..physics.gas import gas_properties
+from ..physics.schmidt import charge_mass
+from .elements import ELEMENT_NAMES, Elements
+
+_NAMES = (
+    # geometry, masses, mechanical springs and dampers, casing (Eq. 4)
+    "AP", "AD", "AR", "MP", "MD", "MUP", "MUD", "KPM", "KDM", "CPM", "CDM", "LIMP", "LIMD",
+    # working gas: charge x R, volumes, gamma, source temperatures
+    "MR", "VE0", "VC0", "VH", "VR", "VK", "GAMMA", "RGAS", "CP", "THS", "TKS",
+    # gas spring and bounce space
+    "PM", "VGS", "NGS", "DGS", "VB", "NB", "DBH",
+    # pressure drop (Eq. 9)
+    "PSILM", "PSITR",
+    # load: kind (0 dashpot, 1 alternator), dashpot S, nS, D, nD, alternator K, Rc, Lc, R, C
+    "LKIND", "LS", "LNS", "LD", "LND", "KEMF", "RCOIL", "LCOIL", "RLOAD", "CTUNE",
+    # heat transfer: Re per unit mass flow, k A_w / d_h, Pr, fluid capacity rate (0: wall held)
+    "REH", "KAH", "CH", "REK", "KAK", "CK", "RER", "KAR", "POR", "NUA", "NUB", "CMAT", "PR",
+    # switches (1.0 on), coefficient method (0 quadrature, 1 series) and series order
+    *(f"F_{name.upper()}" for name in ELEMENT_NAMES), "METHOD", "ORDER",
+)
+INDEX = {name: i for i, name in enumerate(_NAMES)}
+globals().update(INDEX)
+NPAR = len(_NAMES)
+
+METHODS = ("quadrature", "series")
+
+# model fields (dotted paths) changed in the array without rebuilding it
+_FAST_PATHS = {
+    "load.damping": "LD", "load.stiffness": "LS", "load.damping_exponent": "LND",
+    "load.stiffness_exponent": "LNS", "load.emf_constant": "KEMF",
+    "load.coil_resistance": "RCOIL", "load.coil_inductance": "LCOIL",
+    "load.resistance": "RLOAD", "load.tuning_capacitance": "CTUNE",
+    "pressure_drop.laminar": "PSILM", "pressure_drop.turbulent": "PSITR",
+    "gas_spring.hysteresis_damping": "DGS", "bounce_space.hysteresis_damping": "DBH",
+}
+
+
+def volume_exponent(volume: GasVolume, gamma: float) -> float:
+    """Exponent ``n`` of ``p V^n = const`` for a gas spring or bounce space."""
+    if volume.model == "adiabatic":
+        return gamma
+    if volume.model == "isothermal":
+        return 1.0
+    return float(volume.polytropic_index)
+
+
+def source_temperature(hx: HeatExchanger) -> float:
+    """Hot-source (cold-sink) temperature: the fluid inlet if a fluid is given, else the wall."""
+    if hx.has_external_fluid and hx.fluid_inlet_temperature is not None:
+        return hx.fluid_inlet_temperature
+    return hx.wall_temperature
+
+
+def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrature",
+                      order: int = 7) -> np.ndarray:
+    """Flat parameter array of an engine for the kernel (see ``_NAMES``)."""
+    if method not in METHODS:
+        raise EngineInputError("method", method, "allowed: " + ", ".join(METHODS))
+    if int(order) < 1:
+        raise EngineInputError("order", order, "a series order >= 1")
+    gas = gas_properties(engine.gas.species)
+    p = np.zeros(NPAR)
+    pis, dis = engine.piston, engine.displacer
+    p[[AP, AD, AR, MP, MD]] = pis.area, dis.area, dis.rod_area, pis.mass, dis.mass
+    p[[MUP, MUD]] = engine.mu_pc, engine.mu_dc
+    p[[KPM, KDM, CPM, CDM]] = pis.spring_stiffness, dis.spring_stiffness, pis.damping, dis.damping
+    p[[LIMP, LIMD]] = pis.stroke_limit, dis.stroke_limit
+    p[MR] = charge_mass(engine) * gas.gas_constant
+    p[[VE0, VC0]] = engine.expansion_space.clearance_volume, engine.compression_space.clearance_volume
+    p[[VH, VR, VK]] = engine.heater.volume, engine.regenerator.volume, engine.cooler.volume
+    p[[GAMMA, RGAS, CP]] = gas.gamma, gas.gas_constant, gas.cp
+    p[[THS, TKS]] = source_temperature(engine.heater), source_temperature(engine.cooler)
+    p[PM] = engine.gas.mean_pressure
+    gs, bs = engine.gas_spring, engine.bounce_space
+    p[[VGS, NGS, DGS]] = gs.mean_volume, volume_exponent(gs, gas.gamma), gs.hysteresis_damping
+    p[[VB, NB, DBH]] = bs.mean_volume, volume_exponent(bs, gas.gamma), bs.hysteresis_damping
+    p[[PSILM, PSITR]] = pressure_drop_coefficients(engine)
+    _fill_load(p, engine)
+    _fill_heat_transfer(p, engine)
+    for name in ELEMENT_NAMES:
+        p[INDEX[f"F_{name.upper()}"]] = float(getattr(elements, name))
+    p[METHOD] = METHODS.index(method)
+    p[ORDER] = int(order)
+    return p
+
+
+def _fill_load(p: np.ndarray, engine: Engine) -> None:
+    load = engine.load
+    if isinstance(load, AlternatorLoad):
+        p[LKIND] = 1.0
+        p[[KEMF, RCOIL, LCOIL, RLOAD]] = (load.emf_constant, load.coil_resistance,
+                                          load.coil_inductance, load.resistance)
+        p[CTUNE] = load.tuning_capacitance or 0.0
+        p[[LNS, LND]] = 1.0, 1.0
+    else:
+        p[LKIND] = 0.0
+        p[[LS, LNS, LD, LND]] = (load.stiffness, load.stiffness_exponent, load.damping,
+                                 load.damping_exponent)
+
+
+def _fill_heat_transfer(p: np.ndarray, engine: Engine) -> None:
+    """Per-passage constants of the film coefficient at nominal gas properties.
+
+    ``Re = m_dot * d_h / (mu A_free)`` and ``h A_w = Nu * k A_w / d_h``.
+    """
+    gas = gas_properties(engine.gas.species)
+    heater, regen, cooler = engine_passages(engine)
+    temps = (engine.hot_temperature, engine.regenerator_temperature, engine.cold_temperature)
+    slots = ((REH, KAH), (RER, KAR), (REK, KAK))
+    for passage, t, (i_re, i_ka) in zip((heater, regen, cooler), temps, slots, strict=True):
+        mu = float(gas.viscosity(t))
+        k = float(gas.conductivity(t, engine.gas.mean_pressure))
+        p[i_re] = passage.hydraulic_diameter / (mu * passage.free_flow_area)
+        p[i_ka] = k * passage.wetted_area / passage.hydraulic_diameter
+    p[POR] = engine.regenerator.porosity
+    p[[NUA, NUB]] = MATRIX_NUSSELT.get(engine.regenerator.matrix, MATRIX_NUSSELT["woven_screen"])
+    p[CMAT] = engine.regenerator.matrix_heat_capacity
+    p[PR] = gas.prandtl
+    p[CH] = engine.heater.fluid_heat_capacity_rate or 0.0
+    p[CK] = engine.cooler.fluid_heat_capacity_rate or 0.0
+
+
+# --- changing one field ---------------------------------------------------------------
+def model_paths(engine: Engine) -> list[str]:
+    """Every numeric dotted field path of the engine model (``load.resistance``...)."""
+    out = []
+    for section in fields(engine):
+        value = getattr(engine, section.name)
+        if is_dataclass(value):
+            out += [f"{section.name}.{f.name}" for f in fields(value)
+                    if _numeric(getattr(value, f.name)) or getattr(value, f.name) is None]
+    return out
+
+
+def _numeric(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def with_param(engine: Engine, path: str, value: float) -> Engine:
+    """A copy of the engine with the model field at dotted ``path`` set to ``value``."""
+    section, _, name = path.partition(".")
+    part = getattr(engine, section, None)
+    if not is_dataclass(part) or name not in {f.name for f in fields(part)} \
+            or path not in model_paths(engine):
+        raise EngineInputError(path, value, "a numeric engine field, one of: "
+                               + ", ".join(model_paths(engine)))
+    return replace(engine, **{section: replace(part, **{name: float(value)})})
+
+
+def fast_index(path: str) -> int | None:
+    """Array index of a field the kernel reads directly, or None."""
+    name = _FAST_PATHS.get(path)
+    return None if name is None else INDEX[name]
+
+
+def set_fast(params: np.ndarray, path: str, value: float) -> bool:
+    """Set a field in place in the array if it has a fast path; return whether it did."""
+    i = fast_index(path)
+    if i is None:
+        return False
+    if path == "load.tuning_capacitance" and not (value and math.isfinite(value)):
+        value = 0.0
+    params[i] = float(value)
+    return True
