@@ -19,12 +19,67 @@ import numpy as np
 from numba import njit
 
 from ..physics.correlations import matrix_nusselt, tube_nusselt
-from .parameters import (  # noqa: F401  (indices are compile-time constants)
-    AD, AP, AR, CDM, CH, CK, CMAT, CP, CPM, CTUNE, DBH, DGS, F_ADIABATIC, F_BOUNCE, F_GAS,
-    F_GAS_SPRING, F_HEAT_TRANSFER, F_LOAD, F_PRESSURE_DROP, GAMMA, KAH, KAK, KAR, KDM, KEMF,
-    KPM, LCOIL, LD, LKIND, LND, LNS, LS, METHOD, MD, MP, MR, MUD, MUP, NB, NGS, NUA, NUB,
-    ORDER, PM, POR, PR, PSILM, PSITR, RCOIL, REH, REK, RER, RLOAD,
-    VB, VC0, VE0, VGS, VH, VK, VR,
+from .parameters import (
+    AD,
+    AP,
+    AR,
+    CDM,
+    CH,
+    CK,
+    CMAT,
+    CP,
+    CPM,
+    CTUNE,
+    DBH,
+    DGS,
+    F_ADIABATIC,
+    F_BOUNCE,
+    F_GAS,
+    F_GAS_SPRING,
+    F_HEAT_TRANSFER,
+    F_LOAD,
+    F_PRESSURE_DROP,
+    GAMMA,
+    KAH,
+    KAK,
+    KAR,
+    KDM,
+    KEMF,
+    KPM,
+    LCOIL,
+    LD,
+    LKIND,
+    LND,
+    LNS,
+    LS,
+    MD,
+    METHOD,
+    MP,
+    MR,
+    MUD,
+    MUP,
+    NB,
+    NGS,
+    NUA,
+    NUB,
+    ORDER,
+    PM,
+    POR,
+    PR,
+    PSILM,
+    PSITR,
+    RCOIL,
+    REH,
+    REK,
+    RER,
+    RLOAD,
+    VB,
+    VC0,
+    VE0,
+    VGS,
+    VH,
+    VK,
+    VR,
 )
 
 OUT_NAMES = (
@@ -36,7 +91,7 @@ OUT_NAMES = (
     "eps_h", "eps_k", "m_dot_max", "W_dis_tr",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
-O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))
+O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
 NOUT = len(OUT_NAMES)
 NQ = 64  # quadrature points over a cycle: exact for trigonometric polynomials of degree < 64
 _T = 2.0 * np.pi * np.arange(NQ) / NQ
@@ -136,25 +191,31 @@ def pressure_series(a: float, gamma: float, order: int) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
-def pressure_exact(w: float, a: float, gamma: float) -> float:
+def pressure_exact(w: float, a: float, gamma: float, taylor: np.ndarray) -> float:
     """Reduced pressure ``x = p/p0`` of the working gas at ``w = u / S_s0``.
 
     Working spaces of reduced volume ``S_s = S_s0 (1 + w)`` (adiabatic, gas at
     ``T = T_bar (p/p0)^((gamma-1)/gamma)``) and dead spaces ``S_d`` (isothermal),
     ``a = S_s0/(S_s0 + S_d)``. Mass conservation reads ``a (1+w) x^(1/gamma) +
     (1-a) x = 1``; for ``gamma = 1`` (isothermal) ``x = 1/(1 + a w)`` (Schmidt).
+    Newton from the Taylor polynomial ``taylor`` (coefficients of :func:`pressure_series`).
     """
-    x = 1.0 / (1.0 + a * w)
     if abs(gamma - 1.0) < 1e-14:
-        return x
+        return 1.0 / (1.0 + a * w)
+    x = 0.0
+    for m in range(taylor.size - 1, -1, -1):
+        x = x * w + taylor[m]
+    if abs(w) < 0.01 and taylor.size > 8:
+        return x  # Taylor remainder < 1e-18
+    if not x > 0.0 or abs(w) > 0.5:
+        x = 1.0 / (1.0 + a * w)
     g = 1.0 / gamma
-    for _ in range(30):
+    for _ in range(40):
         xg = x**g
         f = a * (1.0 + w) * xg + (1.0 - a) * x - 1.0
-        df = a * (1.0 + w) * g * xg / x + (1.0 - a)
-        dx = f / df
+        dx = f / (a * (1.0 + w) * g * xg / x + (1.0 - a))
         x -= dx
-        if abs(dx) < 1e-15 * x:
+        if abs(dx) < 1e-13 * x:
             break
     return x
 
@@ -169,7 +230,7 @@ def gas_b_a(a: float, gamma: float, kp: float, kd: float, s0: float, yp: float, 
     taken on ``d(V_c + V_e) = A_p dy_p + A_r dy_d`` (Eq. 7).
     """
     ct, st = math.cos(theta), math.sin(theta)
-    coeffs = pressure_series(a, gamma, order if series else 1)
+    coeffs = pressure_series(a, gamma, order if series else 8)
     x1 = coeffs[1]
     num, den, mean, scale_w, scale_v = 0.0, 0.0, 0.0, 0.0, 0.0
     for j in range(NQ):
@@ -188,7 +249,7 @@ def gas_b_a(a: float, gamma: float, kp: float, kd: float, s0: float, yp: float, 
                 else:
                     mean += coeffs[m] * wm
         else:
-            x = pressure_exact(w, a, gamma)
+            x = pressure_exact(w, a, gamma, coeffs)
             num += (x - 1.0 - x1 * w) * dv
             mean += x - 1.0
     if abs(den) <= 1e-9 * scale_w * scale_v * NQ or scale_w == 0.0:
@@ -306,9 +367,19 @@ def _springs(par, yp, yd, series, order, out):
     xi_b = par[AP] * yp / par[VB] if par[VB] > 0 else 0.0
     on_gs, on_b = par[F_GAS_SPRING] == 1.0, par[F_BOUNCE] == 1.0
     out[O.b_gs] = spring_b(xi_gs, par[NGS], series, order) if on_gs else 1.0
-    out[O.a_gs] = spring_a(xi_gs, par[NGS], series, order) if on_gs else 1.0
     out[O.b_b] = spring_b(xi_b, par[NB], series, order) if on_b else 1.0
-    out[O.a_b] = spring_a(xi_b, par[NB], series, order) if on_b else 1.0
+    out[O.a_gs] = out[O.a_b] = 1.0  # mean-pressure factors: see spring_means
+
+
+@njit(cache=True, error_model="numpy")
+def spring_means(par, out):
+    """``a_gs``, ``a_b`` (Eq. 16) at the state in ``out``: diagnostics only, since equal
+    mean pressures are assumed on both sides of each body (Eqs. 23-24)."""
+    series, order = par[METHOD] == 1.0, int(par[ORDER])
+    if par[F_GAS_SPRING] == 1.0 and par[VGS] > 0:
+        out[O.a_gs] = spring_a(par[AR] * out[O.Yd] / par[VGS], par[NGS], series, order)
+    if par[F_BOUNCE] == 1.0 and par[VB] > 0:
+        out[O.a_b] = spring_a(par[AP] * out[O.Yp] / par[VB], par[NB], series, order)
 
 
 @njit(cache=True, error_model="numpy")
@@ -431,7 +502,7 @@ def _heat(par, omega, twh, twk, out):
 
 @njit(cache=True, error_model="numpy")
 def _conductance(ua: float, capacity_rate: float) -> tuple:
-    """``Q = G (T_source - T_gas)``: ``G = eps C``, ``eps = 1 - exp(-UA/C)``; ``G = UA`` if C = 0."""
+    """Heat conductance: ``G = eps C``, ``eps = 1 - exp(-UA/C)``; ``G = UA`` if C = 0."""
     if capacity_rate <= 0.0:
         return ua, math.nan
     eps = 1.0 - math.exp(-ua / capacity_rate)

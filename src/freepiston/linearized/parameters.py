@@ -36,7 +36,13 @@ _NAMES = (
     *(f"F_{name.upper()}" for name in ELEMENT_NAMES), "METHOD", "ORDER",
 )
 INDEX = {name: i for i, name in enumerate(_NAMES)}
-globals().update(INDEX)
+(
+    AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
+    GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, LKIND, LS, LNS, LD,
+    LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA, NUB,
+    CMAT, PR, F_GAS, F_GAS_SPRING, F_BOUNCE, F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
+    F_HEAT_TRANSFER, METHOD, ORDER,
+) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
 METHODS = ("quadrature", "series")
@@ -83,7 +89,8 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[[KPM, KDM, CPM, CDM]] = pis.spring_stiffness, dis.spring_stiffness, pis.damping, dis.damping
     p[[LIMP, LIMD]] = pis.stroke_limit, dis.stroke_limit
     p[MR] = charge_mass(engine) * gas.gas_constant
-    p[[VE0, VC0]] = engine.expansion_space.clearance_volume, engine.compression_space.clearance_volume
+    p[[VE0, VC0]] = (engine.expansion_space.clearance_volume,
+                    engine.compression_space.clearance_volume)
     p[[VH, VR, VK]] = engine.heater.volume, engine.regenerator.volume, engine.cooler.volume
     p[[GAMMA, RGAS, CP]] = gas.gamma, gas.gas_constant, gas.cp
     p[[THS, TKS]] = source_temperature(engine.heater), source_temperature(engine.cooler)

@@ -1,0 +1,13 @@
+"""Nonlinear time-domain solver: the energy-state lumped-volume (nodal) model, seed 001.
+
+``simulate(engine, NodalOptions(...))`` integrates the nodal model (compiled DOPRI5)
+cycle by cycle until periodic steady state, a collision or a stall, and returns a
+:class:`NodalResult`. The equations are listed in ``docs/nodal.md``.
+"""
+
+from .cycles import CycleSummary
+from .model import NodalModel, NodalOptions, build_model
+from .results import NodalResult
+from .solver import simulate
+
+__all__ = ["CycleSummary", "NodalModel", "NodalOptions", "NodalResult", "build_model", "simulate"]

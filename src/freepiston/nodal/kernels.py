@@ -24,7 +24,7 @@ from .layout import (
     S_ALT_LC, S_ALT_R, S_ALT_RC, S_AD, S_AP, S_AR, S_B, S_CASING_FREE, S_CDD, S_CMD, S_CP,
     S_CPD, S_CV, S_FLUID_C_H, S_FLUID_C_K, S_FLUID_TIN_H, S_FLUID_TIN_K, S_KD, S_KM, S_KP,
     S_LD_D, S_LD_ND, S_LD_NS, S_LD_S, S_LIM_D, S_LIM_P, S_LOAD_KIND, S_MC, S_MD, S_MODE, S_MP,
-    S_NB, S_NGS, S_OMEGA, S_PB0, S_PDRIVE, S_PGS0, S_PHI, S_PR, S_R, S_SUTH_S, S_SUTH_T0,
+    S_NB, S_NGS, S_OMEGA, S_PB0, S_PDRIVE, S_PGS0, S_PHI, S_PR, S_R, S_RE_LAM, S_SUTH_S, S_SUTH_T0,
     S_THERMAL, S_VB0, S_VGS0, S_VISC_A, S_VISC_B, S_VISC_KIND, S_XD, S_XP, THERMAL_ISOTHERMAL,
     WALL_FIXED, WALL_FLUID, WALL_MATRIX,
 )
@@ -35,28 +35,29 @@ tube_nusselt = njit(**JIT)(correlations.tube_nusselt)
 matrix_nusselt = njit(**JIT)(correlations.matrix_nusselt)
 
 # work-array rows
-W_P, W_RHO, W_T, W_DV, W_H, W_MU, W_HA, W_Q, W_DM, W_E = range(10)
-NWORK = 10
+W_P, W_RHO, W_T, W_DV, W_H, W_MU, W_HA, W_Q, W_DM, W_E, W_LNT = range(11)
+NWORK = 11
 
 # integrator status codes
 ST_CYCLE, ST_COLLISION, ST_TIMEOUT, ST_FAIL, ST_MAXSTEPS = range(5)
 
 
 @njit(**JIT)
-def viscosity(temperature, scal):
+def viscosity(temperature, log_t, scal):
     """Dynamic viscosity: helium power law (kind 0) or Sutherland's law (see physics/gas.py)."""
     if scal[S_VISC_KIND] == 0.0:
-        return scal[S_VISC_A] * temperature ** scal[S_VISC_B]
+        return scal[S_VISC_A] * math.exp(scal[S_VISC_B] * log_t)
     t0, s = scal[S_SUTH_T0], scal[S_SUTH_S]
     return scal[S_VISC_A] * (temperature / t0) ** 1.5 * (t0 + s) / (temperature + s)
 
 
 @njit(**JIT)
-def conductivity(temperature, pressure, mu, scal):
+def conductivity(log_t, pressure, mu, scal):
     """Thermal conductivity: Petersen's helium law (kind 0), else ``mu c_p / Pr``."""
     if scal[S_VISC_KIND] == 0.0:
         p_bar = pressure * 1e-5
-        return 2.682e-3 * (1.0 + 1.123e-3 * p_bar) * temperature ** (0.71 * (1.0 - 2e-4 * p_bar))
+        exponent = 0.71 * (1.0 - 2e-4 * p_bar)
+        return 2.682e-3 * (1.0 + 1.123e-3 * p_bar) * math.exp(exponent * log_t)
     return mu * scal[S_CP] / scal[S_PR]
 
 
@@ -95,7 +96,11 @@ def gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
         wk[W_T, i] = temp
         wk[W_DV, i] = cell[C_DVP, i] * vp + cell[C_DVD, i] * vd
         wk[W_H, i] = cv * temp + p / rho
-        wk[W_MU, i] = viscosity(temp, scal) if cell[C_HT, i] != HT_NONE else 0.0
+        if cell[C_HT, i] != HT_NONE:
+            wk[W_LNT, i] = math.log(temp)
+            wk[W_MU, i] = viscosity(temp, wk[W_LNT, i], scal)
+        else:
+            wk[W_MU, i] = 0.0
         wk[W_DM, i] = 0.0
         wk[W_E, i] = 0.0
     return True
@@ -140,10 +145,11 @@ def film_conductances(y, scal, cell, ip, wk):
         mu = wk[W_MU, i]
         re = 0.5 * (m_in + m_out) * cell[C_DH, i] / (cell[C_AFLOW, i] * mu)
         if kind == HT_TUBE:
-            nu = tube_nusselt(re, pr)
+            # below Re_lam the laminar 3.66 governs: skip the power law (same value)
+            nu = 3.66 if re < scal[S_RE_LAM] else tube_nusselt(re, pr)
         else:
             nu = matrix_nusselt(re, pr, 1.0, cell[C_NUA, i], 0.0) * cell[C_NUB, i]
-        k = conductivity(wk[W_T, i], wk[W_P, i], mu, scal)
+        k = conductivity(wk[W_LNT, i], wk[W_P, i], mu, scal)
         wk[W_HA, i] = cell[C_HTMULT, i] * nu * k / cell[C_DH, i] * cell[C_AW, i]
 
 
@@ -312,6 +318,7 @@ A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212
 A61, A62, A63, A64, A65 = (9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0,
                            -5103.0 / 18656.0)
 B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+PI_BETA = 0.08
 E1, E3, E4, E5, E6, E7 = (71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0,
                           22.0 / 525.0, -1.0 / 40.0)
 
@@ -362,29 +369,38 @@ def error_norm(y, ynew, errv, nphys, rtol, atol):
     return err
 
 
-@njit(**JIT)
-def hermite(theta, h, y0, f0, y1, f1, i):
-    """Cubic Hermite interpolant of component ``i`` at ``t0 + theta h``."""
-    t2 = theta * theta
-    t3 = t2 * theta
-    return ((2 * t3 - 3 * t2 + 1) * y0[i] + (t3 - 2 * t2 + theta) * h * f0[i]
-            + (-2 * t3 + 3 * t2) * y1[i] + (t3 - t2) * h * f1[i])
+D1, D3, D4, D5, D6, D7 = (-12715105075.0 / 11282082432.0, 87487479700.0 / 32700410799.0,
+                          -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0,
+                          -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0)
 
 
 @njit(**JIT)
-def hermite_all(theta, h, y0, f0, y1, f1, out):
+def dense(theta, h, y0, f0, y1, k, i):
+    """DOPRI5 continuous extension (Hairer's CONTD5, 4th order) of component ``i`` at
+    ``t0 + theta h``; ``f0`` is the first stage, ``k[2..5]`` the inner stages, ``k[0]`` the
+    derivative at the step end."""
+    r2 = y1[i] - y0[i]
+    r3 = h * f0[i] - r2
+    r4 = r2 - h * k[0, i] - r3
+    r5 = h * (D1 * f0[i] + D3 * k[2, i] + D4 * k[3, i] + D5 * k[4, i] + D6 * k[5, i]
+              + D7 * k[0, i])
+    return y0[i] + theta * (r2 + (1.0 - theta) * (r3 + theta * (r4 + (1.0 - theta) * r5)))
+
+
+@njit(**JIT)
+def dense_all(theta, h, y0, f0, y1, k, out):
     for i in range(y0.shape[0]):
-        out[i] = hermite(theta, h, y0, f0, y1, f1, i)
+        out[i] = dense(theta, h, y0, f0, y1, k, i)
 
 
 @njit(**JIT)
-def hermite_root(h, y0, f0, y1, f1, i, level):
-    """``theta`` in [0, 1] where component ``i`` crosses ``level`` (bisection on the cubic)."""
+def dense_root(h, y0, f0, y1, k, i, level):
+    """``theta`` in [0, 1] where component ``i`` crosses ``level`` (bisection on the interpolant)."""
     lo, hi = 0.0, 1.0
-    g_lo = hermite(0.0, h, y0, f0, y1, f1, i) - level
+    g_lo = y0[i] - level
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        g = hermite(mid, h, y0, f0, y1, f1, i) - level
+        g = dense(mid, h, y0, f0, y1, k, i) - level
         if (g > 0.0) == (g_lo > 0.0):
             lo, g_lo = mid, g
         else:
@@ -393,14 +409,14 @@ def hermite_root(h, y0, f0, y1, f1, i, level):
 
 
 @njit(**JIT)
-def collision_check(h, y0, f0, y1, f1, ip, scal, info):
+def collision_check(h, y0, f0, y1, k, ip, scal, info):
     """Earliest stroke-limit crossing in the step: ``theta`` (or 2.0 if none); fills ``info``."""
     ome = ip[I_OMECH]
     best = 2.0
     for body, idx, lim in ((0.0, ome + M_YP, scal[S_LIM_P]), (1.0, ome + M_YD, scal[S_LIM_D])):
         if lim > 0.0 and abs(y1[idx]) >= lim:
             level = lim if y1[idx] > 0.0 else -lim
-            theta = hermite_root(h, y0, f0, y1, f1, idx, level) if abs(y0[idx]) < lim else 0.0
+            theta = dense_root(h, y0, f0, y1, k, idx, level) if abs(y0[idx]) < lim else 0.0
             if theta < best:
                 best = theta
                 info[0] = body
@@ -409,14 +425,14 @@ def collision_check(h, y0, f0, y1, f1, ip, scal, info):
 
 
 @njit(**JIT)
-def store_samples(t, h, theta_end, y0, f0, y1, f1, t_samp0, dt_samp, samp, nsamp, ts_out):
+def store_samples(t, h, theta_end, y0, f0, y1, k, t_samp0, dt_samp, samp, nsamp, ts_out):
     """Dense output at ``t_samp0 + k dt`` inside ``(t, t + theta_end h]``; returns the new count."""
     while nsamp < samp.shape[0]:
         ts = t_samp0 + nsamp * dt_samp
         theta = (ts - t) / h
         if theta > theta_end:
             break
-        hermite_all(max(theta, 0.0), h, y0, f0, y1, f1, samp[nsamp])
+        dense_all(max(theta, 0.0), h, y0, f0, y1, k, samp[nsamp])
         ts_out[nsamp] = ts
         nsamp += 1
     return nsamp
@@ -425,7 +441,7 @@ def store_samples(t, h, theta_end, y0, f0, y1, f1, t_samp0, dt_samp, samp, nsamp
 @njit(**JIT)
 def advance(y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing, arm_level,
             t_samp0, dt_samp, samp, ts_out, max_steps, ycross, info):
-    """Integrate to the end of one cycle (or an event) with DOPRI5 and cubic dense output.
+    """Integrate to the end of one cycle (or an event) with DOPRI5 and its dense output.
 
     ``by_crossing`` false: the cycle ends at ``t_end`` exactly (prescribed period). True:
     it ends at the first downward zero crossing of the displacer velocity (top dead
@@ -442,6 +458,7 @@ def advance(y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing, arm_l
     wk = np.empty((NWORK, ip[I_N]))
     rhs(t, y, scal, cell, ip, k[0], wk)
     armed = False
+    err_old = 1e-4
     nsamp = 0
     steps = 0
     rejected = 0
@@ -470,26 +487,29 @@ def advance(y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing, arm_l
         k[0, :] = k[6]
         t_old = t
         t = t_old + hstep
-        fac = 5.0 if err < 1e-10 else min(5.0, max(0.2, 0.9 * err ** -0.2))
+        # PI step control (Hairer & Wanner's DOPRI5: beta = 0.08 suits stability-bound steps)
+        err = max(err, 1e-10)
+        fac = min(5.0, max(0.2, 0.9 * err ** (-0.2 + 0.75 * PI_BETA) * err_old**PI_BETA))
+        err_old = max(err, 1e-4)
         h = hstep * fac if not last else max(h, hstep * fac)
-        theta = collision_check(hstep, y0, f0, y, k[0], ip, scal, info)
+        theta = collision_check(hstep, y0, f0, y, k, ip, scal, info)
         if theta <= 1.0:
-            hermite_all(theta, hstep, y0, f0, y, k[0], ycross)
+            dense_all(theta, hstep, y0, f0, y, k, ycross)
             info[2] = t_old + theta * hstep
-            nsamp = store_samples(t_old, hstep, theta, y0, f0, y, k[0], t_samp0, dt_samp, samp,
+            nsamp = store_samples(t_old, hstep, theta, y0, f0, y, k, t_samp0, dt_samp, samp,
                                   nsamp, ts_out)
             info[3], info[4] = steps, rejected
             return ST_COLLISION, t, h, info[2], nsamp
         if by_crossing:
             armed = armed or y[ivd] < -arm_level
             if armed and y0[ivd] > 0.0 and y[ivd] <= 0.0:
-                theta = hermite_root(hstep, y0, f0, y, k[0], ivd, 0.0)
-                hermite_all(theta, hstep, y0, f0, y, k[0], ycross)
-                nsamp = store_samples(t_old, hstep, theta, y0, f0, y, k[0], t_samp0, dt_samp,
+                theta = dense_root(hstep, y0, f0, y, k, ivd, 0.0)
+                dense_all(theta, hstep, y0, f0, y, k, ycross)
+                nsamp = store_samples(t_old, hstep, theta, y0, f0, y, k, t_samp0, dt_samp,
                                       samp, nsamp, ts_out)
                 info[3], info[4] = steps, rejected
                 return ST_CYCLE, t, h, t_old + theta * hstep, nsamp
-        nsamp = store_samples(t_old, hstep, 1.0, y0, f0, y, k[0], t_samp0, dt_samp, samp, nsamp,
+        nsamp = store_samples(t_old, hstep, 1.0, y0, f0, y, k, t_samp0, dt_samp, samp, nsamp,
                               ts_out)
         if last:
             ycross[:] = y

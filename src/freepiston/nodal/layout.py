@@ -44,9 +44,9 @@ LOAD_ALTERNATOR = 1
     S_ALT_K, S_ALT_RC, S_ALT_LC, S_ALT_R, S_ALT_INVC,
     S_MODE, S_OMEGA, S_XP, S_XD, S_PHI, S_PDRIVE, S_THERMAL,
     S_FLUID_TIN_H, S_FLUID_C_H, S_FLUID_TIN_K, S_FLUID_C_K,
-    S_LIM_P, S_LIM_D,
+    S_LIM_P, S_LIM_D, S_RE_LAM,
     NSCAL,
-) = range(53)
+) = range(54)
 
 # --- per-cell rows ---------------------------------------------------------------
 (

@@ -90,6 +90,10 @@ class NodalModel:
         return int(self.ip[L.I_N])
 
     @property
+    def mode_is_prescribed(self) -> bool:
+        return self.options.mode != "free"
+
+    @property
     def n_physical(self) -> int:
         """Number of physical states (the state vector a one-period map acts on)."""
         return int(self.ip[L.I_NPHYS])
@@ -296,6 +300,8 @@ def _load_scalars(scal: np.ndarray, engine: Engine) -> None:
 def _gas_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties, b: float) -> None:
     scal[L.S_R], scal[L.S_CV], scal[L.S_CP], scal[L.S_B] = gas.gas_constant, gas.cv, gas.cp, b
     scal[L.S_PR] = gas.prandtl
+    # Reynolds number below which Dittus-Boelter is under the laminar 3.66 (kernel shortcut)
+    scal[L.S_RE_LAM] = 0.999 * (3.66 / (0.023 * gas.prandtl**0.4)) ** 1.25
     if gas.name == "helium":
         scal[L.S_VISC_KIND], scal[L.S_VISC_A], scal[L.S_VISC_B] = 0.0, 3.674e-7, 0.7
     else:

@@ -1,0 +1,70 @@
+"""Speed of the linearized solver: one operating point, and a 1000-point load sweep.
+
+    python benchmarks/linearized.py [--engine re1000] [--elements all] [--json]
+
+``point_ms``: one steady state from scratch (linear mode, amplitude bracketing, solve),
+best of several repeats; ``sweep_1000_s``: 1000 load values, warm-started along the
+branch. Compilation happens once beforehand and is not counted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from freepiston import load_engine
+from freepiston.linearized.solver import machine, solve_machine, sweep
+
+
+def load_path(engine) -> str:
+    return "load.resistance" if engine.load.kind == "alternator" else "load.damping"
+
+
+def bench_point(engine, elements: str, repeats: int = 50) -> float:
+    m = machine(engine, elements)
+    solve_machine(m)  # compile
+    best = float("inf")
+    for _ in range(5):
+        start = time.perf_counter()
+        for _ in range(repeats):
+            result = solve_machine(m)
+        best = min(best, (time.perf_counter() - start) / repeats)
+    assert result.status in ("ok", "collision", "stall"), result.message
+    return best * 1e3
+
+
+def bench_sweep(engine, elements: str, n: int = 1000) -> tuple[float, dict]:
+    path = load_path(engine)
+    base = getattr(engine.load, path.split(".")[1])
+    values = base * np.linspace(0.8, 1.6, n)
+    sweep(engine, path, values[:5], elements)  # compile
+    start = time.perf_counter()
+    s = sweep(engine, path, values, elements)
+    elapsed = time.perf_counter() - start
+    counts = {status: s.status.count(status) for status in set(s.status)}
+    return elapsed, counts
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--engine", default="re1000")
+    parser.add_argument("--elements", default="all")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    engine = load_engine(args.engine)
+    point_ms = bench_point(engine, args.elements)
+    sweep_s, counts = bench_sweep(engine, args.elements)
+    data = {"engine": args.engine, "elements": args.elements, "point_ms": point_ms,
+            "sweep_1000_s": sweep_s, "sweep_statuses": counts}
+    if args.json:
+        print(json.dumps(data, indent=2))
+    else:
+        print(f"{args.engine} ({args.elements}): one point {point_ms:.3f} ms, "
+              f"1000-point sweep of {load_path(engine)} {sweep_s:.3f} s  {counts}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,205 @@
+"""The one adapter between the limit-cycle code and the nodal package.
+
+Everything the shooting, Floquet and continuation modules need from
+:mod:`freepiston.nodal` (model assembly, state layout, the adaptive free run) is
+reached through this module, so that a change of the nodal API is absorbed here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..engine.model import Engine
+from ..errors import EngineInputError
+from ..nodal import kernels
+from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
+from ..nodal.cycles import CycleSummary, summarize
+from ..nodal.model import NodalModel, NodalOptions, build_model
+
+# status codes of the adaptive loop (kernels.advance)
+ADV_CYCLE, ADV_COLLISION, ADV_TIMEOUT = kernels.ST_CYCLE, kernels.ST_COLLISION, kernels.ST_TIMEOUT
+ACCUMULATORS = dict(zip(L.ACC_NAMES, range(L.NACC), strict=True))
+
+
+@dataclass
+class NodalSystem:
+    """A free-mode nodal model with the index sets the limit-cycle solver uses.
+
+    ``active``: indices of the physical states that evolve (states with an
+    identically zero derivative, such as the casing of a fixed engine or the
+    circuit of a dashpot load, are left out of the map). ``scale``: nominal size
+    of every state. ``mass``: positions, within ``active``, of the cell masses.
+    """
+
+    model: NodalModel
+    active: np.ndarray
+    scale: np.ndarray
+    mass: np.ndarray
+    i_yp: int
+    i_vp: int
+    i_yd: int
+    i_vd: int
+    i_acc: int
+    n_physical: int
+    charge_mass: float
+    piston_limit: float
+    displacer_limit: float
+
+    @property
+    def scal(self) -> np.ndarray:
+        return self.model.scal
+
+    @property
+    def cell(self) -> np.ndarray:
+        return self.model.cell
+
+    @property
+    def ip(self) -> np.ndarray:
+        return self.model.ip
+
+    @property
+    def y_initial(self) -> np.ndarray:
+        return self.model.y0.copy()
+
+    @property
+    def frequency_estimate(self) -> float:
+        return float(self.model.frequency_estimate)
+
+    def position(self, full_index: int) -> int:
+        """Position of a full-state index within ``active``."""
+        return int(np.flatnonzero(self.active == full_index)[0])
+
+    def names(self) -> list[str]:
+        return [self.model.state_names[i] for i in self.active]
+
+    def derivative(self, y: np.ndarray) -> np.ndarray:
+        """``dy/dt`` of the full state (free mode is autonomous: t = 0)."""
+        return kernels.rhs_into(0.0, np.ascontiguousarray(y, dtype=float), self.scal, self.cell,
+                                self.ip)
+
+    def tolerances(self) -> tuple[float, np.ndarray]:
+        return self.model.tolerances()
+
+    def accumulator(self, y_end: np.ndarray, name: str) -> float:
+        return float(y_end[self.i_acc + ACCUMULATORS[name]])
+
+
+def _active_states(model: NodalModel) -> np.ndarray:
+    ip, scal = model.ip, model.scal
+    n, nr = int(ip[L.I_N]), int(ip[L.I_NR])
+    om, ou, of, ot = (int(ip[k]) for k in (L.I_OM, L.I_OU, L.I_OF, L.I_OT))
+    ome, oa = int(ip[L.I_OMECH]), int(ip[L.I_OALT])
+    isothermal = scal[L.S_THERMAL] == L.THERMAL_ISOTHERMAL
+    idx = list(range(om, om + n)) + list(range(of, of + n - 1))
+    if not isothermal:
+        idx += list(range(ou, ou + n)) + list(range(ot, ot + nr))
+    idx += [ome + L.M_YP, ome + L.M_VP, ome + L.M_YD, ome + L.M_VD]
+    if scal[L.S_CASING_FREE] > 0.0:
+        idx += [ome + L.M_XC, ome + L.M_VC]
+    if scal[L.S_LOAD_KIND] == L.LOAD_ALTERNATOR:
+        if scal[L.S_ALT_LC] > 0.0:
+            idx.append(oa)
+        if scal[L.S_ALT_INVC] > 0.0:
+            idx.append(oa + 1)
+    return np.array(sorted(idx), dtype=np.int64)
+
+
+def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None] = (None,) * 3,
+                 rtol: float | None = None) -> NodalSystem:
+    """Free-mode nodal model of ``engine`` with ``(heater, regenerator, cooler)`` cells."""
+    if not isinstance(engine, Engine):
+        raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
+    nh, nr, nk = cells
+    model = build_model(engine, NodalOptions(mode="free", heater_cells=nh, regenerator_cells=nr,
+                                             cooler_cells=nk, rtol=rtol))
+    ip = model.ip
+    active = _active_states(model)
+    om, n, ome = int(ip[L.I_OM]), int(ip[L.I_N]), int(ip[L.I_OMECH])
+    mass = np.array([int(np.flatnonzero(active == om + i)[0]) for i in range(n)], dtype=np.int64)
+    return NodalSystem(
+        model=model, active=active, scale=np.asarray(model.scale, dtype=float), mass=mass,
+        i_yp=ome + L.M_YP, i_vp=ome + L.M_VP, i_yd=ome + L.M_YD, i_vd=ome + L.M_VD,
+        i_acc=int(ip[L.I_OACC]), n_physical=int(ip[L.I_NPHYS]),
+        charge_mass=float(model.charge_mass),
+        piston_limit=float(engine.piston.stroke_limit),
+        displacer_limit=float(engine.displacer.stroke_limit),
+    )
+
+
+@dataclass
+class Cycle:
+    """One cycle of the adaptive free run, section at top dead centre of the displacer."""
+
+    status: int
+    period: float
+    state: np.ndarray  # full state at the section (accumulators: integrals of the cycle)
+    t: float
+
+
+class FreeRun:
+    """Adaptive (DOPRI5) free run of the nodal model, cycle by cycle.
+
+    Each call of :meth:`cycle` integrates to the next downward zero crossing of the
+    displacer velocity (``v_d`` from + to -: the displacer at its top position). The
+    cycle integrals are never reset, so differences between crossings are exact.
+    With ``samples > 0`` the cycle is also sampled (dense output) at ``samples``
+    uniform times per previous period, for :func:`summarize_run_cycle`.
+    """
+
+    def __init__(self, system: NodalSystem, y_start: np.ndarray | None = None,
+                 samples: int = 0):
+        self.system = system
+        self.y = system.y_initial if y_start is None else np.array(y_start, dtype=float)
+        self.y[system.i_acc:] = 0.0
+        self.t = 0.0
+        self.h = 1e-3 / (2.0 * math.pi * system.frequency_estimate)
+        self.period = 1.0 / system.frequency_estimate
+        self.last: Cycle | None = None
+        self.rtol, self.atol = system.tolerances()
+        ny = self.y.shape[0]
+        self._samples = np.empty((3 * samples + 8 if samples else 0, ny))
+        self._times = np.empty(self._samples.shape[0])
+        self.n_samples = samples
+        self.sampled = 0
+        self._ycross = np.empty(ny)
+        self._info = np.zeros(5)
+
+    def cycle(self, timeout_periods: float = 20.0) -> Cycle:
+        s = self.system
+        t0 = self.t
+        dt = self.period / max(self.n_samples, 1)
+        status, self.t, self.h, t_cross, self.sampled = kernels.advance(
+            self.y, self.t, self.h, s.scal, s.cell, s.ip, self.rtol, self.atol,
+            self.t + timeout_periods * self.period, 0.05 * self.period, True, 1e-9, t0, dt,
+            self._samples, self._times, 10**8, self._ycross, self._info)
+        period = t_cross - self.last.t if self.last is not None else math.nan
+        if math.isfinite(period) and status == ADV_CYCLE:
+            self.period = period
+        self.last = Cycle(int(status), period, self._ycross.copy(), t_cross)
+        return self.last
+
+    def samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """Times and states sampled during the last cycle (inside it)."""
+        n = self.sampled
+        return self._times[:n].copy(), self._samples[:n].copy()
+
+
+def summarize_run_cycle(system: NodalSystem, start: Cycle, end: Cycle, ts: np.ndarray,
+                        ys: np.ndarray) -> CycleSummary:
+    """The nodal package's summary of a free-run cycle between two section crossings."""
+    inside = (ts > start.t) & (ts < end.t)
+    return summarize(system.model, 1, start.t, end.t, start.state, end.state, ts[inside],
+                     ys[inside])
+
+
+def summarize_cycle(system: NodalSystem, period: float, traj: np.ndarray) -> CycleSummary:
+    """The nodal package's cycle summary of one period sampled at uniform steps.
+
+    ``traj``: states at ``t = k T / N``, ``k = 0..N`` (row 0: accumulators zero).
+    """
+    n = traj.shape[0] - 1
+    ts = np.linspace(0.0, period, n + 1)
+    return summarize(system.model, 1, 0.0, period, traj[0], traj[-1], ts[1:-1], traj[1:-1])

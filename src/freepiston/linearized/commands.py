@@ -1,0 +1,122 @@
+"""CLI of the linearized solver: ``steady``, ``design`` and ``critical``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..cli import add_engine_arguments, engine_from_args, print_json
+from ..errors import EngineInputError
+from ..units import parse_quantity
+from .elements import ELEMENT_NAMES, parse_elements
+from .parameters import METHODS
+from .results import LinearizedResult
+
+ELEMENTS_HELP = ("stabilizing elements: all, none (the seed's linear case) or a comma list of "
+                 + ",".join(ELEMENT_NAMES))
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("steady", help="periodic steady state and powers",
+                              description="Steady oscillation, powers and efficiency by "
+                              "equivalent linearization (seed 000).")
+    _common(p, default_elements="all")
+    p.add_argument("--method", choices=["linearized"], default="linearized",
+                   help="solution method (default linearized)")
+    p.set_defaults(func=run_steady)
+
+    p = subparsers.add_parser("design", help="load for a given power and frequency",
+                              description="Design mode: solve the load and one more field "
+                              "for a useful power and frequency; checks restriction (27).")
+    _common(p, default_elements="all")
+    p.add_argument("--power", required=True, help='useful power, e.g. "12.5 kW"')
+    p.add_argument("--frequency", required=True, help='frequency, e.g. "105 Hz"')
+    p.add_argument("--unknowns", default=None,
+                   help="two dotted fields, comma separated (default: the load field "
+                   "[load.resistance or load.damping] and piston.mass)")
+    p.add_argument("--basis", choices=["useful", "electric"], default="useful",
+                   help="power at the piston (Eq. 41) or delivered to the load resistance")
+    p.set_defaults(func=run_design)
+
+    p = subparsers.add_parser("critical", help="critical value of a parameter (linear case)",
+                              description="Value of a field where the dominant eigenvalue of "
+                              "the linear machine crosses the imaginary axis.")
+    _common(p, default_elements="none")
+    p.add_argument("--param", required=True, help="dotted field, e.g. load.resistance")
+    p.set_defaults(func=run_critical)
+
+
+def _common(p: argparse.ArgumentParser, default_elements: str) -> None:
+    add_engine_arguments(p)
+    p.add_argument("--elements", default=default_elements, help=ELEMENTS_HELP)
+    p.add_argument("--coefficients", choices=METHODS, default="quadrature",
+                   help="a, b coefficients exactly by quadrature (default) or by series")
+    p.add_argument("--order", type=int, default=7, help="series order (default 7)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def run_steady(args: argparse.Namespace) -> int:
+    from .solver import steady
+
+    engine = engine_from_args(args)
+    result = steady(engine, parse_elements(args.elements), args.coefficients, args.order)
+    _print_result(result, args.json)
+    return 0
+
+
+def run_design(args: argparse.Namespace) -> int:
+    from .solver import design
+
+    engine = engine_from_args(args)
+    power = parse_quantity(args.power, "W", "--power")
+    frequency = parse_quantity(args.frequency, "Hz", "--frequency")
+    if power <= 0:
+        raise EngineInputError("--power", args.power, "a positive power")
+    load_field = "load.resistance" if engine.load.kind == "alternator" else "load.damping"
+    unknowns = (tuple(s.strip() for s in args.unknowns.split(","))
+                if args.unknowns else (load_field, "piston.mass"))
+    d = design(engine, power, frequency, unknowns, parse_elements(args.elements), args.basis,
+               args.coefficients, args.order)
+    if args.json:
+        print_json(d.to_dict())
+    else:
+        for path, value in d.values.items():
+            print(f"{path:<28} {value:.6g}")
+        print(f"restriction (27): {'holds' if d.result.hurwitz_ok else 'VIOLATED'}")
+        _print_result(d.result, False)
+    return 0
+
+
+def run_critical(args: argparse.Namespace) -> int:
+    from .solver import critical
+
+    engine = engine_from_args(args)
+    c = critical(engine, args.param, parse_elements(args.elements))
+    if args.json:
+        print_json(c.to_dict())
+        return 0
+    print(f"{c.param} critical = {c.value:.8g}  (elements: {c.elements})")
+    print(f"frequency {c.omega / (2 * math.pi):.5g} Hz, X_d/X_p {c.amplitude_ratio:.5g}, "
+          f"phase {math.degrees(c.phase):.4g} deg")
+    for label, (value, eig) in (("below", c.below), ("above", c.above)):
+        print(f"{label} ({value:.6g}): " + ", ".join(f"{z:.5g}" for z in eig))
+    return 0
+
+
+def _print_result(result: LinearizedResult, as_json: bool) -> None:
+    if as_json:
+        print_json(result.to_dict())
+        return
+    d = result.to_dict()
+    print(f"status: {d['status']} ({d['message']})")
+    rows = [("frequency", "frequency_hz", "Hz"), ("piston amplitude", "piston_amplitude_m", "m"),
+            ("displacer amplitude", "displacer_amplitude_m", "m"),
+            ("stroke ratio", "stroke_ratio", ""), ("phase", "phase_deg", "deg"),
+            ("indicated power", "power_indicated_w", "W"), ("useful power", "power_useful_w", "W"),
+            ("dissipated power", "power_dissipated_w", "W"), ("heat in", "heat_in_w", "W"),
+            ("efficiency", "efficiency", ""), ("T_wh", "T_wh_k", "K"), ("T_wk", "T_wk_k", "K"),
+            ("growth rate", "growth_rate_per_s", "1/s")]
+    for label, key, unit in rows:
+        value = d[key]
+        text = "-" if value is None else f"{value:.5g}"
+        print(f"  {label:<22} {text} {unit}")

@@ -1,0 +1,194 @@
+"""Result objects of the linearized solver; ``to_dict`` gives the CLI's JSON keys."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def finite(value: object) -> object:
+    """A JSON-safe value: finite floats kept, NaN/inf -> None (recursively)."""
+    if isinstance(value, dict):
+        return {k: finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [finite(v) for v in value]
+    if isinstance(value, bool | str) or value is None:
+        return value
+    if isinstance(value, complex):
+        return [finite(value.real), finite(value.imag)]
+    number = float(value)
+    return number if math.isfinite(number) else None
+
+
+@dataclass
+class LinearizedResult:
+    """Periodic steady state (or why there is none) of the linearized machine.
+
+    Absolute motions (seed Eqs. 25-26, amplitudes not strokes): ``x_p = X_p sin(wt - phi)``,
+    ``x_d = r X_p sin(wt)``. Relative to the casing (Eqs. 33-34):
+    ``y_d = Y_d sin(wt')``, ``y_p = Y_p sin(wt' - theta)``; the JSON amplitudes,
+    stroke ratio and phase are the relative ones (equal to the absolute ones for a
+    fixed casing). Powers in W (Eqs. 39-42), heats Eqs. (43)-(44).
+    """
+
+    status: str
+    message: str
+    elements: str
+    method: str
+    piston_amplitude_abs: float = 0.0  # X_p
+    amplitude_ratio_abs: float = math.nan  # r
+    phase_abs: float = math.nan  # phi, rad
+    omega: float = math.nan
+    piston_amplitude: float = 0.0  # Y_p
+    displacer_amplitude: float = 0.0  # Y_d
+    phase: float = math.nan  # theta, rad
+    T_wh: float = math.nan
+    T_wk: float = math.nan
+    T_e: float = math.nan
+    T_c: float = math.nan
+    power_expansion: float = 0.0
+    power_compression: float = 0.0
+    power_useful: float = 0.0
+    power_electric: float = 0.0
+    power_dissipated: float = 0.0
+    heat_in: float = 0.0
+    heat_out: float = 0.0
+    regenerator_heat: float = 0.0
+    growth_rate: float = 0.0
+    collision_body: str | None = None
+    hurwitz: tuple[float, float, float, float] = (math.nan,) * 4
+    eigenvalues: list[complex] = field(default_factory=list)
+    coefficients: dict[str, float] = field(default_factory=dict)
+    residual: float = math.nan
+
+    @property
+    def frequency(self) -> float:
+        return self.omega / (2.0 * math.pi)
+
+    @property
+    def stroke_ratio(self) -> float:
+        p = self.piston_amplitude
+        return self.displacer_amplitude / p if p > 0 else math.nan
+
+    @property
+    def power_indicated(self) -> float:
+        """``W_t = W_e - W_c`` (Eq. 35)."""
+        return self.power_expansion - self.power_compression
+
+    @property
+    def efficiency(self) -> float:
+        return self.power_useful / self.heat_in if self.heat_in > 0 else math.nan
+
+    @property
+    def hurwitz_ok(self) -> bool:
+        """Restriction (27): alpha, beta, gamma, delta > 0."""
+        return all(v > 0 for v in self.hurwitz)
+
+    def to_dict(self) -> dict:
+        data = {
+            "status": self.status,
+            "method": "linearized",
+            "elements": self.elements,
+            "coefficient_method": self.method,
+            "message": self.message,
+            "frequency_hz": self.frequency,
+            "piston_amplitude_m": self.piston_amplitude,
+            "displacer_amplitude_m": self.displacer_amplitude,
+            "stroke_ratio": self.stroke_ratio,
+            "phase_deg": math.degrees(self.phase),
+            "power_indicated_w": self.power_indicated,
+            "power_useful_w": self.power_useful,
+            "power_dissipated_w": self.power_dissipated,
+            "heat_in_w": self.heat_in,
+            "efficiency": self.efficiency,
+            "T_wh_k": self.T_wh,
+            "T_wk_k": self.T_wk,
+            "T_e_k": self.T_e,
+            "T_c_k": self.T_c,
+            "power_electric_w": self.power_electric,
+            "heat_out_w": self.heat_out,
+            "growth_rate_per_s": self.growth_rate,
+            "collision_body": self.collision_body,
+            "hurwitz_ok": self.hurwitz_ok,
+            "eigenvalues": [finite(complex(v)) for v in self.eigenvalues],
+            "coefficients": self.coefficients,
+        }
+        return finite(data)
+
+
+@dataclass
+class CriticalResult:
+    """Critical value of a parameter in a linear(ized) machine: Re of the dominant
+    eigenvalue changes sign there (Hopf point)."""
+
+    param: str
+    value: float
+    omega: float
+    amplitude_ratio: float
+    phase: float
+    elements: str
+    below: tuple[float, list[complex]]
+    above: tuple[float, list[complex]]
+    crossings: int = 1
+
+    def to_dict(self) -> dict:
+        return finite({
+            "param": self.param,
+            "critical_value": self.value,
+            "elements": self.elements,
+            "frequency_hz": self.omega / (2.0 * math.pi),
+            "amplitude_ratio": self.amplitude_ratio,
+            "phase_deg": math.degrees(self.phase),
+            "below": {"value": self.below[0],
+                      "eigenvalues": [complex(v) for v in self.below[1]]},
+            "above": {"value": self.above[0],
+                      "eigenvalues": [complex(v) for v in self.above[1]]},
+        })
+
+
+@dataclass
+class DesignResult:
+    """Design point: the solved parameter values, the engine carrying them, its state."""
+
+    values: dict[str, float]
+    engine: object
+    result: LinearizedResult
+    power: float
+    frequency: float
+    power_basis: str
+
+    def to_dict(self) -> dict:
+        return finite({
+            "values": self.values,
+            "power_w": self.power,
+            "power_basis": self.power_basis,
+            "frequency_hz": self.frequency,
+            "hurwitz_ok": self.result.hurwitz_ok,
+            "steady": self.result.to_dict(),
+        })
+
+
+@dataclass
+class SweepResult:
+    """Arrays along a parameter sweep (one entry per value)."""
+
+    param: str
+    values: np.ndarray
+    status: list[str]
+    piston_amplitude: np.ndarray
+    displacer_amplitude: np.ndarray
+    frequency: np.ndarray
+    phase: np.ndarray
+    power_indicated: np.ndarray
+    power_useful: np.ndarray
+    power_dissipated: np.ndarray
+    heat_in: np.ndarray
+    growth_rate: np.ndarray
+    T_wh: np.ndarray
+    T_wk: np.ndarray
+
+    def to_dict(self) -> dict:
+        return finite({name: (list(map(float, v)) if isinstance(v, np.ndarray) else v)
+                       for name, v in self.__dict__.items()})

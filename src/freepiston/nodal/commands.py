@@ -1,0 +1,122 @@
+"""``freepiston simulate``: run the nodal time-domain model from the command line.
+
+Exit status 0 for every completed run, whatever its ``status`` (``steady``,
+``not_converged``, ``completed``, ``collision``, ``stall``: read it from the
+output); 2 for bad input or a numerical failure (a message, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from ..cli import add_engine_arguments, engine_from_args, print_json
+from ..errors import EngineInputError
+from .cycles import CycleSummary
+from .model import MODES, THERMAL_MODELS, NodalOptions
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "simulate", help="nonlinear time-domain simulation (nodal model)",
+        description="Integrate the nodal (energy-state, lumped-volume) model until periodic "
+        "steady state, a collision with a stroke limit, a stall, or the cycle budget. Values "
+        "accept units (\"5 mm\", \"30 Hz\"); plain numbers are SI (phase: degrees). Exit "
+        "status 0 with the run's status in the output; 2 on bad input or numerical failure.",
+    )
+    add_engine_arguments(p)
+    p.add_argument("--cycles", type=int, help="maximum number of cycles (default: "
+                   "engine solver.max_cycles)")
+    p.add_argument("--mode", default="free", choices=list(MODES),
+                   help="free (self-starting), driven (piston locked, displacer sinusoidal), "
+                   "driven_pressure (piston locked, gas-spring pressure oscillating), "
+                   "kinematic (both motions prescribed); default free")
+    p.add_argument("--frequency", help="drive frequency, Hz (driven/kinematic; default: "
+                   "piston natural-frequency estimate)")
+    p.add_argument("--piston-amplitude", help="piston amplitude (half stroke), m "
+                   "(kinematic; default half the stroke limit)")
+    p.add_argument("--displacer-amplitude", help="displacer amplitude (half stroke), m "
+                   "(driven/kinematic; default half the stroke limit)")
+    p.add_argument("--phase", help="phase of the displacer ahead of the piston, degrees "
+                   "(kinematic; default 60)")
+    p.add_argument("--drive-pressure", help="gas-spring pressure amplitude, Pa "
+                   "(driven_pressure; default 1%% of the mean pressure)")
+    p.add_argument("--thermal", default="normal", choices=THERMAL_MODELS,
+                   help="gas-to-wall heat transfer: normal, isothermal cells, adiabatic")
+    p.add_argument("--no-steady", action="store_true",
+                   help="run all --cycles cycles without the steady-state stop")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--out", metavar="DIR", help="write summary.json, cycles.csv, "
+                   "timeseries.csv and plots (PNG) to DIR")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=run_simulate)
+
+
+def _quantity(text: str | None, unit: str, name: str) -> float | None:
+    if text is None:
+        return None
+    from ..units import parse_quantity
+
+    return parse_quantity(text, unit, name)
+
+
+def _phase(text: str | None) -> float:
+    if text is None:
+        return math.radians(60.0)
+    try:
+        return math.radians(float(text))
+    except ValueError:
+        return math.radians(_quantity(text, "deg", "phase"))
+
+
+def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOptions:
+    """Nodal options from the command line (units parsed, defaults stated in --help)."""
+    if args.cycles is not None and args.cycles < 1:
+        raise EngineInputError("--cycles", args.cycles, "allowed: an integer >= 1")
+    drive = _quantity(args.drive_pressure, "Pa", "drive_pressure")
+    return NodalOptions(
+        mode=args.mode, max_cycles=args.cycles,
+        frequency=_quantity(args.frequency, "Hz", "frequency"),
+        piston_amplitude=_quantity(args.piston_amplitude, "m", "piston_amplitude"),
+        displacer_amplitude=_quantity(args.displacer_amplitude, "m", "displacer_amplitude"),
+        phase=_phase(args.phase), thermal=args.thermal, stop_at_steady=not args.no_steady,
+        drive_pressure=0.01 * mean_pressure if drive is None else drive,
+    )
+
+
+def _progress(summary: CycleSummary, wall: float) -> None:
+    print(f"\rcycle {summary.index:5d}  f = {summary.frequency_hz:8.3f} Hz  "
+          f"X_p = {1e3 * summary.piston_amplitude_m:7.3f} mm  "
+          f"X_d = {1e3 * summary.displacer_amplitude_m:7.3f} mm  "
+          f"P_ind = {summary.power_indicated_w:9.2f} W  [{wall:6.1f} s]",
+          end="", file=sys.stderr, flush=True)
+
+
+def _print_text(data: dict) -> None:
+    print(f"status: {data['status']} ({data['message']})")
+    for key in ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
+                "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
+                "heat_in_w", "heat_out_w", "efficiency", "energy_closure"):
+        value = data.get(key)
+        print(f"  {key:24s} {'-' if value is None else f'{value:.6g}'}")
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    from .solver import simulate
+
+    engine = engine_from_args(args)
+    options = options_from_args(args, engine.gas.mean_pressure)
+    progress = None if args.quiet else _progress
+    result = simulate(engine, options, progress=progress)
+    if progress is not None:
+        print(file=sys.stderr)
+    data = result.to_dict()
+    if args.out:
+        written = result.save(args.out)
+        print(f"wrote {len(written)} files to {args.out}", file=sys.stderr)
+    if args.json:
+        print_json(data)
+    else:
+        _print_text(data)
+    return 0

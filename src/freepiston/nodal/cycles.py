@@ -1,0 +1,161 @@
+"""Per-cycle quantities from the cycle integrals and the dense samples of one cycle."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from . import layout as L
+from .model import NodalModel
+
+
+@dataclass(frozen=True)
+class CycleSummary:
+    """One cycle of the simulation (SI units; amplitudes are half strokes, relative to the
+    casing; ``phase_deg`` > 0 when the displacer leads the piston).
+
+    Heats are net heat flows into the gas, averaged over the cycle (W);
+    ``heat_in_w`` is the hot side (expansion space + heater), ``heat_out_w`` the heat
+    rejected on the cold side (cooler + compression space). ``energy_closure`` is
+    ``(heat_in - heat_out + heat_regenerator - power_indicated) / heat_in``.
+    ``mass_*`` hold the minimum, mean and maximum gas mass stored in each space (kg).
+    """
+
+    index: int
+    time_s: float
+    period_s: float
+    frequency_hz: float
+    piston_amplitude_m: float
+    displacer_amplitude_m: float
+    casing_amplitude_m: float
+    stroke_ratio: float | None
+    phase_deg: float | None
+    power_expansion_w: float
+    power_compression_w: float
+    power_indicated_w: float
+    power_load_w: float
+    power_useful_w: float
+    power_dissipated_w: float
+    power_mechanical_loss_w: float
+    heat_expansion_w: float
+    heat_heater_w: float
+    heat_regenerator_w: float
+    heat_cooler_w: float
+    heat_compression_w: float
+    heat_in_w: float
+    heat_out_w: float
+    efficiency: float | None
+    energy_closure: float | None
+    pressure_mean_pa: float
+    pressure_amplitude_pa: float
+    mass_total_kg: float
+    mass_min: dict
+    mass_mean: dict
+    mass_max: dict
+    matrix_temperatures_k: list
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def fundamental(t: np.ndarray, x: np.ndarray, period: float) -> complex:
+    """Complex amplitude of the fundamental, ``(2/T) int x e^{-i w t} dt`` (trapezoid)."""
+    w = 2.0 * math.pi / period
+    return complex(2.0 / period * np.trapezoid(x * np.exp(-1j * w * (t - t[0])), t))
+
+
+def _ratio(a: float, b: float) -> float | None:
+    return a / b if b != 0.0 and math.isfinite(a / b) else None
+
+
+def space_masses(model: NodalModel, ys: np.ndarray) -> dict[str, np.ndarray]:
+    """Gas mass in each space (expansion, heater, regenerator, cooler, compression) per sample."""
+    nh, nr, nk = (int(model.ip[k]) for k in (L.I_NH, L.I_NR, L.I_NK))
+    m = ys[:, : model.n_cells]
+    bounds = np.cumsum([0, 1, nh, nr, nk, 1])
+    spaces = ("expansion", "heater", "regenerator", "cooler", "compression")
+    return {s: m[:, bounds[i]:bounds[i + 1]].sum(axis=1) for i, s in enumerate(spaces)}
+
+
+def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.ndarray,
+              y_end: np.ndarray, ts: np.ndarray, ys: np.ndarray) -> CycleSummary:
+    """Summary of the cycle from ``(t0, y_start)`` to ``(t1, y_end)`` with interior samples."""
+    period = t1 - t0
+    oc, ome, ot = model.offset("acc"), model.offset("mech"), model.offset("matrix")
+    acc = (y_end[oc:oc + L.NACC] - y_start[oc:oc + L.NACC]) / period
+    t_all = np.concatenate(([t0], ts, [t1]))
+    y_all = np.vstack((y_start, ys, y_end))
+    c_p, c_d, c_c = (fundamental(t_all, y_all[:, ome + k], period)
+                     for k in (L.M_YP, L.M_YD, L.M_XC))
+    xp, xd = abs(c_p), abs(c_d)
+    phase = math.degrees(np.angle(c_d / c_p)) if xp > 1e-12 * max(xd, 1e-30) else None
+    heat_in = acc[L.A_QE] + acc[L.A_QH]
+    heat_out = -(acc[L.A_QK] + acc[L.A_QC])
+    indicated = acc[L.A_WE] + acc[L.A_WC]
+    closure = _ratio(heat_in - heat_out + acc[L.A_QR] - indicated, heat_in)
+    masses = space_masses(model, y_all)
+    p_c = compression_pressure(model, y_all, t_all)
+    nr = int(model.ip[L.I_NR])
+    return CycleSummary(
+        index=index, time_s=t1, period_s=period, frequency_hz=1.0 / period,
+        piston_amplitude_m=xp, displacer_amplitude_m=xd, casing_amplitude_m=abs(c_c),
+        stroke_ratio=_ratio(xd, xp), phase_deg=phase,
+        power_expansion_w=acc[L.A_WE], power_compression_w=acc[L.A_WC],
+        power_indicated_w=indicated, power_load_w=acc[L.A_LOAD], power_useful_w=acc[L.A_USEFUL],
+        power_dissipated_w=acc[L.A_DISS], power_mechanical_loss_w=acc[L.A_MECH],
+        heat_expansion_w=acc[L.A_QE], heat_heater_w=acc[L.A_QH],
+        heat_regenerator_w=acc[L.A_QR], heat_cooler_w=acc[L.A_QK],
+        heat_compression_w=acc[L.A_QC], heat_in_w=heat_in, heat_out_w=heat_out,
+        efficiency=_ratio(acc[L.A_USEFUL], heat_in), energy_closure=closure,
+        pressure_mean_pa=float(np.trapezoid(p_c, t_all) / period),
+        pressure_amplitude_pa=0.5 * float(p_c.max() - p_c.min()),
+        mass_total_kg=float(y_end[: model.n_cells].sum()),
+        mass_min={k: float(v.min()) for k, v in masses.items()},
+        mass_mean={k: float(np.trapezoid(v, t_all) / period) for k, v in masses.items()},
+        mass_max={k: float(v.max()) for k, v in masses.items()},
+        matrix_temperatures_k=[float(v) for v in y_end[ot:ot + nr]],
+    )
+
+
+def compression_pressure(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> np.ndarray:
+    """Compression-space pressure of each sample (ideal or virial gas law)."""
+    from .reference import _motion
+
+    n = model.n_cells
+    cell, scal = model.cell, model.scal
+    out = np.empty(len(ts))
+    for k, (t, y) in enumerate(zip(ts, ys, strict=True)):
+        yp, _, yd = _motion(t, y, scal, model.ip)[:3]
+        vol = cell[L.C_V0, n - 1] + cell[L.C_DVP, n - 1] * yp + cell[L.C_DVD, n - 1] * yd
+        m = y[n - 1]
+        temp = (cell[L.C_TNOM, n - 1] if scal[L.S_THERMAL] == L.THERMAL_ISOTHERMAL
+                else y[2 * n - 1] / (m * scal[L.S_CV]))
+        rho = m / vol
+        out[k] = rho * scal[L.S_R] * temp * (1.0 + scal[L.S_B] * rho)
+    return out
+
+
+def steady_metrics(model: NodalModel, s: CycleSummary) -> np.ndarray:
+    """Quantities whose cycle-to-cycle change decides the periodic steady state, made
+    dimensionless: frequency, amplitudes, phase, expansion/compression/heater/cooler
+    powers and regenerator matrix temperatures."""
+    e = model.engine
+    lim = max(e.piston.stroke_limit, e.displacer.stroke_limit)
+    power = max(abs(s.power_expansion_w), abs(s.power_compression_w), 1e-12)
+    values = [s.frequency_hz / model.frequency_estimate, s.piston_amplitude_m / lim,
+              s.displacer_amplitude_m / lim, (s.phase_deg or 0.0) / 180.0]
+    values += [v / power for v in (s.power_expansion_w, s.power_compression_w,
+                                   s.heat_heater_w, s.heat_cooler_w)]
+    dt = e.hot_temperature - e.cold_temperature
+    values += [t / dt for t in s.matrix_temperatures_k]
+    return np.array(values)
+
+
+def relative_change(model: NodalModel, prev: CycleSummary, cur: CycleSummary) -> float:
+    """Largest change of the steady metrics between two cycles, relative to their size."""
+    a, b = steady_metrics(model, prev), steady_metrics(model, cur)
+    size = np.maximum(np.abs(b), 1e-3)
+    size[3] = 1.0  # phase: relative to 180 degrees
+    return float(np.max(np.abs(b - a) / size))

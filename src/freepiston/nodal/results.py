@@ -1,0 +1,146 @@
+"""Result of a nodal simulation: status, settings, cycle summaries, time series; save and plot."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import layout as L
+from .cycles import CycleSummary
+
+STATUSES = ("steady", "not_converged", "collision", "stall", "completed")
+
+JSON_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "casing_amplitude_m",
+             "stroke_ratio", "phase_deg", "power_expansion_w", "power_compression_w",
+             "power_indicated_w", "power_load_w", "power_useful_w", "power_dissipated_w",
+             "power_mechanical_loss_w", "heat_heater_w", "heat_regenerator_w", "heat_cooler_w",
+             "heat_in_w", "heat_out_w", "efficiency", "energy_closure", "pressure_mean_pa",
+             "pressure_amplitude_pa")
+
+
+def finite_or_none(value):
+    """JSON-safe value: finite floats kept, NaN/inf become ``None``; recurses into containers."""
+    if isinstance(value, dict):
+        return {k: finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_none(v) for v in value]
+    if isinstance(value, (bool, str)) or value is None:
+        return value
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+@dataclass
+class TimeSeries:
+    """Samples of the last recorded cycles: time, states and derived quantities (SI)."""
+
+    time: np.ndarray
+    columns: dict[str, np.ndarray]
+
+    def to_csv(self, path: Path) -> None:
+        names = ["time_s", *self.columns]
+        data = np.column_stack([self.time, *self.columns.values()])
+        np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+
+
+@dataclass
+class NodalResult:
+    """Outcome of :func:`freepiston.nodal.simulate`.
+
+    ``status``: ``steady`` (periodic steady state reached), ``not_converged`` (cycle
+    budget spent), ``completed`` (ran the requested cycles without a steady-state
+    test), ``collision`` (``event`` names the body, position and time) or ``stall``
+    (the oscillation decayed to rest). ``final`` is the last complete cycle.
+    """
+
+    status: str
+    engine: str
+    mode: str
+    settings: dict
+    cycles: list[CycleSummary]
+    message: str = ""
+    event: dict = field(default_factory=dict)
+    series: TimeSeries | None = None
+    steps: int = 0
+    rejected_steps: int = 0
+    wall_time_s: float = 0.0
+    final_state: np.ndarray | None = None
+
+    @property
+    def final(self) -> CycleSummary | None:
+        return self.cycles[-1] if self.cycles else None
+
+    def to_dict(self) -> dict:
+        """One JSON-ready object: status, the final cycle's key figures, event and settings."""
+        final = self.final.to_dict() if self.final else {}
+        out = {"status": self.status, "engine": self.engine, "mode": self.mode,
+               "message": self.message, "cycles": len(self.cycles)}
+        out.update({k: final.get(k) for k in JSON_KEYS})
+        out["heat_expansion_w"] = final.get("heat_expansion_w")
+        out["heat_compression_w"] = final.get("heat_compression_w")
+        out["mass_stored_kg"] = {k: {"min": final["mass_min"][k], "mean": final["mass_mean"][k],
+                                     "max": final["mass_max"][k]}
+                                 for k in final.get("mass_mean", {})}
+        out["mass_total_kg"] = final.get("mass_total_kg")
+        out["event"] = self.event or None
+        out["steps"], out["rejected_steps"] = self.steps, self.rejected_steps
+        out["wall_time_s"] = self.wall_time_s
+        out["settings"] = self.settings
+        return finite_or_none(out)
+
+    def save(self, directory: str | Path, plots: bool = True) -> list[Path]:
+        """Write ``summary.json``, ``cycles.csv``, ``timeseries.csv`` (and plots) to a directory."""
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        written = [out / "summary.json", out / "cycles.csv"]
+        written[0].write_text(json.dumps(self.to_dict(), indent=2, allow_nan=False) + "\n")
+        self._cycles_csv(written[1])
+        if self.series is not None:
+            written.append(out / "timeseries.csv")
+            self.series.to_csv(written[-1])
+            if plots:
+                from .plots import plot_result
+
+                written += plot_result(self, out)
+        return written
+
+    def _cycles_csv(self, path: Path) -> None:
+        keys = ("index", "time_s", *JSON_KEYS)
+        rows = [[finite_or_none(c.to_dict()[k]) for k in keys] for c in self.cycles]
+        lines = [",".join(keys)] + [",".join("" if v is None else f"{v:.10g}" for v in r)
+                                    for r in rows]
+        path.write_text("\n".join(lines) + "\n")
+
+
+def build_series(model, ts: np.ndarray, ys: np.ndarray) -> TimeSeries:
+    """Time series of states and derived pressures, volumes and temperatures of each cell."""
+    from .reference import evaluate
+
+    diags = [evaluate(t, y, model.scal, model.cell, model.ip)[1] for t, y in zip(ts, ys,
+                                                                                strict=True)]
+    cols: dict[str, np.ndarray] = {}
+    ome = model.offset("mech")
+    for k, name in enumerate(("y_p", "v_p", "y_d", "v_d", "x_c", "v_c")):
+        cols[f"{name}_m" if name[0] in "yx" else f"{name}_m_per_s"] = ys[:, ome + k]
+    if model.mode_is_prescribed:
+        cols["y_p_m"] = np.array([d["y_p"] for d in diags])
+        cols["y_d_m"] = np.array([d["y_d"] for d in diags])
+    for key, unit in (("pressure", "pa"), ("volume", "m3"), ("temperature", "k")):
+        arr = np.array([d[key] for d in diags])
+        for i, cname in enumerate(model.cell_names):
+            cols[f"{key}_{cname}_{unit}"] = arr[:, i]
+    cols["pressure_gas_spring_pa"] = np.array([d["gas_spring_pressure"] for d in diags])
+    cols["pressure_bounce_pa"] = np.array([d["bounce_pressure"] for d in diags])
+    of = model.offset("flow")
+    for j in range(model.n_cells - 1):
+        cols[model.state_names[of + j] + "_kg_per_s"] = ys[:, of + j]
+    ot = model.offset("matrix")
+    for k in range(int(model.ip[L.I_NR])):
+        cols[f"matrix_temperature_{k}_k"] = ys[:, ot + k]
+    return TimeSeries(ts, cols)

@@ -1,0 +1,235 @@
+"""Cycle-by-cycle driver of the compiled integrator: events, stall and periodic steady state.
+
+The compiled loop (:func:`freepiston.nodal.kernels.advance`) integrates one cycle
+per call, without Python per step. This module decides, once per cycle, whether
+the run has reached its periodic steady state, stalled, collided or failed.
+
+Steady-state criterion: with ``d_k`` the largest relative change of the steady
+metrics (:func:`freepiston.nodal.cycles.steady_metrics`: frequency, amplitudes,
+phase, expansion/compression powers, heater/cooler heats, matrix temperatures)
+from cycle ``k-1`` to ``k``, and ``r = d_k / d_{k-1}`` capped at 0.95, the
+remaining drift is estimated as ``d_k / (1 - r)`` (a geometric tail). The run is
+steady when this estimate is below ``steady_tolerance`` for three cycles in a row.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..engine.model import Engine
+from ..errors import SolverError
+from . import kernels as K
+from . import layout as L
+from .cycles import CycleSummary, relative_change, summarize
+from .model import NodalModel, NodalOptions, build_model
+from .results import NodalResult, build_series
+
+Progress = Callable[[CycleSummary, float], None]
+STALL_FRACTION = 1e-3  # amplitude below this fraction of the initial one: at rest
+TIMEOUT_PERIODS = 20.0  # no top dead centre within this many estimated periods: at rest
+MAX_STEPS_PER_CYCLE = 5_000_000
+
+
+@dataclass
+class _Run:
+    """Integrator state carried from one cycle call to the next."""
+
+    model: NodalModel
+    y: np.ndarray
+    t: float = 0.0
+    h: float = 0.0
+    period: float = 0.0
+    steps: int = 0
+    rejected: int = 0
+    y_start: np.ndarray | None = None
+    t_start: float = 0.0
+    arm: float = 0.0
+    kept: deque = field(default_factory=deque)
+
+
+def _advance(run: _Run, by_crossing: bool, t_end: float):
+    m = run.model
+    rtol, atol = m.tolerances()
+    n_samp = m.options.samples_per_cycle
+    samp = np.empty((3 * n_samp + 8, len(run.y)))
+    ts = np.empty(samp.shape[0])
+    ycross = np.empty_like(run.y)
+    info = np.zeros(5)
+    status, t, h, t_cross, ns = K.advance(
+        run.y, run.t, run.h, m.scal, m.cell, m.ip, rtol, atol, t_end, run.period / 20.0,
+        by_crossing, run.arm, run.t, run.period / n_samp, samp, ts, MAX_STEPS_PER_CYCLE,
+        ycross, info)
+    run.t, run.h = t, h
+    run.steps += int(info[3])
+    run.rejected += int(info[4])
+    return status, t_cross, ycross, ts[:ns], samp[:ns], info
+
+
+def _fail(run: _Run, status: int, info: np.ndarray) -> None:
+    if status == K.ST_FAIL:
+        raise SolverError("nonfinite", f"the state became non-finite or unphysical near t = "
+                          f"{info[2]:.6g} s (step size underflow); check the engine data "
+                          f"or reduce rtol")
+    raise SolverError("max_steps", f"more than {MAX_STEPS_PER_CYCLE} steps in one cycle near "
+                      f"t = {run.t:.6g} s")
+
+
+def _stalled(history: list[CycleSummary], x0: float) -> bool:
+    """Amplitude below STALL_FRACTION of the start, or decaying geometrically towards zero."""
+    amp = [max(c.displacer_amplitude_m, c.piston_amplitude_m) for c in history]
+    if amp[-1] < STALL_FRACTION * x0:
+        return True
+    if len(amp) < 8 or not all(b < a for a, b in zip(amp[-7:-1], amp[-6:], strict=True)):
+        return False
+    d1, d2 = amp[-3] - amp[-2], amp[-2] - amp[-1]
+    r = d2 / d1
+    limit = amp[-1] - d2 * r / (1.0 - r) if r < 1.0 else -math.inf
+    return limit < 0.1 * amp[-1]
+
+
+def _steady(model: NodalModel, history: list[CycleSummary], changes: list[float],
+            tol: float) -> bool:
+    if len(history) >= 2:
+        changes.append(relative_change(model, history[-2], history[-1]))
+    if len(changes) < max(3, model.options.min_cycles):
+        return False
+    tail = []
+    for k in range(len(changes) - 3, len(changes)):
+        r = min(changes[k] / changes[k - 1], 0.95) if changes[k - 1] > 0.0 else 0.0
+        tail.append(changes[k] / (1.0 - r))
+    return max(tail) < tol
+
+
+def _start(model: NodalModel) -> _Run:
+    run = _Run(model, model.y0.copy())
+    run.period = 1.0 / model.frequency_estimate
+    run.h = run.period * 1e-4
+    mech = model.offset("mech")
+    run.arm = 0.0
+    if model.options.mode == "free":
+        run.arm = 0.05 * abs(model.y0[mech + L.M_YD]) * 2.0 * math.pi / run.period
+    return run
+
+
+def _end_of_cycle(run: _Run, by_crossing: bool, history: list, index: int, t_cross: float,
+                  ycross: np.ndarray, ts: np.ndarray, ys: np.ndarray) -> CycleSummary | None:
+    """Close the cycle ending at ``t_cross``; the first crossing only starts cycle 1."""
+    summary = None
+    if run.y_start is not None:
+        summary = summarize(run.model, index, run.t_start, t_cross, run.y_start, ycross, ts, ys)
+        history.append(summary)
+        run.kept.append((np.concatenate(([run.t_start], ts)), np.vstack((run.y_start, ys))))
+        while len(run.kept) > run.model.options.record_cycles:
+            run.kept.popleft()
+        if by_crossing:
+            run.period = summary.period_s
+            ivd = run.model.offset("mech") + L.M_VD
+            run.arm = 0.05 * float(np.max(np.abs(ys[:, ivd]))) if len(ys) else 0.0
+    run.y_start, run.t_start = ycross.copy(), t_cross
+    return summary
+
+
+def simulate(engine: Engine, options: NodalOptions | None = None,
+             progress: Progress | None = None) -> NodalResult:
+    """Run the nodal model until periodic steady state, an event or the cycle budget.
+
+    Returns a :class:`NodalResult` (``collision`` and ``stall`` are results, not
+    errors); raises :class:`~freepiston.errors.SolverError` if the state becomes
+    non-finite. ``progress(summary, wall_seconds)`` is called after every cycle.
+    """
+    model = build_model(engine, options)
+    opt = model.options
+    max_cycles = opt.max_cycles or engine.solver.max_cycles
+    tol = opt.steady_tolerance if opt.steady_tolerance is not None else engine.solver.steady_tolerance
+    by_crossing = opt.mode in ("free", "driven_pressure")
+    run = _start(model)
+    if not by_crossing:
+        run.y_start, run.t_start = run.y.copy(), 0.0
+    history: list[CycleSummary] = []
+    changes: list[float] = []
+    clock = time.perf_counter()
+    status, message, event = "not_converged", f"no steady state within {max_cycles} cycles", {}
+    x0 = max(abs(run.y[model.offset("mech") + L.M_YD]), 1e-12)
+    while len(history) < max_cycles:
+        t_end = run.t + TIMEOUT_PERIODS * run.period if by_crossing else run.t_start + run.period
+        code, t_cross, ycross, ts, ys, info = _advance(run, by_crossing, t_end)
+        if code in (K.ST_FAIL, K.ST_MAXSTEPS):
+            _fail(run, code, info)
+        if code == K.ST_COLLISION:
+            body = "piston" if info[0] == 0.0 else "displacer"
+            event = {"type": "collision", "body": body, "position_m": float(info[1]),
+                     "time_s": float(info[2])}
+            status = "collision"
+            message = f"{body} reached its stroke limit {info[1]:+.4g} m at t = {info[2]:.4g} s"
+            run.kept.append((ts, ys))
+            break
+        if code == K.ST_TIMEOUT:
+            status, message = "stall", f"no oscillation: the displacer came to rest by t = {run.t:.4g} s"
+            event = {"type": "stall", "time_s": run.t}
+            break
+        summary = _end_of_cycle(run, by_crossing, history, len(history) + 1, t_cross, ycross,
+                                ts, ys)
+        if summary is None:
+            continue
+        if progress is not None:
+            progress(summary, time.perf_counter() - clock)
+        if opt.mode == "free" and _stalled(history, x0):
+            status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
+            event = {"type": "stall", "time_s": summary.time_s}
+            break
+        if opt.stop_at_steady and _steady(model, history, changes, tol):
+            status, message = "steady", f"periodic steady state after {summary.index} cycles"
+            break
+    else:
+        if not opt.stop_at_steady:
+            status, message = "completed", f"ran {max_cycles} cycles"
+    return _result(model, run, history, status, message, event, time.perf_counter() - clock)
+
+
+def _result(model: NodalModel, run: _Run, history: list, status: str, message: str, event: dict,
+            wall: float) -> NodalResult:
+    series = None
+    if run.kept:
+        ts = np.concatenate([k[0] for k in run.kept])
+        ys = np.vstack([k[1] for k in run.kept])
+        series = build_series(model, ts, ys) if len(ts) else None
+    settings = {"options": model.options.to_dict(), **model.settings,
+                "rtol": model.tolerances()[0],
+                "atol": model.options.atol if model.options.atol is not None
+                else model.engine.solver.atol,
+                "states": model.n_physical, "engine_solver": vars(model.engine.solver)}
+    return NodalResult(status, model.engine.name, model.options.mode, settings, history, message,
+                       event, series, run.steps, run.rejected, wall, run.y.copy())
+
+
+def integrate(model: NodalModel, y0: np.ndarray, t0: float, t1: float,
+              samples: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Integrate the model from ``(t0, y0)`` to ``t1`` (no events but collisions).
+
+    Returns ``(y(t1), sample times, sample states)`` with ``samples`` equally spaced
+    samples. With ``t1 - t0`` one period this is the one-period (Poincare) map of
+    the physical states ``y[:model.n_physical]`` for shooting methods.
+    """
+    run = _Run(model, np.array(y0, dtype=float), t=t0, h=(t1 - t0) * 1e-4,
+               period=t1 - t0)
+    rtol, atol = model.tolerances()
+    n = max(samples, 1)
+    samp = np.empty((n + 2, len(run.y)))
+    ts = np.empty(n + 2)
+    ycross = np.empty_like(run.y)
+    info = np.zeros(5)
+    code, _, _, _, ns = K.advance(run.y, t0, run.h, model.scal, model.cell, model.ip, rtol, atol,
+                                  t1, (t1 - t0) / 20.0, False, 0.0, t0, (t1 - t0) / n, samp, ts,
+                                  MAX_STEPS_PER_CYCLE, ycross, info)
+    if code == K.ST_COLLISION:
+        raise SolverError("collision", f"stroke limit reached at t = {info[2]:.6g} s")
+    if code != K.ST_CYCLE:
+        _fail(run, code, info)
+    ns = ns if samples else 0
+    return ycross.copy(), ts[:ns].copy(), samp[:ns].copy()

@@ -1,0 +1,156 @@
+"""CLI of the studies: ``freepiston sweep``, ``freepiston spre-study``, ``freepiston validate``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..cli import add_engine_arguments, print_json
+from ..engine.loading import parse_overrides
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "sweep", help="sweep one engine field with one or both solvers (CSV + plots)",
+        description="Evaluate the engine at N values of one numeric field, with the "
+        "linearized and/or the nonlinear solver. Rows are written to DIR/sweep.csv as each "
+        "point finishes; the same command after an interruption computes only the missing "
+        "points. Strokes and powers are plotted to DIR/stroke.png and DIR/power.png.",
+    )
+    add_engine_arguments(p)
+    p.add_argument("--param", required=True, metavar="PATH",
+                   help="dotted engine field, e.g. load.resistance, heater.wall_temperature")
+    p.add_argument("--from", dest="start", required=True, metavar="A",
+                   help="first value (SI number or text with units)")
+    p.add_argument("--to", dest="stop", required=True, metavar="B", help="last value")
+    p.add_argument("--points", required=True, type=int, metavar="N", help="number of points")
+    add_solver_arguments(p)
+    p.add_argument("--out", metavar="DIR", help="output directory (default out/sweep-ENGINE-PATH)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="discard the results of a different sweep in DIR")
+    p.add_argument("--no-plots", action="store_true", help="write the CSV only")
+    p.add_argument("--plots", metavar="DIR", help="directory for the PNG plots (default: DIR)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run_sweep_command)
+
+    p = subparsers.add_parser(
+        "spre-study", help="the stability studies of seed 000 (Figs. 1 and 2) on an engine",
+        description="Fig. 1: strokes against load resistance with each stabilizing element "
+        "alone, all, and none. Fig. 2: all elements for three Psi_tr values, and the "
+        "turbulent dissipation. Prints the collision-load table.",
+    )
+    p.add_argument("engine", nargs="?", default="spre", metavar="ENGINE",
+                   help="engine (default: the bundled spre)")
+    p.add_argument("--from", dest="start", default="1.0 ohm", help="first load resistance")
+    p.add_argument("--to", dest="stop", default="4.0 ohm", help="last load resistance")
+    p.add_argument("--points", type=int, default=61, help="points per curve")
+    p.add_argument("--figure", choices=("1", "2", "both"), default="both")
+    p.add_argument("--out", metavar="DIR", default="out/spre-study",
+                   help="directory for the sweeps, figures and table")
+    p.add_argument("--figures", metavar="DIR", help="directory for the PNG figures (default: OUT)")
+    p.add_argument("--workers", type=int, help="local processes (default: cores)")
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    p.set_defaults(func=run_spre_command)
+
+    p = subparsers.add_parser(
+        "validate", help="cross-validate the linearized and nonlinear solvers (Markdown report)",
+        description="Sweep the load of re1000 and spre with both solvers, under matched and "
+        "full physics, and write the side-by-side comparison to docs/validation.md.",
+    )
+    p.add_argument("--engines", default="re1000,spre", help="comma list of engines")
+    p.add_argument("--points", type=int, default=7, help="points per sweep")
+    p.add_argument("--report", default="docs/validation.md", help="Markdown file to write")
+    p.add_argument("--out", default="out/validation", help="directory for the sweep files")
+    p.add_argument("--workers", type=int, help="local processes (default: cores)")
+    p.set_defaults(func=run_validate_command)
+
+
+def add_solver_arguments(p: argparse.ArgumentParser) -> None:
+    """Options shared by every command that runs sweeps."""
+    p.add_argument("--method", default="linearized",
+                   help="linearized, nonlinear, both, or a comma list (default: linearized)")
+    p.add_argument("--elements", default="all",
+                   help="linearized stabilizing elements: all, none or a comma list")
+    p.add_argument("--physics", default="full", choices=("full", "matched"),
+                   help="nonlinear model physics (matched: the linearized model's assumptions)")
+    p.add_argument("--workers", type=int, help="local processes (default: cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster")
+    p.add_argument("--batch-size", type=int, default=0,
+                   help="points per continuation chain (default: N/8, rounded up)")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def spec_from_args(args: argparse.Namespace):
+    """The :class:`SweepSpec` of ``freepiston sweep`` arguments (input errors raised)."""
+    from .sweep import SweepSpec, linear_values, numeric_field, parse_methods, quantity
+
+    overrides = parse_overrides(args.overrides)
+    unit = numeric_field(args.param, args.start).unit or "dimensionless"
+    start = quantity(args.start, unit, "--from")
+    stop = quantity(args.stop, unit, "--to")
+    return SweepSpec(
+        engine=args.engine, param=args.param, values=linear_values(start, stop, args.points),
+        methods=parse_methods(args.method), elements=args.elements, physics=args.physics,
+        overrides=tuple(overrides.items()), batch_size=args.batch_size,
+    )
+
+
+def run_sweep_command(args: argparse.Namespace) -> int:
+    from .summary import summarize
+    from .sweep import run_sweep, validate
+
+    spec = spec_from_args(args)
+    validate(spec)
+    out = Path(args.out or f"out/sweep-{Path(args.engine).stem}-{args.param}")
+    result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,
+                       progress=not args.quiet, overwrite=args.overwrite)
+    plots = [] if args.no_plots else write_plots(result, Path(args.plots or out))
+    summary = summarize(result)
+    summary["plots"] = [str(p) for p in plots]
+    if args.json:
+        print_json(summary)
+    else:
+        print(f"{result.csv_path}: {len(result.rows)} rows ({result.computed} computed now)")
+        for line in summary["lines"]:
+            print(line)
+        for path in plots:
+            print(path)
+    return 1 if summary["errors"] else 0
+
+
+def write_plots(result, out: Path) -> list[Path]:
+    """``stroke.png`` and ``power.png`` of a finished sweep in ``out``."""
+    from .plots import plot_sweep
+    from .sweep import engine_at
+
+    engine = engine_at(result.spec, result.spec.values[0])
+    out.mkdir(parents=True, exist_ok=True)
+    unit = str(result.rows[0]["unit"]) if result.rows else ""
+    return plot_sweep(result.rows, out, param=result.spec.param, unit=unit,
+                      stroke_limits=(engine.piston.stroke_limit, engine.displacer.stroke_limit),
+                      methods=result.spec.methods)
+
+
+def run_spre_command(args: argparse.Namespace) -> int:
+    from .spre import run_spre_study
+
+    table = run_spre_study(args.engine, args.start, args.stop, args.points, Path(args.out),
+                           figures=args.figure, workers=args.workers,
+                           figure_dir=Path(args.figures) if args.figures else None)
+    if args.json:
+        print_json(table.to_json())
+    else:
+        print(table.markdown())
+        for path in table.figures:
+            print(path)
+    return 0
+
+
+def run_validate_command(args: argparse.Namespace) -> int:
+    from .validation import run_validation
+
+    path = run_validation([e.strip() for e in args.engines.split(",") if e.strip()],
+                          args.points, Path(args.report), Path(args.out), workers=args.workers)
+    print(path, file=sys.stdout)
+    return 0

@@ -1,0 +1,261 @@
+"""Point evaluators: one small adapter per solver, the only place that knows its API.
+
+A sweep evaluates a *method* at each point. A method takes a :class:`PointInput`
+(the engine at that point, with the source and overrides it was built from) and
+the previous point's result row on the same continuation chain (``warm``, or
+``None``), and returns a dict with the keys of :data:`RESULT_KEYS` (missing keys
+are written empty). Statuses: ``ok``, ``collision``, ``stall``, ``not_converged``...
+
+``linearized`` wraps :mod:`freepiston.linearized`, ``nonlinear`` the nodal solver
+run to its periodic steady state (brute force), and ``shooting`` the nodal
+shooting / continuation solver when it exists. When a solver's API changes, only
+its adapter here changes. A new evaluator is added with :func:`register_method`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import ClassVar, Protocol
+
+from ..engine.model import Engine
+from ..errors import FreepistonError
+
+RESULT_KEYS = (
+    "status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
+    "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
+    "efficiency", "T_wh_k", "T_wk_k", "power_turbulent_w", "message",
+)
+PHYSICS = ("full", "matched")
+
+
+class MethodUnavailableError(FreepistonError):
+    """The solver behind a method is not installed (yet) in this tree."""
+
+    def __init__(self, method: str, reason: str):
+        self.method = method
+        super().__init__(f"method {method!r} is not available: {reason}")
+
+
+@dataclass(frozen=True)
+class PointInput:
+    """One sweep point: the engine and how it was made (for command-line fallbacks)."""
+
+    engine: Engine
+    source: str
+    overrides: Mapping[str, object] = field(default_factory=dict)
+    elements: str = "all"
+    physics: str = "full"
+
+
+class Method(Protocol):
+    """What a sweep needs from a solver."""
+
+    name: str
+
+    def check(self) -> None:
+        """Raise :class:`MethodUnavailableError` if the solver cannot run here."""
+
+    def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
+                 ) -> dict[str, object]:
+        """The result keys of :data:`RESULT_KEYS` at one point."""
+
+
+# --- helpers shared by the adapters ---------------------------------------------------
+def result_dict(result: object) -> dict[str, object]:
+    """A solver result object (or dict) as a plain dict of the result keys."""
+    if isinstance(result, Mapping):
+        data = dict(result)
+    else:
+        for name in ("to_dict", "summary", "as_dict"):
+            fn = getattr(result, name, None)
+            if callable(fn):
+                data = dict(fn())
+                break
+        else:
+            data = {k: getattr(result, k) for k in RESULT_KEYS if hasattr(result, k)}
+    status = data.get("status", "ok")
+    data["status"] = getattr(status, "value", status)
+    return {k: data.get(k) for k in RESULT_KEYS}
+
+
+def _find(module: str, names: tuple[str, ...]) -> Callable | None:
+    """The first attribute of ``module`` among ``names`` that is callable, or None."""
+    try:
+        mod = importlib.import_module(module)
+    except ImportError:
+        return None
+    for name in names:
+        fn = getattr(mod, name, None)
+        if callable(fn):
+            return fn
+    return None
+
+
+def _has_module(name: str) -> bool:
+    try:
+        importlib.import_module(name)
+    except ImportError:
+        return False
+    return True
+
+
+# --- the adapters -------------------------------------------------------------------------
+class LinearizedMethod:
+    """Equivalent linearization (seed 000), warm-started from the previous point's row."""
+
+    name = "linearized"
+
+    def __init__(self, elements: str = "all", physics: str = "full"):
+        self.elements = elements
+
+    def check(self) -> None:
+        if not _has_module("freepiston.linearized.solver"):
+            raise MethodUnavailableError(self.name, "freepiston.linearized.solver is missing")
+        from ..linearized.elements import parse_elements
+
+        parse_elements(self.elements)
+
+    @staticmethod
+    def guess(m, warm: Mapping[str, object] | None):
+        """The solver's unknowns ``[ln(X_p/X_ref), r, phi, w/w_ref, T_wh/T_h, T_wk/T_k]``
+        from a result row (relative motions: exact for a fixed casing, a guess otherwise)."""
+        import numpy as np
+
+        if not warm or warm.get("status") != "ok":
+            return None
+        values = [finite(warm.get(k)) for k in ("piston_amplitude_m", "stroke_ratio",
+                                                  "phase_deg", "frequency_hz")]
+        if any(v is None for v in values) or values[0] <= 0:
+            return None
+        xp, r, phase, f = values
+        u = [math.log(xp / m.x_ref), r, math.radians(phase), 2 * math.pi * f / m.w_ref]
+        if m.heat:
+            twh, twk = finite(warm.get("T_wh_k")), finite(warm.get("T_wk_k"))
+            if twh is None or twk is None:
+                return None
+            u += [twh / m.t_hot, twk / m.t_cold]
+        return np.array(u)
+
+    def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
+                 ) -> dict[str, object]:
+        from ..linearized.solver import machine, solve_machine
+
+        m = machine(point.engine, self.elements)
+        result = solve_machine(m, self.guess(m, warm))
+        data = result_dict(result)
+        data["power_turbulent_w"] = result.coefficients.get("W_dis_tr")
+        data["message"] = result.message
+        return data
+
+
+def _nodal_options(physics: str, warm: Mapping[str, object] | None):
+    from dataclasses import fields as dc_fields
+
+    from ..nodal.model import NodalOptions
+
+    kwargs: dict[str, object] = {}
+    if physics != "full":
+        if "physics" not in {f.name for f in dc_fields(NodalOptions)}:
+            raise MethodUnavailableError("nonlinear",
+                                         f"the nodal solver has no physics={physics!r}")
+        kwargs["physics"] = physics
+    amplitude = finite(warm.get("displacer_amplitude_m")) if warm and \
+        warm.get("status") == "ok" else None
+    if amplitude:  # start near the previous limit cycle: a shorter transient
+        kwargs["initial_displacement"] = amplitude
+    return NodalOptions(**kwargs)
+
+
+class NonlinearMethod:
+    """Nodal time-domain solver integrated to its periodic steady state (brute force).
+
+    ``physics="matched"`` runs the nodal model under the linearized model's
+    assumptions (``freepiston simulate --physics matched``). A warm start sets the
+    initial displacer displacement to the previous point's amplitude.
+    """
+
+    name = "nonlinear"
+    statuses: ClassVar[dict[str, str]] = {"steady": "ok", "completed": "not_converged"}
+
+    def __init__(self, elements: str = "all", physics: str = "full"):
+        if physics not in PHYSICS:
+            from ..errors import EngineInputError
+
+            raise EngineInputError("--physics", physics, "allowed: " + ", ".join(PHYSICS))
+        self.physics = physics
+
+    def check(self) -> None:
+        if not _has_module("freepiston.nodal.solver"):
+            raise MethodUnavailableError(self.name, "freepiston.nodal.solver is missing")
+        _nodal_options(self.physics, None)
+
+    def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
+                 ) -> dict[str, object]:
+        from ..nodal.solver import simulate
+
+        result = simulate(point.engine, _nodal_options(self.physics, warm))
+        data = result_dict(result)
+        data["status"] = self.statuses.get(str(data["status"]), data["status"])
+        data["message"] = result.message
+        return data
+
+
+class ShootingMethod(NonlinearMethod):
+    """Hook for the nodal shooting + continuation solver (limit cycles, Floquet).
+
+    Expected API: ``freepiston.nodal.shooting.limit_cycle(engine, options, guess=row)``
+    returning a result with ``to_dict()``; ``guess`` is the previous point's row
+    (frequency, amplitudes, phase, temperatures) or None.
+    """
+
+    name = "shooting"
+
+    def check(self) -> None:
+        if _find("freepiston.nodal.shooting", ("limit_cycle",)) is None:
+            raise MethodUnavailableError(self.name, "freepiston.nodal.shooting.limit_cycle "
+                                    "does not exist yet")
+
+    def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
+                 ) -> dict[str, object]:
+        limit_cycle = _find("freepiston.nodal.shooting", ("limit_cycle",))
+        guess = dict(warm) if warm and warm.get("status") == "ok" else None
+        result = limit_cycle(point.engine, _nodal_options(self.physics, None), guess=guess)
+        data = result_dict(result)
+        data["status"] = self.statuses.get(str(data["status"]), data["status"])
+        return data
+
+
+MethodFactory = Callable[..., Method]
+_METHODS: dict[str, MethodFactory] = {
+    "linearized": LinearizedMethod, "nonlinear": NonlinearMethod, "shooting": ShootingMethod,
+}
+
+
+def register_method(name: str, factory: MethodFactory) -> None:
+    """Make ``factory(elements=..., physics=...)`` available as sweep method ``name``."""
+    _METHODS[name] = factory
+
+
+def method_names() -> tuple[str, ...]:
+    return tuple(_METHODS)
+
+
+def make_method(name: str, elements: str = "all", physics: str = "full") -> Method:
+    """The evaluator for ``name``; unknown names are an input error."""
+    if name not in _METHODS:
+        from ..errors import EngineInputError
+
+        raise EngineInputError("--method", name, "allowed: both, " + ", ".join(_METHODS))
+    return _METHODS[name](elements=elements, physics=physics)
+
+
+def finite(value: object) -> float | None:
+    """``value`` as a finite float, else None."""
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None

@@ -1,0 +1,261 @@
+"""The stability studies of seed 000 on the SPRE: Figs. 1 and 2 and the collision loads.
+
+Fig. 1: piston and displacer strokes against the load resistance with each
+stabilizing element alone, with all of them, and with none (the linear case).
+Fig. 2: all elements for three turbulent coefficients ``Psi_tr``, and the power
+dissipated by the turbulent flow in heater and cooler.
+
+At vanishing stroke every a, b tends to 1, so each curve starts at zero stroke at
+the linear critical load (a Hopf bifurcation) and grows with the load until a body
+reaches its stroke limit: the curve's end is its *collision load*. Below the
+critical load the machine stalls. Each transition found on the sweep grid is
+refined by bisection on the solver's status.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .methods import PointInput, make_method
+from .plots import draw_limits, plot_curve, pyplot
+from .sweep import SweepSpec, classify, engine_at, linear_values, quantity, run_sweep
+
+PARAM = "load.resistance"
+FIG1_CURVES = (
+    ("none", "none (linear)"),
+    ("gas", "p_w nonlinearity"),
+    ("gas_spring", "p_gs nonlinearity"),
+    ("pressure_drop", "turbulent pressure drop"),
+    ("adiabatic", "adiabatic spaces"),
+    ("heat_transfer", "heat transfer"),
+    ("all", "all elements"),
+)
+PSI_TR = (3.6e7, 4.6e7, 5.6e7)
+
+
+@dataclass
+class Curve:
+    """One sweep of the study with its refined onset and collision loads (ohm)."""
+
+    key: str
+    label: str
+    elements: str
+    overrides: tuple[tuple[str, object], ...]
+    rows: list[dict[str, object]] = field(default_factory=list)
+    onset: float | None = None  # stall -> ok: the Hopf (critical) load of this curve
+    collision: float | None = None  # ok -> collision: the end of the curve
+    collision_body: str | None = None
+    note: str = ""
+
+
+def status_at(spec: SweepSpec, value: float) -> tuple[str, str]:
+    """Status and message of the linearized solver at one value of the swept field."""
+    engine = engine_at(spec, value)
+    point = PointInput(engine, spec.engine, spec.point_overrides(value), spec.elements)
+    result = classify(engine, make_method("linearized", spec.elements).evaluate(point, None))
+    return str(result["status"]), str(result.get("message") or "")
+
+
+def refine(spec: SweepSpec, lo: float, hi: float, status_lo: str, rtol: float = 1e-4
+           ) -> tuple[float, str]:
+    """Bisect the value where the status leaves ``status_lo`` between ``lo`` and ``hi``.
+
+    Returns the first value past the transition (within ``rtol``) and its message.
+    """
+    message = ""
+    while abs(hi - lo) > rtol * max(abs(lo), abs(hi)):
+        mid = 0.5 * (lo + hi)
+        status, text = status_at(spec, mid)
+        if status == status_lo:
+            lo = mid
+        else:
+            hi, message = mid, text
+    return hi, message or status_at(spec, hi)[1]
+
+
+def transitions(rows: Sequence[dict[str, object]]) -> list[tuple[int, str, str]]:
+    """``(i, status_i, status_i+1)`` for each change of status along a sweep."""
+    return [(i, str(a["status"]), str(b["status"])) for i, (a, b) in
+            enumerate(itertools.pairwise(rows)) if a["status"] != b["status"]]
+
+
+def analyse(curve: Curve, spec: SweepSpec) -> None:
+    """Fill the onset and collision loads of a curve from its rows (refined)."""
+    rows = curve.rows
+    for i, a, b in transitions(rows):
+        lo, hi = float(rows[i]["value"]), float(rows[i + 1]["value"])  # type: ignore[arg-type]
+        if a == "stall" and b == "ok" and curve.onset is None:
+            curve.onset = refine(spec, lo, hi, "stall")[0]
+        elif a == "ok" and b == "collision" and curve.collision is None:
+            curve.collision, message = refine(spec, lo, hi, "ok")
+            curve.collision_body = next((w for w in ("displacer", "piston") if w in message),
+                                        None)
+    statuses = {str(r["status"]) for r in rows}
+    if "ok" not in statuses:
+        curve.note = "no steady state in the range (" + ", ".join(sorted(statuses)) + ")"
+
+
+def run_curve(curve: Curve, engine: str, values: Sequence[float], out: Path,
+              workers: int | None) -> Curve:
+    spec = SweepSpec(engine, PARAM, tuple(values), ("linearized",), curve.elements,
+                     overrides=curve.overrides)
+    result = run_sweep(spec, out / curve.key, workers=workers, progress=False)
+    curve.rows = result.rows
+    analyse(curve, spec)
+    return curve
+
+
+@dataclass
+class StudyTable:
+    """The collision-load table of the study and the figures written."""
+
+    engine: str
+    range_ohm: tuple[float, float]
+    critical: float | None
+    fig1: list[Curve] = field(default_factory=list)
+    fig2: list[Curve] = field(default_factory=list)
+    figures: list[Path] = field(default_factory=list)
+
+    def margin(self, c: Curve) -> float | None:
+        """How far beyond the linear critical load the curve stays stable (ohm)."""
+        if c.collision is None or self.critical is None:
+            return None
+        return c.collision - self.critical
+
+    def ranked(self) -> list[Curve]:
+        """Fig. 1 curves, most stabilizing first (no collision in range: first)."""
+        def key(c: Curve) -> float:
+            if c.collision is None:
+                return -math.inf if any(r["status"] == "ok" for r in c.rows) else math.inf
+            return -c.collision
+        return sorted(self.fig1, key=key)
+
+    def _fmt(self, x: float | None, below: bool = False) -> str:
+        if x is not None:
+            return f"{x:.4g}"
+        lo, hi = self.range_ohm
+        return f"< {lo:g}" if below else f"> {hi:g}"
+
+    def _row(self, rank: str, c: Curve) -> str:
+        ok = any(r["status"] == "ok" for r in c.rows)
+        onset = self._fmt(c.onset, below=True) if ok else "-"
+        end = self._fmt(c.collision) if ok else "-"
+        margin = self.margin(c)
+        return (f"| {rank} | {c.label} | `{c.elements}` | {onset} | {end} | "
+                f"{c.collision_body or '-'} | {'-' if margin is None else f'{margin:.4g}'} | "
+                f"{c.note or ''} |")
+
+    def markdown(self) -> str:
+        crit = "not found in range" if self.critical is None else f"{self.critical:.4g} ohm"
+        lines = [f"Engine `{self.engine}`, load resistance {self.range_ohm[0]:g} to "
+                 f"{self.range_ohm[1]:g} ohm; linear critical load: {crit}.", ""]
+        head = ("| rank | curve | elements | onset (ohm) | collision load (ohm) | colliding body |"
+                " beyond critical (ohm) | note |")
+        sep = "|---|---|---|---|---|---|---|---|"
+        if self.fig1:
+            lines += ["Fig. 1 (each element alone, all, none):", "", head, sep]
+            lines += [self._row(str(k), c) for k, c in enumerate(self.ranked(), 1)]
+        if self.fig2:
+            lines += ["", "Fig. 2 (all elements):", "", head, sep]
+            lines += [self._row("-", c) for c in self.fig2]
+        return "\n".join(lines)
+
+    def to_json(self) -> dict:
+        def one(c: Curve) -> dict:
+            return {"key": c.key, "label": c.label, "elements": c.elements,
+                    "overrides": dict(c.overrides), "onset_ohm": c.onset,
+                    "collision_ohm": c.collision, "collision_body": c.collision_body,
+                    "beyond_critical_ohm": self.margin(c), "note": c.note}
+
+        return {"engine": self.engine, "range_ohm": list(self.range_ohm),
+                "critical_ohm": self.critical, "fig1": [one(c) for c in self.ranked()],
+                "fig2": [one(c) for c in self.fig2], "figures": [str(p) for p in self.figures]}
+
+
+def linear_critical(engine: str, curves: Sequence[Curve]) -> float | None:
+    """The linear critical load: from the linearized solver, else the linear curve's onset."""
+    from ..errors import FreepistonError
+    from ..linearized.solver import critical
+
+    try:
+        return float(critical(engine_at(SweepSpec(engine, PARAM, (1.0, 2.0)), 1.0),
+                              PARAM).value)
+    except (FreepistonError, ValueError):
+        linear = next((c for c in curves if c.elements == "none"), None)
+        return linear.onset if linear is not None else None
+
+
+def _stroke_panels(curves: Sequence[Curve], title: str, limits: tuple[float, float],
+                   path: Path) -> Path:
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharex=True)
+    for ax, key, limit, name in ((axes[0], "piston_amplitude_m", limits[0], "piston"),
+                                 (axes[1], "displacer_amplitude_m", limits[1], "displacer")):
+        labelled: set[str] = set()
+        for k, c in enumerate(curves):
+            plot_curve(ax, c.rows, key, 2e3, c.label, limit, labelled, color=f"C{k}")
+        ax.axhline(2e3 * limit, color="grey", linewidth=0.8, linestyle=":",
+                   label="stroke limit")
+        ax.set(xlabel="load resistance R_l (ohm)", ylabel=f"{name} stroke (mm)",
+               title=f"{title}: {name} stroke")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _fig2(curves: Sequence[Curve], limits: tuple[float, float], path: Path) -> Path:
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharex=True)
+    labelled: set[str] = set()
+    for k, c in enumerate(curves):
+        plot_curve(axes[0], c.rows, "piston_amplitude_m", 2e3, f"piston, {c.label}",
+                   limits[0], labelled, color=f"C{k}")
+        plot_curve(axes[0], c.rows, "displacer_amplitude_m", 2e3, f"displacer, {c.label}",
+                   limits[1], labelled, color=f"C{k}", linestyle="--")
+        plot_curve(axes[1], c.rows, "power_turbulent_w", 1.0, c.label, None, set(),
+                   color=f"C{k}")
+    draw_limits(axes[0], limits)
+    axes[0].set(xlabel="load resistance R_l (ohm)", ylabel="stroke (mm)",
+                title="a) strokes, all elements")
+    axes[1].set(xlabel="load resistance R_l (ohm)", ylabel="W_dis,tr (W)",
+                title="b) turbulent dissipation in heater and cooler")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def run_spre_study(engine: str = "spre", start: str | float = 1.0, stop: str | float = 4.0,
+                   points: int = 61, out: Path = Path("out/spre-study"), figures: str = "both",
+                   workers: int | None = None, figure_dir: Path | None = None) -> StudyTable:
+    """Run the Fig. 1 and/or Fig. 2 sweeps, refine the loads, draw the figures."""
+    lo, hi = quantity(start, "ohm", "--from"), quantity(stop, "ohm", "--to")
+    values = linear_values(lo, hi, points)
+    figure_dir = Path(figure_dir or out)
+    figure_dir.mkdir(parents=True, exist_ok=True)
+    base = engine_at(SweepSpec(engine, PARAM, values), values[0])
+    limits = (base.piston.stroke_limit, base.displacer.stroke_limit)
+    table = StudyTable(engine, (lo, hi), None)
+    if figures in ("1", "both"):
+        table.fig1 = [run_curve(Curve(key, label, key, ()), engine, values, out / "fig1",
+                                workers) for key, label in FIG1_CURVES]
+        table.figures.append(_stroke_panels(table.fig1, "Fig. 1", limits,
+                                            figure_dir / "spre_fig1_strokes.png"))
+    if figures in ("2", "both"):
+        table.fig2 = [run_curve(Curve(f"psi_tr_{psi:.1e}", f"Psi_tr = {psi:.1e} Pa s^2/m^6",
+                                      "all", (("pressure_drop.turbulent", psi),)),
+                                engine, values, out / "fig2", workers) for psi in PSI_TR]
+        table.figures.append(_fig2(table.fig2, limits, figure_dir / "spre_fig2.png"))
+    table.critical = linear_critical(engine, table.fig1)
+    (out / "table.md").write_text(table.markdown() + "\n", encoding="utf-8")
+    return table

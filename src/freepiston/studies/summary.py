@@ -1,0 +1,46 @@
+"""What a sweep found, per method: where it runs, where it collides, where it stalls."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from .sweep import SweepResult
+
+
+def ranges(rows: Sequence[Mapping[str, object]]) -> dict[str, object]:
+    """Status counts, the span of ok points, and the extreme collision / stall values."""
+    by: dict[str, list[float]] = {}
+    for r in rows:
+        by.setdefault(str(r["status"]), []).append(float(r["value"]))  # type: ignore[arg-type]
+    ok = by.get("ok", [])
+    return {
+        "counts": {k: len(v) for k, v in sorted(by.items())},
+        "ok_from": min(ok) if ok else None, "ok_to": max(ok) if ok else None,
+        "collision_values": sorted(by.get("collision", [])),
+        "stall_values": sorted(by.get("stall", [])),
+    }
+
+
+def _span(values: list[float], unit: str) -> str:
+    if not values:
+        return "none"
+    return f"{values[0]:.6g} {unit}" if len(values) == 1 else \
+        f"{len(values)} points, {values[0]:.6g} to {values[-1]:.6g} {unit}"
+
+
+def summarize(result: SweepResult) -> dict[str, object]:
+    """A JSON-ready summary with human lines; ``errors`` counts points that failed."""
+    unit = result.rows[0]["unit"] if result.rows else ""
+    out: dict[str, object] = {"csv": str(result.csv_path), "param": result.spec.param,
+                              "methods": {}, "lines": [], "errors": 0}
+    for method in result.spec.methods:
+        info = ranges(result.by_method(method))
+        out["methods"][method] = info  # type: ignore[index]
+        out["errors"] += info["counts"].get("error", 0)  # type: ignore[operator]
+        counts = ", ".join(f"{k} {v}" for k, v in info["counts"].items())
+        ok = "none" if info["ok_from"] is None else \
+            f"{info['ok_from']:.6g} to {info['ok_to']:.6g} {unit}"
+        out["lines"].append(  # type: ignore[union-attr]
+            f"{method}: {counts}; ok {ok}; collision {_span(info['collision_values'], unit)}; "
+            f"stall {_span(info['stall_values'], unit)}")
+    return out

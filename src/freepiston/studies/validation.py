@@ -1,0 +1,200 @@
+"""Cross-validation of the two solvers on load sweeps: ``freepiston validate``.
+
+For each engine the load is swept with the linearized and the nonlinear solver
+under two comparisons:
+
+* **matched physics**: the nodal model run under the linearized model's
+  assumptions (``--physics matched``), against the linearized model with the
+  elements that describe the same physics (:data:`MATCHED_ELEMENTS`), so that the
+  difference measures the equivalent linearization alone;
+* **full physics**: each solver at its best (nodal ``full``, linearized ``all``).
+
+The report (Markdown) puts both results side by side with their differences and
+checks the goals of the matched comparison over the points where both solvers
+find a steady state.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from .methods import MethodUnavailableError, make_method
+from .sweep import SweepSpec, linear_values, run_sweep
+
+# the engine, the swept load field, its range (SI) and the label of its unit
+CASES: dict[str, tuple[str, float, float, str]] = {
+    "re1000": ("load.damping", 450.0, 750.0, "N s/m"),
+    "spre": ("load.resistance", 1.0, 4.0, "ohm"),
+}
+MATCHED_ELEMENTS = "all"
+GOALS = {"frequency_pct": 1.0, "piston_pct": 5.0, "phase_deg": 3.0}
+
+
+@dataclass(frozen=True)
+class Quantity:
+    key: str
+    label: str
+    scale: float
+    difference: str  # "pct" (relative, %) or "abs"
+
+
+QUANTITIES = (
+    Quantity("frequency_hz", "f (Hz)", 1.0, "pct"),
+    Quantity("piston_amplitude_m", "X_p (mm)", 1e3, "pct"),
+    Quantity("displacer_amplitude_m", "X_d (mm)", 1e3, "pct"),
+    Quantity("stroke_ratio", "X_d/X_p", 1.0, "pct"),
+    Quantity("phase_deg", "phase (deg)", 1.0, "abs"),
+    Quantity("power_useful_w", "W_u (W)", 1.0, "pct"),
+)
+
+
+def difference(lin: object, nl: object, kind: str) -> float | None:
+    """Linearized minus nonlinear: relative (% of the nonlinear value) or absolute."""
+    if not isinstance(lin, int | float) or not isinstance(nl, int | float):
+        return None
+    if not (math.isfinite(lin) and math.isfinite(nl)):
+        return None
+    if kind == "abs":
+        return lin - nl
+    return 100.0 * (lin - nl) / nl if nl else None
+
+
+@dataclass
+class Comparison:
+    """One engine, one physics setting: the paired rows and the largest differences."""
+
+    engine: str
+    physics: str
+    param: str
+    unit: str
+    pairs: list[tuple[Mapping[str, object], Mapping[str, object]]]
+    skipped: str = ""
+
+    def both_ok(self) -> list[tuple[Mapping[str, object], Mapping[str, object]]]:
+        return [(a, b) for a, b in self.pairs if a["status"] == "ok" and b["status"] == "ok"]
+
+    def worst(self) -> dict[str, float | None]:
+        """Largest |difference| of each quantity over the points where both are ok."""
+        out: dict[str, float | None] = {}
+        for q in QUANTITIES:
+            values = [difference(a[q.key], b[q.key], q.difference) for a, b in self.both_ok()]
+            values = [abs(v) for v in values if v is not None]
+            out[q.key] = max(values) if values else None
+        return out
+
+    def goals(self) -> list[str]:
+        worst = self.worst()
+        checks = (("frequency", worst["frequency_hz"], GOALS["frequency_pct"], "%"),
+                  ("piston amplitude", worst["piston_amplitude_m"], GOALS["piston_pct"], "%"),
+                  ("phase", worst["phase_deg"], GOALS["phase_deg"], " deg"))
+        lines = []
+        for name, value, goal, unit in checks:
+            if value is None:
+                lines.append(f"- {name}: no point where both solvers are steady")
+            else:
+                verdict = "met" if value <= goal else "NOT met"
+                lines.append(f"- {name}: largest difference {value:.3g}{unit} "
+                             f"(goal {goal:g}{unit}): {verdict}")
+        return lines
+
+    def markdown(self) -> list[str]:
+        title = f"### {self.engine}, {self.physics} physics"
+        if self.skipped:
+            return [title, "", f"Not run: {self.skipped}", ""]
+        head = [f"{self.param} ({self.unit})", "status lin / nl"]
+        for q in QUANTITIES:
+            d = "diff (%)" if q.difference == "pct" else "diff"
+            head += [f"{q.label} lin", f"{q.label} nl", d]
+        lines = [title, "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for a, b in self.pairs:
+            cells = [f"{float(a['value']):.4g}", f"{a['status']} / {b['status']}"]
+            for q in QUANTITIES:
+                diff = difference(a[q.key], b[q.key], q.difference)
+                cells += [_num(a[q.key], q.scale), _num(b[q.key], q.scale),
+                          "-" if diff is None else f"{diff:+.2f}"]
+            lines.append("| " + " | ".join(cells) + " |")
+        lines += ["", f"Over the {len(self.both_ok())} points where both solvers reach a "
+                  "steady state:", "", *self.goals(), ""]
+        return lines
+
+
+def _num(value: object, scale: float) -> str:
+    if not isinstance(value, int | float) or not math.isfinite(value):
+        return "-"
+    return f"{value * scale:.4g}"
+
+
+def compare(engine: str, physics: str, points: int, out: Path, workers: int | None
+            ) -> Comparison:
+    """Sweep the load of ``engine`` with both solvers under ``physics``."""
+    param, lo, hi, unit = CASES[engine]
+    elements = MATCHED_ELEMENTS if physics == "matched" else "all"
+    spec = SweepSpec(engine, param, linear_values(lo, hi, points),
+                     ("linearized", "nonlinear"), elements, physics)
+    try:
+        make_method("nonlinear", elements, physics).check()
+    except MethodUnavailableError as exc:
+        return Comparison(engine, physics, param, unit, [], skipped=str(exc))
+    result = run_sweep(spec, out / f"{engine}-{physics}", workers=workers)
+    lin, nl = result.by_method("linearized"), result.by_method("nonlinear")
+    return Comparison(engine, physics, param, unit, list(zip(lin, nl, strict=True)))
+
+
+INTRO = """# Cross-validation: linearized against nonlinear
+
+Generated by `freepiston validate` ({date}); do not edit by hand. The sweep files
+are in `{out}` (one CSV per engine and physics, resumable).
+
+Each table sweeps the load over the range in `freepiston.studies.validation.CASES`
+with the equivalent linearization (*lin*) and the nodal time-domain solver
+integrated to its periodic steady state (*nl*). Differences are *lin - nl*,
+relative to the nodal value for frequency, amplitudes, stroke ratio and power,
+and in degrees for the phase (displacer leading the piston). Amplitudes are half
+strokes relative to the casing.
+
+* **Matched physics** runs the nodal model under the linearized model's
+  assumptions (`freepiston simulate --physics matched`: same working-gas
+  pressure model, lumped laminar + turbulent pressure-drop law, same gas-spring
+  and load laws, exchangers as effective as the linearized ones), against the
+  linearized model with elements `{matched}`; the difference then measures the
+  equivalent linearization alone. Goals: frequency within {f:g}%, piston
+  amplitude within {x:g}%, phase within {p:g} deg over the stable range.
+* **Full physics** runs each solver at its best: nodal `full`, linearized `all`.
+
+## Reading the differences
+
+The linearization keeps only the fundamental of each motion and replaces every
+nonlinear term by its describing-function coefficient; the nodal model carries
+the harmonics, the gas inertia of each passage and the regenerator's thermal lag.
+Near the critical load the amplitude is small and the two should agree closely;
+near a collision the strokes are large, the harmonics grow and so does the gap.
+Under full physics the nodal model also resolves the heat transfer and pressure
+drop of each cell, which the linearized model lumps (seed 000 Eqs. 9, 43-44), so
+larger differences there measure modelling, not the method.
+"""
+
+
+def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
+                   workers: int | None = None) -> Path:
+    """Run every comparison and write the Markdown report; return its path."""
+    from ..errors import EngineInputError
+
+    for name in engines:
+        if name not in CASES:
+            raise EngineInputError("--engines", name, "allowed: " + ", ".join(CASES))
+    date = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    lines = [INTRO.format(date=date, out=out, matched=MATCHED_ELEMENTS,
+                          f=GOALS["frequency_pct"], x=GOALS["piston_pct"],
+                          p=GOALS["phase_deg"])]
+    for physics, title in (("matched", "## (a) Matched physics"),
+                           ("full", "## (b) Full physics")):
+        lines += [title, ""]
+        for engine in engines:
+            lines += compare(engine, physics, points, out, workers).markdown()
+    report.parent.mkdir(parents=True, exist_ok=True)
+    report.write_text("\n".join(lines).rstrip() + "\n", encoding="utf-8")
+    return report

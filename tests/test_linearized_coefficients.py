@@ -1,0 +1,168 @@
+"""Equivalent-linearization coefficients (seed 000, Appendix A) against closed forms."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from itertools import pairwise
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from freepiston import load_engine
+from freepiston.engine.model import AlternatorLoad, Casing
+from freepiston.linearized import kernel as k
+from freepiston.linearized.adiabatic import ideal_adiabatic_cycle
+from freepiston.linearized.kernel import O
+from freepiston.linearized.solver import machine
+from freepiston.physics.loads import equivalent_load
+from freepiston.physics.schmidt import schmidt_cycle
+
+T = np.linspace(0.0, 2 * math.pi, 4001)
+
+
+@pytest.fixture(scope="module")
+def re1000():
+    return load_engine("re1000")
+
+
+def test_b_wd_is_the_equivalent_damping_of_v_abs_v(re1000):
+    m = machine(re1000, "pressure_drop")
+    o = m.evaluate(0.008, 1.3, 0.7, 190.0)
+    v = o[O.Vdot_max] * np.sin(T)
+    b = np.trapezoid(v * np.abs(v) * v, T) / np.trapezoid(v * v, T)  # Eq. (11)
+    assert o[O.b_wD] == pytest.approx(8 / (3 * math.pi) * o[O.Vdot_max], rel=1e-12)
+    assert o[O.b_wD] == pytest.approx(b, rel=1e-6)
+    # Appendix A: V_max from the relative stroke, ratio and phase
+    ap, ad, ar = re1000.piston.area, re1000.displacer.area, re1000.displacer.rod_area
+    yp, sg, th = 2 * o[O.Yp], o[O.Yd] / o[O.Yp], o[O.theta]
+    vmax = yp * 190.0 / 4 * math.sqrt(ap**2 - 2 * ap * (2 * ad - ar) * sg * math.cos(th)
+                                      + (2 * ad - ar) ** 2 * sg**2)
+    assert o[O.Vdot_max] == pytest.approx(vmax, rel=1e-12)
+
+
+@pytest.mark.parametrize("n_d", [1.0, 1.5, 2.0, 3.0])
+def test_load_damping_coefficient_beta_function(n_d):
+    speed = 0.7
+    v = speed * np.cos(T)
+    exact = np.trapezoid(v * np.abs(v) ** (n_d - 1) * v, T) / np.trapezoid(v * v, T)  # Eq. 21
+    assert k.load_b_damping(speed, n_d) == pytest.approx(exact, rel=1e-6)
+    if n_d == 1.0:
+        assert k.load_b_damping(speed, n_d) == pytest.approx(1.0, abs=1e-14)
+    if n_d == 2.0:
+        assert k.load_b_damping(speed, n_d) == pytest.approx(8 / (3 * math.pi) * speed, rel=1e-13)
+
+
+@pytest.mark.parametrize("n_s", [1.0, 2.0, 3.0])
+def test_load_stiffness_coefficient_quarter_cycle(n_s):
+    y = 0.012
+    exact = quad(lambda s: s**n_s, 0, y)[0] / quad(lambda s: s, 0, y)[0]  # Eq. (22)
+    assert k.load_b_stiffness(y, n_s) == pytest.approx(exact, rel=1e-12)
+
+
+def _spring_b_by_quadrature(xi, n):
+    odd = quad(lambda s: 0.5 * ((1 - s) ** -n - (1 + s) ** -n), 0, xi, epsabs=0, epsrel=1e-13)[0]
+    return odd / (n * xi**2 / 2)  # Eq. (17) with the linear term n s
+
+
+@pytest.mark.parametrize("n", [1.0, 1.4, 5.0 / 3.0])
+def test_gas_spring_b_closed_form_and_series_convergence(n):
+    xi = 0.3
+    exact = k.spring_b(xi, n, False, 0)
+    assert exact == pytest.approx(_spring_b_by_quadrature(xi, n), rel=1e-10)
+    errors = [abs(k.spring_b(xi, n, True, order) - exact) for order in (3, 5, 7, 9, 11, 13)]
+    assert all(b < a for a, b in pairwise(errors))
+    assert errors[-1] < 1e-5 * exact
+    a_exact = k.spring_a(xi, n, False, 0)
+    assert a_exact == pytest.approx(quad(lambda t: (1 - xi * math.sin(t)) ** -n, 0, 2 * math.pi)[0]
+                                    / (2 * math.pi), rel=1e-12)
+    assert k.spring_a(xi, n, True, 24) == pytest.approx(a_exact, rel=1e-8)
+
+
+def test_every_coefficient_is_one_at_vanishing_stroke(re1000):
+    m = machine(re1000, "all")
+    o = m.evaluate(1e-9, 1.3, 0.7, 190.0)
+    k.spring_means(m.par, o)
+    for name in ("b_w", "a_w", "b_gs", "a_gs", "b_b", "a_b"):
+        assert o[getattr(O, name)] == pytest.approx(1.0, abs=1e-9), name
+    assert o[O.b_wD] == pytest.approx(0.0, abs=1e-9)
+    assert o[O.T_e] == pytest.approx(re1000.hot_temperature, abs=1e-4)  # O(stroke)
+
+
+def test_isothermal_b_w_reproduces_the_schmidt_work(re1000):
+    """b_w makes the linearized indicated work equal the exact Schmidt work (Eq. 7)."""
+    m = machine(re1000, "gas")
+    omega, xp, r, phi = 2 * math.pi * 30, 0.012, 1.2, math.radians(50)
+    o = m.evaluate(xp, r, phi, omega)
+    work_lin = (o[O.W_e] - o[O.W_c]) * 2 * math.pi / omega
+    exact = schmidt_cycle(re1000, xp, r * xp, phi, omega / (2 * math.pi)).net_work
+    assert work_lin == pytest.approx(exact, rel=1e-10)
+    assert o[O.b_w] > 1.0
+
+
+@pytest.mark.parametrize("model", ["isothermal", "adiabatic"])
+def test_working_gas_series_converges_to_quadrature(re1000, model):
+    elements = "gas" if model == "isothermal" else "gas,adiabatic"
+    state = (0.014, 1.3, 0.8, 190.0)
+    exact = machine(re1000, elements).evaluate(*state)
+    b_exact, a_exact = exact[O.b_w], exact[O.a_w]
+    errs_b, errs_a = [], []
+    for order in (3, 5, 7, 9, 11):
+        o = machine(re1000, elements, method="series", order=order).evaluate(*state)
+        errs_b.append(abs(o[O.b_w] - b_exact))
+        errs_a.append(abs(o[O.a_w] - a_exact))
+    assert all(b < a for a, b in pairwise(errs_b))
+    assert all(b < a for a, b in pairwise(errs_a[:-1]))
+    assert errs_b[-1] < 1e-4 * (b_exact - 1.0)
+
+
+def test_adiabatic_pressure_function_and_its_series():
+    a, gam = 0.55, 5.0 / 3.0
+    c = k.pressure_series(a, gam, 30)
+    for w in (-0.3, 0.05, 0.35):
+        x = k.pressure_exact(w, a, gam, c[:9])
+        assert a * (1 + w) * x ** (1 / gam) + (1 - a) * x == pytest.approx(1.0, abs=1e-14)
+        assert sum(cm * w**m for m, cm in enumerate(c)) == pytest.approx(x, rel=1e-10)
+    assert c[1] == pytest.approx(-a / (a / gam + 1 - a), rel=1e-14)
+
+
+@pytest.mark.parametrize("amplitude", [0.002, 0.008])
+def test_adiabatic_mean_temperatures_match_the_ideal_adiabatic_cycle(re1000, amplitude):
+    theta, ratio = math.radians(40), 1.2
+    ref = ideal_adiabatic_cycle(re1000, amplitude, ratio * amplitude, theta, steps=360)
+    o = machine(re1000, "adiabatic").evaluate(amplitude, ratio, theta, 200.0)
+    th, tk = re1000.hot_temperature, re1000.cold_temperature
+    assert th - o[O.T_e] == pytest.approx(th - ref["T_e"], rel=0.04)
+    assert o[O.T_c] - tk == pytest.approx(ref["T_c"] - tk, rel=0.04)
+
+
+def test_alternator_coefficients_follow_the_circuit(re1000):
+    alt = AlternatorLoad(emf_constant=36.0, coil_resistance=0.18, coil_inductance=8e-4,
+                         resistance=1.7, tuning_capacitance=2e-3)
+    m = machine(replace(re1000, load=alt), "none")
+    for omega in (300.0, 660.0):
+        o = m.evaluate(0.005, 1.0, 0.5, omega)
+        eq = equivalent_load(alt, omega)
+        assert o[O.S_ld] == pytest.approx(eq.stiffness, rel=1e-12)
+        assert o[O.D_ld] == pytest.approx(eq.damping, rel=1e-12)
+        assert o[O.W_el] == pytest.approx(o[O.W_u] * 1.7 / 1.88, rel=1e-12)
+
+
+def test_relative_motions_follow_appendix_c(re1000):
+    casing = Casing(fixed=False, mass=40.0, mount_stiffness=0.0, mount_damping=0.0)
+    e = replace(re1000, casing=casing)
+    mup, mud = e.mu_pc, e.mu_dc
+    xp, r, phi = 0.01, 1.3, math.radians(50)
+    o = machine(e, "none").evaluate(xp, r, phi, 190.0)
+    fp = math.sqrt((1 + mup) ** 2 + 2 * (1 + mup) * mud * r * math.cos(phi) + (mud * r) ** 2)
+    fd = math.sqrt((1 + mud) ** 2 + 2 * (1 + mud) * mup * math.cos(phi) / r + (mup / r) ** 2)
+    assert o[O.Yp] == pytest.approx(xp * fp, rel=1e-12)
+    assert o[O.Yd] / o[O.Yp] == pytest.approx(r * fd / fp, rel=1e-12)
+    f_phi_d = mup * math.cos(phi) / ((1 + mud) * r + mup * math.cos(phi))
+    assert math.tan(o[O.phi_yd]) == pytest.approx(math.tan(phi) * f_phi_d, rel=1e-10)
+    chi = (1 + mup) * mup + r**2 * (1 + mud) * mud
+    c = r * math.cos(phi)
+    f_pd = c * ((1 + mup) * (1 + mud) - mup * mud) / (c * ((1 + mup) * (1 + mud) + mup * mud)
+                                                     + chi)
+    assert math.tan(o[O.theta]) == pytest.approx(math.tan(phi) * f_pd, rel=1e-10)

@@ -1,0 +1,206 @@
+"""Physics checks of the nodal model against closed-form limits (docs/nodal.md, section 7)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from freepiston import load_engine
+from freepiston.engine.model import Casing
+from freepiston.nodal import NodalOptions, build_model, simulate
+from freepiston.nodal import kernels as K
+from freepiston.nodal import layout as L
+from freepiston.nodal.results import build_series
+from freepiston.nodal.solver import integrate
+from freepiston.physics.schmidt import schmidt_cycle
+
+XP, XD, PHI, FREQ = 0.008, 0.008, math.radians(60.0), 30.0
+
+
+@pytest.fixture(scope="module")
+def re1000():
+    return load_engine("re1000")
+
+
+def kinematic(**kw) -> NodalOptions:
+    base = dict(mode="kinematic", frequency=FREQ, piston_amplitude=XP, displacer_amplitude=XD,
+                phase=PHI, stop_at_steady=False, regenerator_cells=2)
+    base.update(kw)
+    return NodalOptions(**base)
+
+
+def test_isothermal_limit_reproduces_schmidt(re1000):
+    """Isothermal cells, no friction, inertance / 100: work and pressure swing of Schmidt."""
+    opts = kinematic(thermal="isothermal", friction_scale=0.0, inertance_scale=1e-2,
+                     max_cycles=2, samples_per_cycle=3600)
+    result = simulate(re1000, opts)
+    ref = schmidt_cycle(re1000, XP, XD, PHI, FREQ)
+    cyc = result.final
+    assert cyc.power_expansion_w / FREQ == pytest.approx(ref.expansion_work, rel=1e-4)
+    assert cyc.power_compression_w / FREQ == pytest.approx(ref.compression_work, rel=1e-4)
+    assert cyc.pressure_amplitude_pa == pytest.approx(ref.pressure_amplitude, rel=1e-4)
+    # isothermal spaces: the heat of each space equals its work (first law at constant T)
+    assert cyc.heat_expansion_w == pytest.approx(cyc.power_expansion_w, rel=1e-6)
+
+
+def test_adiabatic_closed_volume_follows_pv_gamma(re1000):
+    """Flows at rest and frozen by a huge inertance: each working space is closed and adiabatic."""
+    model = build_model(re1000, kinematic(thermal="adiabatic", inertance_scale=1e16, rtol=1e-11,
+                                        atol=1e-14))
+    y0 = model.y0.copy()
+    y0[model.offset("flow"):model.offset("matrix")] = 0.0
+    _, ts, ys = integrate(model, y0, 0.0, 1.0 / FREQ, samples=200)
+    cols = build_series(model, ts, ys).columns
+    gamma = 5.0 / 3.0
+    for space in ("expansion", "compression"):
+        pv = cols[f"pressure_{space}_pa"] * cols[f"volume_{space}_m3"] ** gamma
+        swing = np.ptp(cols[f"volume_{space}_m3"]) / np.mean(cols[f"volume_{space}_m3"])
+        assert swing > 0.1
+        assert np.ptp(pv) / np.mean(pv) < 1e-8
+
+
+def test_mass_conserved_to_round_off(re1000):
+    result = simulate(re1000, NodalOptions(max_cycles=3, stop_at_steady=False))
+    model = build_model(re1000)
+    total0 = model.y0[: model.n_cells].sum()
+    assert result.final_state[: model.n_cells].sum() == pytest.approx(total0, rel=1e-13, abs=0)
+
+
+def test_first_law_closure_at_steady_state(re1000):
+    """Kinematic run to periodic steady state: heat in - heat out - work below 1e-4 of heat in.
+
+    The matrix heat capacity is cut 100 times so that its thermal lag settles in ~50 cycles."""
+    reg = re1000.regenerator
+    material = replace(reg.material, specific_heat=1e-2 * reg.material.specific_heat)
+    engine = re1000.with_changes(regenerator=replace(reg, material=material))
+    result = simulate(engine, kinematic(max_cycles=120, stop_at_steady=True,
+                                        steady_tolerance=1e-5))
+    assert result.status == "steady"
+    assert abs(result.final.energy_closure) < 1e-4
+    first = result.cycles[0]
+    assert abs(first.energy_closure) > 1e-2  # the closure is not trivially zero
+
+
+def linear_modes(engine, gamma: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and eigenvectors of the linearized mechanics (adiabatic working gas at uniform
+    pressure, seed 000 Eqs. 1-4 with a casing mount), state ``[y_p, y_d, x_c, velocities]``."""
+    p = engine.gas.mean_pressure
+    ap, ar = engine.piston.area, engine.displacer.rod_area
+    vw = engine.working_gas_volume
+    kw = gamma * p / vw
+    kpp = kw * ap**2 + gamma * p * ap**2 / engine.bounce_space.mean_volume
+    kdd = kw * ar**2 + gamma * p * ar**2 / engine.gas_spring.mean_volume
+    kpd = kw * ap * ar
+    mp, md, mc = engine.piston.mass, engine.displacer.mass, engine.casing.mass
+    cas = engine.casing
+    # M q'' + C q' + K q = 0 with q = (y_p, y_d, x_c); casing row: total momentum balance
+    mass = np.array([[mp, 0.0, mp], [0.0, md, md], [mp, md, mp + md + mc]])
+    damp = np.diag([engine.load.damping, 0.0, cas.mount_damping])
+    stiff = np.array([[kpp, kpd, 0.0], [kpd, kdd, 0.0], [0.0, 0.0, cas.mount_stiffness]])
+    a = np.block([[np.zeros((3, 3)), np.eye(3)],
+                  [-np.linalg.solve(mass, stiff), -np.linalg.solve(mass, damp)]])
+    return np.linalg.eig(a)
+
+
+def fit_modes(ts: np.ndarray, xs: np.ndarray, guess: np.ndarray) -> np.ndarray:
+    """Eigenvalues of ``x_k(t) = sum_j Re(a_kj e^{lambda_j t}) + c_k`` fitted to all columns of
+    ``xs`` (variable projection: amplitudes by linear least squares, eigenvalues free)."""
+    from scipy.optimize import least_squares
+
+    scale = np.max(np.abs(xs), axis=0)
+
+    def residual(v):
+        lam = v[0::2] + 1j * v[1::2]
+        e = np.exp(np.outer(ts, lam))
+        basis = np.column_stack((e.real, -e.imag, np.ones_like(ts)))
+        coef = np.linalg.lstsq(basis, xs / scale, rcond=None)[0]
+        return (basis @ coef - xs / scale).ravel()
+
+    start = np.column_stack((guess.real, guess.imag)).ravel()
+    sol = least_squares(residual, start, x_scale=np.abs(start) + 1.0, xtol=1e-14, ftol=1e-14)
+    return sol.x[0::2] + 1j * sol.x[1::2]
+
+
+def test_small_free_oscillation_matches_linear_eigenvalues(re1000):
+    """Frozen thermal effects (adiabatic cells), no friction, 1 um amplitudes, free casing on
+    its mount: the free oscillation (all three modes excited) rings and decays at the
+    eigenvalues of the linearized mechanics."""
+    engine = re1000.with_changes(casing=Casing(False, 40.0, 2.0e5, 30.0))
+    opts = NodalOptions(thermal="adiabatic", friction_scale=0.0, inertance_scale=1e-2,
+                        regenerator_cells=1, rtol=1e-9)
+    model = build_model(engine, opts)
+    lam, vec = linear_modes(engine, model.gas.gamma)
+    modes = np.argsort(-lam.imag)[:3]  # one of each complex pair
+    mech = model.offset("mech") + np.array([L.M_YP, L.M_YD, L.M_XC, L.M_VP, L.M_VD, L.M_VC])
+    shape = sum(vec[:, k] / np.max(np.abs(vec[:3, k])) for k in modes)
+    y0 = model.y0.copy()
+    y0[mech] = 1e-6 * shape.real
+    y0[: model.offset("matrix")] = _gas_for(model, y0)
+    _, ts, ys = integrate(model, y0, 0.0, 0.2, samples=2000)
+    fitted = fit_modes(ts, ys[:, mech[:3]], lam[modes] * (1.0 + 0.02j))  # a perturbed guess
+    for want, got in zip(lam[modes], fitted, strict=True):
+        assert got.imag == pytest.approx(want.imag, rel=1e-3), (want, got)
+        assert got.real == pytest.approx(want.real, abs=2e-3 * abs(want)), (want, got)
+
+
+def _gas_for(model, y):
+    """Gas state reached adiabatically from rest at mid-stroke: uniform pressure
+    ``p0 (S0/S)^gamma`` (``S = sum V_i/T_i``), cell temperatures ``T_i (p/p0)^((gamma-1)/gamma)``,
+    and the quasi-static flows of the motion."""
+    from freepiston.nodal.model import initial_gas
+
+    mech = y[model.offset("mech"):model.offset("mech") + L.NMECH]
+    r, cv, gamma = model.gas.gas_constant, model.gas.cv, model.gas.gamma
+    m, u, mdot = initial_gas(model.cell, mech, model.charge_mass, r, 0.0, cv)
+    cell = model.cell
+    vol = cell[L.C_V0] + cell[L.C_DVP] * mech[L.M_YP] + cell[L.C_DVD] * mech[L.M_YD]
+    s0, s = np.sum(cell[L.C_V0] / cell[L.C_TNOM]), np.sum(vol / cell[L.C_TNOM])
+    ratio = (s0 / s) ** gamma
+    temp = cell[L.C_TNOM] * ratio ** ((gamma - 1.0) / gamma)
+    p = model.engine.gas.mean_pressure * ratio
+    m = p * vol / (r * temp)
+    return np.concatenate((m, m * cv * temp, mdot))
+
+
+def test_upwind_enthalpy_switches_with_flow_direction(re1000):
+    """Flow j carries the temperature of the cell it leaves: the receiving cell's dU/dt is
+    ``mdot c_p T_upstream`` in either direction; the gas left in the donor cell only expands."""
+    model = build_model(re1000, NodalOptions(thermal="adiabatic", regenerator_cells=2))
+    of, ou, om = model.offset("flow"), model.offset("energy"), model.offset("mass")
+    cp, cv = model.gas.cp, model.gas.cv
+    j = 2  # regenerator_0 -> regenerator_1
+    temps = model.cell[L.C_TNOM]
+    for mdot in (+0.03, -0.03):
+        y = model.y0.copy()
+        y[model.offset("mech"):model.offset("mech") + L.NMECH] = 0.0
+        y[of:of + model.n_cells - 1] = 0.0
+        y[of + j] = mdot
+        dy = K.rhs_into(0.0, y, model.scal, model.cell, model.ip)
+        upstream = j if mdot > 0 else j + 1
+        receiver, donor = (j + 1, j) if mdot > 0 else (j, j + 1)
+        assert dy[ou + receiver] == pytest.approx(abs(mdot) * cp * temps[upstream], rel=1e-12)
+        assert dy[ou + donor] == pytest.approx(-abs(mdot) * cp * temps[upstream], rel=1e-12)
+        m_d, u_d = y[om + donor], y[ou + donor]
+        dtemp = (dy[ou + donor] - cv * (u_d / (m_d * cv)) * dy[om + donor]) / (m_d * cv)
+        # the gas left behind expands isentropically: dT/dt = -(gamma - 1) T |mdot| / m
+        expected = -(model.gas.gamma - 1.0) * temps[donor] * abs(mdot) / m_d
+        assert dtemp == pytest.approx(expected, rel=1e-10)
+    assert temps[j] > temps[j + 1] + 100.0  # the two directions carry different temperatures
+
+
+def test_collision_and_stall_are_results(re1000):
+    light = re1000.with_changes(load=replace(re1000.load, damping=150.0))
+    result = simulate(light, NodalOptions(max_cycles=60, regenerator_cells=1))
+    assert result.status == "collision"
+    assert result.event["body"] in ("piston", "displacer")
+    limit = {"piston": light.piston.stroke_limit, "displacer": light.displacer.stroke_limit}
+    assert abs(result.event["position_m"]) == pytest.approx(limit[result.event["body"]])
+    heavy = re1000.with_changes(load=replace(re1000.load, damping=6000.0))
+    result = simulate(heavy, NodalOptions(max_cycles=200, regenerator_cells=1))
+    assert result.status == "stall"
+    for r in (result,):
+        data = r.to_dict()
+        assert all(v is None or np.isfinite(v) for v in data.values() if isinstance(v, float))

@@ -1,0 +1,101 @@
+"""SPRE studies and cross-validation: transitions, ranking, differences, report pieces."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from freepiston import load_engine
+from freepiston.studies import spre
+from freepiston.studies.spre import Curve, StudyTable, analyse, transitions
+from freepiston.studies.sweep import SweepSpec, linear_values, turbulent_power
+from freepiston.studies.validation import Comparison, difference
+
+
+def rows(statuses, start=1.0, step=0.5):
+    return [{"value": start + step * i, "status": s, "piston_amplitude_m": 0.001 * i}
+            for i, s in enumerate(statuses)]
+
+
+def test_transitions_lists_each_change_of_status():
+    got = transitions(rows(["stall", "stall", "ok", "ok", "collision"]))
+    assert got == [(1, "stall", "ok"), (3, "ok", "collision")]
+
+
+def test_analyse_bisects_onset_and_collision(monkeypatch):
+    """With a status law stall < 1.7 <= ok < 2.9 <= collision, the refined loads are found."""
+    def status_at(spec, value):
+        if value < 1.7:
+            return "stall", "at rest"
+        return ("ok", "steady") if value < 2.9 else ("collision", "the displacer hits")
+
+    monkeypatch.setattr(spre, "status_at", status_at)
+    curve = Curve("gas", "p_w", "gas", ())
+    curve.rows = rows(["stall", "stall", "ok", "ok", "collision"])
+    analyse(curve, SweepSpec("spre", "load.resistance", (1.0, 3.0)))
+    assert curve.onset == pytest.approx(1.7, rel=2e-4)
+    assert curve.collision == pytest.approx(2.9, rel=2e-4)
+    assert curve.collision_body == "displacer"
+
+
+def test_the_table_ranks_elements_by_reach_beyond_the_critical_load():
+    table = StudyTable("spre", (1.0, 4.0), critical=1.66)
+    ok = rows(["ok", "ok", "collision"])
+    table.fig1 = [Curve("gas", "p_w", "gas", (), ok, 1.66, 2.0, "displacer"),
+                  Curve("pressure_drop", "dp", "pressure_drop", (), ok, 1.66, 3.1, "piston"),
+                  Curve("none", "linear", "none", (), rows(["collision"] * 3)),
+                  Curve("all", "all", "all", (), rows(["ok"] * 3), 1.66, None)]
+    ranked = [c.key for c in table.ranked()]
+    assert ranked == ["all", "pressure_drop", "gas", "none"]
+    assert table.margin(table.fig1[1]) == pytest.approx(3.1 - 1.66)
+    text = table.markdown()
+    assert "| 1 | all | `all` | 1.66 | > 4 |" in text
+    assert "| 2 | dp | `pressure_drop` | 1.66 | 3.1 | piston | 1.44 |" in text
+    assert table.to_json()["fig1"][0]["key"] == "all"
+
+
+def test_turbulent_dissipation_matches_the_linearized_coefficient():
+    from freepiston.linearized.solver import steady
+
+    engine = load_engine("spre")
+    result = steady(engine, "all")
+    assert turbulent_power(engine, result.to_dict()) == pytest.approx(
+        result.coefficients["W_dis_tr"], rel=1e-9)
+    assert turbulent_power(engine, {"frequency_hz": math.nan}) is None
+
+
+def test_differences_are_linearized_minus_nonlinear():
+    assert difference(101.0, 100.0, "pct") == pytest.approx(1.0)
+    assert difference(40.0, 43.0, "abs") == pytest.approx(-3.0)
+    assert difference(None, 1.0, "pct") is None
+
+
+def test_comparison_checks_the_goals_over_points_where_both_are_steady():
+    def row(status, f, xp, phase):
+        return {"value": 1.0, "status": status, "frequency_hz": f, "piston_amplitude_m": xp,
+                "displacer_amplitude_m": xp, "stroke_ratio": 1.0, "phase_deg": phase,
+                "power_useful_w": 1.0}
+
+    pairs = [(row("ok", 100.5, 0.0102, 40.0), row("ok", 100.0, 0.0100, 42.0)),
+             (row("ok", 150.0, 0.02, 10.0), row("collision", 100.0, 0.01, 40.0))]
+    comp = Comparison("spre", "matched", "load.resistance", "ohm", pairs)
+    worst = comp.worst()
+    assert worst["frequency_hz"] == pytest.approx(0.5)
+    assert worst["piston_amplitude_m"] == pytest.approx(2.0)
+    assert worst["phase_deg"] == pytest.approx(2.0)
+    assert all(line.endswith(": met") for line in comp.goals())
+    text = "\n".join(comp.markdown())
+    assert "ok / collision" in text and "+0.50" in text
+
+
+def test_spre_study_runs_a_small_figure_2(tmp_path):
+    table = spre.run_spre_study("spre", 1.0, 2.0, 3, tmp_path, figures="2", workers=1)
+    assert [len(c.rows) for c in table.fig2] == [3, 3, 3]
+    assert (tmp_path / "spre_fig2.png").stat().st_size > 10_000
+    assert "Fig. 2" in (tmp_path / "table.md").read_text()
+    values = linear_values(1.0, 2.0, 3)
+    for c in table.fig2:
+        assert [r["value"] for r in c.rows] == pytest.approx(values)
+        assert all(r["status"] in ("ok", "collision", "stall", "not_converged")
+                   for r in c.rows)
