@@ -4,7 +4,9 @@
 
 ``point_ms``: one steady state from scratch (linear mode, amplitude bracketing, solve),
 best of several repeats; ``sweep_1000_s``: 1000 load values, warm-started along the
-branch. Compilation happens once beforehand and is not counted.
+branch. Compilation happens once beforehand and is not counted. Times are CPU time
+of this (single-threaded) process, so that other jobs on the machine do not count;
+the wall-clock figures are printed alongside.
 """
 
 from __future__ import annotations
@@ -23,29 +25,39 @@ def load_path(engine) -> str:
     return "load.resistance" if engine.load.kind == "alternator" else "load.damping"
 
 
-def bench_point(engine, elements: str, repeats: int = 50) -> float:
+def _clock() -> tuple[float, float]:
+    return time.process_time(), time.perf_counter()
+
+
+def _since(start: tuple[float, float]) -> tuple[float, float]:
+    now = _clock()
+    return now[0] - start[0], now[1] - start[1]
+
+
+def bench_point(engine, elements: str, repeats: int = 50) -> tuple[float, float]:
     m = machine(engine, elements)
     solve_machine(m)  # compile
-    best = float("inf")
+    best = (float("inf"), float("inf"))
     for _ in range(5):
-        start = time.perf_counter()
+        start = _clock()
         for _ in range(repeats):
             result = solve_machine(m)
-        best = min(best, (time.perf_counter() - start) / repeats)
+        cpu, wall = _since(start)
+        best = (min(best[0], cpu / repeats), min(best[1], wall / repeats))
     assert result.status in ("ok", "collision", "stall"), result.message
-    return best * 1e3
+    return best[0] * 1e3, best[1] * 1e3
 
 
-def bench_sweep(engine, elements: str, n: int = 1000) -> tuple[float, dict]:
+def bench_sweep(engine, elements: str, n: int = 1000) -> tuple[float, float, dict]:
     path = load_path(engine)
     base = getattr(engine.load, path.split(".")[1])
     values = base * np.linspace(0.8, 1.6, n)
     sweep(engine, path, values[:5], elements)  # compile
-    start = time.perf_counter()
+    start = _clock()
     s = sweep(engine, path, values, elements)
-    elapsed = time.perf_counter() - start
+    cpu, wall = _since(start)
     counts = {status: s.status.count(status) for status in set(s.status)}
-    return elapsed, counts
+    return cpu, wall, counts
 
 
 def main() -> None:
@@ -55,15 +67,17 @@ def main() -> None:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     engine = load_engine(args.engine)
-    point_ms = bench_point(engine, args.elements)
-    sweep_s, counts = bench_sweep(engine, args.elements)
+    point_ms, point_wall_ms = bench_point(engine, args.elements)
+    sweep_s, sweep_wall_s, counts = bench_sweep(engine, args.elements)
     data = {"engine": args.engine, "elements": args.elements, "point_ms": point_ms,
-            "sweep_1000_s": sweep_s, "sweep_statuses": counts}
+            "sweep_1000_s": sweep_s, "point_wall_ms": point_wall_ms,
+            "sweep_1000_wall_s": sweep_wall_s, "sweep_statuses": counts}
     if args.json:
         print(json.dumps(data, indent=2))
     else:
-        print(f"{args.engine} ({args.elements}): one point {point_ms:.3f} ms, "
-              f"1000-point sweep of {load_path(engine)} {sweep_s:.3f} s  {counts}")
+        print(f"{args.engine} ({args.elements}): one point {point_ms:.3f} ms CPU "
+              f"({point_wall_ms:.3f} ms wall), 1000-point sweep of {load_path(engine)} "
+              f"{sweep_s:.3f} s CPU ({sweep_wall_s:.3f} s wall)  {counts}")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shutil
 import sys
 import tempfile
 import time
@@ -31,8 +32,9 @@ PARAM, LOW, HIGH = "load.damping", 450.0, 750.0
 def timed_sweep(method: str, points: int, workers: int, out: Path) -> tuple[float, list]:
     spec = SweepSpec("re1000", PARAM, linear_values(LOW, HIGH, points), (method,),
                      batch_size=points)  # one chain: continuation along the whole sweep
+    shutil.rmtree(out / method, ignore_errors=True)  # time a full run, not a resume
     start = time.perf_counter()
-    result = run_sweep(spec, out / method, workers=workers, overwrite=True)
+    result = run_sweep(spec, out / method, workers=workers)
     return time.perf_counter() - start, result.rows
 
 

@@ -166,3 +166,37 @@ def test_relative_motions_follow_appendix_c(re1000):
     f_pd = c * ((1 + mup) * (1 + mud) - mup * mud) / (c * ((1 + mup) * (1 + mud) + mup * mud)
                                                      + chi)
     assert math.tan(o[O.theta]) == pytest.approx(math.tan(phi) * f_pd, rel=1e-10)
+
+
+def test_exchanger_conductance_with_and_without_an_external_fluid(re1000):
+    state = (0.008, 1.3, 0.7, 200.0, 800.0, 330.0)
+    wall = machine(re1000, "heat_transfer").evaluate(*state).copy()
+    ua = wall[O.UA_h]
+    assert wall[O.G_h] == pytest.approx(ua, rel=1e-14) and math.isnan(wall[O.eps_h])
+    for capacity in (ua / 2, 1e6 * ua):
+        heater = replace(re1000.heater, fluid_inlet_temperature=850.0,
+                         fluid_heat_capacity_rate=capacity)
+        m = machine(replace(re1000, heater=heater), "heat_transfer")
+        o = m.evaluate(*state)
+        assert m.t_hot == 850.0  # the source is the fluid inlet
+        assert o[O.eps_h] == pytest.approx(1 - math.exp(-o[O.UA_h] / capacity), rel=1e-12)
+        assert o[O.G_h] == pytest.approx(o[O.eps_h] * capacity, rel=1e-12)
+    assert o[O.G_h] == pytest.approx(o[O.UA_h], rel=1e-5)  # C -> infinity: the held wall
+    assert o[O.Q_h] == pytest.approx(o[O.W_e] + o[O.Q_rg] * (1 - o[O.eps_rg]), rel=1e-12)
+    assert 0.9 < o[O.eps_rg] < 1.0
+
+
+def test_hysteresis_damping_estimate_matches_the_boundary_layer_loss():
+    from freepiston.linearized.losses import hysteresis_damping
+    from freepiston.physics.gas import gas_properties
+
+    args = ("helium", 7.1e6, 322.8, 2.17e-4, 38e-6, 60e-4)
+    d1, d2 = hysteresis_damping(*args, 150.0), hysteresis_damping(*args, 600.0)
+    assert d2 / d1 == pytest.approx(4.0**-1.5, rel=1e-12)
+    # direct: layer loss k|T1|^2 A_w/(2 delta T0) equals D w^2 Y^2 / 2 at amplitude Y
+    gas, y, w = gas_properties("helium"), 1e-3, 150.0
+    k = float(gas.conductivity(322.8, 7.1e6))
+    alpha = k / (float(gas.density(7.1e6, 322.8)) * gas.cp)
+    t1 = 322.8 * (gas.gamma - 1) / gas.gamma * gas.gamma * 2.17e-4 * y / 38e-6
+    loss = k * t1**2 * 60e-4 / (2 * math.sqrt(2 * alpha / w) * 322.8)
+    assert 0.5 * d1 * w**2 * y**2 == pytest.approx(loss, rel=1e-12)

@@ -159,3 +159,19 @@ def test_bad_inputs_name_the_field(re1000):
         critical(re1000, "load.nothing")
     with pytest.raises(EngineInputError, match="method"):
         steady(re1000, "all", method="guess")
+
+
+def test_quadratic_dashpot_stabilizes_and_its_power_follows_b_ld_d(re1000):
+    """n_D = 2: no load at vanishing stroke, W_u = (4/(3 pi)) D w^3 Y^3 (Eq. 41 with b_ld,D)."""
+    base = stiff(re1000)
+    loads = (1e5, 1e6)
+    amplitudes = []
+    for d in loads:
+        engine = replace(base, load=replace(base.load, damping=d, damping_exponent=2.0))
+        res = steady(engine, "load")
+        assert res.status == "ok"
+        y, w = res.piston_amplitude, res.omega
+        assert res.power_useful == pytest.approx(4 / (3 * math.pi) * d * w**3 * y**3, rel=1e-10)
+        amplitudes.append(y)
+    # the frozen machine is the same at equal b_ld,D D, so Y scales as 1/D
+    assert amplitudes[0] / amplitudes[1] == pytest.approx(loads[1] / loads[0], rel=1e-6)

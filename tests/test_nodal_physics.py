@@ -11,8 +11,8 @@ import pytest
 from freepiston import load_engine
 from freepiston.engine.model import Casing
 from freepiston.nodal import NodalOptions, build_model, simulate
-from freepiston.nodal import kernels as K
-from freepiston.nodal import layout as L
+from freepiston.nodal import kernels as kern
+from freepiston.nodal import layout as lay
 from freepiston.nodal.results import build_series
 from freepiston.nodal.solver import integrate
 from freepiston.physics.schmidt import schmidt_cycle
@@ -134,7 +134,8 @@ def test_small_free_oscillation_matches_linear_eigenvalues(re1000):
     model = build_model(engine, opts)
     lam, vec = linear_modes(engine, model.gas.gamma)
     modes = np.argsort(-lam.imag)[:3]  # one of each complex pair
-    mech = model.offset("mech") + np.array([L.M_YP, L.M_YD, L.M_XC, L.M_VP, L.M_VD, L.M_VC])
+    order = [lay.M_YP, lay.M_YD, lay.M_XC, lay.M_VP, lay.M_VD, lay.M_VC]
+    mech = model.offset("mech") + np.array(order)
     shape = sum(vec[:, k] / np.max(np.abs(vec[:3, k])) for k in modes)
     y0 = model.y0.copy()
     y0[mech] = 1e-6 * shape.real
@@ -152,14 +153,14 @@ def _gas_for(model, y):
     and the quasi-static flows of the motion."""
     from freepiston.nodal.model import initial_gas
 
-    mech = y[model.offset("mech"):model.offset("mech") + L.NMECH]
+    mech = y[model.offset("mech"):model.offset("mech") + lay.NMECH]
     r, cv, gamma = model.gas.gas_constant, model.gas.cv, model.gas.gamma
-    m, u, mdot = initial_gas(model.cell, mech, model.charge_mass, r, 0.0, cv)
+    _, _, mdot = initial_gas(model.cell, mech, model.charge_mass, r, 0.0, cv)
     cell = model.cell
-    vol = cell[L.C_V0] + cell[L.C_DVP] * mech[L.M_YP] + cell[L.C_DVD] * mech[L.M_YD]
-    s0, s = np.sum(cell[L.C_V0] / cell[L.C_TNOM]), np.sum(vol / cell[L.C_TNOM])
+    vol = cell[lay.C_V0] + cell[lay.C_DVP] * mech[lay.M_YP] + cell[lay.C_DVD] * mech[lay.M_YD]
+    s0, s = np.sum(cell[lay.C_V0] / cell[lay.C_TNOM]), np.sum(vol / cell[lay.C_TNOM])
     ratio = (s0 / s) ** gamma
-    temp = cell[L.C_TNOM] * ratio ** ((gamma - 1.0) / gamma)
+    temp = cell[lay.C_TNOM] * ratio ** ((gamma - 1.0) / gamma)
     p = model.engine.gas.mean_pressure * ratio
     m = p * vol / (r * temp)
     return np.concatenate((m, m * cv * temp, mdot))
@@ -168,17 +169,18 @@ def _gas_for(model, y):
 def test_upwind_enthalpy_switches_with_flow_direction(re1000):
     """Flow j carries the temperature of the cell it leaves: the receiving cell's dU/dt is
     ``mdot c_p T_upstream`` in either direction; the gas left in the donor cell only expands."""
-    model = build_model(re1000, NodalOptions(thermal="adiabatic", regenerator_cells=2))
+    model = build_model(re1000, NodalOptions(thermal="adiabatic", regenerator_cells=2,
+                                             face_temperature="upwind"))
     of, ou, om = model.offset("flow"), model.offset("energy"), model.offset("mass")
     cp, cv = model.gas.cp, model.gas.cv
     j = 2  # regenerator_0 -> regenerator_1
-    temps = model.cell[L.C_TNOM]
+    temps = model.cell[lay.C_TNOM]
     for mdot in (+0.03, -0.03):
         y = model.y0.copy()
-        y[model.offset("mech"):model.offset("mech") + L.NMECH] = 0.0
+        y[model.offset("mech"):model.offset("mech") + lay.NMECH] = 0.0
         y[of:of + model.n_cells - 1] = 0.0
         y[of + j] = mdot
-        dy = K.rhs_into(0.0, y, model.scal, model.cell, model.ip)
+        dy = kern.rhs_into(0.0, y, model.scal, model.cell, model.ip)
         upstream = j if mdot > 0 else j + 1
         receiver, donor = (j + 1, j) if mdot > 0 else (j, j + 1)
         assert dy[ou + receiver] == pytest.approx(abs(mdot) * cp * temps[upstream], rel=1e-12)
@@ -191,16 +193,49 @@ def test_upwind_enthalpy_switches_with_flow_direction(re1000):
     assert temps[j] > temps[j + 1] + 100.0  # the two directions carry different temperatures
 
 
+@pytest.mark.parametrize("profile", ["linear", "peaked"])
+def test_limited_face_temperature(re1000, profile):
+    """Face temperature reconstructed in the upstream cell: on a linear profile the flow
+    carries the mean of the two cells, in either direction; at a local extremum (minmod
+    limiter) it falls back to the upstream cell's own temperature."""
+    model = build_model(re1000, NodalOptions(thermal="adiabatic", regenerator_cells=4))
+    of, ou = model.offset("flow"), model.offset("energy")
+    cp, n = model.gas.cp, model.n_cells
+    temps = np.linspace(800.0, 350.0, n)
+    if profile == "peaked":
+        temps[3] = 900.0  # regenerator_1 hotter than both neighbours
+    j = 3  # flow from regenerator_1 (cell 3) to regenerator_2 (cell 4)
+    for mdot in (+0.02, -0.02):
+        y = model.y0.copy()
+        y[model.offset("mech"):model.offset("mech") + lay.NMECH] = 0.0
+        y[of:of + n - 1] = 0.0
+        y[of + j] = mdot
+        y[ou:ou + n] = y[:n] * model.gas.cv * temps
+        dy = kern.rhs_into(0.0, y, model.scal, model.cell, model.ip)
+        carried = dy[ou + j + 1] / (mdot * cp)
+        if profile == "linear":
+            assert carried == pytest.approx(0.5 * (temps[j] + temps[j + 1]), rel=1e-12)
+        else:
+            upstream = j if mdot > 0 else j + 1
+            expected = temps[upstream] if mdot > 0 else temps[j + 1] + 0.5 * min(
+                temps[j + 1] - temps[j + 2], temps[j] - temps[j + 1], key=abs)
+            assert carried == pytest.approx(expected, rel=1e-12)
+
+
 def test_collision_and_stall_are_results(re1000):
+    """A light load lets the strokes grow into a stop; a one-cell regenerator with a heavy
+    load cannot sustain the oscillation. Both are results with their status, not errors."""
     light = re1000.with_changes(load=replace(re1000.load, damping=150.0))
-    result = simulate(light, NodalOptions(max_cycles=60, regenerator_cells=1))
+    result = simulate(light, NodalOptions(max_cycles=60))
     assert result.status == "collision"
-    assert result.event["body"] in ("piston", "displacer")
     limit = {"piston": light.piston.stroke_limit, "displacer": light.displacer.stroke_limit}
     assert abs(result.event["position_m"]) == pytest.approx(limit[result.event["body"]])
+    assert 0.0 < result.event["time_s"] < 60 / result.final.frequency_hz
     heavy = re1000.with_changes(load=replace(re1000.load, damping=6000.0))
-    result = simulate(heavy, NodalOptions(max_cycles=200, regenerator_cells=1))
-    assert result.status == "stall"
-    for r in (result,):
+    stalled = simulate(heavy, NodalOptions(max_cycles=200, regenerator_cells=1))
+    assert stalled.status == "stall"
+    amps = [c.displacer_amplitude_m for c in stalled.cycles]
+    assert all(b < a for a, b in zip(amps[-6:-1], amps[-5:], strict=True))  # decaying
+    for r in (result, stalled):
         data = r.to_dict()
         assert all(v is None or np.isfinite(v) for v in data.values() if isinstance(v, float))

@@ -37,6 +37,10 @@ def test_analyse_bisects_onset_and_collision(monkeypatch):
     assert curve.onset == pytest.approx(1.7, rel=2e-4)
     assert curve.collision == pytest.approx(2.9, rel=2e-4)
     assert curve.collision_body == "displacer"
+    coarse = Curve("gas", "p_w", "gas", ())  # the stable band falls between two points
+    coarse.rows = rows(["stall", "collision"], start=1.5, step=1.5)
+    analyse(coarse, SweepSpec("spre", "load.resistance", (1.0, 3.0)))
+    assert (coarse.onset, coarse.collision) == pytest.approx((1.7, 2.9), rel=2e-4)
 
 
 def test_the_table_ranks_elements_by_reach_beyond_the_critical_load():
@@ -99,3 +103,30 @@ def test_spre_study_runs_a_small_figure_2(tmp_path):
         assert [r["value"] for r in c.rows] == pytest.approx(values)
         assert all(r["status"] in ("ok", "collision", "stall", "not_converged")
                    for r in c.rows)
+
+
+def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
+    """The report machinery, with a stand-in for the nodal solver (kept fast)."""
+    from freepiston.studies import methods, validation
+
+    class ScaledLinearized(methods.LinearizedMethod):
+        """The linearized answer with the frequency 0.5 % low: a known difference."""
+
+        def __init__(self, elements="all", physics="full"):
+            super().__init__("all", physics)
+
+        def evaluate(self, point, warm):
+            data = super().evaluate(point, warm)
+            if data["frequency_hz"] is not None:
+                data["frequency_hz"] /= 1.005
+            return data
+
+    monkeypatch.setitem(methods._METHODS, "nonlinear", ScaledLinearized)
+    monkeypatch.setitem(validation.CASES, "spre", ("load.resistance", 1.2, 2.0, "ohm"))
+    report = validation.run_validation(["spre"], 3, tmp_path / "validation.md",
+                                       tmp_path / "out", workers=1)
+    text = report.read_text()
+    assert "## (a) Matched physics" in text and "## (b) Full physics" in text
+    assert text.count("| 1.2 | ok / ok |") == 2
+    assert "frequency: largest difference 0.5%" in text
+    assert "piston amplitude: largest difference 0% (goal 5%): met" in text

@@ -108,13 +108,14 @@ def _active_states(model: NodalModel) -> np.ndarray:
 
 
 def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None] = (None,) * 3,
-                 rtol: float | None = None) -> NodalSystem:
-    """Free-mode nodal model of ``engine`` with ``(heater, regenerator, cooler)`` cells."""
+                 thermal: str = "normal", rtol: float | None = None) -> NodalSystem:
+    """Free-mode nodal model of ``engine`` with ``(heater, regenerator, cooler)`` cells and
+    the nodal thermal model ``thermal`` (``normal``, ``isothermal``, ``adiabatic``)."""
     if not isinstance(engine, Engine):
         raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     nh, nr, nk = cells
     model = build_model(engine, NodalOptions(mode="free", heater_cells=nh, regenerator_cells=nr,
-                                             cooler_cells=nk, rtol=rtol))
+                                             cooler_cells=nk, thermal=thermal, rtol=rtol))
     ip = model.ip
     active = _active_states(model)
     om, n, ome = int(ip[L.I_OM]), int(ip[L.I_N]), int(ip[L.I_OMECH])

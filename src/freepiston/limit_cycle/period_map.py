@@ -112,3 +112,4 @@ def map_jacobian(y_base, active, x, period, n_steps, steps, scal, cell, ip):
         for i in range(ny):
             jac[i, col] = (plus[col, i] - minus[col, i]) / (2.0 * steps[col])
     return jac, flags.all()
+

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -47,7 +48,9 @@ class LimitCycleOptions:
     run before the first Newton step of a cold start (stops early once the
     amplitude changes by less than ``warmup_settled`` per cycle).
     ``stall_fraction``: a cycle whose displacer amplitude is below this fraction
-    of its stroke limit is reported as a stall (the equilibrium).
+    of its stroke limit is reported as a stall (the equilibrium). ``thermal``: the
+    nodal thermal model (``normal``; ``isothermal``: the Schmidt limit, no thermal
+    states).
     """
 
     heater_cells: int | None = None
@@ -63,6 +66,7 @@ class LimitCycleOptions:
     warmup_settled: float = 2e-3
     stall_fraction: float = 1e-3
     floquet: bool = True
+    thermal: str = "normal"
 
     def __post_init__(self) -> None:
         for name in ("tolerance", "fd_step", "step_stability", "stall_fraction"):
@@ -344,19 +348,22 @@ def _classify(system: NodalSystem, summary: CycleSummary, extremes: tuple[float,
     return "ok", "converged"
 
 
-def find_limit_cycle(engine: Engine, guess: LimitCycle | None = None,
+def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
                      options: LimitCycleOptions | None = None) -> LimitCycle:
     """Limit cycle of the free-mode nodal model of ``engine`` by shooting.
 
     ``guess``: a previous :class:`LimitCycle` (warm start, e.g. the neighbouring
     sweep point; its section state and period are the first iterate, its cell counts
     must match) or None (cold start from an adaptive free run of a few tens of
-    cycles). Never raises for a failed iteration: the status tells (``ok``,
-    ``not_converged``, ``collision``, ``stall``).
+    cycles). A mapping (a sweep row) carries no state: it gives a cold start. Never
+    raises for a failed iteration: the status tells (``ok``, ``not_converged``,
+    ``collision``, ``stall``).
     """
+    if not isinstance(guess, LimitCycle):
+        guess = None
     opt = options or (guess.options if guess is not None else LimitCycleOptions())
     clock = time.perf_counter()
-    system = build_system(engine, opt.cells)
+    system = build_system(engine, opt.cells, opt.thermal)
     shooting = Shooting(system, opt)
     name = engine.name
 

@@ -73,6 +73,8 @@ from .parameters import (
     REK,
     RER,
     RLOAD,
+    THS,
+    TKS,
     VB,
     VC0,
     VE0,
@@ -114,7 +116,7 @@ def binomial_series(n: float, order: int) -> np.ndarray:
 
 @njit(cache=True, error_model="numpy")
 def spring_b(xi: float, n: float, series: bool, order: int) -> float:
-    """``b`` of a gas spring ``p = p0 (1 - xi_y)^-n`` (Eq. 17, quarter-cycle work).
+    """``b`` of a gas spring ``p = p0 (1 - s)^-n``, ``s = A y/V0`` (Eq. 17, quarter cycle).
 
     ``xi = A Y / V0`` (area x amplitude / mean volume). Exact form:
     ``b = (I+ - I-)/(n xi^2)``, ``I+- = int_0^xi (1 -+ s)^-n ds``; series:
@@ -507,3 +509,77 @@ def _conductance(ua: float, capacity_rate: float) -> tuple:
         return ua, math.nan
     eps = 1.0 - math.exp(-ua / capacity_rate)
     return eps * capacity_rate, eps
+
+
+# --- residuals of the solver (one compiled call per evaluation) -----------------------
+@njit(cache=True, error_model="numpy")
+def rows(out, s: complex, r: float, phi: float, w_ref: float, res) -> None:
+    """Piston and displacer rows of Eqs. (23)-(24) at ``s`` for ``(e^{-i phi}, r)``,
+    divided by ``w_ref^2``, into ``res[0:4]``."""
+    xp = complex(math.cos(phi), -math.sin(phi))
+    s2 = s * s
+    ep = (s2 + s * out[O.Dpp] + out[O.Spp]) * xp + (s * out[O.Dpd] + out[O.Spd]) * r
+    ed = (s * out[O.Ddp] + out[O.Sdp]) * xp + (s2 + s * out[O.Ddd] + out[O.Sdd]) * r
+    k = 1.0 / (w_ref * w_ref)
+    res[0], res[1], res[2], res[3] = ep.real * k, ep.imag * k, ed.real * k, ed.imag * k
+
+
+@njit(cache=True, error_model="numpy")
+def heat_balance(par, out, twh: float, twk: float) -> tuple:
+    """Eqs. (43)-(44) as temperature residuals scaled by the source temperatures."""
+    th, tk = par[THS], par[TKS]
+    return (th - twh - out[O.Q_h] / out[O.G_h]) / th, (twk - tk - out[O.Q_k] / out[O.G_k]) / tk
+
+
+@njit(cache=True, error_model="numpy")
+def steady_residual(u, par, x_ref, w_ref, out):
+    """Unknowns ``[ln(X_p/X_ref), r, phi, w/w_ref, (T_wh/T_h, T_wk/T_k)]``."""
+    heat = par[F_HEAT_TRANSFER] == 1.0
+    omega = u[3] * w_ref
+    twh = u[4] * par[THS] if heat else par[THS]
+    twk = u[5] * par[TKS] if heat else par[TKS]
+    evaluate(par, x_ref * math.exp(u[0]), u[1], u[2], omega, twh, twk, out)
+    res = np.empty(u.size)
+    rows(out, complex(0.0, omega), u[1], u[2], w_ref, res)
+    if heat:
+        res[4], res[5] = heat_balance(par, out, twh, twk)
+    return res
+
+
+@njit(cache=True, error_model="numpy")
+def scan_residual(u, par, xp, w_ref, out):
+    """At fixed ``X_p``: unknowns ``[r, phi, w/w_ref, growth/w_ref, (T_wh/T_h, T_wk/T_k)]``."""
+    heat = par[F_HEAT_TRANSFER] == 1.0
+    omega = u[2] * w_ref
+    twh = u[4] * par[THS] if heat else par[THS]
+    twk = u[5] * par[TKS] if heat else par[TKS]
+    evaluate(par, xp, u[0], u[1], omega, twh, twk, out)
+    res = np.empty(u.size)
+    rows(out, complex(u[3] * w_ref, omega), u[0], u[1], w_ref, res)
+    if heat:
+        res[4], res[5] = heat_balance(par, out, twh, twk)
+    return res
+
+
+@njit(cache=True)
+def dominant_mode(out, w_ref: float) -> tuple:
+    """Dominant oscillatory eigenvalue of the frozen Eqs. (23)-(24) (largest real part
+    with Im > 0) and its eigenvector ratio ``x_d/x_p``."""
+    a = np.zeros((4, 4), dtype=np.complex128)
+    a[0, 2] = a[1, 3] = 1.0
+    for i in range(2):
+        for j in range(2):
+            a[2 + i, j] = -out[O.Spp + 2 * i + j]
+            a[2 + i, 2 + j] = -out[O.Dpp + 2 * i + j]
+    vals, vecs = np.linalg.eig(a)
+    pick, best = -1, -np.inf
+    for i in range(4):
+        if vals[i].imag > 1e-9 * w_ref and vals[i].real > best:
+            pick, best = i, vals[i].real
+    if pick < 0:
+        for i in range(4):
+            if vals[i].real > best:
+                pick, best = i, vals[i].real
+    v0, v1 = vecs[0, pick], vecs[1, pick]
+    ratio = v1 / v0 if v0 != 0 else complex(np.inf, 0.0)
+    return vals[pick], ratio

@@ -161,14 +161,43 @@ def _numeric(value: object) -> bool:
 
 
 def with_param(engine: Engine, path: str, value: float) -> Engine:
-    """A copy of the engine with the model field at dotted ``path`` set to ``value``."""
+    """A copy of the engine with the field at dotted ``path`` set to ``value`` (SI).
+
+    Model fields (``load.resistance``, ``piston.area``...) are replaced directly; other
+    fields of the engine file (``piston.diameter``, ``expansion_space.clearance_length``...)
+    go through the file loader, which validates them.
+    """
     section, _, name = path.partition(".")
-    part = getattr(engine, section, None)
-    if not is_dataclass(part) or name not in {f.name for f in fields(part)} \
-            or path not in model_paths(engine):
-        raise EngineInputError(path, value, "a numeric engine field, one of: "
-                               + ", ".join(model_paths(engine)))
-    return replace(engine, **{section: replace(part, **{name: float(value)})})
+    if path in model_paths(engine):
+        part = getattr(engine, section)
+        return replace(engine, **{section: replace(part, **{name: float(value)})})
+    from ..engine import engine_to_raw, load_engine
+
+    raw = engine_to_raw(engine)
+    if not isinstance(raw.get(section), dict):
+        _unknown(engine, path, value)
+    return load_engine(raw, overrides={path: float(value)})
+
+
+def param_value(engine: Engine, path: str) -> float:
+    """Current SI value of a model field or of a numeric field of the engine file."""
+    section, _, name = path.partition(".")
+    if path in model_paths(engine):
+        value = getattr(getattr(engine, section), name)
+    else:
+        from ..engine import engine_to_raw
+
+        value = engine_to_raw(engine).get(section, {})
+        value = value.get(name) if isinstance(value, dict) else None
+    if not _numeric(value):
+        _unknown(engine, path, value)
+    return float(value)
+
+
+def _unknown(engine: Engine, path: str, value: object) -> None:
+    raise EngineInputError(path, value, "a numeric engine field, one of: "
+                           + ", ".join(model_paths(engine))
+                           + " (or a numeric field of the engine file)")
 
 
 def fast_index(path: str) -> int | None:

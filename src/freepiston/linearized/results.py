@@ -62,6 +62,8 @@ class LinearizedResult:
     eigenvalues: list[complex] = field(default_factory=list)
     coefficients: dict[str, float] = field(default_factory=dict)
     residual: float = math.nan
+    order: int | None = None  # series order when method == "series"
+    warm_start: np.ndarray | None = field(default=None, repr=False)  # solver unknowns
 
     @property
     def frequency(self) -> float:
@@ -92,6 +94,7 @@ class LinearizedResult:
             "method": "linearized",
             "elements": self.elements,
             "coefficient_method": self.method,
+            "series_order": self.order,
             "message": self.message,
             "frequency_hz": self.frequency,
             "piston_amplitude_m": self.piston_amplitude,
@@ -131,7 +134,6 @@ class CriticalResult:
     elements: str
     below: tuple[float, list[complex]]
     above: tuple[float, list[complex]]
-    crossings: int = 1
 
     def to_dict(self) -> dict:
         return finite({

@@ -21,7 +21,8 @@ from scipy.optimize import brentq, root
 from ..engine.model import Engine
 from ..errors import EngineInputError, SolverError
 from .elements import Elements, parse_elements
-from .kernel import O, spring_means
+from .kernel import O, scan_residual, spring_means, steady_residual
+from .parameters import param_value
 from .results import CriticalResult, DesignResult, LinearizedResult, SweepResult
 from .system import Machine, characteristic
 
@@ -49,33 +50,22 @@ def _temperatures(m: Machine, u: np.ndarray, start: int) -> tuple[float, float]:
 
 def _steady_residual(u: np.ndarray, m: Machine) -> np.ndarray:
     """Unknowns ``[ln(X_p/X_ref), r, phi, w/w_ref, (T_wh/T_h, T_wk/T_k)]``."""
-    xp, r, phi, omega = m.x_ref * math.exp(u[0]), u[1], u[2], u[3] * m.w_ref
-    twh, twk = _temperatures(m, u, 4)
-    m.evaluate(xp, r, phi, omega, twh, twk)
-    res = list(m.rows(complex(0.0, omega), r, phi))
-    if m.heat:
-        res += m.heat_balance(twh, twk)
-    return np.array(res)
+    return steady_residual(u, m.par, m.x_ref, m.w_ref, m.out)
 
 
 def _scan_residual(u: np.ndarray, m: Machine, xp: float) -> np.ndarray:
     """At fixed ``X_p``: unknowns ``[r, phi, w/w_ref, growth/w_ref, (T_wh, T_wk)]``."""
-    r, phi, omega, growth = u[0], u[1], u[2] * m.w_ref, u[3] * m.w_ref
-    twh, twk = _temperatures(m, u, 4)
-    m.evaluate(xp, r, phi, omega, twh, twk)
-    res = list(m.rows(complex(growth, omega), r, phi))
-    if m.heat:
-        res += m.heat_balance(twh, twk)
-    return np.array(res)
+    return scan_residual(u, m.par, xp, m.w_ref, m.out)
 
 
-def _solve(fun, u0: np.ndarray, args: tuple) -> tuple[np.ndarray, float]:
+def _solve(fun, u0: np.ndarray, args: tuple, settle: bool = False) -> tuple[np.ndarray, float]:
     """hybr from ``u0``; returns the root and its largest residual (inf on failure)."""
     try:
         sol = root(fun, u0, args=args, method="hybr", options={"xtol": TOL})
     except (ValueError, FloatingPointError, ZeroDivisionError):
         return u0, math.inf
-    fun(sol.x, *args)  # leave the machine at the returned point
+    if settle:
+        fun(sol.x, *args)  # leave the machine at the returned point
     err = float(np.max(np.abs(sol.fun))) if np.all(np.isfinite(sol.fun)) else math.inf
     return sol.x, err
 
@@ -154,7 +144,7 @@ def _careful_scan(m: Machine, lam: complex, r: float, phi: float) -> LinearizedR
     prev, xp, over = None, SCAN[0] * m.x_ref, 0.0
     while xp < 30.0 * m.x_ref:
         for _ in range(8):
-            u_new, err = _solve(_scan_residual, u, (m, xp))
+            u_new, err = _solve(_scan_residual, u, (m, xp), settle=True)
             if err < ACCEPT or prev is None:
                 break
             xp = prev[0] * math.sqrt(xp / prev[0])  # halve the step in log
@@ -201,9 +191,9 @@ def _steady_result(m: Machine, u: np.ndarray, err: float) -> LinearizedResult:
         res = _build(m, "collision", f"steady {body} amplitude exceeds its stroke limit "
                      f"({over:.3g} x)", state, 0.0, err)
         res.collision_body = body
-        return res
-    res = _build(m, "ok", "periodic steady state", state, 0.0, err)
-    res.u = u  # warm start for a sweep
+    else:
+        res = _build(m, "ok", "periodic steady state", state, 0.0, err)
+    res.warm_start = u  # for a sweep
     return res
 
 
@@ -218,7 +208,7 @@ def _collision(m: Machine, lo, hi, body: str) -> LinearizedResult:
         warm = {"u": lo[1]}
 
         def excess(log_x: float) -> float:
-            u, err = _solve(_scan_residual, warm["u"], (m, math.exp(log_x)))
+            u, err = _solve(_scan_residual, warm["u"], (m, math.exp(log_x)), settle=True)
             if err > ACCEPT:
                 raise SolverError("not_converged", "growth rate not solved near the limit")
             warm["u"] = u
@@ -256,7 +246,8 @@ def _zero_motion(res: LinearizedResult) -> None:
 
 
 def _failed(m: Machine, message: str) -> LinearizedResult:
-    return LinearizedResult("not_converged", message, m.elements.label(), m.method)
+    return LinearizedResult("not_converged", message, m.elements.label(), m.method,
+                            order=m.order if m.method == "series" else None)
 
 
 def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
@@ -266,7 +257,7 @@ def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
     spring_means(m.par, o)
     xp, r, phi, omega, twh, twk = state
     sp, dp = m.matrices()
-    res = LinearizedResult(
+    return LinearizedResult(
         status, message, m.elements.label(), m.method,
         piston_amplitude_abs=xp, amplitude_ratio_abs=r, phase_abs=phi, omega=omega,
         piston_amplitude=o[O.Yp], displacer_amplitude=o[O.Yd], phase=o[O.theta],
@@ -276,8 +267,8 @@ def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
         heat_out=o[O.Q_k], regenerator_heat=o[O.Q_rg], growth_rate=growth,
         hurwitz=characteristic(sp, dp), eigenvalues=list(m.eigen()[0]),
         coefficients={k: float(o[getattr(O, k)]) for k in COEFFICIENT_KEYS}, residual=err,
+        order=m.order if m.method == "series" else None,
     )
-    return res
 
 
 # --- equations of the seed, as a check ------------------------------------------------
@@ -326,7 +317,8 @@ def critical(engine: Engine, param: str, elements: Elements | str | None = "none
 
     lo, hi = bracket if bracket else _bracket(growth, start)
     value = brentq(growth, lo, hi, xtol=1e-14 * abs(start or 1.0), rtol=1e-13)
-    lam, r, phi = (m.set_param(param, value), m.linear_mode())[1]
+    m.set_param(param, value)
+    lam, r, phi = m.linear_mode()
     sides = []
     for v in (value / step, value * step):
         m.set_param(param, v)
@@ -336,14 +328,10 @@ def critical(engine: Engine, param: str, elements: Elements | str | None = "none
 
 
 def _param_value(engine: Engine, path: str) -> float:
-    section, _, name = path.partition(".")
-    value = getattr(getattr(engine, section, None), name, None)
-    if not isinstance(value, int | float) or isinstance(value, bool) or value == 0:
-        from .parameters import model_paths
-
-        raise EngineInputError(path, value, "a nonzero numeric engine field, one of: "
-                               + ", ".join(model_paths(engine)))
-    return float(value)
+    value = param_value(engine, path)
+    if value == 0.0:
+        raise EngineInputError(path, value, "a nonzero starting value (the search is relative)")
+    return value
 
 
 def _bracket(fun, start: float, factor: float = 1.6, tries: int = 60) -> tuple[float, float]:
@@ -479,7 +467,7 @@ def sweep(engine: Engine, param: str, values: Sequence[float],
     for v in values:
         m.set_param(param, float(v))
         res = solve_machine(m, guess)
-        guess = getattr(res, "u", None)
+        guess = res.warm_start
         rows.append(res)
     return _sweep_arrays(param, values, rows)
 

@@ -14,7 +14,9 @@ import numpy as np
 from ..engine.model import Engine
 from . import parameters as P  # noqa: N812
 from .elements import Elements
-from .kernel import NOUT, O, evaluate
+from .kernel import NOUT, O, dominant_mode, evaluate
+from .kernel import heat_balance as kernel_heat_balance
+from .kernel import rows as kernel_rows
 
 
 def characteristic(sp: np.ndarray, dp: np.ndarray) -> tuple[float, float, float, float]:
@@ -52,8 +54,6 @@ class Machine:
 
     def set_param(self, path: str, value: float) -> None:
         """Change one engine field (fast in the array when possible)."""
-        if path not in P.model_paths(self.engine):
-            P.with_param(self.engine, path, value)  # raises EngineInputError
         self.engine = P.with_param(self.engine, path, value)
         if not P.set_fast(self.par, path, value):
             self.par = P.engine_parameters(self.engine, self.elements, self.method, self.order)
@@ -75,20 +75,13 @@ class Machine:
 
     def rows(self, s: complex, r: float, phi: float) -> tuple[float, float, float, float]:
         """Piston and displacer rows of Eqs. (23)-(24) at ``s`` for ``(1, r e^{i phi})``."""
-        o = self.out
-        xp = complex(math.cos(phi), -math.sin(phi))
-        s2 = s * s
-        ep = (s2 + s * o[O.Dpp] + o[O.Spp]) * xp + (s * o[O.Dpd] + o[O.Spd]) * r
-        ed = (s * o[O.Ddp] + o[O.Sdp]) * xp + (s2 + s * o[O.Ddd] + o[O.Sdd]) * r
-        k = 1.0 / self.w_ref**2
-        return ep.real * k, ep.imag * k, ed.real * k, ed.imag * k
+        res = np.empty(4)
+        kernel_rows(self.out, s, r, phi, self.w_ref, res)
+        return tuple(res)
 
     def heat_balance(self, twh: float, twk: float) -> tuple[float, float]:
         """Eqs. (43)-(44) as temperature residuals, scaled by the source temperatures."""
-        o = self.out
-        rh = (self.t_hot - twh - o[O.Q_h] / o[O.G_h]) / self.t_hot
-        rk = (twk - self.t_cold - o[O.Q_k] / o[O.G_k]) / self.t_cold
-        return rh, rk
+        return kernel_heat_balance(self.par, self.out, twh, twk)
 
     def eigen(self) -> tuple[np.ndarray, np.ndarray]:
         """Eigenvalues and eigenvectors of the frozen linearized system."""
@@ -97,12 +90,8 @@ class Machine:
 
     def dominant(self) -> tuple[complex, complex]:
         """Dominant oscillatory eigenvalue (largest real part, Im > 0) and ``x_d/x_p``."""
-        vals, vecs = self.eigen()
-        osc = [i for i in range(4) if vals[i].imag > 1e-9 * self.w_ref]
-        pick = max(osc or range(4), key=lambda i: vals[i].real)
-        v = vecs[:, pick]
-        ratio = v[1] / v[0] if v[0] != 0 else complex(np.inf)
-        return complex(vals[pick]), complex(ratio)
+        lam, ratio = dominant_mode(self.out, self.w_ref)
+        return complex(lam), complex(ratio)
 
     def linear_mode(self, omega: float | None = None, iterations: int = 20):
         """Zero-amplitude dominant mode (lambda, r, phi), iterating on w for w-dependent loads."""

@@ -7,14 +7,15 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from . import layout as L
+from . import layout as lay
 from .model import NodalModel
 
 
 @dataclass(frozen=True)
 class CycleSummary:
-    """One cycle of the simulation (SI units; amplitudes are half strokes, relative to the
-    casing; ``phase_deg`` > 0 when the displacer leads the piston).
+    """One cycle of the simulation (SI units; amplitudes are half strokes of the fundamental,
+    relative to the casing, about the mean positions; ``phase_deg`` > 0 when the displacer
+    leads the piston).
 
     Heats are net heat flows into the gas, averaged over the cycle (W);
     ``heat_in_w`` is the hot side (expansion space + heater), ``heat_out_w`` the heat
@@ -30,6 +31,8 @@ class CycleSummary:
     piston_amplitude_m: float
     displacer_amplitude_m: float
     casing_amplitude_m: float
+    piston_mean_position_m: float
+    displacer_mean_position_m: float
     stroke_ratio: float | None
     phase_deg: float | None
     power_expansion_w: float
@@ -66,13 +69,17 @@ def fundamental(t: np.ndarray, x: np.ndarray, period: float) -> complex:
     return complex(2.0 / period * np.trapezoid(x * np.exp(-1j * w * (t - t[0])), t))
 
 
+def _mean(t: np.ndarray, x: np.ndarray, period: float) -> float:
+    return float(np.trapezoid(x, t) / period)
+
+
 def _ratio(a: float, b: float) -> float | None:
     return a / b if b != 0.0 and math.isfinite(a / b) else None
 
 
 def space_masses(model: NodalModel, ys: np.ndarray) -> dict[str, np.ndarray]:
     """Gas mass in each space (expansion, heater, regenerator, cooler, compression) per sample."""
-    nh, nr, nk = (int(model.ip[k]) for k in (L.I_NH, L.I_NR, L.I_NK))
+    nh, nr, nk = (int(model.ip[k]) for k in (lay.I_NH, lay.I_NR, lay.I_NK))
     m = ys[:, : model.n_cells]
     bounds = np.cumsum([0, 1, nh, nr, nk, 1])
     spaces = ("expansion", "heater", "regenerator", "cooler", "compression")
@@ -84,31 +91,33 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
     """Summary of the cycle from ``(t0, y_start)`` to ``(t1, y_end)`` with interior samples."""
     period = t1 - t0
     oc, ome, ot = model.offset("acc"), model.offset("mech"), model.offset("matrix")
-    acc = (y_end[oc:oc + L.NACC] - y_start[oc:oc + L.NACC]) / period
+    acc = (y_end[oc:oc + lay.NACC] - y_start[oc:oc + lay.NACC]) / period
     t_all = np.concatenate(([t0], ts, [t1]))
     y_all = np.vstack((y_start, ys, y_end))
     c_p, c_d, c_c = (fundamental(t_all, y_all[:, ome + k], period)
-                     for k in (L.M_YP, L.M_YD, L.M_XC))
+                     for k in (lay.M_YP, lay.M_YD, lay.M_XC))
     xp, xd = abs(c_p), abs(c_d)
     phase = math.degrees(np.angle(c_d / c_p)) if xp > 1e-12 * max(xd, 1e-30) else None
-    heat_in = acc[L.A_QE] + acc[L.A_QH]
-    heat_out = -(acc[L.A_QK] + acc[L.A_QC])
-    indicated = acc[L.A_WE] + acc[L.A_WC]
-    closure = _ratio(heat_in - heat_out + acc[L.A_QR] - indicated, heat_in)
+    heat_in = acc[lay.A_QE] + acc[lay.A_QH]
+    heat_out = -(acc[lay.A_QK] + acc[lay.A_QC])
+    indicated = acc[lay.A_WE] + acc[lay.A_WC]
+    closure = _ratio(heat_in - heat_out + acc[lay.A_QR] - indicated, heat_in)
     masses = space_masses(model, y_all)
     p_c = compression_pressure(model, y_all, t_all)
-    nr = int(model.ip[L.I_NR])
+    nr = int(model.ip[lay.I_NR])
     return CycleSummary(
         index=index, time_s=t1, period_s=period, frequency_hz=1.0 / period,
         piston_amplitude_m=xp, displacer_amplitude_m=xd, casing_amplitude_m=abs(c_c),
+        piston_mean_position_m=_mean(t_all, y_all[:, ome + lay.M_YP], period),
+        displacer_mean_position_m=_mean(t_all, y_all[:, ome + lay.M_YD], period),
         stroke_ratio=_ratio(xd, xp), phase_deg=phase,
-        power_expansion_w=acc[L.A_WE], power_compression_w=acc[L.A_WC],
-        power_indicated_w=indicated, power_load_w=acc[L.A_LOAD], power_useful_w=acc[L.A_USEFUL],
-        power_dissipated_w=acc[L.A_DISS], power_mechanical_loss_w=acc[L.A_MECH],
-        heat_expansion_w=acc[L.A_QE], heat_heater_w=acc[L.A_QH],
-        heat_regenerator_w=acc[L.A_QR], heat_cooler_w=acc[L.A_QK],
-        heat_compression_w=acc[L.A_QC], heat_in_w=heat_in, heat_out_w=heat_out,
-        efficiency=_ratio(acc[L.A_USEFUL], heat_in), energy_closure=closure,
+        power_expansion_w=acc[lay.A_WE], power_compression_w=acc[lay.A_WC],
+        power_indicated_w=indicated, power_load_w=acc[lay.A_LOAD], power_useful_w=acc[lay.A_USEFUL],
+        power_dissipated_w=acc[lay.A_DISS], power_mechanical_loss_w=acc[lay.A_MECH],
+        heat_expansion_w=acc[lay.A_QE], heat_heater_w=acc[lay.A_QH],
+        heat_regenerator_w=acc[lay.A_QR], heat_cooler_w=acc[lay.A_QK],
+        heat_compression_w=acc[lay.A_QC], heat_in_w=heat_in, heat_out_w=heat_out,
+        efficiency=_ratio(acc[lay.A_USEFUL], heat_in), energy_closure=closure,
         pressure_mean_pa=float(np.trapezoid(p_c, t_all) / period),
         pressure_amplitude_pa=0.5 * float(p_c.max() - p_c.min()),
         mass_total_kg=float(y_end[: model.n_cells].sum()),
@@ -128,12 +137,12 @@ def compression_pressure(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> n
     out = np.empty(len(ts))
     for k, (t, y) in enumerate(zip(ts, ys, strict=True)):
         yp, _, yd = _motion(t, y, scal, model.ip)[:3]
-        vol = cell[L.C_V0, n - 1] + cell[L.C_DVP, n - 1] * yp + cell[L.C_DVD, n - 1] * yd
+        vol = cell[lay.C_V0, n - 1] + cell[lay.C_DVP, n - 1] * yp + cell[lay.C_DVD, n - 1] * yd
         m = y[n - 1]
-        temp = (cell[L.C_TNOM, n - 1] if scal[L.S_THERMAL] == L.THERMAL_ISOTHERMAL
-                else y[2 * n - 1] / (m * scal[L.S_CV]))
+        temp = (cell[lay.C_TNOM, n - 1] if scal[lay.S_THERMAL] == lay.THERMAL_ISOTHERMAL
+                else y[2 * n - 1] / (m * scal[lay.S_CV]))
         rho = m / vol
-        out[k] = rho * scal[L.S_R] * temp * (1.0 + scal[L.S_B] * rho)
+        out[k] = rho * scal[lay.S_R] * temp * (1.0 + scal[lay.S_B] * rho)
     return out
 
 

@@ -16,17 +16,114 @@ from numba import njit
 
 from ..physics import correlations
 from .layout import (
-    A_DISS, A_LOAD, A_MECH, A_USEFUL, A_WC, A_WE, C_ACC, C_AFLOW, C_AW, C_CM, C_DH, C_DVD,
-    C_DVP, C_FLAM, C_FLUID, C_FTUR, C_HALF_I, C_HT, C_HTMULT, C_MATIDX, C_NUA, C_NUB, C_TNOM,
-    C_TWALL, C_V0, C_WALL, HT_NONE, HT_TUBE, I_N, I_NH, I_NK, I_NPHYS, I_NY, I_OACC, I_OALT,
-    I_OF, I_OM, I_OMECH, I_OT, I_OU, LOAD_ALTERNATOR, M_VC, M_VD, M_VP, M_XC, M_YD, M_YP,
-    MODE_DRIVEN, MODE_DRIVEN_PRESSURE, MODE_FREE, MODE_KINEMATIC, S_ALT_INVC, S_ALT_K,
-    S_ALT_LC, S_ALT_R, S_ALT_RC, S_AD, S_AP, S_AR, S_B, S_CASING_FREE, S_CDD, S_CMD, S_CP,
-    S_CPD, S_CV, S_FLUID_C_H, S_FLUID_C_K, S_FLUID_TIN_H, S_FLUID_TIN_K, S_KD, S_KM, S_KP,
-    S_LD_D, S_LD_ND, S_LD_NS, S_LD_S, S_LIM_D, S_LIM_P, S_LOAD_KIND, S_MC, S_MD, S_MODE, S_MP,
-    S_NB, S_NGS, S_OMEGA, S_PB0, S_PDRIVE, S_PGS0, S_PHI, S_PR, S_R, S_RE_LAM, S_SUTH_S, S_SUTH_T0,
-    S_THERMAL, S_VB0, S_VGS0, S_VISC_A, S_VISC_B, S_VISC_KIND, S_XD, S_XP, THERMAL_ISOTHERMAL,
-    WALL_FIXED, WALL_FLUID, WALL_MATRIX,
+    A_DISS,
+    A_LOAD,
+    A_MECH,
+    A_USEFUL,
+    A_WC,
+    A_WE,
+    C_ACC,
+    C_AFLOW,
+    C_AW,
+    C_CM,
+    C_DH,
+    C_DVD,
+    C_DVP,
+    C_FLAM,
+    C_FTUR,
+    C_HALF_I,
+    C_HT,
+    C_HTMULT,
+    C_MATIDX,
+    C_NUA,
+    C_NUB,
+    C_RECON,
+    C_TNOM,
+    C_TWALL,
+    C_V0,
+    C_WALL,
+    HT_NONE,
+    HT_TUBE,
+    I_N,
+    I_NH,
+    I_NK,
+    I_NPHYS,
+    I_NY,
+    I_OACC,
+    I_OALT,
+    I_OF,
+    I_OM,
+    I_OMECH,
+    I_OT,
+    I_OU,
+    LOAD_ALTERNATOR,
+    M_VC,
+    M_VD,
+    M_VP,
+    M_XC,
+    M_YD,
+    M_YP,
+    MODE_DRIVEN,
+    MODE_DRIVEN_PRESSURE,
+    MODE_FREE,
+    MODE_KINEMATIC,
+    S_AD,
+    S_ALT_INVC,
+    S_ALT_K,
+    S_ALT_LC,
+    S_ALT_R,
+    S_ALT_RC,
+    S_AP,
+    S_AR,
+    S_B,
+    S_CASING_FREE,
+    S_CDD,
+    S_CMD,
+    S_CP,
+    S_CPD,
+    S_CV,
+    S_FLUID_C_H,
+    S_FLUID_C_K,
+    S_FLUID_TIN_H,
+    S_FLUID_TIN_K,
+    S_KD,
+    S_KM,
+    S_KP,
+    S_LD_D,
+    S_LD_ND,
+    S_LD_NS,
+    S_LD_S,
+    S_LIM_D,
+    S_LIM_P,
+    S_LOAD_KIND,
+    S_MC,
+    S_MD,
+    S_MODE,
+    S_MP,
+    S_NB,
+    S_NGS,
+    S_OMEGA,
+    S_PB0,
+    S_PDRIVE,
+    S_PGS0,
+    S_PHI,
+    S_PR,
+    S_R,
+    S_RE_LAM,
+    S_SUTH_S,
+    S_SUTH_T0,
+    S_THERMAL,
+    S_VB0,
+    S_VGS0,
+    S_VISC_A,
+    S_VISC_B,
+    S_VISC_KIND,
+    S_XD,
+    S_XP,
+    THERMAL_ISOTHERMAL,
+    WALL_FIXED,
+    WALL_FLUID,
+    WALL_MATRIX,
 )
 
 JIT = {"cache": True, "error_model": "numpy"}
@@ -79,7 +176,7 @@ def fill_nan(dy):
 
 @njit(**JIT)
 def gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
-    """Volumes, pressures, densities, temperatures and enthalpies of the cells; False if unphysical."""
+    """Volumes, pressures, densities, temperatures, enthalpies of the cells; False if unphysical."""
     n, om, ou = ip[I_N], ip[I_OM], ip[I_OU]
     r, cv, b = scal[S_R], scal[S_CV], scal[S_B]
     isothermal = scal[S_THERMAL] == THERMAL_ISOTHERMAL
@@ -107,7 +204,25 @@ def gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
 
 
 @njit(**JIT)
-def flows(y, cell, ip, wk, dy):
+def face_enthalpy(scal, cell, wk, a, b, n, md):
+    """Enthalpy carried by the flow between cells ``a`` and ``b``: that of the upstream cell
+    (switching on the flow direction), at the upstream cell's face temperature. With
+    ``C_RECON`` set, the face temperature is reconstructed linearly inside the upstream
+    cell, slope limited by minmod (bounded by the neighbours; first-order upwind otherwise)."""
+    up, down, far = (a, b, a - 1) if md >= 0.0 else (b, a, b + 1)
+    t_up = wk[W_T, up]
+    if cell[C_RECON, up] == 0.0 or far < 0 or far >= n:
+        return wk[W_H, up]
+    s1 = t_up - wk[W_T, far]
+    s2 = wk[W_T, down] - t_up
+    t_face = t_up
+    if s1 * s2 > 0.0:
+        t_face += 0.5 * (s1 if abs(s1) < abs(s2) else s2)
+    return (scal[S_CV] + scal[S_R] * (1.0 + scal[S_B] * wk[W_RHO, up])) * t_face
+
+
+@njit(**JIT)
+def flows(y, scal, cell, ip, wk, dy):
     """Flow momentum ``I dm'/dt = p_j - p_j+1 - dp_friction``, upwind enthalpy and mass fluxes.
 
     Returns the flow-friction dissipation rate (sum of dp_friction times volume flow).
@@ -122,7 +237,7 @@ def flows(y, cell, ip, wk, dy):
         inertance = cell[C_HALF_I, a] + cell[C_HALF_I, b]
         dy[of + j] = (wk[W_P, a] - wk[W_P, b] - dpa - dpb) / inertance
         diss += (dpa / wk[W_RHO, a] + dpb / wk[W_RHO, b]) * md
-        h_up = wk[W_H, a] if md >= 0.0 else wk[W_H, b]
+        h_up = face_enthalpy(scal, cell, wk, a, b, n, md)
         wk[W_DM, a] -= md
         wk[W_DM, b] += md
         wk[W_E, a] -= md * h_up
@@ -262,7 +377,7 @@ def mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add):
         acc_c = (-(f_p + f_d) - scal[S_KM] * xc - scal[S_CMD] * vc) / scal[S_MC]
     if mode == MODE_FREE:
         app = f_p / scal[S_MP] - acc_c
-    if mode == MODE_FREE or mode == MODE_DRIVEN_PRESSURE:
+    if mode == MODE_FREE or mode == MODE_DRIVEN_PRESSURE:  # noqa: SIM109 (Numba)
         add = f_d / scal[S_MD] - acc_c
     dy[ome + M_YP] = vp
     dy[ome + M_VP] = app
@@ -295,14 +410,14 @@ def rhs(t, y, scal, cell, ip, dy, wk):
             yp, vp, app = pp, pv, pa
         else:
             yp, vp = 0.0, 0.0
-        if mode == MODE_KINEMATIC or mode == MODE_DRIVEN:
+        if mode == MODE_KINEMATIC or mode == MODE_DRIVEN:  # noqa: SIM109 (Numba)
             yd, vd, add = dp_, dv, da
     for k in range(oc, ip[I_NY]):
         dy[k] = 0.0
     if not gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
         fill_nan(dy)
         return
-    dy[oc + A_DISS] = flows(y, cell, ip, wk, dy)
+    dy[oc + A_DISS] = flows(y, scal, cell, ip, wk, dy)
     film_conductances(y, scal, cell, ip, wk)
     wall_heat(y, scal, cell, ip, wk)
     energy(scal, cell, ip, wk, dy)
@@ -395,7 +510,7 @@ def dense_all(theta, h, y0, f0, y1, k, out):
 
 @njit(**JIT)
 def dense_root(h, y0, f0, y1, k, i, level):
-    """``theta`` in [0, 1] where component ``i`` crosses ``level`` (bisection on the interpolant)."""
+    """``theta`` in [0, 1] where component ``i`` crosses ``level`` (bisection, dense output)."""
     lo, hi = 0.0, 1.0
     g_lo = y0[i] - level
     for _ in range(60):

@@ -51,7 +51,7 @@ LOAD_ALTERNATOR = 1
 # --- per-cell rows ---------------------------------------------------------------
 (
     C_V0, C_DVP, C_DVD, C_AW, C_AFLOW, C_DH, C_FLAM, C_FTUR, C_HALF_I, C_HT, C_NUA, C_NUB,
-    C_TWALL, C_WALL, C_MATIDX, C_CM, C_TNOM, C_HTMULT, C_ACC, C_FLUID,
+    C_TWALL, C_WALL, C_MATIDX, C_CM, C_TNOM, C_HTMULT, C_ACC, C_RECON,
     NCELL_ROWS,
 ) = range(21)
 

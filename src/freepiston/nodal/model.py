@@ -19,23 +19,28 @@ from ..physics import correlations
 from ..physics.correlations import Passage, engine_passages, log_mean, lumped_pressure_drop
 from ..physics.gas import GasProperties, gas_properties
 from ..physics.schmidt import charge_mass
-from . import layout as L
+from . import layout as lay
 
-MODES = {"free": L.MODE_FREE, "driven": L.MODE_DRIVEN,
-         "driven_pressure": L.MODE_DRIVEN_PRESSURE, "kinematic": L.MODE_KINEMATIC}
+MODES = {"free": lay.MODE_FREE, "driven": lay.MODE_DRIVEN,
+         "driven_pressure": lay.MODE_DRIVEN_PRESSURE, "kinematic": lay.MODE_KINEMATIC}
 THERMAL_MODELS = ("normal", "isothermal", "adiabatic")
+FACE_TEMPERATURES = ("upwind", "limited")
 
 
 @dataclass(frozen=True)
 class NodalOptions:
-    """Options of a nodal simulation (SI units; ``None`` means: from the engine file or default).
+    """Options of a nodal simulation (SI units: Hz, m, rad, Pa; ``None`` means: from the engine
+    file or the default stated in docs/nodal.md).
 
     ``mode``: ``free`` (self-starting), ``driven`` (piston locked, displacer
     ``y_d = X_d sin wt``), ``driven_pressure`` (piston locked, gas-spring pressure
     oscillating by ``drive_pressure``), ``kinematic`` (``y_d = X_d sin wt``,
     ``y_p = X_p sin(wt - phi)``). ``thermal``: ``normal``, ``isothermal`` (every cell
     held at its nominal temperature: the Schmidt limit) or ``adiabatic`` (no wall
-    heat transfer). The ``*_scale`` factors multiply friction, inertance and film
+    heat transfer). ``face_temperature``: the temperature each flow carries out of its
+    upstream cell: ``upwind`` (the cell's own, first order: the seed's switching) or
+    ``limited`` (linear inside the upstream exchanger cell, minmod-limited). The
+    ``*_scale`` factors multiply friction, inertance and film
     coefficients (1 = the correlations).
     """
 
@@ -50,6 +55,7 @@ class NodalOptions:
     regenerator_cells: int | None = None
     cooler_cells: int | None = None
     thermal: str = "normal"
+    face_temperature: str = "limited"
     friction_scale: float = 1.0
     inertance_scale: float = 1.0
     heat_transfer_scale: float = 1.0
@@ -87,7 +93,7 @@ class NodalModel:
 
     @property
     def n_cells(self) -> int:
-        return int(self.ip[L.I_N])
+        return int(self.ip[lay.I_N])
 
     @property
     def mode_is_prescribed(self) -> bool:
@@ -96,12 +102,12 @@ class NodalModel:
     @property
     def n_physical(self) -> int:
         """Number of physical states (the state vector a one-period map acts on)."""
-        return int(self.ip[L.I_NPHYS])
+        return int(self.ip[lay.I_NPHYS])
 
     def offset(self, name: str) -> int:
-        return int(self.ip[{"mass": L.I_OM, "energy": L.I_OU, "flow": L.I_OF,
-                            "matrix": L.I_OT, "mech": L.I_OMECH, "alt": L.I_OALT,
-                            "acc": L.I_OACC}[name]])
+        return int(self.ip[{"mass": lay.I_OM, "energy": lay.I_OU, "flow": lay.I_OF,
+                            "matrix": lay.I_OT, "mech": lay.I_OMECH, "alt": lay.I_OALT,
+                            "acc": lay.I_OACC}[name]])
 
     def tolerances(self) -> tuple[float, np.ndarray]:
         """``(rtol, atol vector)``: ``atol`` applies to states scaled by their nominal size."""
@@ -111,15 +117,23 @@ class NodalModel:
         return rtol, atol * self.scale
 
 
+def _cells(engine: Engine, opt: NodalOptions, name: str) -> int:
+    value = getattr(opt, name)
+    return getattr(engine.solver, name) if value is None else value
+
+
 def _check_options(engine: Engine, opt: NodalOptions) -> None:
     if opt.mode not in MODES:
         raise EngineInputError("mode", opt.mode, f"allowed: {', '.join(MODES)}")
     if opt.thermal not in THERMAL_MODELS:
         raise EngineInputError("thermal", opt.thermal, f"allowed: {', '.join(THERMAL_MODELS)}")
+    if opt.face_temperature not in FACE_TEMPERATURES:
+        raise EngineInputError("face_temperature", opt.face_temperature,
+                               f"allowed: {', '.join(FACE_TEMPERATURES)}")
     if opt.max_cycles is not None and opt.max_cycles < 1:
         raise EngineInputError("cycles", opt.max_cycles, "allowed: an integer >= 1")
     for name in ("heater_cells", "regenerator_cells", "cooler_cells"):
-        value = getattr(opt, name) or getattr(engine.solver, name)
+        value = _cells(engine, opt, name)
         if int(value) != value or value < 1:
             raise EngineInputError(f"solver.{name}", value, "allowed: an integer >= 1")
     for name in ("frequency", "piston_amplitude", "displacer_amplitude"):
@@ -186,29 +200,29 @@ def cell_temperatures(engine: Engine, nh: int, nr: int, nk: int) -> np.ndarray:
     return np.array([th] * (1 + nh) + regen + [tk] * (nk + 1))
 
 
-def _fill_passage(cell: np.ndarray, cols: range, passage: Passage, mults: tuple[float, float, float],
-                  ht_mult: float) -> None:
+def _fill_passage(cell: np.ndarray, cols: range, passage: Passage,
+                  mults: tuple[float, float, float], ht_mult: float) -> None:
     """Geometry, half-cell friction and inertance of the cells of one passage."""
     n = len(cols)
     lam_mult, tur_mult, i_mult = mults
     a, d = passage.free_flow_area, passage.hydraulic_diameter
     half = 0.5 * passage.length / n
     for i in cols:
-        cell[L.C_V0, i] = passage.volume / n
-        cell[L.C_AW, i] = passage.wetted_area / n
-        cell[L.C_AFLOW, i] = a
-        cell[L.C_DH, i] = d
-        cell[L.C_FLAM, i] = lam_mult * passage.c_lam * half / (2.0 * d * d * a)
-        cell[L.C_FTUR, i] = tur_mult * passage.c_tr * half / (2.0 * d * a * a)
-        cell[L.C_HALF_I, i] = i_mult * half / a
-        cell[L.C_HTMULT, i] = ht_mult
+        cell[lay.C_V0, i] = passage.volume / n
+        cell[lay.C_AW, i] = passage.wetted_area / n
+        cell[lay.C_AFLOW, i] = a
+        cell[lay.C_DH, i] = d
+        cell[lay.C_FLAM, i] = lam_mult * passage.c_lam * half / (2.0 * d * d * a)
+        cell[lay.C_FTUR, i] = tur_mult * passage.c_tr * half / (2.0 * d * a * a)
+        cell[lay.C_HALF_I, i] = i_mult * half / a
+        cell[lay.C_HTMULT, i] = ht_mult
         if passage.kind == "tubes":
-            cell[L.C_HT, i] = L.HT_TUBE
+            cell[lay.C_HT, i] = lay.HT_TUBE
         else:
-            cell[L.C_HT, i] = L.HT_MATRIX
+            cell[lay.C_HT, i] = lay.HT_MATRIX
             nu_a, nu_b = correlations.MATRIX_NUSSELT[passage.kind]
-            cell[L.C_NUA, i] = nu_a
-            cell[L.C_NUB, i] = passage.porosity**nu_b
+            cell[lay.C_NUA, i] = nu_a
+            cell[lay.C_NUB, i] = passage.porosity**nu_b
 
 
 def friction_multipliers(engine: Engine, opt: NodalOptions) -> tuple[float, float]:
@@ -223,14 +237,14 @@ def friction_multipliers(engine: Engine, opt: NodalOptions) -> tuple[float, floa
 
 def _exchanger_wall(cell: np.ndarray, cols: range, hx: HeatExchanger) -> None:
     for i in cols:
-        cell[L.C_TWALL, i] = hx.wall_temperature
-        cell[L.C_WALL, i] = L.WALL_FLUID if hx.has_external_fluid else L.WALL_FIXED
+        cell[lay.C_TWALL, i] = hx.wall_temperature
+        cell[lay.C_WALL, i] = lay.WALL_FLUID if hx.has_external_fluid else lay.WALL_FIXED
 
 
 def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) -> np.ndarray:
     """Per-cell parameters (rows ``C_*``) from the exchanger geometry and correlations."""
     n = nh + nr + nk + 2
-    cell = np.zeros((L.NCELL_ROWS, n))
+    cell = np.zeros((lay.NCELL_ROWS, n))
     heater, regen, cooler = engine_passages(engine)
     lam, tur = friction_multipliers(engine, opt)
     mults = (lam, tur, opt.inertance_scale)
@@ -241,21 +255,22 @@ def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) ->
     _exchanger_wall(cell, hot, engine.heater)
     _exchanger_wall(cell, cold, engine.cooler)
     for k, i in enumerate(mid):
-        cell[L.C_WALL, i] = L.WALL_MATRIX
-        cell[L.C_MATIDX, i] = k
-        cell[L.C_CM, i] = engine.regenerator.matrix_heat_capacity / nr
+        cell[lay.C_WALL, i] = lay.WALL_MATRIX
+        cell[lay.C_MATIDX, i] = k
+        cell[lay.C_CM, i] = engine.regenerator.matrix_heat_capacity / nr
     ap, ad, ar = engine.piston.area, engine.displacer.area, engine.displacer.rod_area
-    cell[L.C_V0, 0], cell[L.C_DVD, 0] = engine.expansion_space.clearance_volume, ad
-    cell[L.C_V0, n - 1] = engine.compression_space.clearance_volume
-    cell[L.C_DVP, n - 1], cell[L.C_DVD, n - 1] = ap, -(ad - ar)
-    cell[L.C_TNOM] = cell_temperatures(engine, nh, nr, nk)
-    acc = [L.A_QE] + [L.A_QH] * nh + [L.A_QR] * nr + [L.A_QK] * nk + [L.A_QC]
-    cell[L.C_ACC] = acc
+    cell[lay.C_V0, 0], cell[lay.C_DVD, 0] = engine.expansion_space.clearance_volume, ad
+    cell[lay.C_V0, n - 1] = engine.compression_space.clearance_volume
+    cell[lay.C_DVP, n - 1], cell[lay.C_DVD, n - 1] = ap, -(ad - ar)
+    cell[lay.C_TNOM] = cell_temperatures(engine, nh, nr, nk)
+    cell[lay.C_RECON, 1:n - 1] = 1.0 if opt.face_temperature == "limited" else 0.0
+    acc = [lay.A_QE] + [lay.A_QH] * nh + [lay.A_QR] * nr + [lay.A_QK] * nk + [lay.A_QC]
+    cell[lay.C_ACC] = acc
     return cell
 
 
 def frequency_estimate(engine: Engine, gas: GasProperties) -> float:
-    """Rough natural frequency (Hz) of the piston on adiabatic gas stiffnesses (time scales only)."""
+    """Rough natural frequency (Hz) of the piston on adiabatic gas stiffnesses (for time scales)."""
     p, ap = engine.gas.mean_pressure, engine.piston.area
     k = (gas.gamma * p * ap**2 * (1.0 / engine.bounce_space.mean_volume
                                   + 1.0 / engine.working_gas_volume)
@@ -265,85 +280,88 @@ def frequency_estimate(engine: Engine, gas: GasProperties) -> float:
 
 def _mechanics_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties) -> None:
     pis, dis, cas = engine.piston, engine.displacer, engine.casing
-    scal[L.S_AP], scal[L.S_AD], scal[L.S_AR] = pis.area, dis.area, dis.rod_area
-    scal[L.S_MP], scal[L.S_MD] = pis.mass, dis.mass
-    scal[L.S_KP], scal[L.S_KD] = pis.spring_stiffness, dis.spring_stiffness
-    scal[L.S_CPD] = pis.damping + engine.bounce_space.hysteresis_damping
-    scal[L.S_CDD] = dis.damping + engine.gas_spring.hysteresis_damping
-    scal[L.S_CASING_FREE] = 0.0 if cas.fixed else 1.0
-    scal[L.S_MC] = 1.0 if cas.fixed else cas.mass
-    scal[L.S_KM], scal[L.S_CMD] = (0.0, 0.0) if cas.fixed else (cas.mount_stiffness,
+    scal[lay.S_AP], scal[lay.S_AD], scal[lay.S_AR] = pis.area, dis.area, dis.rod_area
+    scal[lay.S_MP], scal[lay.S_MD] = pis.mass, dis.mass
+    scal[lay.S_KP], scal[lay.S_KD] = pis.spring_stiffness, dis.spring_stiffness
+    scal[lay.S_CPD] = pis.damping + engine.bounce_space.hysteresis_damping
+    scal[lay.S_CDD] = dis.damping + engine.gas_spring.hysteresis_damping
+    scal[lay.S_CASING_FREE] = 0.0 if cas.fixed else 1.0
+    scal[lay.S_MC] = 1.0 if cas.fixed else cas.mass
+    scal[lay.S_KM], scal[lay.S_CMD] = (0.0, 0.0) if cas.fixed else (cas.mount_stiffness,
                                                                  cas.mount_damping)
-    scal[L.S_VGS0], scal[L.S_VB0] = engine.gas_spring.mean_volume, engine.bounce_space.mean_volume
-    scal[L.S_PGS0] = scal[L.S_PB0] = engine.gas.mean_pressure
-    scal[L.S_NGS] = polytropic_index(engine.gas_spring, gas)
-    scal[L.S_NB] = polytropic_index(engine.bounce_space, gas)
-    scal[L.S_LIM_P], scal[L.S_LIM_D] = pis.stroke_limit, dis.stroke_limit
+    scal[lay.S_VGS0] = engine.gas_spring.mean_volume
+    scal[lay.S_VB0] = engine.bounce_space.mean_volume
+    scal[lay.S_PGS0] = scal[lay.S_PB0] = engine.gas.mean_pressure
+    scal[lay.S_NGS] = polytropic_index(engine.gas_spring, gas)
+    scal[lay.S_NB] = polytropic_index(engine.bounce_space, gas)
+    scal[lay.S_LIM_P], scal[lay.S_LIM_D] = pis.stroke_limit, dis.stroke_limit
 
 
 def _load_scalars(scal: np.ndarray, engine: Engine) -> None:
     load = engine.load
     if isinstance(load, AlternatorLoad):
-        scal[L.S_LOAD_KIND] = L.LOAD_ALTERNATOR
-        scal[L.S_ALT_K], scal[L.S_ALT_RC] = load.emf_constant, load.coil_resistance
-        scal[L.S_ALT_LC], scal[L.S_ALT_R] = load.coil_inductance, load.resistance
+        scal[lay.S_LOAD_KIND] = lay.LOAD_ALTERNATOR
+        scal[lay.S_ALT_K], scal[lay.S_ALT_RC] = load.emf_constant, load.coil_resistance
+        scal[lay.S_ALT_LC], scal[lay.S_ALT_R] = load.coil_inductance, load.resistance
         cap = load.tuning_capacitance
-        scal[L.S_ALT_INVC] = 0.0 if cap is None else 1.0 / cap
+        scal[lay.S_ALT_INVC] = 0.0 if cap is None else 1.0 / cap
         if load.coil_resistance + load.resistance <= 0.0:
             raise EngineInputError("load.resistance", load.resistance, "coil + load > 0 ohm")
     else:
-        scal[L.S_LOAD_KIND] = L.LOAD_DASHPOT
-        scal[L.S_LD_D], scal[L.S_LD_ND] = load.damping, load.damping_exponent
-        scal[L.S_LD_S], scal[L.S_LD_NS] = load.stiffness, load.stiffness_exponent
+        scal[lay.S_LOAD_KIND] = lay.LOAD_DASHPOT
+        scal[lay.S_LD_D], scal[lay.S_LD_ND] = load.damping, load.damping_exponent
+        scal[lay.S_LD_S], scal[lay.S_LD_NS] = load.stiffness, load.stiffness_exponent
 
 
 def _gas_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties, b: float) -> None:
-    scal[L.S_R], scal[L.S_CV], scal[L.S_CP], scal[L.S_B] = gas.gas_constant, gas.cv, gas.cp, b
-    scal[L.S_PR] = gas.prandtl
+    scal[lay.S_R], scal[lay.S_CV], scal[lay.S_CP] = gas.gas_constant, gas.cv, gas.cp
+    scal[lay.S_B] = b
+    scal[lay.S_PR] = gas.prandtl
     # Reynolds number below which Dittus-Boelter is under the laminar 3.66 (kernel shortcut)
-    scal[L.S_RE_LAM] = 0.999 * (3.66 / (0.023 * gas.prandtl**0.4)) ** 1.25
+    scal[lay.S_RE_LAM] = 0.999 * (3.66 / (0.023 * gas.prandtl**0.4)) ** 1.25
     if gas.name == "helium":
-        scal[L.S_VISC_KIND], scal[L.S_VISC_A], scal[L.S_VISC_B] = 0.0, 3.674e-7, 0.7
+        scal[lay.S_VISC_KIND], scal[lay.S_VISC_A], scal[lay.S_VISC_B] = 0.0, 3.674e-7, 0.7
     else:
-        scal[L.S_VISC_KIND], scal[L.S_VISC_A] = 1.0, gas.sutherland_mu0
-        scal[L.S_SUTH_T0], scal[L.S_SUTH_S] = gas.sutherland_t0, gas.sutherland_s
-    for hx, tin, crate in ((engine.heater, L.S_FLUID_TIN_H, L.S_FLUID_C_H),
-                           (engine.cooler, L.S_FLUID_TIN_K, L.S_FLUID_C_K)):
+        scal[lay.S_VISC_KIND], scal[lay.S_VISC_A] = 1.0, gas.sutherland_mu0
+        scal[lay.S_SUTH_T0], scal[lay.S_SUTH_S] = gas.sutherland_t0, gas.sutherland_s
+    for hx, tin, crate in ((engine.heater, lay.S_FLUID_TIN_H, lay.S_FLUID_C_H),
+                           (engine.cooler, lay.S_FLUID_TIN_K, lay.S_FLUID_C_K)):
         if hx.has_external_fluid:
             scal[tin] = hx.fluid_inlet_temperature or hx.wall_temperature
             scal[crate] = hx.fluid_heat_capacity_rate
 
 
 def _drive_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, f_est: float) -> None:
-    scal[L.S_MODE] = MODES[opt.mode]
-    scal[L.S_THERMAL] = L.THERMAL_ISOTHERMAL if opt.thermal == "isothermal" else L.THERMAL_NORMAL
+    scal[lay.S_MODE] = MODES[opt.mode]
+    isothermal = opt.thermal == "isothermal"
+    scal[lay.S_THERMAL] = lay.THERMAL_ISOTHERMAL if isothermal else lay.THERMAL_NORMAL
     if opt.mode == "free":
         return
     freq = opt.frequency if opt.frequency is not None else f_est
-    scal[L.S_OMEGA] = 2.0 * math.pi * freq
+    scal[lay.S_OMEGA] = 2.0 * math.pi * freq
     xp = opt.piston_amplitude
     xd = opt.displacer_amplitude
-    scal[L.S_XP] = 0.5 * engine.piston.stroke_limit if xp is None else xp
-    scal[L.S_XD] = 0.5 * engine.displacer.stroke_limit if xd is None else xd
-    scal[L.S_PHI] = opt.phase
+    scal[lay.S_XP] = 0.5 * engine.piston.stroke_limit if xp is None else xp
+    scal[lay.S_XD] = 0.5 * engine.displacer.stroke_limit if xd is None else xd
+    scal[lay.S_PHI] = opt.phase
     if opt.mode != "kinematic":
-        scal[L.S_XP] = 0.0
+        scal[lay.S_XP] = 0.0
     if opt.mode == "driven_pressure":
-        scal[L.S_XD] = 0.0
-        scal[L.S_PDRIVE] = opt.drive_pressure
+        scal[lay.S_XD] = 0.0
+        scal[lay.S_PDRIVE] = opt.drive_pressure
 
 
 def offsets(nh: int, nr: int, nk: int) -> np.ndarray:
     """Integer parameters: counts and offsets of the state blocks."""
     n = nh + nr + nk + 2
-    ip = np.zeros(L.NIP, dtype=np.int64)
-    ip[L.I_N], ip[L.I_NH], ip[L.I_NR], ip[L.I_NK] = n, nh, nr, nk
-    ip[L.I_OM], ip[L.I_OU], ip[L.I_OF], ip[L.I_OT] = 0, n, 2 * n, 3 * n - 1
-    ip[L.I_OMECH] = ip[L.I_OT] + nr
-    ip[L.I_OALT] = ip[L.I_OMECH] + L.NMECH
-    ip[L.I_OACC] = ip[L.I_OALT] + L.NALT
-    ip[L.I_NPHYS] = ip[L.I_OACC]
-    ip[L.I_NY] = ip[L.I_OACC] + L.NACC
+    ip = np.zeros(lay.NIP, dtype=np.int64)
+    ip[lay.I_N], ip[lay.I_NH], ip[lay.I_NR], ip[lay.I_NK] = n, nh, nr, nk
+    ip[lay.I_OM], ip[lay.I_OU], ip[lay.I_OF], ip[lay.I_OT] = 0, n, 2 * n, 3 * n - 1
+    ip[lay.I_OMECH] = ip[lay.I_OT] + nr
+    ip[lay.I_OALT] = ip[lay.I_OMECH] + lay.NMECH
+    ip[lay.I_OACC] = ip[lay.I_OALT] + lay.NALT
+    ip[lay.I_NPHYS] = ip[lay.I_OACC]
+    ip[lay.I_NY] = ip[lay.I_OACC] + lay.NACC
     return ip
 
 
@@ -359,19 +377,20 @@ def total_charge(engine: Engine, cell: np.ndarray, r: float, b: float) -> float:
     """Working-gas mass giving ``gas.mean_pressure`` at mid-stroke (Schmidt's charge if ideal)."""
     if b == 0.0:
         return charge_mass(engine)
-    return float(np.sum(cell[L.C_V0] * density_at(engine.gas.mean_pressure, cell[L.C_TNOM], r, b)))
+    rho = density_at(engine.gas.mean_pressure, cell[lay.C_TNOM], r, b)
+    return float(np.sum(cell[lay.C_V0] * rho))
 
 
 def initial_mechanics(model_scal: np.ndarray, opt: NodalOptions, engine: Engine) -> np.ndarray:
     """``[y_p, v_p, y_d, v_d, x_c, v_c]`` at t = 0 for the mode."""
-    mech = np.zeros(L.NMECH)
-    w, xp, xd, phi = (model_scal[k] for k in (L.S_OMEGA, L.S_XP, L.S_XD, L.S_PHI))
+    mech = np.zeros(lay.NMECH)
+    w, xp, xd, phi = (model_scal[k] for k in (lay.S_OMEGA, lay.S_XP, lay.S_XD, lay.S_PHI))
     if opt.mode == "free":
         x0 = opt.initial_displacement
-        mech[L.M_YD] = engine.solver.initial_displacement if x0 is None else x0
+        mech[lay.M_YD] = engine.solver.initial_displacement if x0 is None else x0
     elif opt.mode in ("driven", "kinematic"):
-        mech[L.M_YP], mech[L.M_VP] = -xp * math.sin(phi), xp * w * math.cos(phi)
-        mech[L.M_VD] = xd * w
+        mech[lay.M_YP], mech[lay.M_VP] = -xp * math.sin(phi), xp * w * math.cos(phi)
+        mech[lay.M_VD] = xd * w
     return mech
 
 
@@ -380,10 +399,10 @@ def initial_gas(cell: np.ndarray, mech: np.ndarray, mass: float, r: float, b: fl
     """Masses and energies at uniform pressure and nominal temperatures, and quasi-static flows."""
     from scipy.optimize import brentq
 
-    yp, vp, yd, vd = (mech[k] for k in (L.M_YP, L.M_VP, L.M_YD, L.M_VD))
-    vol = cell[L.C_V0] + cell[L.C_DVP] * yp + cell[L.C_DVD] * yd
-    dvol = cell[L.C_DVP] * vp + cell[L.C_DVD] * vd
-    temp = cell[L.C_TNOM]
+    yp, vp, yd, vd = (mech[k] for k in (lay.M_YP, lay.M_VP, lay.M_YD, lay.M_VD))
+    vol = cell[lay.C_V0] + cell[lay.C_DVP] * yp + cell[lay.C_DVD] * yd
+    dvol = cell[lay.C_DVP] * vp + cell[lay.C_DVD] * vd
+    temp = cell[lay.C_TNOM]
     p_ideal = mass * r / np.sum(vol / temp)
     if b == 0.0:
         p0 = p_ideal
@@ -401,15 +420,15 @@ def state_scales(model: NodalModel) -> np.ndarray:
     """Nominal magnitude of every state (masses, energies, flows, K, m, m/s, A, C)."""
     e, ip, y0 = model.engine, model.ip, model.y0
     n, w = model.n_cells, 2.0 * math.pi * model.frequency_estimate
-    scale = np.ones(int(ip[L.I_NY]))
-    om, ou, of, ot = (int(ip[k]) for k in (L.I_OM, L.I_OU, L.I_OF, L.I_OT))
+    scale = np.ones(int(ip[lay.I_NY]))
+    om, ou, of, ot = (int(ip[k]) for k in (lay.I_OM, lay.I_OU, lay.I_OF, lay.I_OT))
     scale[om:om + n] = y0[om:om + n]
     scale[ou:ou + n] = y0[ou:ou + n]
     scale[of:of + n - 1] = 0.1 * model.charge_mass * w
-    scale[ot:ot + int(ip[L.I_NR])] = e.hot_temperature
-    ome, oa = int(ip[L.I_OMECH]), int(ip[L.I_OALT])
+    scale[ot:ot + int(ip[lay.I_NR])] = e.hot_temperature
+    ome, oa = int(ip[lay.I_OMECH]), int(ip[lay.I_OALT])
     lim = max(e.piston.stroke_limit, e.displacer.stroke_limit)
-    scale[ome:ome + L.NMECH] = [lim, w * lim, lim, w * lim, lim, w * lim]
+    scale[ome:ome + lay.NMECH] = [lim, w * lim, lim, w * lim, lim, w * lim]
     if isinstance(e.load, AlternatorLoad):
         amp = e.load.emf_constant * w * lim / (e.load.coil_resistance + e.load.resistance)
         scale[oa:oa + 2] = [amp, amp / w]
@@ -424,7 +443,7 @@ def names(nh: int, nr: int, nk: int) -> tuple[list[str], list[str]]:
               + [f"mdot_{cells[j]}_{cells[j + 1]}" for j in range(len(cells) - 1)]
               + [f"Tm_regenerator_{i}" for i in range(nr)]
               + ["y_p", "v_p", "y_d", "v_d", "x_c", "v_c", "current", "charge"]
-              + list(L.ACC_NAMES))
+              + list(lay.ACC_NAMES))
     return states, cells
 
 
@@ -432,12 +451,12 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
     """Assemble the nodal model of an engine (docs/nodal.md lists the equations)."""
     opt = options or NodalOptions()
     _check_options(engine, opt)
-    nh, nr, nk = (int(getattr(opt, f"{k}_cells") or getattr(engine.solver, f"{k}_cells"))
-                  for k in ("heater", "regenerator", "cooler"))
+    nh, nr, nk = (int(_cells(engine, opt, f"{k}_cells")) for k in ("heater", "regenerator",
+                                                                   "cooler"))
     gas = gas_properties(engine.gas.species)
     b = virial_coefficient(engine, opt)
     cell = build_cells(engine, opt, nh, nr, nk)
-    scal = np.zeros(L.NSCAL)
+    scal = np.zeros(lay.NSCAL)
     f_est = frequency_estimate(engine, gas)
     _gas_scalars(scal, engine, gas, b)
     _mechanics_scalars(scal, engine, gas)
@@ -447,13 +466,13 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
     mass = total_charge(engine, cell, gas.gas_constant, b)
     mech = initial_mechanics(scal, opt, engine)
     m, u, mdot = initial_gas(cell, mech, mass, gas.gas_constant, b, gas.cv)
-    y0 = np.zeros(int(ip[L.I_NY]))
+    y0 = np.zeros(int(ip[lay.I_NY]))
     n = nh + nr + nk + 2
     y0[:n], y0[n:2 * n], y0[2 * n:3 * n - 1] = m, u, mdot
-    y0[int(ip[L.I_OT]):int(ip[L.I_OT]) + nr] = cell[L.C_TNOM, 1 + nh:1 + nh + nr]
-    y0[int(ip[L.I_OMECH]):int(ip[L.I_OMECH]) + L.NMECH] = mech
+    y0[int(ip[lay.I_OT]):int(ip[lay.I_OT]) + nr] = cell[lay.C_TNOM, 1 + nh:1 + nh + nr]
+    y0[int(ip[lay.I_OMECH]):int(ip[lay.I_OMECH]) + lay.NMECH] = mech
     states, cells = names(nh, nr, nk)
-    freq = f_est if opt.mode == "free" else scal[L.S_OMEGA] / (2.0 * math.pi)
+    freq = f_est if opt.mode == "free" else scal[lay.S_OMEGA] / (2.0 * math.pi)
     model = NodalModel(engine, opt, gas, scal, cell, ip, y0, np.ones_like(y0), states, cells,
                        mass, freq)
     model.scale = state_scales(model)

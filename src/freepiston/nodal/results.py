@@ -9,17 +9,19 @@ from pathlib import Path
 
 import numpy as np
 
-from . import layout as L
+from . import layout as lay
 from .cycles import CycleSummary
 
 STATUSES = ("steady", "not_converged", "collision", "stall", "completed")
 
-JSON_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "casing_amplitude_m",
-             "stroke_ratio", "phase_deg", "power_expansion_w", "power_compression_w",
-             "power_indicated_w", "power_load_w", "power_useful_w", "power_dissipated_w",
-             "power_mechanical_loss_w", "heat_heater_w", "heat_regenerator_w", "heat_cooler_w",
-             "heat_in_w", "heat_out_w", "efficiency", "energy_closure", "pressure_mean_pa",
-             "pressure_amplitude_pa")
+JSON_KEYS = (
+    "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "casing_amplitude_m",
+    "piston_mean_position_m", "displacer_mean_position_m", "stroke_ratio", "phase_deg",
+    "power_expansion_w", "power_compression_w", "power_indicated_w", "power_load_w",
+    "power_useful_w", "power_dissipated_w", "power_mechanical_loss_w", "heat_heater_w",
+    "heat_regenerator_w", "heat_cooler_w", "heat_in_w", "heat_out_w", "efficiency",
+    "energy_closure", "pressure_mean_pa", "pressure_amplitude_pa",
+)
 
 
 def finite_or_none(value):
@@ -141,6 +143,6 @@ def build_series(model, ts: np.ndarray, ys: np.ndarray) -> TimeSeries:
     for j in range(model.n_cells - 1):
         cols[model.state_names[of + j] + "_kg_per_s"] = ys[:, of + j]
     ot = model.offset("matrix")
-    for k in range(int(model.ip[L.I_NR])):
+    for k in range(int(model.ip[lay.I_NR])):
         cols[f"matrix_temperature_{k}_k"] = ys[:, ot + k]
     return TimeSeries(ts, cols)

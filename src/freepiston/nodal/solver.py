@@ -24,8 +24,8 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import SolverError
-from . import kernels as K
-from . import layout as L
+from . import kernels as kern
+from . import layout as lay
 from .cycles import CycleSummary, relative_change, summarize
 from .model import NodalModel, NodalOptions, build_model
 from .results import NodalResult, build_series
@@ -61,7 +61,7 @@ def _advance(run: _Run, by_crossing: bool, t_end: float):
     ts = np.empty(samp.shape[0])
     ycross = np.empty_like(run.y)
     info = np.zeros(5)
-    status, t, h, t_cross, ns = K.advance(
+    status, t, h, t_cross, ns = kern.advance(
         run.y, run.t, run.h, m.scal, m.cell, m.ip, rtol, atol, t_end, run.period / 20.0,
         by_crossing, run.arm, run.t, run.period / n_samp, samp, ts, MAX_STEPS_PER_CYCLE,
         ycross, info)
@@ -72,7 +72,7 @@ def _advance(run: _Run, by_crossing: bool, t_end: float):
 
 
 def _fail(run: _Run, status: int, info: np.ndarray) -> None:
-    if status == K.ST_FAIL:
+    if status == kern.ST_FAIL:
         raise SolverError("nonfinite", f"the state became non-finite or unphysical near t = "
                           f"{info[2]:.6g} s (step size underflow); check the engine data "
                           f"or reduce rtol")
@@ -113,7 +113,7 @@ def _start(model: NodalModel) -> _Run:
     mech = model.offset("mech")
     run.arm = 0.0
     if model.options.mode == "free":
-        run.arm = 0.05 * abs(model.y0[mech + L.M_YD]) * 2.0 * math.pi / run.period
+        run.arm = 0.05 * abs(model.y0[mech + lay.M_YD]) * 2.0 * math.pi / run.period
     return run
 
 
@@ -129,7 +129,7 @@ def _end_of_cycle(run: _Run, by_crossing: bool, history: list, index: int, t_cro
             run.kept.popleft()
         if by_crossing:
             run.period = summary.period_s
-            ivd = run.model.offset("mech") + L.M_VD
+            ivd = run.model.offset("mech") + lay.M_VD
             run.arm = 0.05 * float(np.max(np.abs(ys[:, ivd]))) if len(ys) else 0.0
     run.y_start, run.t_start = ycross.copy(), t_cross
     return summary
@@ -146,7 +146,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     model = build_model(engine, options)
     opt = model.options
     max_cycles = opt.max_cycles or engine.solver.max_cycles
-    tol = opt.steady_tolerance if opt.steady_tolerance is not None else engine.solver.steady_tolerance
+    tol = engine.solver.steady_tolerance if opt.steady_tolerance is None else opt.steady_tolerance
     by_crossing = opt.mode in ("free", "driven_pressure")
     run = _start(model)
     if not by_crossing:
@@ -155,13 +155,13 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     changes: list[float] = []
     clock = time.perf_counter()
     status, message, event = "not_converged", f"no steady state within {max_cycles} cycles", {}
-    x0 = max(abs(run.y[model.offset("mech") + L.M_YD]), 1e-12)
+    x0 = max(abs(run.y[model.offset("mech") + lay.M_YD]), 1e-12)
     while len(history) < max_cycles:
         t_end = run.t + TIMEOUT_PERIODS * run.period if by_crossing else run.t_start + run.period
         code, t_cross, ycross, ts, ys, info = _advance(run, by_crossing, t_end)
-        if code in (K.ST_FAIL, K.ST_MAXSTEPS):
+        if code in (kern.ST_FAIL, kern.ST_MAXSTEPS):
             _fail(run, code, info)
-        if code == K.ST_COLLISION:
+        if code == kern.ST_COLLISION:
             body = "piston" if info[0] == 0.0 else "displacer"
             event = {"type": "collision", "body": body, "position_m": float(info[1]),
                      "time_s": float(info[2])}
@@ -169,8 +169,9 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             message = f"{body} reached its stroke limit {info[1]:+.4g} m at t = {info[2]:.4g} s"
             run.kept.append((ts, ys))
             break
-        if code == K.ST_TIMEOUT:
-            status, message = "stall", f"no oscillation: the displacer came to rest by t = {run.t:.4g} s"
+        if code == kern.ST_TIMEOUT:
+            status = "stall"
+            message = f"no oscillation: the displacer came to rest by t = {run.t:.4g} s"
             event = {"type": "stall", "time_s": run.t}
             break
         summary = _end_of_cycle(run, by_crossing, history, len(history) + 1, t_cross, ycross,
@@ -224,12 +225,12 @@ def integrate(model: NodalModel, y0: np.ndarray, t0: float, t1: float,
     ts = np.empty(n + 2)
     ycross = np.empty_like(run.y)
     info = np.zeros(5)
-    code, _, _, _, ns = K.advance(run.y, t0, run.h, model.scal, model.cell, model.ip, rtol, atol,
+    code, _, _, _, ns = kern.advance(run.y, t0, run.h, model.scal, model.cell, model.ip, rtol, atol,
                                   t1, (t1 - t0) / 20.0, False, 0.0, t0, (t1 - t0) / n, samp, ts,
                                   MAX_STEPS_PER_CYCLE, ycross, info)
-    if code == K.ST_COLLISION:
+    if code == kern.ST_COLLISION:
         raise SolverError("collision", f"stroke limit reached at t = {info[2]:.6g} s")
-    if code != K.ST_CYCLE:
+    if code != kern.ST_CYCLE:
         _fail(run, code, info)
     ns = ns if samples else 0
     return ycross.copy(), ts[:ns].copy(), samp[:ns].copy()

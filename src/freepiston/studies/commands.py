@@ -25,10 +25,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="first value (SI number or text with units)")
     p.add_argument("--to", dest="stop", required=True, metavar="B", help="last value")
     p.add_argument("--points", required=True, type=int, metavar="N", help="number of points")
+    p.add_argument("--spacing", choices=("linear", "log"), default="linear",
+                   help="even or geometric spacing of the values (default: linear)")
     add_solver_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output directory (default out/sweep-ENGINE-PATH)")
     p.add_argument("--overwrite", action="store_true",
-                   help="discard the results of a different sweep in DIR")
+                   help="discard the results of a different sweep in DIR (the same one resumes)")
     p.add_argument("--no-plots", action="store_true", help="write the CSV only")
     p.add_argument("--plots", metavar="DIR", help="directory for the PNG plots (default: DIR)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -42,13 +44,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("engine", nargs="?", default="spre", metavar="ENGINE",
                    help="engine (default: the bundled spre)")
-    p.add_argument("--from", dest="start", default="1.0 ohm", help="first load resistance")
-    p.add_argument("--to", dest="stop", default="4.0 ohm", help="last load resistance")
+    p.add_argument("--from", dest="start", default="0.2 ohm", help="first load resistance")
+    p.add_argument("--to", dest="stop", default="200 ohm", help="last load resistance")
     p.add_argument("--points", type=int, default=61, help="points per curve")
+    p.add_argument("--spacing", choices=("linear", "log"), default="log",
+                   help="spacing of the loads (default: log)")
     p.add_argument("--figure", choices=("1", "2", "both"), default="both")
     p.add_argument("--out", metavar="DIR", default="out/spre-study",
                    help="directory for the sweeps, figures and table")
     p.add_argument("--figures", metavar="DIR", help="directory for the PNG figures (default: OUT)")
+    p.add_argument("--calibrate", metavar="PATH", default="none",
+                   help="solve this field so that the linear machine is critical at the "
+                   "engine's design load (e.g. load.emf_constant; default: none)")
     p.add_argument("--workers", type=int, help="local processes (default: cores)")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.set_defaults(func=run_spre_command)
@@ -90,7 +97,8 @@ def spec_from_args(args: argparse.Namespace):
     start = quantity(args.start, unit, "--from")
     stop = quantity(args.stop, unit, "--to")
     return SweepSpec(
-        engine=args.engine, param=args.param, values=linear_values(start, stop, args.points),
+        engine=args.engine, param=args.param,
+        values=linear_values(start, stop, args.points, args.spacing),
         methods=parse_methods(args.method), elements=args.elements, physics=args.physics,
         overrides=tuple(overrides.items()), batch_size=args.batch_size,
     )
@@ -98,10 +106,9 @@ def spec_from_args(args: argparse.Namespace):
 
 def run_sweep_command(args: argparse.Namespace) -> int:
     from .summary import summarize
-    from .sweep import run_sweep, validate
+    from .sweep import run_sweep
 
     spec = spec_from_args(args)
-    validate(spec)
     out = Path(args.out or f"out/sweep-{Path(args.engine).stem}-{args.param}")
     result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.quiet, overwrite=args.overwrite)
@@ -136,8 +143,10 @@ def run_spre_command(args: argparse.Namespace) -> int:
     from .spre import run_spre_study
 
     table = run_spre_study(args.engine, args.start, args.stop, args.points, Path(args.out),
+                           spacing=args.spacing,
                            figures=args.figure, workers=args.workers,
-                           figure_dir=Path(args.figures) if args.figures else None)
+                           figure_dir=Path(args.figures) if args.figures else None,
+                           calibrate=args.calibrate)
     if args.json:
         print_json(table.to_json())
     else:

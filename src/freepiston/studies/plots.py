@@ -50,11 +50,23 @@ def mark_statuses(ax, rows: Sequence[Mapping[str, object]], key: str, scale: flo
                        label=kind if kind != "other" else "not converged / error")
 
 
+def curve_end(rows: Sequence[Mapping[str, object]]) -> list[Mapping[str, object]]:
+    """The rows with only the first collision past the stable points (the curve's end)."""
+    ok = [float(r["value"]) for r in rows if r["status"] == "ok"]  # type: ignore[arg-type]
+    last = max(ok) if ok else -math.inf
+    ends = [r for r in rows if r["status"] == "collision" and float(r["value"]) > last]
+    end = min(ends, key=lambda r: float(r["value"]), default=None)  # type: ignore[arg-type]
+    return [r for r in rows if r["status"] != "collision" or r is end]
+
+
 def plot_curve(ax, rows: Sequence[Mapping[str, object]], key: str, scale: float = 1.0,
                label: str | None = None, limit: float | None = None,
-               labelled: set[str] | None = None, color: str = "C0", **style) -> None:
-    """One curve through the ok points, with every other point marked by its status."""
+               labelled: set[str] | None = None, color: str = "C0",
+               end_only: bool = False, **style) -> None:
+    """One curve through the ok points, with every other point marked by its status
+    (``end_only``: of the collisions, only the curve's end)."""
     labelled = set() if labelled is None else labelled
+    rows = curve_end(rows) if end_only else rows
     ok = [r for r in rows if r["status"] == "ok" and math.isfinite(_num(r, key))]
     ax.plot([r["value"] for r in ok], [_num(r, key) * scale for r in ok], marker=".",
             label=label, color=color, **style)  # empty if none: the label stays in the legend

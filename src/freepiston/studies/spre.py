@@ -20,9 +20,18 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..engine.loading import load_engine
 from .methods import PointInput, make_method
 from .plots import draw_limits, plot_curve, pyplot
-from .sweep import SweepSpec, classify, engine_at, linear_values, quantity, run_sweep
+from .sweep import (
+    SweepSpec,
+    classify,
+    engine_at,
+    linear_values,
+    numeric_field,
+    quantity,
+    run_sweep,
+)
 
 PARAM = "load.resistance"
 FIG1_CURVES = (
@@ -61,20 +70,20 @@ def status_at(spec: SweepSpec, value: float) -> tuple[str, str]:
 
 
 def refine(spec: SweepSpec, lo: float, hi: float, status_lo: str, rtol: float = 1e-4
-           ) -> tuple[float, str]:
+           ) -> tuple[float, str, str]:
     """Bisect the value where the status leaves ``status_lo`` between ``lo`` and ``hi``.
 
-    Returns the first value past the transition (within ``rtol``) and its message.
+    Returns the first value past the transition (within ``rtol``), its status and message.
     """
-    message = ""
+    status, message = status_at(spec, hi)
     while abs(hi - lo) > rtol * max(abs(lo), abs(hi)):
         mid = 0.5 * (lo + hi)
-        status, text = status_at(spec, mid)
-        if status == status_lo:
+        mid_status, text = status_at(spec, mid)
+        if mid_status == status_lo:
             lo = mid
         else:
-            hi, message = mid, text
-    return hi, message or status_at(spec, hi)[1]
+            hi, status, message = mid, mid_status, text
+    return hi, status, message
 
 
 def transitions(rows: Sequence[dict[str, object]]) -> list[tuple[int, str, str]]:
@@ -88,22 +97,32 @@ def analyse(curve: Curve, spec: SweepSpec) -> None:
     rows = curve.rows
     for i, a, b in transitions(rows):
         lo, hi = float(rows[i]["value"]), float(rows[i + 1]["value"])  # type: ignore[arg-type]
-        if a == "stall" and b == "ok" and curve.onset is None:
-            curve.onset = refine(spec, lo, hi, "stall")[0]
+        if a == "stall" and b in ("ok", "collision") and curve.onset is None:
+            curve.onset, status, message = refine(spec, lo, hi, "stall")
+            if b == "collision" and status == "collision":  # collides at its onset
+                _collides(curve, curve.onset, message)
+            elif b == "collision":  # a stable band narrower than the grid
+                _collides(curve, *refine(spec, curve.onset, hi, "ok")[::2])
         elif a == "ok" and b == "collision" and curve.collision is None:
-            curve.collision, message = refine(spec, lo, hi, "ok")
-            curve.collision_body = next((w for w in ("displacer", "piston") if w in message),
-                                        None)
+            _collides(curve, *refine(spec, lo, hi, "ok")[::2])
     statuses = {str(r["status"]) for r in rows}
     if "ok" not in statuses:
-        curve.note = "no steady state in the range (" + ", ".join(sorted(statuses)) + ")"
+        band = curve.onset is not None and curve.collision is not None and \
+            curve.collision - curve.onset > 1e-3
+        curve.note = "stable band narrower than the grid" if band else \
+            "no stable stroke (" + ", ".join(sorted(statuses)) + ")"
+
+
+def _collides(curve: Curve, value: float, message: str) -> None:
+    curve.collision = value
+    curve.collision_body = next((w for w in ("displacer", "piston") if w in message), None)
 
 
 def run_curve(curve: Curve, engine: str, values: Sequence[float], out: Path,
               workers: int | None) -> Curve:
     spec = SweepSpec(engine, PARAM, tuple(values), ("linearized",), curve.elements,
                      overrides=curve.overrides)
-    result = run_sweep(spec, out / curve.key, workers=workers, progress=False)
+    result = run_sweep(spec, out / curve.key, workers=workers, progress=False, overwrite=True)
     curve.rows = result.rows
     analyse(curve, spec)
     return curve
@@ -119,6 +138,9 @@ class StudyTable:
     fig1: list[Curve] = field(default_factory=list)
     fig2: list[Curve] = field(default_factory=list)
     figures: list[Path] = field(default_factory=list)
+    calibration: tuple[tuple[str, float], ...] = ()
+    design_load: float | None = None
+    log: bool = False  # log-spaced loads: log axes in the figures
 
     def margin(self, c: Curve) -> float | None:
         """How far beyond the linear critical load the curve stays stable (ohm)."""
@@ -126,10 +148,16 @@ class StudyTable:
             return None
         return c.collision - self.critical
 
+    def span(self, c: Curve) -> float | None:
+        """Loads over which the curve itself is stable: collision minus its own onset."""
+        if c.collision is None or c.onset is None:
+            return None
+        return c.collision - c.onset
+
     def ranked(self) -> list[Curve]:
         """Fig. 1 curves, most stabilizing first (no collision in range: first)."""
         def key(c: Curve) -> float:
-            if c.collision is None:
+            if c.collision is None:  # stable to the end of the range, or never
                 return -math.inf if any(r["status"] == "ok" for r in c.rows) else math.inf
             return -c.collision
         return sorted(self.fig1, key=key)
@@ -141,21 +169,26 @@ class StudyTable:
         return f"< {lo:g}" if below else f"> {hi:g}"
 
     def _row(self, rank: str, c: Curve) -> str:
-        ok = any(r["status"] == "ok" for r in c.rows)
-        onset = self._fmt(c.onset, below=True) if ok else "-"
-        end = self._fmt(c.collision) if ok else "-"
-        margin = self.margin(c)
+        seen = {r["status"] for r in c.rows}
+        known = "ok" in seen or c.collision is not None
+        onset = self._fmt(c.onset, below=True) if known else "-"
+        end = self._fmt(c.collision) if known else (
+            f"< {self.range_ohm[0]:g}" if seen == {"collision"} else "-")
         return (f"| {rank} | {c.label} | `{c.elements}` | {onset} | {end} | "
-                f"{c.collision_body or '-'} | {'-' if margin is None else f'{margin:.4g}'} | "
-                f"{c.note or ''} |")
+                f"{c.collision_body or '-'} | {_ohm(self.margin(c))} | "
+                f"{_ohm(self.span(c))} | {c.note or ''} |")
 
     def markdown(self) -> str:
         crit = "not found in range" if self.critical is None else f"{self.critical:.4g} ohm"
         lines = [f"Engine `{self.engine}`, load resistance {self.range_ohm[0]:g} to "
-                 f"{self.range_ohm[1]:g} ohm; linear critical load: {crit}.", ""]
+                 f"{self.range_ohm[1]:g} ohm; linear critical load: {crit}."]
+        for path, value in self.calibration:
+            lines.append(f"Calibrated: `{path} = {value:.6g}` (SI) makes the linear machine "
+                         f"critical at the design load {self.design_load:g} ohm.")
+        lines.append("")
         head = ("| rank | curve | elements | onset (ohm) | collision load (ohm) | colliding body |"
-                " beyond critical (ohm) | note |")
-        sep = "|---|---|---|---|---|---|---|---|"
+                " beyond critical (ohm) | stable span (ohm) | note |")
+        sep = "|---|---|---|---|---|---|---|---|---|"
         if self.fig1:
             lines += ["Fig. 1 (each element alone, all, none):", "", head, sep]
             lines += [self._row(str(k), c) for k, c in enumerate(self.ranked(), 1)]
@@ -169,40 +202,50 @@ class StudyTable:
             return {"key": c.key, "label": c.label, "elements": c.elements,
                     "overrides": dict(c.overrides), "onset_ohm": c.onset,
                     "collision_ohm": c.collision, "collision_body": c.collision_body,
-                    "beyond_critical_ohm": self.margin(c), "note": c.note}
+                    "beyond_critical_ohm": self.margin(c), "stable_span_ohm": self.span(c),
+                    "note": c.note}
 
         return {"engine": self.engine, "range_ohm": list(self.range_ohm),
+                "calibration": dict(self.calibration), "design_load_ohm": self.design_load,
                 "critical_ohm": self.critical, "fig1": [one(c) for c in self.ranked()],
                 "fig2": [one(c) for c in self.fig2], "figures": [str(p) for p in self.figures]}
 
 
-def linear_critical(engine: str, curves: Sequence[Curve]) -> float | None:
+def _ohm(value: float | None) -> str:
+    """A load difference; zero within the bisection resolution (1e-4 relative)."""
+    if value is None:
+        return "-"
+    return "0" if abs(value) < 1e-3 else f"{value:.4g}"
+
+
+def linear_critical(engine: str, overrides: tuple, curves: Sequence[Curve]) -> float | None:
     """The linear critical load: from the linearized solver, else the linear curve's onset."""
     from ..errors import FreepistonError
     from ..linearized.solver import critical
 
     try:
-        return float(critical(engine_at(SweepSpec(engine, PARAM, (1.0, 2.0)), 1.0),
-                              PARAM).value)
+        return float(critical(load_engine(engine, overrides=dict(overrides)), PARAM).value)
     except (FreepistonError, ValueError):
         linear = next((c for c in curves if c.elements == "none"), None)
         return linear.onset if linear is not None else None
 
 
 def _stroke_panels(curves: Sequence[Curve], title: str, limits: tuple[float, float],
-                   path: Path) -> Path:
+                   path: Path, log: bool) -> Path:
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharex=True)
     for ax, key, limit, name in ((axes[0], "piston_amplitude_m", limits[0], "piston"),
                                  (axes[1], "displacer_amplitude_m", limits[1], "displacer")):
         labelled: set[str] = set()
         for k, c in enumerate(curves):
-            plot_curve(ax, c.rows, key, 2e3, c.label, limit, labelled, color=f"C{k}")
+            plot_curve(ax, c.rows, key, 2e3, c.label, limit, labelled, color=f"C{k}",
+                       end_only=True)
         ax.axhline(2e3 * limit, color="grey", linewidth=0.8, linestyle=":",
                    label="stroke limit")
         ax.set(xlabel="load resistance R_l (ohm)", ylabel=f"{name} stroke (mm)",
                title=f"{title}: {name} stroke")
         ax.grid(alpha=0.3)
+        ax.set_xscale("log" if log else "linear")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -210,17 +253,18 @@ def _stroke_panels(curves: Sequence[Curve], title: str, limits: tuple[float, flo
     return path
 
 
-def _fig2(curves: Sequence[Curve], limits: tuple[float, float], path: Path) -> Path:
+def _fig2(curves: Sequence[Curve], limits: tuple[float, float], path: Path, log: bool) -> Path:
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharex=True)
     labelled: set[str] = set()
+    labelled_b: set[str] = set()
     for k, c in enumerate(curves):
         plot_curve(axes[0], c.rows, "piston_amplitude_m", 2e3, f"piston, {c.label}",
-                   limits[0], labelled, color=f"C{k}")
+                   limits[0], labelled, color=f"C{k}", end_only=True)
         plot_curve(axes[0], c.rows, "displacer_amplitude_m", 2e3, f"displacer, {c.label}",
-                   limits[1], labelled, color=f"C{k}", linestyle="--")
-        plot_curve(axes[1], c.rows, "power_turbulent_w", 1.0, c.label, None, set(),
-                   color=f"C{k}")
+                   limits[1], labelled, color=f"C{k}", linestyle="--", end_only=True)
+        plot_curve(axes[1], c.rows, "power_turbulent_w", 1.0, c.label, None, labelled_b,
+                   color=f"C{k}", end_only=True)
     draw_limits(axes[0], limits)
     axes[0].set(xlabel="load resistance R_l (ohm)", ylabel="stroke (mm)",
                 title="a) strokes, all elements")
@@ -229,33 +273,52 @@ def _fig2(curves: Sequence[Curve], limits: tuple[float, float], path: Path) -> P
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
+        ax.set_xscale("log" if log else "linear")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
 
+def calibration(engine: str, path: str | None) -> tuple[tuple[str, float], ...]:
+    """The override making the linear machine critical at the engine's design load.
+
+    Seed 000 reads the design load as the linear critical load (a Hopf point). When
+    an engine file does not satisfy this, solving one field ``path`` (e.g.
+    ``load.emf_constant``) for it restores the premise of Figs. 1 and 2.
+    """
+    if not path or path == "none":
+        return ()
+    from ..linearized.solver import critical
+
+    numeric_field(path, None)
+    return ((path, float(critical(load_engine(engine), path).value)),)
+
+
 def run_spre_study(engine: str = "spre", start: str | float = 1.0, stop: str | float = 4.0,
                    points: int = 61, out: Path = Path("out/spre-study"), figures: str = "both",
-                   workers: int | None = None, figure_dir: Path | None = None) -> StudyTable:
+                   workers: int | None = None, figure_dir: Path | None = None,
+                   calibrate: str | None = None, spacing: str = "linear") -> StudyTable:
     """Run the Fig. 1 and/or Fig. 2 sweeps, refine the loads, draw the figures."""
     lo, hi = quantity(start, "ohm", "--from"), quantity(stop, "ohm", "--to")
-    values = linear_values(lo, hi, points)
+    values = linear_values(lo, hi, points, spacing)
     figure_dir = Path(figure_dir or out)
     figure_dir.mkdir(parents=True, exist_ok=True)
-    base = engine_at(SweepSpec(engine, PARAM, values), values[0])
+    fixed = calibration(engine, calibrate)
+    base = engine_at(SweepSpec(engine, PARAM, values, overrides=fixed), values[0])
     limits = (base.piston.stroke_limit, base.displacer.stroke_limit)
-    table = StudyTable(engine, (lo, hi), None)
+    table = StudyTable(engine, (lo, hi), None, calibration=fixed,
+                       design_load=load_engine(engine).load.resistance, log=spacing == "log")
     if figures in ("1", "both"):
-        table.fig1 = [run_curve(Curve(key, label, key, ()), engine, values, out / "fig1",
+        table.fig1 = [run_curve(Curve(key, label, key, fixed), engine, values, out / "fig1",
                                 workers) for key, label in FIG1_CURVES]
         table.figures.append(_stroke_panels(table.fig1, "Fig. 1", limits,
-                                            figure_dir / "spre_fig1_strokes.png"))
+                                            figure_dir / "spre_fig1_strokes.png", table.log))
     if figures in ("2", "both"):
         table.fig2 = [run_curve(Curve(f"psi_tr_{psi:.1e}", f"Psi_tr = {psi:.1e} Pa s^2/m^6",
-                                      "all", (("pressure_drop.turbulent", psi),)),
+                                      "all", (*fixed, ("pressure_drop.turbulent", psi))),
                                 engine, values, out / "fig2", workers) for psi in PSI_TR]
-        table.figures.append(_fig2(table.fig2, limits, figure_dir / "spre_fig2.png"))
-    table.critical = linear_critical(engine, table.fig1)
+        table.figures.append(_fig2(table.fig2, limits, figure_dir / "spre_fig2.png", table.log))
+    table.critical = linear_critical(engine, fixed, table.fig1)
     (out / "table.md").write_text(table.markdown() + "\n", encoding="utf-8")
     return table

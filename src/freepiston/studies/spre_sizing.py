@@ -16,9 +16,12 @@ the rounded results (a test keeps the two in agreement).
    ``X_p = 10 mm`` (stroke 20 mm), ``A_p = V_sw / (2 X_p)``. Displacer bore = piston
    bore; rod/displacer diameter ratio 0.29 (that of the RE-1000).
 3. Dead spaces by similarity with the RE-1000: every volume of the RE-1000 is
-   scaled by the ratio of swept volumes, keeping tube and wire diameters and
-   exchanger lengths, so that dead-to-swept ratios (hence the pressure ratio) are
-   the RE-1000's; free-flow areas scale with the volumes.
+   scaled by the ratio of swept volumes, keeping exchanger lengths, wire diameter
+   and porosity, so that dead-to-swept ratios (hence the pressure ratio) are the
+   RE-1000's. The heater and cooler tube diameters are then chosen for a gas-side
+   NTU of 3 at the design flow (mean |m'| = (2/pi) rho A_p X_p w, tube correlation
+   of ``physics.correlations``): at 12 times the RE-1000's mass flow its tubes
+   would leave the SPRE with NTU 1.0 (heater) and 0.1 (cooler).
 4. Alternator: current amplitude ``I = sqrt(2 P_e / R_L)``; inductance for an
    electrical phase of ``atan(0.3)`` (``w L_c = 0.3 (R_c + R_L)``); EMF constant
    ``K = I |R_c + R_L + i w L_c| / (w X_p)``.
@@ -41,6 +44,7 @@ from dataclasses import dataclass
 
 from ..engine import load_engine
 from ..engine.model import circle_area
+from ..physics.correlations import tube_nusselt
 from ..physics.gas import gas_properties
 
 POWER_ELECTRIC = 12.5e3  # W
@@ -56,6 +60,7 @@ ROD_RATIO = 0.29
 INDUCTIVE_RATIO = 0.3
 BOUNCE_VOLUME = 10e-3  # m^3
 DISPLACER_MASS_RATIO = 0.069
+TARGET_NTU = 3.0
 
 
 @dataclass(frozen=True)
@@ -119,7 +124,9 @@ def _similar_engine(ref, scale, a_p, d_p, r_coil, l_coil, k_emf) -> dict:
     v_c = scale * ref.compression_space.clearance_volume
 
     def exchanger(hx, wall):
-        return {"tube_count": scale * hx.tube_count, "inner_diameter": hx.inner_diameter,
+        volume = scale * hx.volume
+        d = tube_diameter_for_ntu(volume, hx.length, wall, a_p)
+        return {"tube_count": volume / (hx.length * circle_area(d)), "inner_diameter": d,
                 "length": hx.length, "wall_temperature": wall}
 
     regen = ref.regenerator
@@ -144,6 +151,31 @@ def _similar_engine(ref, scale, a_p, d_p, r_coil, l_coil, k_emf) -> dict:
         "load": {"type": "alternator", "emf_constant": k_emf, "coil_resistance": r_coil,
                  "coil_inductance": l_coil, "resistance": LOAD_RESISTANCE},
     }
+
+
+def tube_diameter_for_ntu(volume: float, length: float, temperature: float, piston_area: float,
+                          ntu: float = TARGET_NTU) -> float:
+    """Tube diameter giving the gas-side ``NTU = h A_w / (m' c_p)`` at the design flow.
+
+    Volume and length fixed (so the free-flow area is too); ``A_w = 4 V / d``.
+    NTU falls monotonically with ``d``; solved by bisection on ``log d``.
+    """
+    gas = gas_properties("helium")
+    rho = float(gas.density(MEAN_PRESSURE, temperature))
+    mu, k = float(gas.viscosity(temperature)), float(gas.conductivity(temperature, MEAN_PRESSURE))
+    mdot = 2 / math.pi * rho * piston_area * PISTON_AMPLITUDE * 2 * math.pi * FREQUENCY
+    area = volume / length
+
+    def ntu_of(d: float) -> float:
+        reynolds = mdot * d / (area * mu)
+        h = tube_nusselt(reynolds, gas.prandtl) * k / d
+        return h * 4 * volume / d / (mdot * gas.cp)
+
+    lo, hi = 1e-5, 0.05
+    for _ in range(80):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if ntu_of(mid) > ntu else (lo, mid)
+    return math.sqrt(lo * hi)
 
 
 def main() -> None:  # pragma: no cover - printed into docs/spre-sizing.md

@@ -68,7 +68,9 @@ class SweepSpec:
         return self.batch_size or max(1, math.ceil(len(self.values) / DEFAULT_CHAINS))
 
     def point_overrides(self, value: float) -> dict[str, object]:
-        return {**dict(self.overrides), self.param: float(value)}
+        f = field_of(self.param)
+        whole = f is not None and f.kind == "int" and float(value).is_integer()
+        return {**dict(self.overrides), self.param: int(value) if whole else float(value)}
 
     def to_json(self) -> dict:
         data = asdict(self)
@@ -77,16 +79,29 @@ class SweepSpec:
         return data
 
 
-def linear_values(start: float, stop: float, points: int) -> tuple[float, ...]:
-    """``points`` evenly spaced values from ``start`` to ``stop`` (both included)."""
+SPACINGS = ("linear", "log")
+
+
+def linear_values(start: float, stop: float, points: int, spacing: str = "linear"
+                  ) -> tuple[float, ...]:
+    """``points`` values from ``start`` to ``stop`` (both included), evenly spaced
+    (``linear``) or in geometric progression (``log``, same-signed ends)."""
     if isinstance(points, bool) or int(points) != points or points < 2:
         raise EngineInputError("--points", points, "expected a whole number >= 2")
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise EngineInputError("--from/--to", (start, stop), "expected finite numbers")
     if start == stop:
         raise EngineInputError("--to", stop, "must differ from --from")
+    if spacing not in SPACINGS:
+        raise EngineInputError("--spacing", spacing, "allowed: " + ", ".join(SPACINGS))
     n = int(points)
-    return tuple(start + (stop - start) * i / (n - 1) for i in range(n))
+    if spacing == "linear":
+        return tuple(start + (stop - start) * i / (n - 1) for i in range(n))
+    if start * stop <= 0:
+        raise EngineInputError("--from/--to", (start, stop),
+                               "log spacing needs two nonzero values of the same sign")
+    ratio = stop / start
+    return (*(start * ratio ** (i / (n - 1)) for i in range(n - 1)), stop)
 
 
 def quantity(value: str | float, unit: str, name: str) -> float:
@@ -155,9 +170,10 @@ def validate(spec: SweepSpec) -> str:
     if len(set(spec.values)) != len(spec.values):
         raise EngineInputError("--from/--to", spec.values, "the values must be distinct")
     f = numeric_field(spec.param, spec.values[0])
+    if f.kind == "int" and any(not float(v).is_integer() for v in spec.values):
+        raise EngineInputError(spec.param, list(spec.values),
+                               "a whole-number field: choose --points to give whole values")
     engine_at(spec, spec.values[0])
-    if f.kind == "int" and any(v != int(v) for v in spec.values):
-        raise EngineInputError(spec.param, spec.values, "a whole-number field: give whole values")
     for value in spec.values[1:]:
         engine_at(spec, value)  # every value must be a valid engine (bounds, physics)
     if spec.batch_size < 0:
@@ -328,15 +344,19 @@ class SweepStore:
         self.rows: dict[tuple[str, int], Row] = {}
 
     def open(self, overwrite: bool = False) -> None:
-        """Create the directory, or reload the rows of the same sweep, dropping errors."""
+        """Create the directory, or reload the rows of the same sweep, dropping errors.
+
+        A different sweep in the directory is an error, or with ``overwrite`` discarded.
+        """
         self.dir.mkdir(parents=True, exist_ok=True)
         spec_json = json.dumps(self.spec.to_json(), indent=1, sort_keys=True)
-        if self.spec_file.exists() and not overwrite:
-            if self.spec_file.read_text(encoding="utf-8") != spec_json:
+        if self.spec_file.exists():
+            same = self.spec_file.read_text(encoding="utf-8") == spec_json
+            if not same and not overwrite:
                 raise FreepistonError(
                     f"{self.dir} holds a different sweep ({self.spec_file}); "
                     "use another --out, or --overwrite to start again")
-            self.rows = self._read()
+            self.rows = self._read() if same else {}
         self._atomic_write(self.spec_file, spec_json)
         self._atomic_write(self.csv, self._text(self.rows.values()))
 
@@ -414,7 +434,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path | None = None, *, workers: in
 
     ``workers``: local processes (default: the number of cores; 1 runs in this
     process). ``scheduler``: a Dask scheduler address or ``distributed.Client``.
-    ``on_row`` is called in this process after each row is on disk.
+    ``on_row`` is called in this process after each row is on disk. The same sweep
+    already in ``out_dir`` is resumed; a different one is refused unless ``overwrite``.
     """
     from .parallel import run_chains
 

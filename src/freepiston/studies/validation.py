@@ -139,7 +139,7 @@ def compare(engine: str, physics: str, points: int, out: Path, workers: int | No
         make_method("nonlinear", elements, physics).check()
     except MethodUnavailableError as exc:
         return Comparison(engine, physics, param, unit, [], skipped=str(exc))
-    result = run_sweep(spec, out / f"{engine}-{physics}", workers=workers)
+    result = run_sweep(spec, out / f"{engine}-{physics}", workers=workers, overwrite=True)
     lin, nl = result.by_method("linearized"), result.by_method("nonlinear")
     return Comparison(engine, physics, param, unit, list(zip(lin, nl, strict=True)))
 

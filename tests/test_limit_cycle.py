@@ -1,0 +1,161 @@
+"""Limit cycles by shooting: agreement with long integration, Floquet multipliers,
+warm starts, continuation and error handling (small models: 1 + 2 + 1 cells)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import freepiston as fp
+from freepiston.errors import EngineInputError
+from freepiston.limit_cycle import (
+    LimitCycle,
+    LimitCycleOptions,
+    continue_limit_cycles,
+    find_limit_cycle,
+    floquet_multipliers,
+    steady_by_integration,
+)
+from freepiston.limit_cycle.floquet import crossing_kind, fold_test
+
+SMALL = LimitCycleOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1)
+KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
+        "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
+        "efficiency", "floquet_max_abs", "stable")
+
+
+@pytest.fixture(scope="module")
+def re1000() -> fp.Engine:
+    return fp.load_engine("re1000")
+
+
+@pytest.fixture(scope="module")
+def cycle(re1000) -> LimitCycle:
+    result = find_limit_cycle(re1000, options=SMALL)
+    assert result.status == "ok", result.message
+    return result
+
+
+def test_shooting_matches_long_integration(re1000, cycle):
+    reference = steady_by_integration(re1000, SMALL, tolerance=1e-5, max_cycles=3000)
+    assert reference.status == "ok", reference.message
+    assert reference.iterations > 300  # the slow thermal transient shooting does not integrate
+    a, b = cycle.summary, reference.summary
+    for key in ("piston_amplitude_m", "displacer_amplitude_m"):
+        assert getattr(a, key) == pytest.approx(getattr(b, key), rel=1e-4)
+    assert a.frequency_hz == pytest.approx(b.frequency_hz, rel=1e-5)
+    assert a.phase_deg == pytest.approx(b.phase_deg, abs=1e-2)
+    assert a.power_indicated_w == pytest.approx(b.power_indicated_w, rel=1e-3)
+
+
+def test_converged_cycle_is_periodic_and_conserves_charge(cycle):
+    assert cycle.residual < cycle.options.tolerance
+    assert cycle.summary.mass_total_kg == pytest.approx(cycle.summary.mass_total_kg, rel=1e-12)
+    assert 0.0 < cycle.summary.piston_amplitude_m < 0.0165
+    assert cycle.period == pytest.approx(1.0 / cycle.summary.frequency_hz, rel=1e-12)
+
+
+def test_floquet_trivial_multipliers(cycle):
+    fl = cycle.floquet
+    assert fl.mass == pytest.approx(1.0, abs=1e-6)  # conserved gas mass, divided out exactly
+    # phase mode: eigenvector along the orbit; accuracy limited by the kernel's non-smooth
+    # terms under a fixed-step map (docs/limit-cycles.md, "Accuracy")
+    assert abs(fl.phase - 1.0) < 2e-3
+    assert fl.phase_alignment > 0.99
+    assert np.all(np.abs(fl.nontrivial - 1.0) > abs(fl.phase - 1.0))
+    assert cycle.stable == (fl.max_abs < 1.0)
+    assert cycle.stable and 0.9 < fl.max_abs < 1.0  # slow regenerator mode close to 1
+
+
+def test_warm_start_reuses_the_cycle(re1000, cycle):
+    again = find_limit_cycle(re1000, guess=cycle)
+    assert again.status == "ok" and again.iterations == 0
+    assert again.summary.piston_amplitude_m == pytest.approx(cycle.summary.piston_amplitude_m,
+                                                             rel=1e-9)
+
+
+def test_to_dict_has_sweep_keys_and_is_json(cycle):
+    data = cycle.to_dict()
+    assert set(KEYS) <= set(data)
+    json.dumps(data, allow_nan=False)
+    assert data["stable"] is True and data["floquet_max_abs"] < 1.0
+
+
+def test_continuation_follows_the_load(re1000, cycle):
+    seen = []
+    values = [560.0, 580.0, 600.0]
+    results = continue_limit_cycles(re1000, "load.damping", values,
+                                    progress=lambda i, v, c: seen.append(v), options=SMALL)
+    assert seen == values
+    assert [c.status for c in results] == ["ok"] * 3
+    assert [c.parameter for c in results] == values
+    amps = [c.summary.piston_amplitude_m for c in results]
+    assert amps[0] > amps[1] > amps[2]  # more damping, smaller stroke
+    assert amps[1] == pytest.approx(cycle.summary.piston_amplitude_m, rel=1e-6)
+    assert all(c.iterations <= 8 for c in results[1:])
+
+
+def test_failed_newton_is_a_status_not_nan(re1000, cycle):
+    opt = LimitCycleOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1,
+                            tolerance=1e-300, max_iterations=1)
+    result = find_limit_cycle(re1000, guess=cycle, options=opt)
+    assert result.status == "not_converged"
+    assert result.iterations == 1 and math.isfinite(result.residual)
+    data = result.to_dict()
+    json.dumps(data, allow_nan=False)
+    assert data["piston_amplitude_m"] is None
+
+
+def test_stall_under_a_heavy_load():
+    engine = fp.load_engine("re1000", overrides={"load.damping": 20000.0})
+    assert find_limit_cycle(engine, options=SMALL).status == "stall"
+
+
+@pytest.mark.parametrize("bad", [{"tolerance": -1.0}, {"max_iterations": 0},
+                                 {"steps_per_period": 3}, {"fd_step": math.nan}])
+def test_bad_options(bad):
+    with pytest.raises(EngineInputError):
+        LimitCycleOptions(**bad)
+
+
+def test_bad_input(re1000):
+    with pytest.raises(EngineInputError):
+        find_limit_cycle("re1000")  # type: ignore[arg-type]
+    with pytest.raises(EngineInputError):
+        continue_limit_cycles(re1000, "load.damping", [])
+    with pytest.raises(EngineInputError):
+        continue_limit_cycles(re1000, "load.no_such_field", [1.0], options=SMALL)
+
+
+def _conserving_map(values: list[complex]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A 5x5 map with a conserved sum (left eigenvector w), a unit phase mode f and the
+    given other eigenvalues, in a non-orthogonal basis."""
+    rng = np.random.default_rng(1)
+    w = np.array([1.0, 1.0, 1.0, 0.0, 0.0])
+    basis = rng.normal(size=(5, 5))
+    basis[:, 0] = [0.2, 0.3, 0.5, 0.1, -0.4]  # the mass direction: w^T b0 = 1
+    for k in range(1, 5):
+        basis[:, k] -= (w @ basis[:, k]) * basis[:, 0] / (w @ basis[:, 0])  # w^T bk = 0
+    diag = np.diag([1.0, 1.0, *values])
+    diag[0, 1] = 0.3  # Jordan coupling of the mass and phase modes
+    m = basis @ diag @ np.linalg.inv(basis)
+    return m, basis[:, 1], w
+
+
+def test_floquet_synthetic():
+    m, f, w = _conserving_map([0.5, -0.2, 0.9])
+    fl = floquet_multipliers(m, f, w)
+    assert fl.phase == pytest.approx(1.0, abs=1e-12)
+    assert fl.mass == pytest.approx(1.0, abs=1e-12)
+    assert sorted(fl.nontrivial.real) == pytest.approx([-0.2, 0.5, 0.9])
+    assert fl.stable and fl.max_abs == pytest.approx(0.9)
+    unstable = floquet_multipliers(*_conserving_map([0.5, -0.2, 1.1]))
+    assert not unstable.stable
+    assert crossing_kind(fl, unstable) == "fold"
+    assert fold_test(fl) * fold_test(unstable) < 0.0
+    doubling = floquet_multipliers(*_conserving_map([0.5, -1.2, 0.9]))
+    assert crossing_kind(fl, doubling) == "period_doubling"
+    assert crossing_kind(fl, fl) is None
