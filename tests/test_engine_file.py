@@ -70,6 +70,7 @@ model = "polytropic"
 polytropic_index = 1.3
 hysteresis_damping = "2 N*s/m"
 temperature = "330 K"
+leak_time_constant = "0.5 s"
 [bounce_space]
 mean_volume = "2 L"
 model = "isothermal"
@@ -108,7 +109,7 @@ def test_every_field_of_the_schema_is_set_in_the_full_example_or_an_alternative(
                     "heater": {"free_flow_area", "hydraulic_diameter", "wetted_area"},
                     "cooler": {"tube_count", "inner_diameter", "wetted_area"},
                     "regenerator": {"housing_area"}, "gas": {"charge_mass"},
-                    "gas_spring": set(), "bounce_space": {"polytropic_index", "temperature"},
+                    "gas_spring": set(), "bounce_space": {"polytropic_index", "temperature", "leak_time_constant"},
                     "load": {"damping", "damping_exponent", "stiffness", "stiffness_exponent"}}
     for section, fields in SECTIONS.items():
         missing = {f.name for f in fields} - set(raw[section]) - alternatives.get(section, set())

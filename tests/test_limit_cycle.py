@@ -53,7 +53,8 @@ def test_shooting_matches_long_integration(re1000, cycle):
 
 def test_converged_cycle_is_periodic_and_conserves_charge(cycle):
     assert cycle.residual < cycle.options.tolerance
-    assert cycle.summary.mass_total_kg == pytest.approx(cycle.summary.mass_total_kg, rel=1e-12)
+    n_cells = 6  # 1 + 2 + 1 exchanger cells and the two working spaces
+    assert cycle.summary.mass_total_kg == pytest.approx(cycle.state[:n_cells].sum(), rel=1e-12)
     assert 0.0 < cycle.summary.piston_amplitude_m < 0.0165
     assert cycle.period == pytest.approx(1.0 / cycle.summary.frequency_hz, rel=1e-12)
 
@@ -109,9 +110,10 @@ def test_failed_newton_is_a_status_not_nan(re1000, cycle):
     assert data["piston_amplitude_m"] is None
 
 
-def test_stall_under_a_heavy_load():
-    engine = fp.load_engine("re1000", overrides={"load.damping": 20000.0})
-    assert find_limit_cycle(engine, options=SMALL).status == "stall"
+def test_stall_with_a_cool_heater():
+    engine = fp.load_engine("re1000", overrides={"heater.wall_temperature": 330.0})
+    result = find_limit_cycle(engine, options=SMALL)
+    assert result.status == "stall", result.message
 
 
 @pytest.mark.parametrize("bad", [{"tolerance": -1.0}, {"max_iterations": 0},
@@ -140,7 +142,7 @@ def _conserving_map(values: list[complex]) -> tuple[np.ndarray, np.ndarray, np.n
     for k in range(1, 5):
         basis[:, k] -= (w @ basis[:, k]) * basis[:, 0] / (w @ basis[:, 0])  # w^T bk = 0
     diag = np.diag([1.0, 1.0, *values])
-    diag[0, 1] = 0.3  # Jordan coupling of the mass and phase modes
+    diag[1, 0] = 0.3  # Jordan coupling: a mass change also shifts the phase
     m = basis @ diag @ np.linalg.inv(basis)
     return m, basis[:, 1], w
 

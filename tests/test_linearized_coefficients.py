@@ -200,3 +200,34 @@ def test_hysteresis_damping_estimate_matches_the_boundary_layer_loss():
     t1 = 322.8 * (gas.gamma - 1) / gas.gamma * gas.gamma * 2.17e-4 * y / 38e-6
     loss = k * t1**2 * 60e-4 / (2 * math.sqrt(2 * alpha / w) * 322.8)
     assert 0.5 * d1 * w**2 * y**2 == pytest.approx(loss, rel=1e-12)
+
+
+def test_stiffness_and_damping_per_unit_mass_follow_appendix_b(re1000):
+    casing = Casing(fixed=False, mass=40.0, mount_stiffness=0.0, mount_damping=0.0)
+    e = replace(re1000, casing=casing,
+                gas_spring=replace(re1000.gas_spring, hysteresis_damping=3.0),
+                bounce_space=replace(re1000.bounce_space, hysteresis_damping=2.0))
+    mup, mud = e.mu_pc, e.mu_dc
+    mp, md = e.piston.mass, e.displacer.mass
+    ap, ar = e.piston.area, e.displacer.rod_area
+    o = machine(e, "all").evaluate(0.01, 1.3, 0.8, 190.0)
+    bw, pp, pd = o[O.b_w], o[O.P_p], o[O.P_d]
+    gs, bb = o[O.b_gs] * o[O.G_gs], o[O.b_b] * o[O.B_b]
+    s_ld, d_ld = o[O.b_ldS] * o[O.S_ld], o[O.b_ldD] * o[O.D_ld]
+    s_ppw = -bw * ap / mp * (pp * (1 + mup) + pd * mup)
+    s_pdw = -bw * ap / mp * (pp * mud + pd * (1 + mud))
+    expected_s = {
+        "Spp": s_ppw + bb * ap / mp * (1 + mup) + s_ld / mp * (1 + mup),
+        "Spd": s_pdw + bb * ap / mp * mud + s_ld / mp * mud,
+        "Sdp": s_ppw * ar / ap * mp / md + gs * ar / md * mup,
+        "Sdd": s_pdw * ar / ap * mp / md + gs * ar / md * (1 + mud),
+    }
+    fldp, flp, fld = o[O.D_fldp], o[O.D_flp], o[O.D_fld]
+    expected_d = {
+        "Dpp": (fldp - flp * (1 + mup)) / mp + (2.0 + d_ld) / mp * (1 + mup),
+        "Dpd": -(fldp + flp * mud) / mp + (2.0 + d_ld) / mp * mud,
+        "Ddp": -(fldp - fld * mup) / md + 3.0 / md * mup,
+        "Ddd": (fldp + fld * (1 + mud)) / md + 3.0 / md * (1 + mud),
+    }
+    for name, value in {**expected_s, **expected_d}.items():
+        assert o[getattr(O, name)] == pytest.approx(value, rel=1e-12), name

@@ -164,3 +164,44 @@ def test_cli_json_output(tmp_path, capsys):
 def test_cli_bad_input_exit_status_2(capsys):
     assert main(["simulate", "re1000", "--cycles", "-1", "--quiet"]) == 2
     assert "cycles" in capsys.readouterr().err
+
+
+def test_alternator_circuit_absorbs_its_impedance_power(re1000):
+    """Prescribed piston motion into the alternator circuit (states i, q): after the electrical
+    transient, the absorbed and useful powers are those of the mechanical impedance
+    (physics/loads.py: D w^2 X^2/2 and its R/(R + R_c) share)."""
+    from freepiston.physics.loads import alternator_power
+
+    load = AlternatorLoad(40.0, 0.3, 0.02, 3.0, 5e-4)
+    engine = re1000.with_changes(load=load)
+    xp, freq = 0.006, 30.0
+    opts = NodalOptions(mode="kinematic", piston_amplitude=xp, displacer_amplitude=0.006,
+                        frequency=freq, max_cycles=12, stop_at_steady=False,
+                        regenerator_cells=1, rtol=1e-9)
+    cyc = simulate(engine, opts).final
+    absorbed, useful = alternator_power(load, 2 * math.pi * freq, xp)
+    assert cyc.power_load_w == pytest.approx(absorbed, rel=1e-4)
+    assert cyc.power_useful_w == pytest.approx(useful, rel=1e-4)
+
+
+def test_external_fluid_wall_follows_the_stream(re1000):
+    """One heater cell heated by a stream of capacity rate C entering at T_in: the heat into
+    the gas is hA (T_in - T)/(1 + hA/2C), i.e. the wall sits at the stream's mean
+    temperature, T_in - Q/(2C)."""
+    from freepiston.nodal.reference import _film, _transport
+
+    c_rate, t_in = 15.0, 950.0
+    heater = replace(re1000.heater, fluid_inlet_temperature=t_in, fluid_heat_capacity_rate=c_rate)
+    model = build_model(re1000.with_changes(heater=heater), NodalOptions(mode="kinematic"))
+    y = model.y0.copy()
+    _, diag = evaluate(0.0, y, model.scal, model.cell, model.ip)
+    temp, p = diag["temperature"], diag["pressure"]
+    mu, k = _transport(temp, p, model.scal)
+    of = model.offset("flow")
+    ha = _film(model.cell, model.scal, y[of:of + model.n_cells - 1], mu, k)[1]
+    q = diag["heat"][1]
+    assert q == pytest.approx(ha * (t_in - temp[1]) / (1.0 + ha / (2.0 * c_rate)), rel=1e-12)
+    assert q == pytest.approx(ha * ((t_in - q / (2.0 * c_rate)) - temp[1]), rel=1e-12)
+    dy = kern.rhs_into(0.0, y, model.scal, model.cell, model.ip)
+    acc = model.offset("acc") + lay.A_QH
+    assert dy[acc] == pytest.approx(q, rel=1e-12)

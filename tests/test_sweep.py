@@ -250,3 +250,15 @@ def test_sweep_help_lists_the_options():
     for word in ("--param", "--from", "--points", "--method", "--elements", "--scheduler",
                  "--workers", "--out"):
         assert word in out
+
+
+def test_values_are_linear_or_geometric_and_whole_fields_take_whole_values():
+    assert linear_values(1.0, 100.0, 3, "log") == pytest.approx((1.0, 10.0, 100.0))
+    assert linear_values(1.0, 100.0, 3, "log")[-1] == 100.0
+    with pytest.raises(EngineInputError, match="same sign"):
+        linear_values(-1.0, 1.0, 3, "log")
+    spec = SweepSpec("spre", "solver.regenerator_cells", (2.0, 3.0), ("linearized",))
+    assert validate(spec) == "dimensionless"
+    assert spec.point_overrides(3.0)["solver.regenerator_cells"] == 3
+    with pytest.raises(EngineInputError, match="whole"):
+        validate(SweepSpec("spre", "solver.regenerator_cells", (2.0, 2.5), ("linearized",)))

@@ -249,6 +249,7 @@ def _gas_volume(t: _Table, cold_temperature: float) -> m.GasVolume:
         mean_volume=t.get("mean_volume"), model=model, polytropic_index=index,
         hysteresis_damping=t.get("hysteresis_damping"),
         temperature=cold_temperature if temperature is None else temperature,
+        leak_time_constant=t.get("leak_time_constant"),
     )
 
 

@@ -177,6 +177,8 @@ class GasVolume:
     (adiabatic), ``1`` (isothermal) or ``polytropic_index``.
     ``hysteresis_damping`` is the equivalent viscous damping (N s/m) of the
     hysteresis loss, acting on the relative velocity of the body.
+    ``leak_time_constant`` (s) characterizes a centering port or seal leak to the
+    working gas that equalizes the mean pressures; ``None`` means sealed.
     """
 
     mean_volume: float
@@ -184,6 +186,7 @@ class GasVolume:
     polytropic_index: float | None
     hysteresis_damping: float
     temperature: float
+    leak_time_constant: float | None = None
 
 
 @dataclass(frozen=True)

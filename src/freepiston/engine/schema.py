@@ -112,6 +112,9 @@ def _gas_volume(kind: str) -> tuple[Field, ...]:
         _nonneg("hysteresis_damping", "N*s/m", "equivalent viscous damping of hysteresis loss"),
         _positive("temperature", "K", "gas temperature (default: the cooler wall temperature)",
                   None),
+        _positive("leak_time_constant", "s",
+                  "time constant of the centering port (leak) that equalizes the mean pressure "
+                  "with the working gas; omit for a sealed volume", None),
     )
 
 

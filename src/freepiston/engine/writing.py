@@ -34,6 +34,8 @@ def _gas_volume(g: m.GasVolume) -> dict:
            "hysteresis_damping": g.hysteresis_damping, "temperature": g.temperature}
     if g.polytropic_index is not None:
         out["polytropic_index"] = g.polytropic_index
+    if g.leak_time_constant is not None:
+        out["leak_time_constant"] = g.leak_time_constant
     return out
 
 

@@ -19,52 +19,162 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..nodal.kernels import NWORK, rhs
-from ..nodal.layout import I_N, I_NPHYS
+from ..nodal.kernels import NWORK, rhs, viscosity
+from ..nodal.layout import (
+    C_AFLOW,
+    C_DH,
+    C_HT,
+    HT_TUBE,
+    I_N,
+    I_NPHYS,
+    I_OF,
+    I_OM,
+    I_OU,
+    S_CV,
+    S_PR,
+)
 
 JIT = {"cache": True, "error_model": "numpy"}
+
+
+@njit(**JIT)
+def rk4_step(t, y, h, k1, scal, cell, ip, out, k2, k3, k4, ytmp, wk):
+    """One classical RK4 step from ``(t, y)`` with ``k1 = f(y)`` given; result in ``out``."""
+    ny = y.shape[0]
+    for i in range(ny):
+        ytmp[i] = y[i] + 0.5 * h * k1[i]
+    rhs(t + 0.5 * h, ytmp, scal, cell, ip, k2, wk)
+    for i in range(ny):
+        ytmp[i] = y[i] + 0.5 * h * k2[i]
+    rhs(t + 0.5 * h, ytmp, scal, cell, ip, k3, wk)
+    for i in range(ny):
+        ytmp[i] = y[i] + h * k3[i]
+    rhs(t + h, ytmp, scal, cell, ip, k4, wk)
+    for i in range(ny):
+        out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@njit(**JIT)
+def hermite_value(theta, h, a, fa, b, fb):
+    """Cubic Hermite interpolant between ``(a, fa)`` and ``(b, fb)`` at ``theta`` in [0, 1]."""
+    t2 = theta * theta
+    t3 = t2 * theta
+    return ((2 * t3 - 3 * t2 + 1) * a + (t3 - 2 * t2 + theta) * h * fa
+            + (-2 * t3 + 3 * t2) * b + (t3 - t2) * h * fb)
+
+
+@njit(**JIT)
+def switch_value(kind, j, theta, h, y0, f0, y1, f1, scal, cell, ip):
+    """Switching function of a kink of the right-hand side on the step's cubic interpolant.
+
+    ``kind`` 0: the flow ``mdot_j`` (upwind enthalpy, ``|mdot|`` terms reverse at 0);
+    ``kind`` 1: ``Re - Re*`` of tube cell ``j`` (Re* where Dittus-Boelter meets 3.66).
+    """
+    of = ip[I_OF]
+    if kind == 0:
+        return hermite_value(theta, h, y0[of + j], f0[of + j], y1[of + j], f1[of + j])
+    n = ip[I_N]
+    flow = 0.0
+    if j > 0:
+        k = of + j - 1
+        flow += abs(hermite_value(theta, h, y0[k], f0[k], y1[k], f1[k]))
+    if j < n - 1:
+        k = of + j
+        flow += abs(hermite_value(theta, h, y0[k], f0[k], y1[k], f1[k]))
+    km, ku = ip[I_OM] + j, ip[I_OU] + j
+    m = hermite_value(theta, h, y0[km], f0[km], y1[km], f1[km])
+    u = hermite_value(theta, h, y0[ku], f0[ku], y1[ku], f1[ku])
+    temp = u / (m * scal[S_CV])
+    mu = viscosity(temp, math.log(temp), scal)
+    # the kink of correlations.tube_nusselt: max(3.66, 0.023 Re^0.8 Pr^0.4)
+    re_kink = (3.66 / (0.023 * scal[S_PR] ** 0.4)) ** 1.25
+    return 0.5 * flow * cell[C_DH, j] / (cell[C_AFLOW, j] * mu) - re_kink
+
+
+@njit(**JIT)
+def first_switch(y0, f0, y1, f1, h, scal, cell, ip, skip_kind, skip):
+    """Earliest ``theta`` in (0, 1] where a switching function changes sign in the step
+    (bisection on the interpolant), with its ``(kind, index)``; ``theta = 2`` if none.
+    The switch just located (``skip_kind, skip``) is ignored."""
+    best, best_kind, best_j = 2.0, -1, -1
+    n = ip[I_N]
+    for kind in range(2):
+        for j in range(n - 1 if kind == 0 else n):
+            if (kind == skip_kind and j == skip) or (kind == 1 and cell[C_HT, j] != HT_TUBE):
+                continue
+            a = switch_value(kind, j, 0.0, h, y0, f0, y1, f1, scal, cell, ip)
+            b = switch_value(kind, j, 1.0, h, y0, f0, y1, f1, scal, cell, ip)
+            if a == 0.0 or (a > 0.0) == (b > 0.0) or not (math.isfinite(a) and math.isfinite(b)):
+                continue
+            lo, hi = 0.0, 1.0
+            for _ in range(50):
+                mid = 0.5 * (lo + hi)
+                g = switch_value(kind, j, mid, h, y0, f0, y1, f1, scal, cell, ip)
+                if (g > 0.0) == (a > 0.0):
+                    lo = mid
+                else:
+                    hi = mid
+            theta = 0.5 * (lo + hi)
+            if theta < best:
+                best, best_kind, best_j = theta, kind, j
+    return best, best_kind, best_j
 
 
 @njit(**JIT)
 def rk4_period(y_start, period, n_steps, scal, cell, ip, y_end, traj):
     """Integrate one period from ``y_start`` into ``y_end``; False if the state became non-finite.
 
-    Accumulators (indices ``>= ip[I_NPHYS]``) start at zero. If ``traj`` has
-    ``n_steps + 1`` rows, the state after every step is stored there (row 0: start).
+    ``n_steps`` RK4 steps of ``h = T / n_steps``; a step in which a flow reverses is
+    split at the reversal (located on the cubic Hermite interpolant of the step),
+    where the right-hand side has kinks (upwind enthalpy, ``|mdot|`` in the Reynolds
+    number): both parts are then smooth, the local error stays fourth order, and
+    the map stays smooth in the state. Accumulators (indices ``>= ip[I_NPHYS]``)
+    start at zero. If ``traj`` has ``n_steps + 1`` rows, the state after every
+    step is stored there (row 0: start).
     """
     ny = y_start.shape[0]
     nphys = ip[I_NPHYS]
+    of = ip[I_OF]
     h = period / n_steps
     k1 = np.empty(ny)
     k2 = np.empty(ny)
     k3 = np.empty(ny)
     k4 = np.empty(ny)
+    f1 = np.empty(ny)
     ytmp = np.empty(ny)
+    y1 = np.empty(ny)
     wk = np.empty((NWORK, ip[I_N]))
     record = traj.shape[0] == n_steps + 1
     for i in range(ny):
         y_end[i] = y_start[i] if i < nphys else 0.0
     if record:
         traj[0, :] = y_end
-    t = 0.0
+    rhs(0.0, y_end, scal, cell, ip, k1, wk)
     for step in range(n_steps):
-        rhs(t, y_end, scal, cell, ip, k1, wk)
-        for i in range(ny):
-            ytmp[i] = y_end[i] + 0.5 * h * k1[i]
-        rhs(t + 0.5 * h, ytmp, scal, cell, ip, k2, wk)
-        for i in range(ny):
-            ytmp[i] = y_end[i] + 0.5 * h * k2[i]
-        rhs(t + 0.5 * h, ytmp, scal, cell, ip, k3, wk)
-        for i in range(ny):
-            ytmp[i] = y_end[i] + h * k3[i]
-        rhs(t + h, ytmp, scal, cell, ip, k4, wk)
+        t, t_stop, skip_kind, skip = step * h, (step + 1) * h, -1, -1
+        for _ in range(4 * ip[I_N]):
+            hs = t_stop - t
+            rk4_step(t, y_end, hs, k1, scal, cell, ip, y1, k2, k3, k4, ytmp, wk)
+            rhs(t_stop, y1, scal, cell, ip, f1, wk)
+            theta, kind, which = first_switch(y_end, k1, y1, f1, hs, scal, cell, ip, skip_kind,
+                                              skip)
+            if theta >= 1.0 or theta * hs < 1e-12 * h:
+                break
+            hk = theta * hs  # step exactly to the switch, then on from there
+            rk4_step(t, y_end, hk, k1, scal, cell, ip, y1, k2, k3, k4, ytmp, wk)
+            if kind == 0:
+                y1[of + which] = 0.0
+            y_end[:] = y1
+            t += hk
+            rhs(t, y_end, scal, cell, ip, k1, wk)
+            skip_kind, skip = kind, which
         finite = True
         for i in range(ny):
-            y_end[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            y_end[i] = y1[i]
+            k1[i] = f1[i]
             finite = finite and math.isfinite(y_end[i])
         if not finite:
             return False
-        t = (step + 1) * h
         if record:
             traj[step + 1, :] = y_end
     return True

@@ -17,6 +17,7 @@ the converged cycle it is the monodromy matrix used for the Floquet multipliers.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Mapping
@@ -323,12 +324,24 @@ def _warmup(system: NodalSystem, opt: LimitCycleOptions) -> tuple[str, str, np.n
         if c.status != ADV_CYCLE:
             raise SolverError("nonfinite", f"the free run failed in cycle {k}")
         amps.append(abs(c.state[system.i_yd]))
-        if amps[-1] < opt.stall_fraction * system.displacer_limit:
-            return "stall", f"the oscillation decayed to rest (cycle {k})", c.state, c.period
+        if amps[-1] < opt.stall_fraction * system.displacer_limit or _decaying(amps):
+            return "stall", f"the oscillation decays to rest (cycle {k})", c.state, c.period
         settled = abs(amps[-1] - amps[-2]) < opt.warmup_settled * amps[-1] if k > 1 else False
         if k >= opt.warmup_cycles and settled:
             break
     return "ok", "", c.state, c.period
+
+
+def _decaying(amps: list[float], window: int = 8) -> bool:
+    """Amplitudes falling steadily and geometrically towards zero (a start-up that fails)."""
+    if len(amps) < window + 2:
+        return False
+    tail = amps[-window:]
+    if not all(b < a for a, b in itertools.pairwise(tail)):
+        return False
+    d1, d2 = tail[-3] - tail[-2], tail[-2] - tail[-1]
+    r = d2 / d1
+    return r < 0.98 and tail[-1] - d2 * r / (1.0 - r) < 0.1 * tail[-1]
 
 
 def _extremes(system: NodalSystem, traj: np.ndarray) -> tuple[float, float]:
@@ -384,6 +397,8 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
             return done(LimitCycle(status, message))
         x0 = y[system.active]
     shooting.n_steps = shooting.choose_steps(x0, period)
+    if guess is not None and 0.8 <= guess.steps_per_period / shooting.n_steps <= 1.25:
+        shooting.n_steps = guess.steps_per_period  # same map as the neighbour: smooth branch
     seed = guess.derivatives if guess is not None and guess.derivatives is not None else None
     if seed is not None and seed[0].shape[0] != shooting.m:
         seed = None

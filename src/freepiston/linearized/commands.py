@@ -1,4 +1,9 @@
-"""CLI of the linearized solver: ``steady``, ``design`` and ``critical``."""
+"""CLI of the linearized solver: ``steady``, ``design`` and ``critical``.
+
+Exit status 0 whenever a result is printed, whatever its ``status`` (``ok``,
+``collision``, ``stall``, ``not_converged``: read it from the output); 2 for bad
+input or a failed design/critical solve (one message, no traceback).
+"""
 
 from __future__ import annotations
 
@@ -19,7 +24,10 @@ ELEMENTS_HELP = ("stabilizing elements: all, none (the seed's linear case) or a 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("steady", help="periodic steady state and powers",
                               description="Steady oscillation, powers and efficiency by "
-                              "equivalent linearization (seed 000).")
+                              "equivalent linearization (seed 000); without a steady state "
+                              "inside the stroke limits, the status says collision or stall "
+                              "with the growth rate. Exit status 0 with the status in the "
+                              "output; 2 on bad input.")
     _common(p, default_elements="all")
     p.add_argument("--method", choices=["linearized"], default="linearized",
                    help="solution method (default linearized)")

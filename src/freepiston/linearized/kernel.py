@@ -200,15 +200,16 @@ def pressure_exact(w: float, a: float, gamma: float, taylor: np.ndarray) -> floa
     ``T = T_bar (p/p0)^((gamma-1)/gamma)``) and dead spaces ``S_d`` (isothermal),
     ``a = S_s0/(S_s0 + S_d)``. Mass conservation reads ``a (1+w) x^(1/gamma) +
     (1-a) x = 1``; for ``gamma = 1`` (isothermal) ``x = 1/(1 + a w)`` (Schmidt).
-    Newton from the Taylor polynomial ``taylor`` (coefficients of :func:`pressure_series`).
+    Newton from the Taylor polynomial ``taylor`` (coefficients of :func:`pressure_series`;
+    17 terms in the exact method).
     """
     if abs(gamma - 1.0) < 1e-14:
         return 1.0 / (1.0 + a * w)
     x = 0.0
     for m in range(taylor.size - 1, -1, -1):
         x = x * w + taylor[m]
-    if abs(w) < 0.01 and taylor.size > 8:
-        return x  # Taylor remainder < 1e-18
+    if abs(w) < 0.05 and taylor.size > 16:
+        return x  # Taylor remainder < 1e-20
     if not x > 0.0 or abs(w) > 0.5:
         x = 1.0 / (1.0 + a * w)
     g = 1.0 / gamma
@@ -217,8 +218,8 @@ def pressure_exact(w: float, a: float, gamma: float, taylor: np.ndarray) -> floa
         f = a * (1.0 + w) * xg + (1.0 - a) * x - 1.0
         dx = f / (a * (1.0 + w) * g * xg / x + (1.0 - a))
         x -= dx
-        if abs(dx) < 1e-13 * x:
-            break
+        if abs(dx) < 1e-7 * x:
+            break  # quadratic convergence: the remaining error is ~dx^2 < 1e-14
     return x
 
 
@@ -232,7 +233,7 @@ def gas_b_a(a: float, gamma: float, kp: float, kd: float, s0: float, yp: float, 
     taken on ``d(V_c + V_e) = A_p dy_p + A_r dy_d`` (Eq. 7).
     """
     ct, st = math.cos(theta), math.sin(theta)
-    coeffs = pressure_series(a, gamma, order if series else 8)
+    coeffs = pressure_series(a, gamma, order if series else 17)
     x1 = coeffs[1]
     num, den, mean, scale_w, scale_v = 0.0, 0.0, 0.0, 0.0, 0.0
     for j in range(NQ):
@@ -583,3 +584,28 @@ def dominant_mode(out, w_ref: float) -> tuple:
     v0, v1 = vecs[0, pick], vecs[1, pick]
     ratio = v1 / v0 if v0 != 0 else complex(np.inf, 0.0)
     return vals[pick], ratio
+
+
+@njit(cache=True, error_model="numpy")
+def track_mode(out, lam0: complex) -> tuple:
+    """The eigenvalue of the frozen Eqs. (23)-(24) nearest ``lam0`` (Newton on the
+    characteristic quartic, continued from a neighbouring state) and ``x_d/x_p`` from
+    the displacer row; ``converged`` False if Newton did not settle."""
+    spp, spd, sdp, sdd = out[O.Spp], out[O.Spd], out[O.Sdp], out[O.Sdd]
+    dpp, dpd, ddp, ddd = out[O.Dpp], out[O.Dpd], out[O.Ddp], out[O.Ddd]
+    al = dpp + ddd
+    be = spp + sdd + dpp * ddd - dpd * ddp
+    ga = dpp * sdd + ddd * spp - dpd * sdp - ddp * spd
+    de = spp * sdd - spd * sdp
+    s = lam0
+    converged = False
+    for _ in range(30):
+        f = (((s + al) * s + be) * s + ga) * s + de
+        df = ((4.0 * s + 3.0 * al) * s + 2.0 * be) * s + ga
+        ds = f / df
+        s -= ds
+        if abs(ds) < 1e-13 * abs(s):
+            converged = True
+            break
+    ratio = -(s * ddp + sdp) / ((s + ddd) * s + sdd)
+    return s, ratio, converged

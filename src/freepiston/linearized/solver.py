@@ -21,7 +21,7 @@ from scipy.optimize import brentq, root
 from ..engine.model import Engine
 from ..errors import EngineInputError, SolverError
 from .elements import Elements, parse_elements
-from .kernel import O, scan_residual, spring_means, steady_residual
+from .kernel import O, scan_residual, spring_means, steady_residual, track_mode
 from .parameters import param_value
 from .results import CriticalResult, DesignResult, LinearizedResult, SweepResult
 from .system import Machine, characteristic
@@ -82,8 +82,11 @@ def steady(engine: Engine, elements: Elements | str | None = None, method: str =
 
 
 def solve_machine(m: Machine, guess: np.ndarray | None = None) -> LinearizedResult:
-    """Steady state of a prepared :class:`Machine`, optionally warm-started at ``guess``."""
-    if guess is not None:
+    """Steady state of a prepared :class:`Machine`, optionally warm-started at ``guess``.
+
+    A warm start is used only while the machine at rest is unstable (else: ``stall``,
+    as from a cold start)."""
+    if guess is not None and m.linear_mode()[0].real > 0.0:
         u, err = _solve(_steady_residual, guess, (m,))
         if err < ACCEPT and math.exp(u[0]) > 1e-6 and u[1] > 0:
             return _steady_result(m, u, err)
@@ -100,16 +103,28 @@ def _scan(m: Machine) -> LinearizedResult:
     lam, r, phi = m.linear_mode()
     if lam.real <= 0.0:
         return _rest_result(m, lam, r, phi)
-    guess = _quick_bracket(m, lam, r, phi)
-    if guess is not None:
+    kind, guess = _quick_bracket(m, lam, r, phi)
+    if kind == "bracket":
         u, err = _solve(_steady_residual, guess, (m,))
         if err < ACCEPT and abs(u[0] - guess[0]) < 1.0:
             return _steady_result(m, u, err)
-    return _careful_scan(m, lam, r, phi)
+    start = (SCAN[0] * m.x_ref,
+             np.array([r, phi, lam.imag / m.w_ref, lam.real / m.w_ref, *_heat_guess(m)]))
+    if kind == "limit":  # growing all the way: locate the limit from the last quick point
+        x_last, u_last, x_hit = guess
+        u, err = _solve(_scan_residual, u_last, (m, x_last), settle=True)
+        if err < ACCEPT and u[3] > 0.0 and m.amplitude_fraction()[0] < 1.0:
+            res = _collision(m, (x_last, u), (x_hit, u), "", strict=True)
+            if res is not None:
+                return res
+            start = (x_last, u)
+    return _careful_scan(m, *start)
 
 
-def _quick_bracket(m: Machine, lam: complex, r: float, phi: float) -> np.ndarray | None:
-    """Steady-state guess from frozen eigenvalues along ``QUICK`` amplitudes, or None."""
+def _quick_bracket(m: Machine, lam: complex, r: float, phi: float) -> tuple[str, object]:
+    """Frozen eigenvalues along ``QUICK`` amplitudes: ``("bracket", steady guess)``,
+    ``("limit", (X_p, scan unknowns))`` at the last amplitude inside the limits when the
+    oscillation grows up to them, or ``("none", None)``."""
     omega, twh, twk = lam.imag, m.t_hot, m.t_cold
     prev = None
     for fraction in QUICK:
@@ -120,28 +135,34 @@ def _quick_bracket(m: Machine, lam: complex, r: float, phi: float) -> np.ndarray
                 twh = m.t_hot - m.out[O.Q_h] / m.out[O.G_h]
                 twk = m.t_cold + m.out[O.Q_k] / m.out[O.G_k]
                 m.evaluate(xp, r, phi, omega, twh, twk)
-            lam, ratio = m.dominant()
+            lam, ratio, ok = track_mode(m.out, lam)
+            if not ok:
+                lam, ratio = m.dominant()
             r, phi, omega = abs(ratio), math.atan2(ratio.imag, ratio.real), lam.imag
         if not (math.isfinite(lam.real) and r > 0):
-            return None
+            return "none", None
         state = np.array([math.log(fraction), r, phi, omega / m.w_ref,
                           twh / m.t_hot, twk / m.t_cold, lam.real])
         if lam.real <= 0.0:
             if prev is None:
-                return None
+                return "none", None
             t = prev[-1] / (prev[-1] - state[-1])
             mid = (1 - t) * prev + t * state
-            return mid[:6] if m.heat else mid[:4]
+            return "bracket", (mid[:6] if m.heat else mid[:4])
         if m.amplitude_fraction()[0] >= 1.0:
-            return None
+            if prev is None:
+                return "none", None
+            u = [prev[1], prev[2], prev[3], prev[-1] / m.w_ref, *prev[4:6]]
+            return "limit", (math.exp(prev[0]) * m.x_ref, np.array(u[:6] if m.heat else u[:4]),
+                             xp)
         prev = state
-    return None
+    return "none", None
 
 
-def _careful_scan(m: Machine, lam: complex, r: float, phi: float) -> LinearizedResult:
-    """Growth rate solved at each amplitude; steps shrink on failure and near a limit."""
-    u = np.array([r, phi, lam.imag / m.w_ref, lam.real / m.w_ref, *_heat_guess(m)])
-    prev, xp, over = None, SCAN[0] * m.x_ref, 0.0
+def _careful_scan(m: Machine, xp: float, u: np.ndarray) -> LinearizedResult:
+    """Growth rate solved at each amplitude from ``xp`` up; steps shrink on failure and
+    near a limit."""
+    prev, over = None, 0.0
     while xp < 30.0 * m.x_ref:
         for _ in range(8):
             u_new, err = _solve(_scan_residual, u, (m, xp), settle=True)
@@ -197,11 +218,13 @@ def _steady_result(m: Machine, u: np.ndarray, err: float) -> LinearizedResult:
     return res
 
 
-def _collision(m: Machine, lo, hi, body: str) -> LinearizedResult:
+def _collision(m: Machine, lo, hi, body: str, strict: bool = False) -> LinearizedResult | None:
     """The oscillation still grows where a body reaches its stroke limit.
 
     The limit amplitude is found by Brent's method on ``ln(amplitude / limit)`` between
-    the last scan point inside the limits and the first one outside.
+    the last scan point inside the limits and the first one outside. ``strict``: return
+    None instead of the outside point when that search fails or the growth rate is not
+    positive at the limit.
     """
     x1, u1 = hi
     if lo is not None:
@@ -215,10 +238,13 @@ def _collision(m: Machine, lo, hi, body: str) -> LinearizedResult:
             return math.log(m.amplitude_fraction()[0])
 
         try:
-            log_x = brentq(excess, math.log(lo[0]), math.log(x1), xtol=1e-10)
+            log_x = brentq(excess, math.log(lo[0]), math.log(x1), xtol=1e-9)
             x1, u1 = math.exp(log_x), warm["u"]
         except (SolverError, ValueError):
-            pass
+            if strict:
+                return None
+    if strict and not u1[3] > 0.0:
+        return None
     state = (x1, u1[0], u1[1], u1[2] * m.w_ref, *_temperatures(m, u1, 4))
     m.evaluate(*state)
     body = m.amplitude_fraction()[1]

@@ -41,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--phase", help="phase of the displacer ahead of the piston, degrees "
                    "(kinematic; default 60)")
     p.add_argument("--drive-pressure", help="gas-spring pressure amplitude, Pa "
-                   "(driven_pressure; default 1%% of the mean pressure)")
+                   "(driven_pressure; default 0.1%% of the mean pressure)")
     p.add_argument("--thermal", default="normal", choices=THERMAL_MODELS,
                    help="gas-to-wall heat transfer: normal, isothermal cells, adiabatic")
     p.add_argument("--no-steady", action="store_true",
@@ -56,6 +56,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _quantity(text: str | None, unit: str, name: str) -> float | None:
     if text is None:
         return None
+    try:
+        return float(text)  # a plain number is SI
+    except ValueError:
+        pass
     from ..units import parse_quantity
 
     return parse_quantity(text, unit, name)
@@ -81,7 +85,7 @@ def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOp
         piston_amplitude=_quantity(args.piston_amplitude, "m", "piston_amplitude"),
         displacer_amplitude=_quantity(args.displacer_amplitude, "m", "displacer_amplitude"),
         phase=_phase(args.phase), thermal=args.thermal, stop_at_steady=not args.no_steady,
-        drive_pressure=0.01 * mean_pressure if drive is None else drive,
+        drive_pressure=1e-3 * mean_pressure if drive is None else drive,
     )
 
 

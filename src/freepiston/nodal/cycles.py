@@ -129,21 +129,23 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
 
 
 def compression_pressure(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> np.ndarray:
-    """Compression-space pressure of each sample (ideal or virial gas law)."""
-    from .reference import _motion
-
-    n = model.n_cells
-    cell, scal = model.cell, model.scal
-    out = np.empty(len(ts))
-    for k, (t, y) in enumerate(zip(ts, ys, strict=True)):
-        yp, _, yd = _motion(t, y, scal, model.ip)[:3]
-        vol = cell[lay.C_V0, n - 1] + cell[lay.C_DVP, n - 1] * yp + cell[lay.C_DVD, n - 1] * yd
-        m = y[n - 1]
-        temp = (cell[lay.C_TNOM, n - 1] if scal[lay.S_THERMAL] == lay.THERMAL_ISOTHERMAL
-                else y[2 * n - 1] / (m * scal[lay.S_CV]))
-        rho = m / vol
-        out[k] = rho * scal[lay.S_R] * temp * (1.0 + scal[lay.S_B] * rho)
-    return out
+    """Compression-space pressure of each sample (ideal or virial gas law), vectorized."""
+    n, cell, scal = model.n_cells, model.cell, model.scal
+    ome = model.offset("mech")
+    yp, yd = ys[:, ome + lay.M_YP], ys[:, ome + lay.M_YD]
+    if scal[lay.S_MODE] != lay.MODE_FREE:  # prescribed motions: exact, from the time
+        w = scal[lay.S_OMEGA]
+        yd = scal[lay.S_XD] * np.sin(w * ts) if scal[lay.S_XD] else yd
+        yp = (scal[lay.S_XP] * np.sin(w * ts - scal[lay.S_PHI])
+              if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * yp)
+    vol = cell[lay.C_V0, n - 1] + cell[lay.C_DVP, n - 1] * yp + cell[lay.C_DVD, n - 1] * yd
+    m = ys[:, n - 1]
+    if scal[lay.S_THERMAL] == lay.THERMAL_ISOTHERMAL:
+        temp = np.full_like(m, cell[lay.C_TNOM, n - 1])
+    else:
+        temp = ys[:, 2 * n - 1] / (m * scal[lay.S_CV])
+    rho = m / vol
+    return rho * scal[lay.S_R] * temp * (1.0 + scal[lay.S_B] * rho)
 
 
 def steady_metrics(model: NodalModel, s: CycleSummary) -> np.ndarray:
