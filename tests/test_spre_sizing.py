@@ -33,6 +33,25 @@ def test_spre_meets_its_published_rows():
     assert e.temperature_ratio == pytest.approx(2.0) and e.hot_temperature == 650.0
     assert e.load.resistance == 1.66 and e.pressure_drop.turbulent == 3.6e7
     assert e.bounce_space.model == "isothermal"
-    # the alternator delivers the rated 12.5 kWe at the design amplitude and frequency
-    _, useful = alternator_power(e.load, 2 * math.pi * 105.0, 0.010)
-    assert useful == pytest.approx(12.5e3, rel=2e-3)
+
+
+def test_design_load_is_the_critical_load_of_the_linear_machine_at_rated_output():
+    from freepiston.linearized import critical
+
+    e = load_engine("spre")
+    check = critical(e, "load.resistance").to_dict()
+    assert check["critical_value"] == pytest.approx(1.66, rel=2e-3)
+    assert check["frequency_hz"] == pytest.approx(105.0, rel=2e-3)
+    # at the design amplitude the alternator delivers the rated 12.5 kWe into 1.66 ohm
+    amplitude = next(s.value for s in size_spre()[1] if s.label == "7. design piston amplitude")
+    _, useful = alternator_power(e.load, 2 * math.pi * check["frequency_hz"], amplitude)
+    assert useful == pytest.approx(12.5e3, rel=3e-3)
+
+
+def test_docs_show_the_procedure_output():
+    from pathlib import Path
+
+    from freepiston.studies.spre_sizing import report
+
+    docs = Path(__file__).resolve().parents[1] / "docs" / "spre-sizing.md"
+    assert report() in docs.read_text(), "regenerate with python -m freepiston.studies.spre_sizing"

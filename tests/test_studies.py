@@ -26,9 +26,9 @@ def test_transitions_lists_each_change_of_status():
 def test_analyse_bisects_onset_and_collision(monkeypatch):
     """With a status law stall < 1.7 <= ok < 2.9 <= collision, the refined loads are found."""
     def status_at(spec, value):
-        if value < 1.7:
-            return "stall", "at rest"
-        return ("ok", "steady") if value < 2.9 else ("collision", "the displacer hits")
+        status = "stall" if value < 1.7 else ("ok" if value < 2.9 else "collision")
+        return {"value": value, "status": status,
+                "message": "the displacer hits" if status == "collision" else status}
 
     monkeypatch.setattr(spre, "status_at", status_at)
     curve = Curve("gas", "p_w", "gas", ())
@@ -37,6 +37,7 @@ def test_analyse_bisects_onset_and_collision(monkeypatch):
     assert curve.onset == pytest.approx(1.7, rel=2e-4)
     assert curve.collision == pytest.approx(2.9, rel=2e-4)
     assert curve.collision_body == "displacer"
+    assert [r["status"] for r in curve.refined] == ["ok", "stall", "collision", "ok"]
     coarse = Curve("gas", "p_w", "gas", ())  # the stable band falls between two points
     coarse.rows = rows(["stall", "collision"], start=1.5, step=1.5)
     analyse(coarse, SweepSpec("spre", "load.resistance", (1.0, 3.0)))

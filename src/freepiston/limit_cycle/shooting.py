@@ -224,6 +224,19 @@ class Shooting:
         dt = rows[:, self.m] * period / self.s
         return dx, dt
 
+    def directional(self, x: np.ndarray, period: float, v: np.ndarray) -> np.ndarray:
+        """Scaled ``(dP/dx) v`` by central differences along ``v`` (unit norm, scaled),
+        Richardson-extrapolated from steps ``e`` and ``2 e``: error ``O(e^4)``."""
+        act, e = self.sys.active, 10.0 * self.opt.fd_step
+
+        def central(step: float) -> np.ndarray:
+            ends = [self.run(x + sign * step * v * self.s, period) for sign in (1.0, -1.0)]
+            if not (ends[0][0] and ends[1][0]):
+                raise SolverError("nonfinite", "a perturbed period integration failed")
+            return (ends[0][1][act] - ends[1][1][act]) / (2.0 * step * self.s)
+
+        return (4.0 * central(e) - central(2.0 * e)) / 3.0
+
     def jacobian(self, dx: np.ndarray, dt: np.ndarray) -> np.ndarray:
         a = np.zeros((self.m + 2, self.m + 1))
         a[: self.m, : self.m] = dx - np.eye(self.m)
@@ -420,7 +433,7 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
         f = system.derivative(shooting.full(x))[system.active] / shooting.s
         w = np.zeros(shooting.m)
         w[system.mass] = shooting.s[system.mass]
-        fl = floquet_multipliers(dx, f, w)
+        fl = floquet_multipliers(dx, f, w, lambda v: shooting.directional(x, period, v))
         cycle.floquet, cycle.multipliers, cycle.stable = fl, fl.all, fl.stable
     cycle.message += f" ({its} iterations, {shooting.map_calls} period maps)"
     return done(cycle)

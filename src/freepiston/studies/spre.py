@@ -59,31 +59,38 @@ class Curve:
     collision: float | None = None  # ok -> collision: the end of the curve
     collision_body: str | None = None
     note: str = ""
+    refined: list[dict[str, object]] = field(default_factory=list)
+
+    def plot_rows(self) -> list[dict[str, object]]:
+        """The sweep rows and the bisection's results, by value."""
+        return sorted([*self.rows, *self.refined], key=lambda r: float(r["value"]))
 
 
-def status_at(spec: SweepSpec, value: float) -> tuple[str, str]:
-    """Status and message of the linearized solver at one value of the swept field."""
+def status_at(spec: SweepSpec, value: float) -> dict[str, object]:
+    """The linearized result (as a plot row) at one value of the swept field."""
     engine = engine_at(spec, value)
     point = PointInput(engine, spec.engine, spec.point_overrides(value), spec.elements)
     result = classify(engine, make_method("linearized", spec.elements).evaluate(point, None))
-    return str(result["status"]), str(result.get("message") or "")
+    return {**result, "value": value, "status": str(result["status"]),
+            "message": str(result.get("message") or "")}
 
 
 def refine(spec: SweepSpec, lo: float, hi: float, status_lo: str, rtol: float = 1e-4
-           ) -> tuple[float, str, str]:
+           ) -> list[dict[str, object]]:
     """Bisect the value where the status leaves ``status_lo`` between ``lo`` and ``hi``.
 
-    Returns the first value past the transition (within ``rtol``), its status and message.
+    Returns the results on both sides of the transition (within ``rtol``): the
+    first past it, then the last before it when the bisection moved ``lo``.
     """
-    status, message = status_at(spec, hi)
+    past, before = status_at(spec, hi), None
     while abs(hi - lo) > rtol * max(abs(lo), abs(hi)):
         mid = 0.5 * (lo + hi)
-        mid_status, text = status_at(spec, mid)
-        if mid_status == status_lo:
-            lo = mid
+        result = status_at(spec, mid)
+        if result["status"] == status_lo:
+            lo, before = mid, result
         else:
-            hi, status, message = mid, mid_status, text
-    return hi, status, message
+            hi, past = mid, result
+    return [past] if before is None else [past, before]
 
 
 def transitions(rows: Sequence[dict[str, object]]) -> list[tuple[int, str, str]]:
@@ -93,18 +100,19 @@ def transitions(rows: Sequence[dict[str, object]]) -> list[tuple[int, str, str]]
 
 
 def analyse(curve: Curve, spec: SweepSpec) -> None:
-    """Fill the onset and collision loads of a curve from its rows (refined)."""
+    """Fill the onset and collision loads of a curve from its rows (refined); the
+    results found by the bisection join the curve's ``refined`` rows."""
     rows = curve.rows
     for i, a, b in transitions(rows):
         lo, hi = float(rows[i]["value"]), float(rows[i + 1]["value"])  # type: ignore[arg-type]
         if a == "stall" and b in ("ok", "collision") and curve.onset is None:
-            curve.onset, status, message = refine(spec, lo, hi, "stall")
-            if b == "collision" and status == "collision":  # collides at its onset
-                _collides(curve, curve.onset, message)
-            elif b == "collision":  # a stable band narrower than the grid
-                _collides(curve, *refine(spec, curve.onset, hi, "ok")[::2])
+            found = refine(spec, lo, hi, "stall")
+            curve.onset = float(found[0]["value"])  # type: ignore[arg-type]
+            if b == "collision" and found[0]["status"] == "ok":  # a band inside the grid
+                found += refine(spec, curve.onset, hi, "ok")
+            _add(curve, found)
         elif a == "ok" and b == "collision" and curve.collision is None:
-            _collides(curve, *refine(spec, lo, hi, "ok")[::2])
+            _add(curve, refine(spec, lo, hi, "ok"))
     statuses = {str(r["status"]) for r in rows}
     if "ok" not in statuses:
         band = curve.onset is not None and curve.collision is not None and \
@@ -113,9 +121,13 @@ def analyse(curve: Curve, spec: SweepSpec) -> None:
             "no stable stroke (" + ", ".join(sorted(statuses)) + ")"
 
 
-def _collides(curve: Curve, value: float, message: str) -> None:
-    curve.collision = value
-    curve.collision_body = next((w for w in ("displacer", "piston") if w in message), None)
+def _add(curve: Curve, found: list[dict[str, object]]) -> None:
+    curve.refined += found
+    hit = next((r for r in found if r["status"] == "collision"), None)
+    if hit is not None and curve.collision is None:
+        curve.collision = float(hit["value"])  # type: ignore[arg-type]
+        curve.collision_body = next((w for w in ("displacer", "piston")
+                                     if w in str(hit["message"])), None)
 
 
 def run_curve(curve: Curve, engine: str, values: Sequence[float], out: Path,
@@ -238,8 +250,8 @@ def _stroke_panels(curves: Sequence[Curve], title: str, limits: tuple[float, flo
                                  (axes[1], "displacer_amplitude_m", limits[1], "displacer")):
         labelled: set[str] = set()
         for k, c in enumerate(curves):
-            plot_curve(ax, c.rows, key, 2e3, c.label, limit, labelled, color=f"C{k}",
-                       end_only=True)
+            plot_curve(ax, c.plot_rows(), key, 2e3, c.label, limit, labelled,
+                       color=f"C{k}", end_only=True)
         ax.axhline(2e3 * limit, color="grey", linewidth=0.8, linestyle=":",
                    label="stroke limit")
         ax.set(xlabel="load resistance R_l (ohm)", ylabel=f"{name} stroke (mm)",
@@ -259,11 +271,12 @@ def _fig2(curves: Sequence[Curve], limits: tuple[float, float], path: Path, log:
     labelled: set[str] = set()
     labelled_b: set[str] = set()
     for k, c in enumerate(curves):
-        plot_curve(axes[0], c.rows, "piston_amplitude_m", 2e3, f"piston, {c.label}",
+        rows = c.plot_rows()
+        plot_curve(axes[0], rows, "piston_amplitude_m", 2e3, f"piston, {c.label}",
                    limits[0], labelled, color=f"C{k}", end_only=True)
-        plot_curve(axes[0], c.rows, "displacer_amplitude_m", 2e3, f"displacer, {c.label}",
+        plot_curve(axes[0], rows, "displacer_amplitude_m", 2e3, f"displacer, {c.label}",
                    limits[1], labelled, color=f"C{k}", linestyle="--", end_only=True)
-        plot_curve(axes[1], c.rows, "power_turbulent_w", 1.0, c.label, None, labelled_b,
+        plot_curve(axes[1], rows, "power_turbulent_w", 1.0, c.label, None, labelled_b,
                    color=f"C{k}", end_only=True)
     draw_limits(axes[0], limits)
     axes[0].set(xlabel="load resistance R_l (ohm)", ylabel="stroke (mm)",

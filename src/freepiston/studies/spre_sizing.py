@@ -32,9 +32,14 @@ the rounded results (a test keeps the two in agreement).
    puts the displacer's natural frequency on its gas spring at 105 Hz
    (the RE-1000's is at its running frequency).
 6. Stroke limits at 90 % of the clearance lengths (as for the bundled RE-1000).
+7. Design mode (seed 000, "Neglected Nonlinearities"): in the linear machine the
+   design load is the critical one, so the linearized design mode, with all
+   stabilizing elements off, solves Eqs. (28)-(31) and (41) for 12.5 kWe into
+   1.66 ohm at 105 Hz, with the stroke ratio 1 and the phase 60 deg as design
+   targets, for the four least-known estimates: the EMF constant, the piston mass,
+   the gas-spring volume and the rod area. The steps above give its starting point.
 
-These are engineering estimates, not the SPRE's drawings. The linearized design
-mode refines them (``docs/spre-sizing.md``).
+These are engineering estimates, not the SPRE's drawings.
 """
 
 from __future__ import annotations
@@ -61,6 +66,10 @@ INDUCTIVE_RATIO = 0.3
 BOUNCE_VOLUME = 10e-3  # m^3
 DISPLACER_MASS_RATIO = 0.069
 TARGET_NTU = 3.0
+DESIGN_UNKNOWNS = ("load.emf_constant", "piston.mass", "gas_spring.mean_volume",
+                   "displacer.rod_area")
+DESIGN_STROKE_RATIO = 1.0
+DESIGN_PHASE_DEG = 60.0
 
 
 @dataclass(frozen=True)
@@ -94,7 +103,7 @@ def size_spre() -> tuple[dict, list[Step]]:
     note("4. current amplitude", current, "A")
     r_total = r_coil + LOAD_RESISTANCE
     l_coil = note("4. coil inductance", INDUCTIVE_RATIO * r_total / omega, "H")
-    k_emf = note("4. EMF constant", current * math.hypot(r_total, omega * l_coil)
+    k_emf = note("4. EMF constant (design start)", current * math.hypot(r_total, omega * l_coil)
                  / (omega * PISTON_AMPLITUDE), "V*s/m")
     s_alt = note("5. alternator stiffness", k_emf**2 * omega**2 * l_coil
                  / (r_total**2 + (omega * l_coil) ** 2), "N/m")
@@ -105,16 +114,34 @@ def size_spre() -> tuple[dict, list[Step]]:
                     MEAN_PRESSURE * a_p**2 / BOUNCE_VOLUME, "N/m")
     k_gas = note("5. working-gas stiffness (Schmidt, piston alone)",
                  MEAN_PRESSURE * a_p**2 / (COLD * trial.reduced_volume()), "N/m")
-    m_p = note("5. piston mass for 105 Hz", (k_bounce + k_gas + s_alt) / omega**2, "kg")
+    m_p = note("5. piston mass for 105 Hz (design start)", (k_bounce + k_gas + s_alt) / omega**2, "kg")
     m_d = note("5. displacer mass", DISPLACER_MASS_RATIO * m_p, "kg")
     gamma = gas_properties("helium").gamma
     a_r = raw["displacer"]["rod_area"]
-    v_gs = note("5. gas-spring volume for 105 Hz", gamma * MEAN_PRESSURE * a_r**2
+    v_gs = note("5. gas-spring volume for 105 Hz (design start)", gamma * MEAN_PRESSURE * a_r**2
                 / (m_d * omega**2), "m^3")
     raw["piston"]["mass"] = m_p
     raw["displacer"]["mass"] = m_d
     raw["gas_spring"]["mean_volume"] = v_gs
-    return raw, steps
+    return _design_refinement(raw, note), steps
+
+
+def _design_refinement(raw: dict, note) -> dict:
+    """Step 7: the linear design mode settles the four least-known estimates."""
+    from ..linearized import critical, design
+
+    result = design(load_engine(raw), POWER_ELECTRIC, FREQUENCY, DESIGN_UNKNOWNS,
+                    elements="none", power_basis="electric", stroke_ratio=DESIGN_STROKE_RATIO,
+                    phase_deg=DESIGN_PHASE_DEG)
+    for path, unit in zip(DESIGN_UNKNOWNS, ("V*s/m", "kg", "m^3", "m^2"), strict=True):
+        section, name = path.split(".")
+        raw[section][name] = note(f"7. design mode: {path}", float(result.values[path]), unit)
+    amplitude = result.result.to_dict()["piston_amplitude_m"]
+    note("7. design piston amplitude", amplitude, "m")
+    check = critical(load_engine(raw), "load.resistance").to_dict()
+    note("7. check: critical load of the linear machine", check["critical_value"], "ohm")
+    note("7. check: its frequency", check["frequency_hz"], "Hz")
+    return raw
 
 
 def _similar_engine(ref, scale, a_p, d_p, r_coil, l_coil, k_emf) -> dict:
@@ -178,18 +205,23 @@ def tube_diameter_for_ntu(volume: float, length: float, temperature: float, pist
     return math.sqrt(lo * hi)
 
 
-def main() -> None:  # pragma: no cover - printed into docs/spre-sizing.md
+def report() -> str:
+    """The sizing steps and the resulting tables, as printed into ``docs/spre-sizing.md``."""
     from ..units import format_quantity
 
     raw, steps = size_spre()
+    lines = []
     for s in steps:
-        shown = f"{s.value:.4g}" if s.unit in ("", "ohm", "A") else format_quantity(s.value, s.unit)
-        print(f"{s.label:<52} {shown}{' ' + s.unit if s.unit in ('ohm', 'A') else ''}")
+        plain = s.unit in ("", "ohm", "A", "Hz")
+        shown = f"{s.value:.4g}" if plain else format_quantity(s.value, s.unit)
+        lines.append(f"{s.label:<52} {shown}{' ' + s.unit if plain and s.unit else ''}")
     for section, table in raw.items():
         if isinstance(table, dict):
-            print(f"[{section}] " + ", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else
-                                              f"{k} = {v}" for k, v in table.items()))
+            lines.append(f"[{section}] " + ", ".join(
+                f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}"
+                for k, v in table.items()))
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    print(report())
