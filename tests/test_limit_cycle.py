@@ -62,9 +62,9 @@ def test_converged_cycle_is_periodic_and_conserves_charge(cycle):
 def test_floquet_trivial_multipliers(cycle):
     fl = cycle.floquet
     assert fl.mass == pytest.approx(1.0, abs=1e-6)  # conserved gas mass, divided out exactly
-    # phase mode: eigenvector along the orbit; accuracy limited by the kernel's non-smooth
-    # terms under a fixed-step map (docs/limit-cycles.md, "Accuracy")
-    assert abs(fl.phase - 1.0) < 2e-3
+    # phase mode: eigenvector along the orbit; about 1e-5 with the default kernel and step
+    # count, limited by the discrete map (docs/limit-cycles.md, "Accuracy and known limits")
+    assert abs(fl.phase - 1.0) < 1e-4
     assert fl.phase_alignment > 0.99
     assert np.all(np.abs(fl.nontrivial - 1.0) > abs(fl.phase - 1.0))
     assert cycle.stable == (fl.max_abs < 1.0)
@@ -161,3 +161,15 @@ def test_floquet_synthetic():
     doubling = floquet_multipliers(*_conserving_map([0.5, -1.2, 0.9]))
     assert crossing_kind(fl, doubling) == "period_doubling"
     assert crossing_kind(fl, fl) is None
+
+
+def test_continuation_reports_a_stability_change():
+    from freepiston.limit_cycle.continuation import _note_changes
+
+    stable = LimitCycle("ok", "", floquet=floquet_multipliers(*_conserving_map([0.5, 0.2, 0.9])))
+    unstable = LimitCycle("ok", "", floquet=floquet_multipliers(*_conserving_map([0.5, 0.2, 1.1])))
+    _note_changes(stable, unstable)
+    assert unstable.events and unstable.events[0].startswith("stability_lost: fold")
+    collided = LimitCycle("collision", "piston beyond its stroke limit")
+    _note_changes(unstable, collided)
+    assert collided.events == ["collision: piston beyond its stroke limit"]

@@ -25,23 +25,33 @@ def re1000():
     return load_engine("re1000")
 
 
-def every_branch(engine):
-    """An engine that exercises alternator, free casing, external fluids and the virial gas."""
+def every_branch(engine, leak: bool = False):
+    """An engine that exercises alternator, free casing, external fluids and the virial gas
+    (and, with ``leak``, leaking gas spring and bounce space)."""
     heater = replace(engine.heater, fluid_inlet_temperature=900.0, fluid_heat_capacity_rate=40.0)
     cooler = replace(engine.cooler, fluid_inlet_temperature=300.0, fluid_heat_capacity_rate=80.0)
+    tau = 0.05 if leak else None
     return engine.with_changes(
         load=AlternatorLoad(40.0, 0.3, 0.02, 3.0, 5e-4), casing=Casing(False, 30.0, 1e5, 20.0),
         heater=heater, cooler=cooler, gas=Gas("helium", engine.gas.mean_pressure, True),
+        gas_spring=replace(engine.gas_spring, leak_time_constant=tau),
+        bounce_space=replace(engine.bounce_space, leak_time_constant=tau),
     )
 
 
 @pytest.mark.parametrize("mode", ["free", "driven", "driven_pressure", "kinematic"])
-@pytest.mark.parametrize("thermal", ["normal", "isothermal"])
-def test_kernel_matches_numpy_transcription(re1000, mode, thermal):
+@pytest.mark.parametrize(("thermal", "physics", "leak"), [
+    ("normal", "full", False), ("isothermal", "full", True), ("ideal", "matched", True),
+    ("isothermal", "matched", False),
+])
+def test_kernel_matches_numpy_transcription(re1000, mode, thermal, physics, leak):
     """The compiled right-hand side and the NumPy one agree to round-off at random states."""
-    engine = every_branch(re1000)
+    engine = every_branch(re1000, leak)
     model = build_model(engine, NodalOptions(mode=mode, thermal=thermal, drive_pressure=1e5,
-                                             virial_coefficient=2.9e-3, heater_cells=2))
+                                             virial_coefficient=2.9e-3, heater_cells=2,
+                                             physics=physics,
+                                             port_width=None if leak else 0.0))
+    assert model.leaks == (leak or (physics == "matched" and mode in ("free", "driven_pressure")))
     rng = np.random.default_rng(7)
     for _ in range(3):
         y = model.y0 * (1.0 + 0.05 * rng.standard_normal(model.y0.size))
@@ -99,7 +109,9 @@ def test_real_gas_from_coolprop_or_a_clear_error(re1000):
     (dict(mode="wobble"), "mode"), (dict(max_cycles=0), "cycles"),
     (dict(thermal="warm"), "thermal"), (dict(frequency=-3.0), "frequency"),
     (dict(regenerator_cells=0), "solver.regenerator_cells"),
-    (dict(inertance_scale=0.0), "inertance_scale"),
+    (dict(inertance_scale=0.0), "inertance_scale"), (dict(physics="exact"), "physics"),
+    (dict(physics="matched", thermal="adiabatic"), "thermal"),
+    (dict(leak_time_constant=-1.0), "leak_time_constant"), (dict(port_width=-1e-3), "port_width"),
 ])
 def test_bad_options_name_field_value_and_allowed(re1000, options, field):
     with pytest.raises(EngineInputError) as info:
@@ -159,6 +171,18 @@ def test_cli_json_output(tmp_path, capsys):
     assert data["phase_deg"] == pytest.approx(70.0, abs=1e-3)
     for name in ("summary.json", "cycles.csv", "timeseries.csv", "pv.png", "displacements.png"):
         assert (tmp_path / name).exists()
+
+
+def test_cli_physics_matched(capsys):
+    rc = main(["simulate", "re1000", "--physics", "matched", "--cycles", "2", "--json", "--quiet",
+               "--no-steady", "--set", "solver.regenerator_cells=1"])
+    assert rc == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["physics"] == "matched" and data["settings"]["thermal"] == "ideal"
+    assert data["mass_springs_kg"] > 0.0  # centering ports: the spring masses are states
+    with pytest.raises(SystemExit) as info:  # argparse: not a choice
+        main(["simulate", "re1000", "--physics", "wobble", "--quiet"])
+    assert info.value.code == 2
 
 
 def test_cli_bad_input_exit_status_2(capsys):

@@ -62,11 +62,20 @@ def test_adiabatic_closed_volume_follows_pv_gamma(re1000):
         assert np.ptp(pv) / np.mean(pv) < 1e-8
 
 
-def test_mass_conserved_to_round_off(re1000):
-    result = simulate(re1000, NodalOptions(max_cycles=3, stop_at_steady=False))
-    model = build_model(re1000)
-    total0 = model.y0[: model.n_cells].sum()
-    assert result.final_state[: model.n_cells].sum() == pytest.approx(total0, rel=1e-13, abs=0)
+@pytest.mark.parametrize("tau", [None, 0.02])
+def test_mass_conserved_to_round_off(re1000, tau):
+    """Working gas (sealed), or working gas + gas spring + bounce space (leaking)."""
+    engine = re1000.with_changes(
+        gas_spring=replace(re1000.gas_spring, leak_time_constant=tau),
+        bounce_space=replace(re1000.bounce_space, leak_time_constant=tau))
+    result = simulate(engine, NodalOptions(max_cycles=3, stop_at_steady=False))
+    model = build_model(engine)
+    assert model.leaks == (tau is not None)
+    total0 = model.total_mass(model.y0)
+    assert model.total_mass(result.final_state) == pytest.approx(total0, rel=1e-13, abs=0)
+    if tau is not None:  # gas did cross
+        osp = model.offset("springs")
+        assert abs(result.final_state[osp + 1] - model.y0[osp + 1]) > 1e-9 * total0
 
 
 def test_first_law_closure_at_steady_state(re1000):

@@ -123,11 +123,22 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
             return data
 
     monkeypatch.setitem(methods._METHODS, "nonlinear", ScaledLinearized)
-    monkeypatch.setitem(validation.CASES, "spre", ("load.resistance", 1.2, 2.0, "ohm"))
-    report = validation.run_validation(["spre"], 3, tmp_path / "validation.md",
+    monkeypatch.setitem(validation.CASES, "re1000", ("load.damping", 400.0, 800.0, "N s/m"))
+    spans = {"all": (500.0, 700.0), validation.MATCHED_ELEMENTS: None}
+    monkeypatch.setattr(validation, "stable_range", lambda engine, elements, workers: spans[
+        elements])
+    report = validation.run_validation(["re1000"], 3, tmp_path / "validation.md",
                                        tmp_path / "out", workers=1)
     text = report.read_text()
     assert "## (a) Matched physics" in text and "## (b) Full physics" in text
-    assert text.count("| 1.2 | ok / ok |") == 2
+    assert "| 600 | ok / ok |" in text  # full physics: the stable span
+    assert "finds no steady state for load.damping from 400 to 800" in text  # matched
     assert "frequency: largest difference 0.5%" in text
     assert "piston amplitude: largest difference 0% (goal 5%): met" in text
+
+
+def test_the_stable_range_is_where_the_linearized_model_is_steady():
+    from freepiston.studies.validation import stable_range
+
+    lo, hi = stable_range("spre", "all", workers=1)
+    assert lo < load_engine("spre").load.resistance * 1.2 < hi

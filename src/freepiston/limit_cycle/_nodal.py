@@ -17,7 +17,27 @@ from ..errors import EngineInputError
 from ..nodal import kernels
 from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
 from ..nodal.cycles import CycleSummary, summarize
+from ..nodal.kernels import NWORK, rhs, viscosity
+from ..nodal.layout import (
+    C_AFLOW,
+    C_DH,
+    C_HT,
+    HT_TUBE,
+    I_N,
+    I_NPHYS,
+    I_OF,
+    I_OM,
+    I_OU,
+    S_CV,
+    S_PR,
+)
 from ..nodal.model import NodalModel, NodalOptions, build_model
+from ..nodal.results import finite_or_none
+
+# the compiled period map uses these (module-level names, so Numba's cache works)
+__all__ = ["C_AFLOW", "C_DH", "C_HT", "HT_TUBE", "I_N", "I_NPHYS", "I_OF", "I_OM", "I_OU",
+           "NWORK", "S_CV", "S_PR", "CycleSummary", "FreeRun", "NodalSystem", "build_system",
+           "finite_or_none", "rhs", "summarize_cycle", "summarize_run_cycle", "viscosity"]
 
 # status codes of the adaptive loop (kernels.advance)
 ADV_CYCLE, ADV_COLLISION, ADV_TIMEOUT = kernels.ST_CYCLE, kernels.ST_COLLISION, kernels.ST_TIMEOUT

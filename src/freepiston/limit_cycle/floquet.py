@@ -16,20 +16,16 @@ subspace ``{d : w^T d = 0}`` into itself; with ``Q`` an orthonormal basis of it,
 ``m - 1`` eigenvalues of ``Q^T M Q`` are the multipliers of the mass-conserving
 dynamics, among them the (now simple) phase multiplier. The mass multiplier is
 reported as the Rayleigh quotient ``w^T M w / w^T w`` (1 up to the error of the
-derivatives). The phase multiplier is refined by a two-sided Rayleigh quotient with
-an accurate directional derivative of the map (the plain eigenvalue inherits the
-matrix's finite-difference noise times the eigenvalue's condition number). The
-cycle is orbitally stable when every non-trivial multiplier lies inside the unit
-circle.
+derivatives). The cycle is orbitally stable when every non-trivial multiplier lies
+inside the unit circle.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eig, null_space
+from scipy.linalg import null_space
 
 
 @dataclass(frozen=True)
@@ -38,16 +34,13 @@ class FloquetResult:
 
     ``nontrivial``: the multipliers other than the phase and mass modes, sorted by
     decreasing modulus. ``phase``: the multiplier identified as the phase mode (its
-    eigenvector closest to the vector field), refined when a directional derivative
-    was given (``phase_eigenvalue``: the plain eigenvalue). ``mass``: the
-    conserved-mass multiplier.
+    eigenvector closest to the vector field). ``mass``: the conserved-mass multiplier.
     """
 
     nontrivial: np.ndarray
     phase: complex
     mass: float
     phase_alignment: float
-    phase_eigenvalue: complex = complex("nan")
 
     @property
     def max_abs(self) -> float:
@@ -68,17 +61,12 @@ class FloquetResult:
         return int(np.sum(np.abs(self.nontrivial) >= 1.0))
 
 
-def floquet_multipliers(monodromy: np.ndarray, field: np.ndarray, mass_row: np.ndarray,
-                        apply: Callable[[np.ndarray], np.ndarray] | None = None
-                        ) -> FloquetResult:
+def floquet_multipliers(monodromy: np.ndarray, field: np.ndarray,
+                        mass_row: np.ndarray) -> FloquetResult:
     """Multipliers of a scaled monodromy matrix ``M`` (``m x m``).
 
     ``field``: the vector field at the section point (scaled like ``M``'s states);
     ``mass_row``: ``w`` with ``w^T x`` the total gas mass in the scaled states.
-    ``apply(v)``: optionally, a more accurate product ``M v`` (a directional
-    derivative of the map); the phase multiplier is then refined by the two-sided
-    Rayleigh quotient ``u^T (M v) / u^T v`` with its left and right eigenvectors,
-    which is second-order accurate in their errors.
     """
     m = monodromy.shape[0]
     if monodromy.shape != (m, m) or field.shape != (m,) or mass_row.shape != (m,):
@@ -86,7 +74,7 @@ def floquet_multipliers(monodromy: np.ndarray, field: np.ndarray, mass_row: np.n
     w = mass_row / np.linalg.norm(mass_row)
     q = null_space(w[None, :])
     reduced = q.T @ monodromy @ q
-    values, left, right = eig(reduced, left=True)
+    values, right = np.linalg.eig(reduced)
     f = q.T @ field
     f_norm = np.linalg.norm(f)
     if f_norm > 0.0:
@@ -98,14 +86,10 @@ def floquet_multipliers(monodromy: np.ndarray, field: np.ndarray, mass_row: np.n
         k = int(np.argmin(np.abs(values - 1.0)))
         alignment = 0.0
     phase = complex(values[k])
-    if apply is not None and abs(phase.imag) == 0.0:
-        v, u = np.real(right[:, k]), np.real(left[:, k])
-        v /= np.linalg.norm(v)
-        phase = complex(float(u @ (q.T @ apply(q @ v)) / (u @ v)))
     rest = np.delete(values, k)
     rest = rest[np.argsort(-np.abs(rest), kind="stable")]
     mass = float(w @ monodromy @ w)
-    return FloquetResult(rest, phase, mass, alignment, complex(values[k]))
+    return FloquetResult(rest, phase, mass, alignment)
 
 
 def crossing_kind(before: FloquetResult, after: FloquetResult) -> str | None:

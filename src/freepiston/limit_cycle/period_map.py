@@ -9,7 +9,8 @@ the physical ones) start from zero, so after one map they hold the cycle's work
 and heat integrals.
 
 Everything here is Numba-compiled and calls the nodal right-hand side
-:func:`freepiston.nodal.kernels.rhs` directly (module-level function: cached).
+:func:`freepiston.nodal.kernels.rhs` directly (a module-level function, so the
+compiled code is cached), reached through the adapter :mod:`._nodal`.
 """
 
 from __future__ import annotations
@@ -19,8 +20,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..nodal.kernels import NWORK, dopri_step, rhs, viscosity
-from ..nodal.layout import (
+from ._nodal import (
     C_AFLOW,
     C_DH,
     C_HT,
@@ -30,8 +30,11 @@ from ..nodal.layout import (
     I_OF,
     I_OM,
     I_OU,
+    NWORK,
     S_CV,
     S_PR,
+    rhs,
+    viscosity,
 )
 
 JIT = {"cache": True, "error_model": "numpy"}
@@ -121,7 +124,7 @@ def first_switch(y0, f0, y1, f1, h, scal, cell, ip, skip_kind, skip):
 
 
 @njit(**JIT)
-def rk4_classic_period(y_start, period, n_steps, scal, cell, ip, y_end, traj):
+def rk4_period(y_start, period, n_steps, scal, cell, ip, y_end, traj):
     """Integrate one period from ``y_start`` into ``y_end``; False if the state became non-finite.
 
     ``n_steps`` RK4 steps of ``h = T / n_steps``; a step in which a flow reverses is
@@ -162,64 +165,6 @@ def rk4_classic_period(y_start, period, n_steps, scal, cell, ip, y_end, traj):
                 break
             hk = theta * hs  # step exactly to the switch, then on from there
             rk4_step(t, y_end, hk, k1, scal, cell, ip, y1, k2, k3, k4, ytmp, wk)
-            if kind == 0:
-                y1[of + which] = 0.0
-            y_end[:] = y1
-            t += hk
-            rhs(t, y_end, scal, cell, ip, k1, wk)
-            skip_kind, skip = kind, which
-        finite = True
-        for i in range(ny):
-            y_end[i] = y1[i]
-            k1[i] = f1[i]
-            finite = finite and math.isfinite(y_end[i])
-        if not finite:
-            return False
-        if record:
-            traj[step + 1, :] = y_end
-    return True
-
-
-@njit(**JIT)
-def rk4_period(y_start, period, n_steps, scal, cell, ip, y_end, traj):
-    """Integrate one period from ``y_start`` into ``y_end``; False if the state became non-finite.
-
-    ``n_steps`` RK4 steps of ``h = T / n_steps``; a step in which a flow reverses is
-    split at the reversal (located on the cubic Hermite interpolant of the step),
-    where the right-hand side has kinks (upwind enthalpy, ``|mdot|`` in the Reynolds
-    number): both parts are then smooth, the local error stays fourth order, and
-    the map stays smooth in the state. Accumulators (indices ``>= ip[I_NPHYS]``)
-    start at zero. If ``traj`` has ``n_steps + 1`` rows, the state after every
-    step is stored there (row 0: start).
-    """
-    ny = y_start.shape[0]
-    nphys = ip[I_NPHYS]
-    of = ip[I_OF]
-    h = period / n_steps
-    kk = np.empty((7, ny))
-    k1 = kk[0]
-    f1 = np.empty(ny)
-    ytmp = np.empty(ny)
-    y1 = np.empty(ny)
-    wk = np.empty((NWORK, ip[I_N]))
-    record = traj.shape[0] == n_steps + 1
-    for i in range(ny):
-        y_end[i] = y_start[i] if i < nphys else 0.0
-    if record:
-        traj[0, :] = y_end
-    rhs(0.0, y_end, scal, cell, ip, k1, wk)
-    for step in range(n_steps):
-        t, t_stop, skip_kind, skip = step * h, (step + 1) * h, -1, -1
-        for _ in range(4 * ip[I_N]):
-            hs = t_stop - t
-            dopri_step(t, y_end, hs, kk, y1, scal, cell, ip, wk)
-            f1[:] = kk[6]
-            theta, kind, which = first_switch(y_end, k1, y1, f1, hs, scal, cell, ip, skip_kind,
-                                              skip)
-            if theta >= 1.0 or theta * hs < 1e-12 * h:
-                break
-            hk = theta * hs  # step exactly to the switch, then on from there
-            dopri_step(t, y_end, hk, kk, y1, scal, cell, ip, wk)
             if kind == 0:
                 y1[of + which] = 0.0
             y_end[:] = y1

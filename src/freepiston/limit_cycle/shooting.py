@@ -27,9 +27,16 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import EngineInputError, SolverError
-from ..nodal.cycles import CycleSummary
-from ..nodal.results import finite_or_none
-from ._nodal import ADV_COLLISION, ADV_CYCLE, ADV_TIMEOUT, FreeRun, NodalSystem, build_system
+from ._nodal import (
+    ADV_COLLISION,
+    ADV_CYCLE,
+    ADV_TIMEOUT,
+    CycleSummary,
+    FreeRun,
+    NodalSystem,
+    build_system,
+    finite_or_none,
+)
 from ._nodal import summarize_cycle as _summarize
 from .floquet import FloquetResult, floquet_multipliers
 from .period_map import map_jacobian, rk4_period
@@ -224,19 +231,6 @@ class Shooting:
         dt = rows[:, self.m] * period / self.s
         return dx, dt
 
-    def directional(self, x: np.ndarray, period: float, v: np.ndarray) -> np.ndarray:
-        """Scaled ``(dP/dx) v`` by central differences along ``v`` (unit norm, scaled),
-        Richardson-extrapolated from steps ``e`` and ``2 e``: error ``O(e^4)``."""
-        act, e = self.sys.active, 10.0 * self.opt.fd_step
-
-        def central(step: float) -> np.ndarray:
-            ends = [self.run(x + sign * step * v * self.s, period) for sign in (1.0, -1.0)]
-            if not (ends[0][0] and ends[1][0]):
-                raise SolverError("nonfinite", "a perturbed period integration failed")
-            return (ends[0][1][act] - ends[1][1][act]) / (2.0 * step * self.s)
-
-        return (4.0 * central(e) - central(2.0 * e)) / 3.0
-
     def jacobian(self, dx: np.ndarray, dt: np.ndarray) -> np.ndarray:
         a = np.zeros((self.m + 2, self.m + 1))
         a[: self.m, : self.m] = dx - np.eye(self.m)
@@ -405,7 +399,10 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
         x0, period = guess.state[system.active].copy(), float(guess.period)
         x0[system.mass] *= system.charge_mass / np.sum(x0[system.mass])
     else:
-        status, message, y, period = _warmup(system, opt)
+        try:
+            status, message, y, period = _warmup(system, opt)
+        except SolverError as exc:
+            return done(LimitCycle("not_converged", f"free run failed: {exc}"))
         if status != "ok":
             return done(LimitCycle(status, message))
         x0 = y[system.active]
@@ -415,7 +412,10 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
     seed = guess.derivatives if guess is not None and guess.derivatives is not None else None
     if seed is not None and seed[0].shape[0] != shooting.m:
         seed = None
-    status, x, period, its, res, deriv = shooting.newton(x0, period, seed)
+    try:
+        status, x, period, its, res, deriv = shooting.newton(x0, period, seed)
+    except SolverError as exc:  # a perturbed map failed: report, do not abort a sweep
+        return done(LimitCycle("not_converged", f"Newton iteration failed: {exc}"))
     cycle = LimitCycle("not_converged", f"Newton iteration stopped at residual {res:.3g}",
                        iterations=its, residual=res, steps_per_period=shooting.n_steps)
     if status != "ok":
@@ -433,7 +433,7 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
         f = system.derivative(shooting.full(x))[system.active] / shooting.s
         w = np.zeros(shooting.m)
         w[system.mass] = shooting.s[system.mass]
-        fl = floquet_multipliers(dx, f, w, lambda v: shooting.directional(x, period, v))
+        fl = floquet_multipliers(dx, f, w)
         cycle.floquet, cycle.multipliers, cycle.stable = fl, fl.all, fl.stable
     cycle.message += f" ({its} iterations, {shooting.map_calls} period maps)"
     return done(cycle)

@@ -14,7 +14,7 @@ import sys
 from ..cli import add_engine_arguments, engine_from_args, print_json
 from ..errors import EngineInputError
 from .cycles import CycleSummary
-from .model import MODES, THERMAL_MODELS, NodalOptions
+from .model import MODES, PHYSICS, THERMAL_MODELS, NodalOptions
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -43,7 +43,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--drive-pressure", help="gas-spring pressure amplitude, Pa "
                    "(driven_pressure; default 0.1%% of the mean pressure)")
     p.add_argument("--thermal", default="normal", choices=THERMAL_MODELS,
-                   help="gas-to-wall heat transfer: normal, isothermal cells, adiabatic")
+                   help="gas-to-wall heat transfer: normal, isothermal cells, adiabatic, ideal "
+                   "(exchangers at nominal temperature, adiabatic spaces)")
+    p.add_argument("--physics", default="full", choices=list(PHYSICS),
+                   help="full (the nodal model) or matched (the linearized model's assumptions: "
+                   "ideal exchangers, adiabatic or --thermal isothermal spaces, lumped "
+                   "pressure-drop law, centering ports); default full")
     p.add_argument("--no-steady", action="store_true",
                    help="run all --cycles cycles without the steady-state stop")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -85,6 +90,7 @@ def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOp
         piston_amplitude=_quantity(args.piston_amplitude, "m", "piston_amplitude"),
         displacer_amplitude=_quantity(args.displacer_amplitude, "m", "displacer_amplitude"),
         phase=_phase(args.phase), thermal=args.thermal, stop_at_steady=not args.no_steady,
+        physics=getattr(args, "physics", "full"),
         drive_pressure=1e-3 * mean_pressure if drive is None else drive,
     )
 

@@ -21,7 +21,11 @@ class CycleSummary:
     ``heat_in_w`` is the hot side (expansion space + heater), ``heat_out_w`` the heat
     rejected on the cold side (cooler + compression space). ``energy_closure`` is
     ``(heat_in - heat_out + heat_regenerator - power_indicated) / heat_in``.
-    ``mass_*`` hold the minimum, mean and maximum gas mass stored in each space (kg).
+    ``mass_*`` hold the minimum, mean and maximum gas mass stored in each space (kg);
+    ``mass_total_kg`` is the working gas, ``mass_springs_kg`` gas spring + bounce space.
+    ``power_springs_w``: work done by the gas-spring and bounce gas on the bodies
+    (``oint p_gs dV_gs + p_b dV_b / T``; 0 for sealed lossless springs), ``heat_leak_w``: the
+    enthalpy the leaks carry into the working gas (both enter the balances of docs/nodal.md).
     """
 
     index: int
@@ -58,6 +62,11 @@ class CycleSummary:
     mass_mean: dict
     mass_max: dict
     matrix_temperatures_k: list
+    power_springs_w: float = 0.0
+    heat_leak_w: float = 0.0
+    gas_spring_pressure_mean_pa: float | None = None
+    bounce_pressure_mean_pa: float | None = None
+    mass_springs_kg: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -101,10 +110,12 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
     heat_in = acc[lay.A_QE] + acc[lay.A_QH]
     heat_out = -(acc[lay.A_QK] + acc[lay.A_QC])
     indicated = acc[lay.A_WE] + acc[lay.A_WC]
-    closure = _ratio(heat_in - heat_out + acc[lay.A_QR] - indicated, heat_in)
+    closure = _ratio(heat_in - heat_out + acc[lay.A_QR] + acc[lay.A_HLEAK] - indicated, heat_in)
     masses = space_masses(model, y_all)
     p_c = compression_pressure(model, y_all, t_all)
+    p_gs, p_b = spring_pressures(model, y_all, t_all)
     nr = int(model.ip[lay.I_NR])
+    osp, nsp = model.offset("springs"), int(model.ip[lay.I_NSPR])
     return CycleSummary(
         index=index, time_s=t1, period_s=period, frequency_hz=1.0 / period,
         piston_amplitude_m=xp, displacer_amplitude_m=xd, casing_amplitude_m=abs(c_c),
@@ -125,22 +136,52 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         mass_mean={k: float(np.trapezoid(v, t_all) / period) for k, v in masses.items()},
         mass_max={k: float(v.max()) for k, v in masses.items()},
         matrix_temperatures_k=[float(v) for v in y_end[ot:ot + nr]],
+        power_springs_w=acc[lay.A_SPRING], heat_leak_w=acc[lay.A_HLEAK],
+        gas_spring_pressure_mean_pa=float(np.trapezoid(p_gs, t_all) / period),
+        bounce_pressure_mean_pa=float(np.trapezoid(p_b, t_all) / period),
+        mass_springs_kg=float(y_end[osp:osp + nsp].sum()),
     )
+
+
+def positions(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(y_p, y_d)`` of each sample (prescribed motions exact, from the time)."""
+    scal = model.scal
+    ome = model.offset("mech")
+    yp, yd = ys[:, ome + lay.M_YP], ys[:, ome + lay.M_YD]
+    if scal[lay.S_MODE] != lay.MODE_FREE:
+        w = scal[lay.S_OMEGA]
+        yd = scal[lay.S_XD] * np.sin(w * ts) if scal[lay.S_XD] else yd
+        yp = (scal[lay.S_XP] * np.sin(w * ts - scal[lay.S_PHI])
+              if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * yp)
+    return yp, yd
+
+
+def spring_pressures(model: NodalModel, ys: np.ndarray,
+                     ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gas-spring and bounce pressures of each sample (the laws of ``kernels.springs``)."""
+    scal = model.scal
+    yp, yd = positions(model, ys, ts)
+    out = []
+    for v0, area, y, p0, nx, rho0, k in (
+            (scal[lay.S_VGS0], scal[lay.S_AR], yd, scal[lay.S_PGS0], scal[lay.S_NGS],
+             scal[lay.S_RHO_GS0], lay.SP_GS),
+            (scal[lay.S_VB0], scal[lay.S_AP], yp, scal[lay.S_PB0], scal[lay.S_NB],
+             scal[lay.S_RHO_B0], lay.SP_B)):
+        vol = v0 - area * y
+        if model.leaks:
+            out.append(p0 * (ys[:, model.offset("springs") + k] / (vol * rho0)) ** nx)
+        else:
+            out.append(p0 * (v0 / vol) ** nx)
+    return out[0], out[1]
 
 
 def compression_pressure(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> np.ndarray:
     """Compression-space pressure of each sample (ideal or virial gas law), vectorized."""
     n, cell, scal = model.n_cells, model.cell, model.scal
-    ome = model.offset("mech")
-    yp, yd = ys[:, ome + lay.M_YP], ys[:, ome + lay.M_YD]
-    if scal[lay.S_MODE] != lay.MODE_FREE:  # prescribed motions: exact, from the time
-        w = scal[lay.S_OMEGA]
-        yd = scal[lay.S_XD] * np.sin(w * ts) if scal[lay.S_XD] else yd
-        yp = (scal[lay.S_XP] * np.sin(w * ts - scal[lay.S_PHI])
-              if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * yp)
+    yp, yd = positions(model, ys, ts)
     vol = cell[lay.C_V0, n - 1] + cell[lay.C_DVP, n - 1] * yp + cell[lay.C_DVD, n - 1] * yd
     m = ys[:, n - 1]
-    if scal[lay.S_THERMAL] == lay.THERMAL_ISOTHERMAL:
+    if cell[lay.C_ISO, n - 1] != 0.0:
         temp = np.full_like(m, cell[lay.C_TNOM, n - 1])
     else:
         temp = ys[:, 2 * n - 1] / (m * scal[lay.S_CV])

@@ -17,8 +17,10 @@ from numba import njit
 from ..physics import correlations
 from .layout import (
     A_DISS,
+    A_HLEAK,
     A_LOAD,
     A_MECH,
+    A_SPRING,
     A_USEFUL,
     A_WC,
     A_WE,
@@ -30,10 +32,13 @@ from .layout import (
     C_DVD,
     C_DVP,
     C_FLAM,
+    C_FMU,
+    C_FRHO,
     C_FTUR,
     C_HALF_I,
     C_HT,
     C_HTMULT,
+    C_ISO,
     C_MATIDX,
     C_NUA,
     C_NUB,
@@ -48,12 +53,14 @@ from .layout import (
     I_NH,
     I_NK,
     I_NPHYS,
+    I_NSPR,
     I_NY,
     I_OACC,
     I_OALT,
     I_OF,
     I_OM,
     I_OMECH,
+    I_OSPR,
     I_OT,
     I_OU,
     LOAD_ALTERNATOR,
@@ -86,6 +93,8 @@ from .layout import (
     S_FLUID_C_K,
     S_FLUID_TIN_H,
     S_FLUID_TIN_K,
+    S_G_B,
+    S_G_GS,
     S_KD,
     S_KM,
     S_KP,
@@ -107,12 +116,15 @@ from .layout import (
     S_PDRIVE,
     S_PGS0,
     S_PHI,
+    S_PORT_B,
+    S_PORT_GS,
     S_PR,
     S_R,
     S_RE_LAM,
+    S_RHO_B0,
+    S_RHO_GS0,
     S_SUTH_S,
     S_SUTH_T0,
-    S_THERMAL,
     S_VB0,
     S_VGS0,
     S_VISC_A,
@@ -120,7 +132,6 @@ from .layout import (
     S_VISC_KIND,
     S_XD,
     S_XP,
-    THERMAL_ISOTHERMAL,
     WALL_FIXED,
     WALL_FLUID,
     WALL_MATRIX,
@@ -179,11 +190,10 @@ def gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
     """Volumes, pressures, densities, temperatures, enthalpies of the cells; False if unphysical."""
     n, om, ou = ip[I_N], ip[I_OM], ip[I_OU]
     r, cv, b = scal[S_R], scal[S_CV], scal[S_B]
-    isothermal = scal[S_THERMAL] == THERMAL_ISOTHERMAL
     for i in range(n):
         vol = cell[C_V0, i] + cell[C_DVP, i] * yp + cell[C_DVD, i] * yd
         m = y[om + i]
-        temp = cell[C_TNOM, i] if isothermal else y[ou + i] / (m * cv)
+        temp = cell[C_TNOM, i] if cell[C_ISO, i] != 0.0 else y[ou + i] / (m * cv)
         if not (vol > 0.0 and m > 0.0 and temp > 0.0):
             return False
         rho = m / vol
@@ -222,6 +232,17 @@ def face_enthalpy(scal, cell, wk, a, b, n, md):
 
 
 @njit(**JIT)
+def half_cell_friction(cell, wk, i, md):
+    """Pressure drop of flow ``md`` across half of cell ``i``: two-term law at the cell's own
+    viscosity and density, or (``C_FRHO`` > 0) at the fixed ``C_FMU``, ``C_FRHO`` (matched)."""
+    if cell[C_FRHO, i] > 0.0:
+        mu, rho = cell[C_FMU, i], cell[C_FRHO, i]
+    else:
+        mu, rho = wk[W_MU, i], wk[W_RHO, i]
+    return (cell[C_FLAM, i] * mu * md + cell[C_FTUR, i] * md * abs(md)) / rho
+
+
+@njit(**JIT)
 def flows(y, scal, cell, ip, wk, dy):
     """Flow momentum ``I dm'/dt = p_j - p_j+1 - dp_friction``, upwind enthalpy and mass fluxes.
 
@@ -232,8 +253,8 @@ def flows(y, scal, cell, ip, wk, dy):
     for j in range(n - 1):
         md = y[of + j]
         a, b = j, j + 1
-        dpa = (cell[C_FLAM, a] * wk[W_MU, a] * md + cell[C_FTUR, a] * md * abs(md)) / wk[W_RHO, a]
-        dpb = (cell[C_FLAM, b] * wk[W_MU, b] * md + cell[C_FTUR, b] * md * abs(md)) / wk[W_RHO, b]
+        dpa = half_cell_friction(cell, wk, a, md)
+        dpb = half_cell_friction(cell, wk, b, md)
         inertance = cell[C_HALF_I, a] + cell[C_HALF_I, b]
         dy[of + j] = (wk[W_P, a] - wk[W_P, b] - dpa - dpb) / inertance
         diss += (dpa / wk[W_RHO, a] + dpb / wk[W_RHO, b]) * md
@@ -310,11 +331,11 @@ def wall_heat(y, scal, cell, ip, wk):
 def energy(scal, cell, ip, wk, dy):
     """Mass and open-system energy equations of the cells, matrix nodes, heat integrals."""
     n, om, ou, ot, oc = ip[I_N], ip[I_OM], ip[I_OU], ip[I_OT], ip[I_OACC]
-    isothermal = scal[S_THERMAL] == THERMAL_ISOTHERMAL
     cv = scal[S_CV]
     for i in range(n):
         dm = wk[W_DM, i]
         work = wk[W_P, i] * wk[W_DV, i]
+        isothermal = cell[C_ISO, i] != 0.0
         if isothermal:
             du = cv * wk[W_T, i] * dm
             wk[W_Q, i] = du - wk[W_E, i] + work
@@ -327,6 +348,62 @@ def energy(scal, cell, ip, wk, dy):
         dy[oc + int(cell[C_ACC, i])] += wk[W_Q, i]
     dy[oc + A_WE] = wk[W_P, 0] * wk[W_DV, 0]
     dy[oc + A_WC] = wk[W_P, n - 1] * wk[W_DV, n - 1]
+
+
+@njit(**JIT)
+def port_window(y, width):
+    """Open fraction of a centering port at body position ``y``: ``exp(-(y/width)^2)``
+    (``width`` > 0), or 1 (a plain leak, ``width`` = 0)."""
+    if width <= 0.0:
+        return 1.0
+    z = y / width
+    return math.exp(-z * z)
+
+
+@njit(**JIT)
+def springs(y, scal, ip, wk, dy, yp, yd):
+    """Gas-spring and bounce pressures ``(p_gs, p_b)`` and the leaks (centering ports) to the
+    compression space; NaN pressures if a volume or mass is not positive.
+
+    Sealed: ``p = p_0 (V_0/V)^n``. With a leak the volume's mass ``m`` is a state and
+    ``p = p_0 (rho/rho_0)^n``, ``rho = m/V``; the leak ``m' = G w(y) (p_c - p)`` carries the
+    enthalpy of the cell it leaves (docs/nodal.md)."""
+    n, oc = ip[I_N], ip[I_OACC]
+    ar, ap_ = scal[S_AR], scal[S_AP]
+    v_gs = scal[S_VGS0] - ar * yd
+    v_b = scal[S_VB0] - ap_ * yp
+    if not (v_gs > 0.0 and v_b > 0.0):
+        return np.nan, np.nan
+    if ip[I_NSPR] == 0:
+        return (scal[S_PGS0] * (scal[S_VGS0] / v_gs) ** scal[S_NGS],
+                scal[S_PB0] * (scal[S_VB0] / v_b) ** scal[S_NB])
+    osp = ip[I_OSPR]
+    r, cv, b = scal[S_R], scal[S_CV], scal[S_B]
+    p_c, h_c = wk[W_P, n - 1], wk[W_H, n - 1]
+    p_gs = p_b = 0.0
+    for k in range(2):
+        if k == 0:
+            vol, p0, rho0, nx = v_gs, scal[S_PGS0], scal[S_RHO_GS0], scal[S_NGS]
+            g = scal[S_G_GS] * port_window(yd, scal[S_PORT_GS])
+        else:
+            vol, p0, rho0, nx = v_b, scal[S_PB0], scal[S_RHO_B0], scal[S_NB]
+            g = scal[S_G_B] * port_window(yp, scal[S_PORT_B])
+        m = y[osp + k]
+        if not m > 0.0:
+            return np.nan, np.nan
+        rho = m / vol
+        p = p0 * (rho / rho0) ** nx
+        if k == 0:
+            p_gs = p
+        else:
+            p_b = p
+        md = g * (p_c - p)  # into the volume
+        h = h_c if md >= 0.0 else cv * p / (rho * r * (1.0 + b * rho)) + p / rho
+        dy[osp + k] = md
+        wk[W_DM, n - 1] -= md
+        wk[W_E, n - 1] -= md * h
+        dy[oc + A_HLEAK] -= md * h
+    return p_gs, p_b
 
 
 @njit(**JIT)
@@ -356,17 +433,13 @@ def load_force(y, scal, ip, yp, vp, dy):
 
 
 @njit(**JIT)
-def mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add):
-    """Piston, displacer and casing (seed 000 Eqs. 1-4 with a casing mount); False if unphysical."""
+def mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add, p_gs, p_b):
+    """Piston, displacer and casing (seed 000 Eqs. 1-4 with a casing mount); the gas-spring and
+    bounce pressures come from :func:`springs`."""
     n, ome, oc = ip[I_N], ip[I_OMECH], ip[I_OACC]
     mode = scal[S_MODE]
     ap_, ad_, ar = scal[S_AP], scal[S_AD], scal[S_AR]
-    v_gs = scal[S_VGS0] - ar * yd
-    v_b = scal[S_VB0] - ap_ * yp
-    if not (v_gs > 0.0 and v_b > 0.0):
-        return False
-    p_gs = scal[S_PGS0] * (scal[S_VGS0] / v_gs) ** scal[S_NGS]
-    p_b = scal[S_PB0] * (scal[S_VB0] / v_b) ** scal[S_NB]
+    dy[oc + A_SPRING] = -p_gs * ar * vd - p_b * ap_ * vp
     p_e, p_c = wk[W_P, 0], wk[W_P, n - 1]
     f_load, useful = load_force(y, scal, ip, yp, vp, dy)
     f_p = (p_c - p_b) * ap_ - scal[S_KP] * yp - scal[S_CPD] * vp + f_load
@@ -388,7 +461,6 @@ def mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add):
     dy[oc + A_LOAD] = -f_load * vp
     dy[oc + A_USEFUL] = useful
     dy[oc + A_MECH] = scal[S_CPD] * vp * vp + scal[S_CDD] * vd * vd + scal[S_CMD] * vc * vc
-    return True
 
 
 @njit(**JIT)
@@ -418,11 +490,14 @@ def rhs(t, y, scal, cell, ip, dy, wk):
         fill_nan(dy)
         return
     dy[oc + A_DISS] = flows(y, scal, cell, ip, wk, dy)
+    p_gs, p_b = springs(y, scal, ip, wk, dy, yp, yd)
+    if not (p_gs > 0.0 and p_b > 0.0):
+        fill_nan(dy)
+        return
     film_conductances(y, scal, cell, ip, wk)
     wall_heat(y, scal, cell, ip, wk)
     energy(scal, cell, ip, wk, dy)
-    if not mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add):
-        fill_nan(dy)
+    mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add, p_gs, p_b)
 
 
 # --- DOPRI5 ----------------------------------------------------------------------------

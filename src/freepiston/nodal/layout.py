@@ -31,6 +31,7 @@ HT_MATRIX = 2
 
 THERMAL_NORMAL = 0
 THERMAL_ISOTHERMAL = 1  # every cell held at its nominal temperature
+THERMAL_IDEAL = 2  # exchanger cells held at their nominal temperature, working spaces adiabatic
 
 LOAD_DASHPOT = 0
 LOAD_ALTERNATOR = 1
@@ -45,34 +46,41 @@ LOAD_ALTERNATOR = 1
     S_MODE, S_OMEGA, S_XP, S_XD, S_PHI, S_PDRIVE, S_THERMAL,
     S_FLUID_TIN_H, S_FLUID_C_H, S_FLUID_TIN_K, S_FLUID_C_K,
     S_LIM_P, S_LIM_D, S_RE_LAM,
+    S_RHO_GS0, S_RHO_B0, S_G_GS, S_G_B, S_PORT_GS, S_PORT_B,
     NSCAL,
-) = range(54)
+) = range(60)
 
 # --- per-cell rows ---------------------------------------------------------------
 (
     C_V0, C_DVP, C_DVD, C_AW, C_AFLOW, C_DH, C_FLAM, C_FTUR, C_HALF_I, C_HT, C_NUA, C_NUB,
-    C_TWALL, C_WALL, C_MATIDX, C_CM, C_TNOM, C_HTMULT, C_ACC, C_RECON,
+    C_TWALL, C_WALL, C_MATIDX, C_CM, C_TNOM, C_HTMULT, C_ACC, C_RECON, C_ISO, C_FMU, C_FRHO,
     NCELL_ROWS,
-) = range(21)
+) = range(24)
 
 # --- integer parameters -----------------------------------------------------------
-I_N, I_NH, I_NR, I_NK, I_OM, I_OU, I_OF, I_OT, I_OMECH, I_OALT, I_OACC, I_NPHYS, I_NY, NIP = range(
-    14
-)
+(
+    I_N, I_NH, I_NR, I_NK, I_OM, I_OU, I_OF, I_OT, I_OMECH, I_OALT, I_OACC, I_NPHYS, I_NY,
+    I_OSPR, I_NSPR,
+    NIP,
+) = range(16)
 
 # --- mechanical state order (offset I_OMECH) ------------------------------------------
 M_YP, M_VP, M_YD, M_VD, M_XC, M_VC = range(6)
 NMECH = 6
 NALT = 2  # alternator current and capacitor charge
+# gas masses of gas spring and bounce space (offset I_OSPR; present only with a leak: I_NSPR = 2)
+SP_GS, SP_B = range(2)
+NSPR = 2
 
 # --- cycle integrals (offset I_OACC) ------------------------------------------------
 (
-    A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH,
+    A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH, A_SPRING,
+    A_HLEAK,
     NACC,
-) = range(12)
+) = range(14)
 
 ACC_NAMES = (
     "work_expansion", "work_compression", "heat_expansion", "heat_heater", "heat_regenerator",
     "heat_cooler", "heat_compression", "dissipation_flow", "work_load", "work_useful",
-    "dissipation_mechanical",
+    "dissipation_mechanical", "work_springs", "enthalpy_leak",
 )

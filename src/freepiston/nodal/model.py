@@ -16,15 +16,26 @@ import numpy as np
 from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
 from ..errors import EngineInputError, FreepistonError
 from ..physics import correlations
-from ..physics.correlations import Passage, engine_passages, log_mean, lumped_pressure_drop
+from ..physics.correlations import (
+    Passage,
+    engine_passages,
+    log_mean,
+    lumped_pressure_drop,
+    passage_temperatures,
+)
 from ..physics.gas import GasProperties, gas_properties
 from ..physics.schmidt import charge_mass
 from . import layout as lay
 
 MODES = {"free": lay.MODE_FREE, "driven": lay.MODE_DRIVEN,
          "driven_pressure": lay.MODE_DRIVEN_PRESSURE, "kinematic": lay.MODE_KINEMATIC}
-THERMAL_MODELS = ("normal", "isothermal", "adiabatic")
+THERMAL_MODELS = ("normal", "isothermal", "adiabatic", "ideal")
 FACE_TEMPERATURES = ("upwind", "limited")
+PHYSICS = ("full", "matched")
+MATCHED_THERMAL = ("ideal", "isothermal")
+MATCHED_INERTANCE = 0.1  # matched physics: flow inertance scale (the linearized model has none)
+MATCHED_LEAK_PERIODS = 10.0  # matched physics: centering-port time constant, in periods
+PORT_WIDTH_FRACTION = 0.1  # default centering-port half-width, fraction of the stroke limit
 
 
 @dataclass(frozen=True)
@@ -41,7 +52,18 @@ class NodalOptions:
     upstream cell: ``upwind`` (the cell's own, first order: the seed's switching) or
     ``limited`` (linear inside the upstream exchanger cell, minmod-limited). The
     ``*_scale`` factors multiply friction, inertance and film
-    coefficients (1 = the correlations).
+    coefficients (1 = the correlations). ``thermal="ideal"``: exchanger and regenerator gas
+    held at its nominal temperature, working spaces adiabatic.
+
+    ``physics``: ``full`` (the model above) or ``matched`` (the linearized model's
+    assumptions: ``thermal`` ``ideal`` (default) or ``isothermal``, the lumped
+    ``Psi_lm``, ``Psi_tr`` law with fixed coefficients, centering ports; docs/nodal.md).
+    ``leak_time_constant`` (s) overrides both volumes' ``leak_time_constant`` (``inf``:
+    sealed; ``None``: the engine file, or in matched physics with a free body
+    ``MATCHED_LEAK_PERIODS`` periods where the file gives none). ``port_width`` (m):
+    half-width of the centering port's opening window; ``None``: ``PORT_WIDTH_FRACTION``
+    of the body's stroke limit; ``0``: a plain leak, open at every position.
+    ``inertance_scale`` ``None``: 1, or ``MATCHED_INERTANCE`` in matched physics.
     """
 
     mode: str = "free"
@@ -57,7 +79,7 @@ class NodalOptions:
     thermal: str = "normal"
     face_temperature: str = "limited"
     friction_scale: float = 1.0
-    inertance_scale: float = 1.0
+    inertance_scale: float | None = None  # None: 1, or MATCHED_INERTANCE in matched physics
     heat_transfer_scale: float = 1.0
     rtol: float | None = None
     atol: float | None = None
@@ -68,6 +90,9 @@ class NodalOptions:
     record_cycles: int = 2
     samples_per_cycle: int = 360
     virial_coefficient: float | None = None  # m^3/kg, real-gas option without CoolProp
+    physics: str = "full"
+    leak_time_constant: float | None = None
+    port_width: float | None = None
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -107,7 +132,20 @@ class NodalModel:
     def offset(self, name: str) -> int:
         return int(self.ip[{"mass": lay.I_OM, "energy": lay.I_OU, "flow": lay.I_OF,
                             "matrix": lay.I_OT, "mech": lay.I_OMECH, "alt": lay.I_OALT,
-                            "acc": lay.I_OACC}[name]])
+                            "springs": lay.I_OSPR, "acc": lay.I_OACC}[name]])
+
+    @property
+    def leaks(self) -> bool:
+        """True if gas spring and bounce space exchange gas with the working gas (mass states)."""
+        return int(self.ip[lay.I_NSPR]) > 0
+
+    def total_mass(self, y: np.ndarray) -> float:
+        """Gas mass of working gas, gas spring and bounce space (conserved with leaks)."""
+        total = float(np.sum(y[: self.n_cells]))
+        if self.leaks:
+            osp = self.offset("springs")
+            total += float(np.sum(y[osp:osp + lay.NSPR]))
+        return total
 
     def tolerances(self) -> tuple[float, np.ndarray]:
         """``(rtol, atol vector)``: ``atol`` applies to states scaled by their nominal size."""
@@ -127,6 +165,16 @@ def _check_options(engine: Engine, opt: NodalOptions) -> None:
         raise EngineInputError("mode", opt.mode, f"allowed: {', '.join(MODES)}")
     if opt.thermal not in THERMAL_MODELS:
         raise EngineInputError("thermal", opt.thermal, f"allowed: {', '.join(THERMAL_MODELS)}")
+    if opt.physics not in PHYSICS:
+        raise EngineInputError("physics", opt.physics, f"allowed: {', '.join(PHYSICS)}")
+    if opt.physics == "matched" and effective_thermal(opt) not in MATCHED_THERMAL:
+        raise EngineInputError("thermal", opt.thermal, "allowed with physics = matched: "
+                               "normal (= ideal), ideal, isothermal")
+    for name in ("leak_time_constant", "port_width"):
+        value = getattr(opt, name)
+        if value is not None and not (value >= 0.0 and (value > 0.0 or name == "port_width")):
+            raise EngineInputError(name, value, "allowed: a number > 0 (s; inf = sealed)"
+                                   if name == "leak_time_constant" else "allowed: >= 0 (m)")
     if opt.face_temperature not in FACE_TEMPERATURES:
         raise EngineInputError("face_temperature", opt.face_temperature,
                                f"allowed: {', '.join(FACE_TEMPERATURES)}")
@@ -142,14 +190,28 @@ def _check_options(engine: Engine, opt: NodalOptions) -> None:
             raise EngineInputError(name, value, "allowed: a finite number >= 0")
     if opt.frequency is not None and opt.frequency == 0.0:
         raise EngineInputError("frequency", opt.frequency, "allowed: a number > 0 (Hz)")
-    for name in ("friction_scale", "inertance_scale", "heat_transfer_scale"):
+    for name in ("friction_scale", "heat_transfer_scale"):
         if not getattr(opt, name) >= 0.0:
             raise EngineInputError(name, getattr(opt, name), "allowed: a number >= 0")
-    if not opt.inertance_scale > 0.0:
+    if not inertance_scale(opt) > 0.0:
         raise EngineInputError("inertance_scale", opt.inertance_scale, "allowed: a number > 0")
     if opt.samples_per_cycle < 16 or opt.record_cycles < 1:
         raise EngineInputError("samples_per_cycle", opt.samples_per_cycle,
                                "allowed: >= 16 samples and >= 1 recorded cycle")
+
+
+def inertance_scale(opt: NodalOptions) -> float:
+    """Factor on the flow inertances: the option, else 1 (full) or ``MATCHED_INERTANCE``."""
+    if opt.inertance_scale is not None:
+        return float(opt.inertance_scale)
+    return MATCHED_INERTANCE if opt.physics == "matched" else 1.0
+
+
+def effective_thermal(opt: NodalOptions) -> str:
+    """The cell thermal model: ``thermal``, with ``normal`` read as ``ideal`` in matched physics."""
+    if opt.physics == "matched" and opt.thermal == "normal":
+        return "ideal"
+    return opt.thermal
 
 
 def polytropic_index(volume: GasVolume, gas: GasProperties) -> float:
@@ -245,13 +307,19 @@ def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) ->
     """Per-cell parameters (rows ``C_*``) from the exchanger geometry and correlations."""
     n = nh + nr + nk + 2
     cell = np.zeros((lay.NCELL_ROWS, n))
-    heater, regen, cooler = engine_passages(engine)
+    passages = engine_passages(engine)
     lam, tur = friction_multipliers(engine, opt)
-    mults = (lam, tur, opt.inertance_scale)
-    ht = 0.0 if opt.thermal == "adiabatic" else opt.heat_transfer_scale
+    mults = (lam, tur, inertance_scale(opt))
+    thermal = effective_thermal(opt)
+    ht = 0.0 if thermal == "adiabatic" else opt.heat_transfer_scale
     hot, mid, cold = range(1, 1 + nh), range(1 + nh, 1 + nh + nr), range(1 + nh + nr, n - 1)
-    for cols, passage in ((hot, heater), (mid, regen), (cold, cooler)):
+    gas = gas_properties(engine.gas.species)
+    for cols, passage, temp in zip((hot, mid, cold), passages, passage_temperatures(engine),
+                                   strict=True):
         _fill_passage(cell, cols, passage, mults, ht)
+        if opt.physics == "matched":  # fixed coefficients: the lumped law of seed 000 Eq. (9)
+            cell[lay.C_FMU, cols] = float(gas.viscosity(temp))
+            cell[lay.C_FRHO, cols] = float(gas.density(engine.gas.mean_pressure, temp))
     _exchanger_wall(cell, hot, engine.heater)
     _exchanger_wall(cell, cold, engine.cooler)
     for k, i in enumerate(mid):
@@ -264,6 +332,10 @@ def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) ->
     cell[lay.C_DVP, n - 1], cell[lay.C_DVD, n - 1] = ap, -(ad - ar)
     cell[lay.C_TNOM] = cell_temperatures(engine, nh, nr, nk)
     cell[lay.C_RECON, 1:n - 1] = 1.0 if opt.face_temperature == "limited" else 0.0
+    if thermal == "isothermal":
+        cell[lay.C_ISO] = 1.0
+    elif thermal == "ideal":
+        cell[lay.C_ISO, 1:n - 1] = 1.0
     acc = [lay.A_QE] + [lay.A_QH] * nh + [lay.A_QR] * nr + [lay.A_QK] * nk + [lay.A_QC]
     cell[lay.C_ACC] = acc
     return cell
@@ -295,6 +367,38 @@ def _mechanics_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties) -> 
     scal[lay.S_NGS] = polytropic_index(engine.gas_spring, gas)
     scal[lay.S_NB] = polytropic_index(engine.bounce_space, gas)
     scal[lay.S_LIM_P], scal[lay.S_LIM_D] = pis.stroke_limit, dis.stroke_limit
+
+
+def leak_time_constants(engine: Engine, opt: NodalOptions,
+                        period: float) -> tuple[float | None, float | None]:
+    """Leak (centering-port) time constants of gas spring and bounce space; None = sealed."""
+    out = []
+    for vol in (engine.gas_spring, engine.bounce_space):
+        tau = opt.leak_time_constant
+        if tau is None:
+            tau = vol.leak_time_constant
+            if tau is None and opt.physics == "matched" and opt.mode in ("free",
+                                                                         "driven_pressure"):
+                tau = MATCHED_LEAK_PERIODS * period  # only a free body needs centering
+        out.append(None if tau is None or math.isinf(tau) else float(tau))
+    return out[0], out[1]
+
+
+def _spring_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, b: float,
+                    period: float) -> bool:
+    """Charge densities, leak conductances ``G = m_0/(p_m tau)`` and port widths of gas spring
+    and bounce space; True if either leaks (their masses become states)."""
+    r = scal[lay.S_R]
+    taus = leak_time_constants(engine, opt, period)
+    rows = ((engine.gas_spring, engine.displacer, lay.S_RHO_GS0, lay.S_G_GS, lay.S_PORT_GS),
+            (engine.bounce_space, engine.piston, lay.S_RHO_B0, lay.S_G_B, lay.S_PORT_B))
+    p_m = engine.gas.mean_pressure
+    for (vol, body, i_rho, i_g, i_port), tau in zip(rows, taus, strict=True):
+        scal[i_rho] = float(density_at(p_m, np.array([vol.temperature]), r, b)[0])
+        scal[i_g] = 0.0 if tau is None else scal[i_rho] * vol.mean_volume / (p_m * tau)
+        width = opt.port_width
+        scal[i_port] = PORT_WIDTH_FRACTION * body.stroke_limit if width is None else width
+    return any(t is not None for t in taus)
 
 
 def _load_scalars(scal: np.ndarray, engine: Engine) -> None:
@@ -333,8 +437,9 @@ def _gas_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties, b: float)
 
 def _drive_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, f_est: float) -> None:
     scal[lay.S_MODE] = MODES[opt.mode]
-    isothermal = opt.thermal == "isothermal"
-    scal[lay.S_THERMAL] = lay.THERMAL_ISOTHERMAL if isothermal else lay.THERMAL_NORMAL
+    scal[lay.S_THERMAL] = {"isothermal": lay.THERMAL_ISOTHERMAL,
+                           "ideal": lay.THERMAL_IDEAL}.get(effective_thermal(opt),
+                                                           lay.THERMAL_NORMAL)
     if opt.mode == "free":
         return
     freq = opt.frequency if opt.frequency is not None else f_est
@@ -351,15 +456,18 @@ def _drive_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, f_est: f
         scal[lay.S_PDRIVE] = opt.drive_pressure
 
 
-def offsets(nh: int, nr: int, nk: int) -> np.ndarray:
-    """Integer parameters: counts and offsets of the state blocks."""
+def offsets(nh: int, nr: int, nk: int, leaks: bool = False) -> np.ndarray:
+    """Integer parameters: counts and offsets of the state blocks (``leaks``: the gas-spring and
+    bounce masses are states)."""
     n = nh + nr + nk + 2
     ip = np.zeros(lay.NIP, dtype=np.int64)
     ip[lay.I_N], ip[lay.I_NH], ip[lay.I_NR], ip[lay.I_NK] = n, nh, nr, nk
     ip[lay.I_OM], ip[lay.I_OU], ip[lay.I_OF], ip[lay.I_OT] = 0, n, 2 * n, 3 * n - 1
     ip[lay.I_OMECH] = ip[lay.I_OT] + nr
     ip[lay.I_OALT] = ip[lay.I_OMECH] + lay.NMECH
-    ip[lay.I_OACC] = ip[lay.I_OALT] + lay.NALT
+    ip[lay.I_OSPR] = ip[lay.I_OALT] + lay.NALT
+    ip[lay.I_NSPR] = lay.NSPR if leaks else 0
+    ip[lay.I_OACC] = ip[lay.I_OSPR] + ip[lay.I_NSPR]
     ip[lay.I_NPHYS] = ip[lay.I_OACC]
     ip[lay.I_NY] = ip[lay.I_OACC] + lay.NACC
     return ip
@@ -432,10 +540,12 @@ def state_scales(model: NodalModel) -> np.ndarray:
     if isinstance(e.load, AlternatorLoad):
         amp = e.load.emf_constant * w * lim / (e.load.coil_resistance + e.load.resistance)
         scale[oa:oa + 2] = [amp, amp / w]
+    osp, nsp = int(ip[lay.I_OSPR]), int(ip[lay.I_NSPR])
+    scale[osp:osp + nsp] = y0[osp:osp + nsp]
     return scale
 
 
-def names(nh: int, nr: int, nk: int) -> tuple[list[str], list[str]]:
+def names(nh: int, nr: int, nk: int, leaks: bool = False) -> tuple[list[str], list[str]]:
     cells = (["expansion"] + [f"heater_{i}" for i in range(nh)]
              + [f"regenerator_{i}" for i in range(nr)] + [f"cooler_{i}" for i in range(nk)]
              + ["compression"])
@@ -443,6 +553,7 @@ def names(nh: int, nr: int, nk: int) -> tuple[list[str], list[str]]:
               + [f"mdot_{cells[j]}_{cells[j + 1]}" for j in range(len(cells) - 1)]
               + [f"Tm_regenerator_{i}" for i in range(nr)]
               + ["y_p", "v_p", "y_d", "v_d", "x_c", "v_c", "current", "charge"]
+              + (["m_gas_spring", "m_bounce"] if leaks else [])
               + list(lay.ACC_NAMES))
     return states, cells
 
@@ -462,7 +573,9 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
     _mechanics_scalars(scal, engine, gas)
     _load_scalars(scal, engine)
     _drive_scalars(scal, engine, opt, f_est)
-    ip = offsets(nh, nr, nk)
+    freq = f_est if opt.mode == "free" else scal[lay.S_OMEGA] / (2.0 * math.pi)
+    leaks = _spring_scalars(scal, engine, opt, b, 1.0 / freq)
+    ip = offsets(nh, nr, nk, leaks)
     mass = total_charge(engine, cell, gas.gas_constant, b)
     mech = initial_mechanics(scal, opt, engine)
     m, u, mdot = initial_gas(cell, mech, mass, gas.gas_constant, b, gas.cv)
@@ -471,12 +584,21 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
     y0[:n], y0[n:2 * n], y0[2 * n:3 * n - 1] = m, u, mdot
     y0[int(ip[lay.I_OT]):int(ip[lay.I_OT]) + nr] = cell[lay.C_TNOM, 1 + nh:1 + nh + nr]
     y0[int(ip[lay.I_OMECH]):int(ip[lay.I_OMECH]) + lay.NMECH] = mech
-    states, cells = names(nh, nr, nk)
-    freq = f_est if opt.mode == "free" else scal[lay.S_OMEGA] / (2.0 * math.pi)
+    if leaks:  # charged at the mean pressure with the bodies at mid-stroke
+        osp = int(ip[lay.I_OSPR])
+        y0[osp + lay.SP_GS] = scal[lay.S_RHO_GS0] * engine.gas_spring.mean_volume
+        y0[osp + lay.SP_B] = scal[lay.S_RHO_B0] * engine.bounce_space.mean_volume
+    states, cells = names(nh, nr, nk, leaks)
     model = NodalModel(engine, opt, gas, scal, cell, ip, y0, np.ones_like(y0), states, cells,
                        mass, freq)
     model.scale = state_scales(model)
     model.settings = {"cells": {"heater": nh, "regenerator": nr, "cooler": nk},
                       "virial_coefficient_m3_per_kg": b, "charge_mass_kg": mass,
-                      "friction_multipliers": friction_multipliers(engine, opt)}
+                      "friction_multipliers": friction_multipliers(engine, opt),
+                      "physics": opt.physics, "thermal": effective_thermal(opt),
+                      "inertance_scale": inertance_scale(opt),
+                      "leak_time_constants_s": dict(zip(
+                          ("gas_spring", "bounce_space"),
+                          leak_time_constants(engine, opt, 1.0 / freq), strict=True)),
+                      "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])]}
     return model

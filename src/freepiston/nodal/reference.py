@@ -118,17 +118,19 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     ot, ome, oa, oc = (int(ip[k]) for k in (lay.I_OT, lay.I_OMECH, lay.I_OALT, lay.I_OACC))
     yp, vp, yd, vd, xc, vc, app, add = _motion(t, y, scal, ip)
     r, cv, b = scal[lay.S_R], scal[lay.S_CV], scal[lay.S_B]
-    isothermal = scal[lay.S_THERMAL] == lay.THERMAL_ISOTHERMAL
+    iso = cell[lay.C_ISO] != 0.0
     vol = cell[lay.C_V0] + cell[lay.C_DVP] * yp + cell[lay.C_DVD] * yd
     dvol = cell[lay.C_DVP] * vp + cell[lay.C_DVD] * vd
     m, u, mdot = y[om:om + n], y[ou:ou + n], y[of:of + n - 1]
-    temp = cell[lay.C_TNOM].copy() if isothermal else u / (m * cv)
+    temp = np.where(iso, cell[lay.C_TNOM], u / (m * cv))
     rho = m / vol
     p = rho * r * temp * (1.0 + b * rho)
     h = cv * temp + p / rho
     mu_all, k_all = _transport(temp, p, scal)
     mu = np.where(cell[lay.C_HT] == lay.HT_NONE, 0.0, mu_all)
-    lam, tur = cell[lay.C_FLAM] * mu / rho, cell[lay.C_FTUR] / rho
+    fixed = cell[lay.C_FRHO] > 0.0  # matched physics: fixed friction coefficients
+    mu_f, rho_f = np.where(fixed, cell[lay.C_FMU], mu), np.where(fixed, cell[lay.C_FRHO], rho)
+    lam, tur = cell[lay.C_FLAM] * mu_f / rho_f, cell[lay.C_FTUR] / rho_f
     dp_a = lam[:-1] * mdot + tur[:-1] * mdot * np.abs(mdot)  # upstream half-cells
     dp_b = lam[1:] * mdot + tur[1:] * mdot * np.abs(mdot)  # downstream half-cells
     inertance = cell[lay.C_HALF_I][:-1] + cell[lay.C_HALF_I][1:]
@@ -138,21 +140,24 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     dm = np.concatenate((-mdot, [0.0])) + np.concatenate(([0.0], mdot))
     flux = mdot * h_up
     e_in = np.concatenate((-flux, [0.0])) + np.concatenate(([0.0], flux))
+    p_gs, p_b, leak, h_leak = _springs(y, scal, ip, yp, yd, p[-1], h[-1])
+    dm[-1] -= leak.sum()
+    e_in[-1] -= np.sum(leak * h_leak)
+    osp = int(ip[lay.I_OSPR])
+    dy[osp:osp + int(ip[lay.I_NSPR])] = leak[: int(ip[lay.I_NSPR])]
+    dy[oc + lay.A_HLEAK] = -np.sum(leak * h_leak)
     ha = _film(cell, scal, mdot, mu_all, k_all)
     q = _wall_heat(cell, scal, ip, y, ha, temp)
-    if isothermal:
-        du = cv * temp * dm
-        q = du - e_in + p * dvol
-    else:
-        du = e_in - p * dvol + q
+    q = np.where(iso, cv * temp * dm - e_in + p * dvol, q)
+    du = e_in - p * dvol + q
     dy[om:om + n], dy[ou:ou + n] = dm, du
-    matrix = cell[lay.C_WALL] == lay.WALL_MATRIX
-    if not isothermal:
-        dy[ot + cell[lay.C_MATIDX][matrix].astype(int)] = -q[matrix] / cell[lay.C_CM][matrix]
+    matrix = (cell[lay.C_WALL] == lay.WALL_MATRIX) & ~iso
+    dy[ot + cell[lay.C_MATIDX][matrix].astype(int)] = -q[matrix] / cell[lay.C_CM][matrix]
     np.add.at(dy, oc + cell[lay.C_ACC].astype(int), q)
     dy[oc + lay.A_WE], dy[oc + lay.A_WC] = p[0] * dvol[0], p[-1] * dvol[-1]
     dy[oc + lay.A_DISS] = np.sum((dp_a / rho[:-1] + dp_b / rho[1:]) * mdot)
-    mech, extra = _mechanics(t, y, scal, ip, p, (yp, vp, yd, vd, xc, vc, app, add))
+    dy[oc + lay.A_SPRING] = -p_gs * scal[lay.S_AR] * vd - p_b * scal[lay.S_AP] * vp
+    mech, extra = _mechanics(t, y, scal, ip, p, (yp, vp, yd, vd, xc, vc, app, add), p_gs, p_b)
     dy[ome:ome + lay.NMECH] = mech
     f_load, useful, di, dq = _load(y, scal, ip, yp, vp)
     dy[oa], dy[oa + 1] = di, dq
@@ -164,11 +169,31 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     return dy, diag
 
 
-def _mechanics(t, y, scal, ip, p, motion) -> tuple[np.ndarray, dict]:
+def _springs(y, scal, ip, yp, yd, p_c, h_c) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """``(p_gs, p_b, leak mass flows into the volumes, enthalpies they carry)``."""
+    vol = np.array([scal[lay.S_VGS0] - scal[lay.S_AR] * yd, scal[lay.S_VB0] - scal[lay.S_AP] * yp])
+    v0 = np.array([scal[lay.S_VGS0], scal[lay.S_VB0]])
+    p0 = np.array([scal[lay.S_PGS0], scal[lay.S_PB0]])
+    nx = np.array([scal[lay.S_NGS], scal[lay.S_NB]])
+    if int(ip[lay.I_NSPR]) == 0:
+        p = p0 * (v0 / vol) ** nx
+        return p[0], p[1], np.zeros(2), np.zeros(2)
+    osp = int(ip[lay.I_OSPR])
+    rho = y[osp:osp + lay.NSPR] / vol
+    p = p0 * (rho / np.array([scal[lay.S_RHO_GS0], scal[lay.S_RHO_B0]])) ** nx
+    width = np.array([scal[lay.S_PORT_GS], scal[lay.S_PORT_B]])
+    pos = np.array([yd, yp])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        window = np.where(width > 0.0, np.exp(-(pos / np.where(width > 0.0, width, 1.0)) ** 2), 1.0)
+    leak = np.array([scal[lay.S_G_GS], scal[lay.S_G_B]]) * window * (p_c - p)
+    r, cv, b = scal[lay.S_R], scal[lay.S_CV], scal[lay.S_B]
+    h_own = cv * p / (rho * r * (1.0 + b * rho)) + p / rho
+    return p[0], p[1], leak, np.where(leak >= 0.0, h_c, h_own)
+
+
+def _mechanics(t, y, scal, ip, p, motion, p_gs, p_b) -> tuple[np.ndarray, dict]:
     yp, vp, yd, vd, xc, vc, app, add = motion
     ap_, ad_, ar = scal[lay.S_AP], scal[lay.S_AD], scal[lay.S_AR]
-    p_gs = scal[lay.S_PGS0] * (scal[lay.S_VGS0] / (scal[lay.S_VGS0] - ar * yd)) ** scal[lay.S_NGS]
-    p_b = scal[lay.S_PB0] * (scal[lay.S_VB0] / (scal[lay.S_VB0] - ap_ * yp)) ** scal[lay.S_NB]
     f_load = _load(y, scal, ip, yp, vp)[0]
     f_p = (p[-1] - p_b) * ap_ - scal[lay.S_KP] * yp - scal[lay.S_CPD] * vp + f_load
     f_d = (p[0] * ad_ - p[-1] * (ad_ - ar) - p_gs * ar - scal[lay.S_KD] * yd - scal[lay.S_CDD] * vd

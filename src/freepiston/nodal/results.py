@@ -20,7 +20,8 @@ JSON_KEYS = (
     "power_expansion_w", "power_compression_w", "power_indicated_w", "power_load_w",
     "power_useful_w", "power_dissipated_w", "power_mechanical_loss_w", "heat_heater_w",
     "heat_regenerator_w", "heat_cooler_w", "heat_in_w", "heat_out_w", "efficiency",
-    "energy_closure", "pressure_mean_pa", "pressure_amplitude_pa",
+    "energy_closure", "pressure_mean_pa", "pressure_amplitude_pa", "power_springs_w",
+    "heat_leak_w", "gas_spring_pressure_mean_pa", "bounce_pressure_mean_pa",
 )
 
 
@@ -90,6 +91,8 @@ class NodalResult:
                                      "max": final["mass_max"][k]}
                                  for k in final.get("mass_mean", {})}
         out["mass_total_kg"] = final.get("mass_total_kg")
+        out["mass_springs_kg"] = final.get("mass_springs_kg")
+        out["physics"] = self.settings.get("physics", "full")
         out["event"] = self.event or None
         out["steps"], out["rejected_steps"] = self.steps, self.rejected_steps
         out["wall_time_s"] = self.wall_time_s

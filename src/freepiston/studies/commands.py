@@ -44,11 +44,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("engine", nargs="?", default="spre", metavar="ENGINE",
                    help="engine (default: the bundled spre)")
-    p.add_argument("--from", dest="start", default="0.2 ohm", help="first load resistance")
-    p.add_argument("--to", dest="stop", default="200 ohm", help="last load resistance")
-    p.add_argument("--points", type=int, default=61, help="points per curve")
-    p.add_argument("--spacing", choices=("linear", "log"), default="log",
-                   help="spacing of the loads (default: log)")
+    p.add_argument("--from", dest="start", default="1 ohm", help="first load resistance")
+    p.add_argument("--to", dest="stop", default="4 ohm", help="last load resistance")
+    p.add_argument("--points", type=int, default=121, help="points per curve")
+    p.add_argument("--spacing", choices=("linear", "log"), default="linear",
+                   help="spacing of the loads (default: linear)")
     p.add_argument("--figure", choices=("1", "2", "both"), default="both")
     p.add_argument("--out", metavar="DIR", default="out/spre-study",
                    help="directory for the sweeps, figures and table")

@@ -41,7 +41,7 @@ class MethodUnavailableError(FreepistonError):
 
 @dataclass(frozen=True)
 class PointInput:
-    """One sweep point: the engine and how it was made (for command-line fallbacks)."""
+    """One sweep point: the engine, and the source and overrides it was built from."""
 
     engine: Engine
     source: str

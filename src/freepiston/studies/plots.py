@@ -68,8 +68,9 @@ def plot_curve(ax, rows: Sequence[Mapping[str, object]], key: str, scale: float 
     labelled = set() if labelled is None else labelled
     rows = curve_end(rows) if end_only else rows
     ok = [r for r in rows if r["status"] == "ok" and math.isfinite(_num(r, key))]
+    # drawn even when empty, so that the label stays in the legend
     ax.plot([r["value"] for r in ok], [_num(r, key) * scale for r in ok], marker=".",
-            label=label, color=color, **style)  # empty if none: the label stays in the legend
+            markersize=3, label=label, color=color, **style)
     mark_statuses(ax, rows, key, scale, limit, color, labelled)
 
 

@@ -61,6 +61,11 @@ class Curve:
     note: str = ""
     refined: list[dict[str, object]] = field(default_factory=list)
 
+    def at_collision(self) -> dict[str, object] | None:
+        """The refined result at the collision load, if one was found."""
+        return next((r for r in self.refined if r["status"] == "collision"
+                     and r["value"] == self.collision), None)
+
     def plot_rows(self) -> list[dict[str, object]]:
         """The sweep rows and the bisection's results, by value."""
         return sorted([*self.rows, *self.refined], key=lambda r: float(r["value"]))
@@ -205,8 +210,10 @@ class StudyTable:
             lines += ["Fig. 1 (each element alone, all, none):", "", head, sep]
             lines += [self._row(str(k), c) for k, c in enumerate(self.ranked(), 1)]
         if self.fig2:
-            lines += ["", "Fig. 2 (all elements):", "", head, sep]
-            lines += [self._row("-", c) for c in self.fig2]
+            lines += ["", "Fig. 2 (all elements):", "", head.replace(" note |", "")
+                      + " W_dis,tr at collision (W) |", sep]
+            lines += [self._row("-", c).rsplit("|", 2)[0] + f"| {_watts(c.at_collision())} |"
+                      for c in self.fig2]
         return "\n".join(lines)
 
     def to_json(self) -> dict:
@@ -215,7 +222,8 @@ class StudyTable:
                     "overrides": dict(c.overrides), "onset_ohm": c.onset,
                     "collision_ohm": c.collision, "collision_body": c.collision_body,
                     "beyond_critical_ohm": self.margin(c), "stable_span_ohm": self.span(c),
-                    "note": c.note}
+                    "turbulent_power_at_collision_w": (c.at_collision() or {}).get(
+                        "power_turbulent_w"), "note": c.note}
 
         return {"engine": self.engine, "range_ohm": list(self.range_ohm),
                 "calibration": dict(self.calibration), "design_load_ohm": self.design_load,
@@ -228,6 +236,11 @@ def _ohm(value: float | None) -> str:
     if value is None:
         return "-"
     return "0" if abs(value) < 1e-3 else f"{value:.4g}"
+
+
+def _watts(row: dict[str, object] | None) -> str:
+    value = None if row is None else row.get("power_turbulent_w")
+    return "-" if not isinstance(value, int | float) else f"{value:.4g}"
 
 
 def linear_critical(engine: str, overrides: tuple, curves: Sequence[Curve]) -> float | None:

@@ -25,12 +25,13 @@ from pathlib import Path
 from .methods import MethodUnavailableError, make_method
 from .sweep import SweepSpec, linear_values, run_sweep
 
-# the engine, the swept load field, its range (SI) and the label of its unit
+# the engine, the swept load field, the range (SI) scanned for its stable part, the unit label
 CASES: dict[str, tuple[str, float, float, str]] = {
-    "re1000": ("load.damping", 450.0, 750.0, "N s/m"),
-    "spre": ("load.resistance", 1.0, 4.0, "ohm"),
+    "re1000": ("load.damping", 100.0, 5000.0, "N s/m"),
+    "spre": ("load.resistance", 0.5, 10.0, "ohm"),
 }
-MATCHED_ELEMENTS = "all"
+SCAN_POINTS = 41
+MATCHED_ELEMENTS = "gas,gas_spring,bounce,pressure_drop,load,adiabatic"  # ideal exchangers
 GOALS = {"frequency_pct": 1.0, "piston_pct": 5.0, "phase_deg": 3.0}
 
 
@@ -73,6 +74,7 @@ class Comparison:
     unit: str
     pairs: list[tuple[Mapping[str, object], Mapping[str, object]]]
     skipped: str = ""
+    note: str = ""
 
     def both_ok(self) -> list[tuple[Mapping[str, object], Mapping[str, object]]]:
         return [(a, b) for a, b in self.pairs if a["status"] == "ok" and b["status"] == "ok"]
@@ -109,17 +111,33 @@ class Comparison:
         for q in QUANTITIES:
             d = "diff (%)" if q.difference == "pct" else "diff"
             head += [f"{q.label} lin", f"{q.label} nl", d]
-        lines = [title, "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        lines = [title, ""] + ([self.note, ""] if self.note else [])
+        lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for a, b in self.pairs:
             cells = [f"{float(a['value']):.4g}", f"{a['status']} / {b['status']}"]
+            both = a["status"] == b["status"] == "ok"  # differences only between steady states
             for q in QUANTITIES:
-                diff = difference(a[q.key], b[q.key], q.difference)
+                diff = difference(a[q.key], b[q.key], q.difference) if both else None
                 cells += [_num(a[q.key], q.scale), _num(b[q.key], q.scale),
                           "-" if diff is None else f"{diff:+.2f}"]
             lines.append("| " + " | ".join(cells) + " |")
-        lines += ["", f"Over the {len(self.both_ok())} points where both solvers reach a "
+        lines += ["", f"Status pairs (lin / nl): {self.status_pairs()}. Frequency gap at every "
+                  f"point, whatever the status: {self.frequency_gap()}.", "",
+                  f"Over the {len(self.both_ok())} points where both solvers reach a "
                   "steady state:", "", *self.goals(), ""]
         return lines
+
+    def status_pairs(self) -> str:
+        counts: dict[str, int] = {}
+        for a, b in self.pairs:
+            key = f"{a['status']} / {b['status']}"
+            counts[key] = counts.get(key, 0) + 1
+        return ", ".join(f"{k} x{v}" for k, v in counts.items()) or "none"
+
+    def frequency_gap(self) -> str:
+        gaps = [difference(a["frequency_hz"], b["frequency_hz"], "pct") for a, b in self.pairs]
+        gaps = [g for g in gaps if g is not None]
+        return f"{min(gaps):+.3g}% to {max(gaps):+.3g}%" if gaps else "none"
 
 
 def _num(value: object, scale: float) -> str:
@@ -128,20 +146,40 @@ def _num(value: object, scale: float) -> str:
     return f"{value * scale:.4g}"
 
 
+def stable_range(engine: str, elements: str, workers: int | None = None
+                 ) -> tuple[float, float] | None:
+    """The span of loads where the linearized model finds a steady state, scanned over
+    the case's range (log-spaced); None if there is none."""
+    param, lo, hi, _ = CASES[engine]
+    spec = SweepSpec(engine, param, linear_values(lo, hi, SCAN_POINTS, "log"),
+                     ("linearized",), elements)
+    ok = [float(r["value"]) for r in run_sweep(spec, None, workers=workers, progress=False).rows
+          if r["status"] == "ok"]
+    return (min(ok), max(ok)) if ok else None
+
+
 def compare(engine: str, physics: str, points: int, out: Path, workers: int | None
             ) -> Comparison:
-    """Sweep the load of ``engine`` with both solvers under ``physics``."""
+    """Sweep the load of ``engine`` with both solvers under ``physics``, over the
+    linearized model's stable range (the whole scanned range if it has none)."""
     param, lo, hi, unit = CASES[engine]
     elements = MATCHED_ELEMENTS if physics == "matched" else "all"
-    spec = SweepSpec(engine, param, linear_values(lo, hi, points),
-                     ("linearized", "nonlinear"), elements, physics)
     try:
         make_method("nonlinear", elements, physics).check()
     except MethodUnavailableError as exc:
         return Comparison(engine, physics, param, unit, [], skipped=str(exc))
+    span = stable_range(engine, elements, workers)
+    note = "" if span else (f"The linearized model (elements `{elements}`) finds no steady "
+                            f"state for {param} from {lo:g} to {hi:g} {unit}; the sweep "
+                            "covers that whole range.")
+    a, b = span if span else (lo, hi)
+    spacing = "linear" if span else "log"
+    spec = SweepSpec(engine, param, linear_values(a, b, points, spacing),
+                     ("linearized", "nonlinear"), elements, physics)
     result = run_sweep(spec, out / f"{engine}-{physics}", workers=workers, overwrite=True)
     lin, nl = result.by_method("linearized"), result.by_method("nonlinear")
-    return Comparison(engine, physics, param, unit, list(zip(lin, nl, strict=True)))
+    return Comparison(engine, physics, param, unit, list(zip(lin, nl, strict=True)),
+                      note=note)
 
 
 INTRO = """# Cross-validation: linearized against nonlinear
@@ -149,12 +187,14 @@ INTRO = """# Cross-validation: linearized against nonlinear
 Generated by `freepiston validate` ({date}); do not edit by hand. The sweep files
 are in `{out}` (one CSV per engine and physics, resumable).
 
-Each table sweeps the load over the range in `freepiston.studies.validation.CASES`
-with the equivalent linearization (*lin*) and the nodal time-domain solver
-integrated to its periodic steady state (*nl*). Differences are *lin - nl*,
+Each table sweeps the load with the equivalent linearization (*lin*) and the
+nodal time-domain solver integrated to its periodic steady state (*nl*), over
+the range where the linearized model finds a steady state (found by a scan of
+the range in `freepiston.studies.validation.CASES`). Differences are *lin - nl*,
 relative to the nodal value for frequency, amplitudes, stroke ratio and power,
-and in degrees for the phase (displacer leading the piston). Amplitudes are half
-strokes relative to the casing.
+and in degrees for the phase (displacer leading the piston), shown only where
+both solvers reach a steady state (`ok`); elsewhere each solver's last values are
+listed with its status. Amplitudes are half strokes relative to the casing.
 
 * **Matched physics** runs the nodal model under the linearized model's
   assumptions (`freepiston simulate --physics matched`: same working-gas
@@ -172,6 +212,11 @@ nonlinear term by its describing-function coefficient; the nodal model carries
 the harmonics, the gas inertia of each passage and the regenerator's thermal lag.
 Near the critical load the amplitude is small and the two should agree closely;
 near a collision the strokes are large, the harmonics grow and so does the gap.
+At vanishing stroke the equivalent linearization is exact, so a frequency gap
+that persists at small amplitude (or where the nodal model stalls) is not the
+method's: it is a difference in the two models' *linear* physics (working-gas,
+gas-spring or bounce-space stiffness, the load law, or leakage through the
+centering ports), to be found by comparing the two at prescribed small motion.
 Under full physics the nodal model also resolves the heat transfer and pressure
 drop of each cell, which the linearized model lumps (seed 000 Eqs. 9, 43-44), so
 larger differences there measure modelling, not the method.
