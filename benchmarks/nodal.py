@@ -11,7 +11,8 @@ Prints both wall times, their ratio, simulated cycles per wall second, and the l
 difference between the two final states (each state relative to its nominal size). The
 one-time compilation cost is measured separately, in a subprocess with an empty cache.
 
-    python benchmarks/nodal.py [--cycles 100] [--baseline-cycles N] [--json]
+    python benchmarks/nodal.py [--cycles 100] [--baseline-cycles N] [--physics full|matched]
+                               [--json]
 """
 
 from __future__ import annotations
@@ -45,13 +46,13 @@ def compile_seconds() -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def build(cells: tuple[int, int, int], rtol: float, atol: float):
+def build(cells: tuple[int, int, int], rtol: float, atol: float, physics: str = "full"):
     from freepiston import load_engine
     from freepiston.nodal import NodalOptions, build_model
 
     engine = load_engine("re1000")
     opts = NodalOptions(heater_cells=cells[0], regenerator_cells=cells[1],
-                        cooler_cells=cells[2], rtol=rtol, atol=atol)
+                        cooler_cells=cells[2], rtol=rtol, atol=atol, physics=physics)
     return engine, opts, build_model(engine, opts)
 
 
@@ -63,6 +64,8 @@ def run_compiled(model, cycles: int) -> tuple[float, float, np.ndarray, int]:
 
     result = simulate(model.engine, model.options.__class__(
         **{**model.options.to_dict(), "max_cycles": cycles, "stop_at_steady": False}))
+    if len(result.cycles) < cycles:
+        raise RuntimeError(f"the run ended after {len(result.cycles)} cycles ({result.status})")
     t_end = result.final.time_s
     start = time.perf_counter()
     y_end, _, _ = integrate(model, model.y0, 0.0, t_end)
@@ -95,12 +98,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cells", default="2,2,2", help="heater,regenerator,cooler cells")
     ap.add_argument("--rtol", type=float, default=1e-6)
     ap.add_argument("--atol", type=float, default=1e-9, help="relative to each state's size")
+    ap.add_argument("--physics", default="full", choices=("full", "matched"))
     ap.add_argument("--no-compile", action="store_true", help="skip the cold-compile run")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     cells = tuple(int(c) for c in args.cells.split(","))
     cold = None if args.no_compile else compile_seconds()
-    _, _, model = build(cells, args.rtol, args.atol)
+    _, _, model = build(cells, args.rtol, args.atol, args.physics)
     wall, t_end, y_fast, steps = run_compiled(model, args.cycles)
     base_cycles = args.baseline_cycles or args.cycles
     if base_cycles == args.cycles:
@@ -116,7 +120,8 @@ def main(argv: list[str] | None = None) -> int:
     size = np.maximum(np.abs(y_base[:n]), model.scale[:n])
     diff = float(np.max(np.abs(y_ref[:n] - y_base[:n]) / size))
     out = {
-        "engine": "re1000", "states": n, "cycles": args.cycles, "simulated_time_s": t_end,
+        "engine": "re1000", "physics": args.physics, "states": n, "cycles": args.cycles,
+        "simulated_time_s": t_end,
         "rtol": args.rtol, "atol_relative": args.atol, "cells": list(cells),
         "compiled_wall_s": wall, "compiled_steps": steps,
         "baseline_wall_s": base_scaled, "baseline_measured_wall_s": base_wall,
@@ -128,8 +133,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
-    print(f"RE-1000 nodal model, {n} states, {args.cycles} cycles ({t_end:.3f} s simulated), "
-          f"rtol {args.rtol:g}")
+    print(f"RE-1000 nodal model ({args.physics} physics), {n} states, {args.cycles} cycles "
+          f"({t_end:.3f} s simulated), rtol {args.rtol:g}")
     if cold is not None:
         print(f"  one-time cost (import + compile, empty cache): {cold:8.2f} s")
     print(f"  compiled DOPRI5 loop (Numba):      {wall:8.3f} s  ({steps} steps)")

@@ -127,6 +127,8 @@ def test_bad_input(re1000):
     with pytest.raises(EngineInputError):
         find_limit_cycle("re1000")  # type: ignore[arg-type]
     with pytest.raises(EngineInputError):
+        find_limit_cycle(re1000, options={"tolerance": 1e-9})  # type: ignore[arg-type]
+    with pytest.raises(EngineInputError):
         continue_limit_cycles(re1000, "load.damping", [])
     with pytest.raises(EngineInputError):
         continue_limit_cycles(re1000, "load.no_such_field", [1.0], options=SMALL)
@@ -173,3 +175,30 @@ def test_continuation_reports_a_stability_change():
     collided = LimitCycle("collision", "piston beyond its stroke limit")
     _note_changes(unstable, collided)
     assert collided.events == ["collision: piston beyond its stroke limit"]
+
+
+def test_fold_and_hopf_estimates():
+    from freepiston.limit_cycle.continuation import _lost_branch, fold_estimate, hopf_estimate
+    from freepiston.limit_cycle.floquet import FloquetResult
+
+    def at(mu: float) -> LimitCycle:
+        fl = FloquetResult(np.array([mu + 0j, 0.5 + 0.1j, 0.5 - 0.1j]), 1.0 + 0j, 1.0, 1.0)
+        return LimitCycle("ok", "", floquet=fl)
+
+    branch = [(1.0, at(0.90)), (2.0, at(0.95))]
+    assert fold_estimate(branch) == pytest.approx(3.0)
+    assert fold_estimate(branch[::-1]) is None  # moving away from +1: no fold ahead
+    assert _lost_branch(branch, branch, "load.damping", 2.8).startswith("fold: ")
+    assert _lost_branch(branch, branch, "load.damping", 2.2).startswith("branch_lost: ")
+
+    shrinking = [(445.0, cycle_with_amplitude(2.5e-4)), (440.0, cycle_with_amplitude(1.5e-4))]
+    assert hopf_estimate(shrinking) == pytest.approx(440.0 - 5.0 * 2.25 / 4.0)
+    assert hopf_estimate(shrinking[::-1]) is None
+    assert _lost_branch(shrinking, shrinking, "heater.wall_temperature", 430.0).startswith(
+        "stall_onset: ")
+
+
+def cycle_with_amplitude(amplitude: float) -> LimitCycle:
+    from types import SimpleNamespace
+
+    return LimitCycle("ok", "", summary=SimpleNamespace(displacer_amplitude_m=amplitude))

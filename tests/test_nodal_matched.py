@@ -65,11 +65,13 @@ def test_matched_friction_is_the_lumped_law(re1000, given):
 def test_matched_isothermal_reproduces_schmidt(re1000):
     """Matched physics, isothermal choice, no friction, inertance / 100: Schmidt's works and
     pressure swing (as the full model's isothermal limit, docs/nodal.md section 7)."""
-    opts = NodalOptions(physics="matched", thermal="isothermal", mode="kinematic",
+    opts = NodalOptions(thermal="isothermal", mode="kinematic",
                         frequency=FREQ, piston_amplitude=XP, displacer_amplitude=XD, phase=PHI,
                         stop_at_steady=False, regenerator_cells=2, friction_scale=0.0,
                         inertance_scale=1e-2, max_cycles=2, samples_per_cycle=3600)
-    cyc = simulate(re1000, opts).final
+    result = simulate(re1000, opts, physics="matched")
+    assert result.to_dict()["physics"] == "matched"
+    cyc = result.final
     ref = schmidt_cycle(re1000, XP, XD, PHI, FREQ)
     assert cyc.power_expansion_w / FREQ == pytest.approx(ref.expansion_work, rel=1e-4)
     assert cyc.power_compression_w / FREQ == pytest.approx(ref.compression_work, rel=1e-4)

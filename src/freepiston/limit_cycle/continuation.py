@@ -11,9 +11,13 @@ Newton fails the interval is halved (up to ``MAX_HALVINGS`` times). Reports, in
   real multiplier through +1, ``period_doubling``: through -1, ``torus``: a complex
   pair), from the count of non-trivial multipliers outside the unit circle;
 * ``fold``: the branch cannot be continued to this value (no cycle near the
-  prediction, even with a halved step) although the previous cycle was regular:
-  a turning point between the two values; the point is then started cold (free
-  run), which finds whatever attractor exists there;
+  prediction, even with halved steps) and the real multiplier nearest +1, linearly
+  extrapolated from the last two cycles, reaches 1 before it: a turning point
+  (saddle-node of cycles) near the estimate; ``stall_onset`` when instead the squared
+  displacer amplitude extrapolates to zero there (the cycle shrinks to the
+  equilibrium: a Hopf point); ``branch_lost`` when the branch ends without either
+  sign. The point is then started cold (free run), which finds
+  whatever attractor exists there;
 * ``collision`` / ``stall``: the cycle reaches a stroke limit / shrinks to the
   equilibrium (statuses), ``branch_resumed`` when a regular cycle follows them.
 """
@@ -22,6 +26,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+
+import numpy as np
 
 from ..engine import engine_to_raw, load_engine
 from ..engine.model import Engine
@@ -60,31 +66,92 @@ def _predict(branch: list[tuple[float | None, LimitCycle]], value: float | None
 
 
 def _solve(raw: dict, path: str, value: object, branch: list, options: LimitCycleOptions
-           ) -> tuple[LimitCycle, bool]:
-    """Cycle at ``value`` continued from ``branch``; ``(cycle, continued)``."""
+           ) -> tuple[LimitCycle, bool, list]:
+    """Cycle at ``value`` continued from ``branch``: ``(cycle, continued, local branch)``,
+    the local branch including the intermediate cycles of halved steps."""
     engine = load_engine(raw, overrides={path: value})
     target = _number(value)
     guess = _predict(branch, target)
     if guess is None:
-        return find_limit_cycle(engine, None, options), False
+        return find_limit_cycle(engine, None, options), False, branch
     cycle = find_limit_cycle(engine, guess, options)
     p_last = branch[-1][0]
     if _on_branch(cycle) or target is None or p_last is None:
-        return cycle, _on_branch(cycle)
+        return cycle, _on_branch(cycle), branch
     # halve the step: intermediate cycles extend the branch towards the target
     local, upper = list(branch), target
     for _ in range(MAX_HALVINGS):
         mid = 0.5 * (local[-1][0] + upper)
         mid_cycle = find_limit_cycle(load_engine(raw, overrides={path: mid}),
                                      _predict(local, mid), options)
-        if not mid_cycle.ok:
+        if not _on_branch(mid_cycle):
             upper = mid
             continue
         local.append((mid, mid_cycle))
         cycle = find_limit_cycle(engine, _predict(local, target), options)
         if _on_branch(cycle):
-            return cycle, True
-    return cycle, False
+            return cycle, True, local
+    return cycle, False, local
+
+
+def _nearest_to_one(cycle: LimitCycle) -> float | None:
+    """The real non-trivial multiplier nearest +1 (the one that reaches 1 at a fold)."""
+    if cycle.floquet is None:
+        return None
+    mu = cycle.floquet.nontrivial
+    real = mu.real[np.abs(mu.imag) <= 1e-9 * np.maximum(1.0, np.abs(mu))]
+    return float(real[np.argmin(np.abs(real - 1.0))]) if real.size else None
+
+
+def fold_estimate(branch: list[tuple[float | None, LimitCycle]]) -> float | None:
+    """Parameter where the real multiplier nearest +1 reaches 1, extrapolated linearly from
+    the last two cycles of the branch (None without a trend towards 1)."""
+    if len(branch) < 2:
+        return None
+    (p0, c0), (p1, c1) = branch[-2], branch[-1]
+    m0, m1 = _nearest_to_one(c0), _nearest_to_one(c1)
+    if None in (p0, p1, m0, m1) or p0 == p1 or abs(1.0 - m1) >= abs(1.0 - m0):
+        return None
+    return p1 + (1.0 - m1) * (p1 - p0) / (m1 - m0)
+
+
+def hopf_estimate(branch: list[tuple[float | None, LimitCycle]]) -> float | None:
+    """Parameter where the cycle shrinks to the equilibrium, from the last two cycles: the
+    squared displacer amplitude extrapolated linearly to zero (a supercritical Hopf point,
+    where ``X^2`` is proportional to the parameter distance). None if it is not shrinking."""
+    if len(branch) < 2:
+        return None
+    (p0, c0), (p1, c1) = branch[-2], branch[-1]
+    if None in (p0, p1) or p0 == p1 or c0.summary is None or c1.summary is None:
+        return None
+    a0, a1 = c0.summary.displacer_amplitude_m ** 2, c1.summary.displacer_amplitude_m ** 2
+    if not a1 < a0:
+        return None
+    return p1 - a1 * (p1 - p0) / (a1 - a0)
+
+
+def _lost_branch(branch: list, local: list, path: str, value: object) -> str:
+    """Event text when the branch cannot reach ``value``: a fold if the multiplier nearest
+    +1 extrapolates to 1 before (or near) ``value``, the onset of a stall if the amplitude
+    extrapolates to zero there, else a plain loss of the branch."""
+    p_last = local[-1][0]
+    target = _number(value)
+    estimate = fold_estimate(local)
+    if estimate is not None and target is not None and p_last is not None:
+        reach = p_last + 1.5 * (target - p_last)
+        if min(p_last, reach) <= estimate <= max(p_last, reach):
+            return (f"fold: turning point of the branch near {path} = {estimate:.6g} (between "
+                    f"{p_last:.6g} and {value}; a multiplier approaches +1); restarted from a "
+                    f"free run")
+    estimate = hopf_estimate(local)
+    if estimate is not None and target is not None and p_last is not None:
+        reach = p_last + 1.5 * (target - p_last)
+        if min(p_last, reach) <= estimate <= max(p_last, reach):
+            return (f"stall_onset: the cycle shrinks to the equilibrium near {path} = "
+                    f"{estimate:.6g} (Hopf point, between {p_last:.6g} and {value}); "
+                    f"restarted from a free run")
+    return (f"branch_lost: no cycle near the prediction from {path} = {p_last} at {value}; "
+            f"restarted from a free run")
 
 
 def _on_branch(cycle: LimitCycle) -> bool:
@@ -110,13 +177,11 @@ def continue_limit_cycles(engine: Engine, path: str, values: Sequence[object],
     branch: list[tuple[float | None, LimitCycle]] = []
     previous: LimitCycle | None = None
     for index, value in enumerate(values):
-        cycle, continued = _solve(raw, path, value, branch, opt)
+        cycle, continued, local = _solve(raw, path, value, branch, opt)
         if branch and not continued and cycle.status == "not_converged":
-            last = branch[-1][1]
+            event = _lost_branch(branch, local, path, value)
             cycle = find_limit_cycle(load_engine(raw, overrides={path: value}), None, opt)
-            cycle.events.append(f"fold: the branch from {path} = {branch[-1][0]} ends before "
-                                f"{value} (largest multiplier there "
-                                f"{last.floquet_max_abs:.4f}); restarted from a free run")
+            cycle.events.append(event)
             branch = []
         cycle.parameter = _number(value)
         _note_changes(previous, cycle)

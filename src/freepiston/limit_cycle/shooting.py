@@ -373,15 +373,18 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
     """Limit cycle of the free-mode nodal model of ``engine`` by shooting.
 
     ``guess``: a previous :class:`LimitCycle` (warm start, e.g. the neighbouring
-    sweep point; its section state and period are the first iterate, its cell counts
-    must match) or None (cold start from an adaptive free run of a few tens of
-    cycles). A mapping (a sweep row) carries no state: it gives a cold start. Never
-    raises for a failed iteration: the status tells (``ok``, ``not_converged``,
-    ``collision``, ``stall``).
+    sweep point; its section state and period are the first iterate) or None (cold
+    start from an adaptive free run of a few tens of cycles). A guess without a
+    state, of a model with other cell counts, or a mapping (a sweep row) gives a
+    cold start. Never raises for a failed iteration: the status tells (``ok``,
+    ``not_converged``, ``collision``, ``stall``). Bad input raises
+    :class:`~freepiston.errors.EngineInputError`.
     """
     if not isinstance(guess, LimitCycle):
         guess = None
     opt = options or (guess.options if guess is not None else LimitCycleOptions())
+    if not isinstance(opt, LimitCycleOptions):
+        raise EngineInputError("options", type(opt).__name__, "a LimitCycleOptions or None")
     clock = time.perf_counter()
     system = build_system(engine, opt.cells, opt.thermal)
     shooting = Shooting(system, opt)
@@ -392,10 +395,11 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
         cycle.engine, cycle.options = name, opt
         return cycle
 
-    if guess is not None and guess.state is not None and math.isfinite(guess.period):
-        if guess.state.shape[0] != system.n_physical:
-            raise EngineInputError("guess", f"{guess.state.shape[0]} states",
-                                   f"a limit cycle of the same model ({system.n_physical} states)")
+    usable = (guess is not None and guess.state is not None and math.isfinite(guess.period)
+              and guess.state.shape[0] == system.n_physical)
+    if not usable:
+        guess = None  # no state, or a model with other cell counts: cold start
+    if guess is not None:
         x0, period = guess.state[system.active].copy(), float(guess.period)
         x0[system.mass] *= system.charge_mass / np.sum(x0[system.mass])
     else:

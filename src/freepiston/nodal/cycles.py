@@ -191,13 +191,15 @@ def compression_pressure(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> n
 
 def steady_metrics(model: NodalModel, s: CycleSummary) -> np.ndarray:
     """Quantities whose cycle-to-cycle change decides the periodic steady state, made
-    dimensionless: frequency, amplitudes, phase, expansion/compression/heater/cooler
-    powers and regenerator matrix temperatures."""
+    dimensionless: frequency, amplitudes, phase (with centering ports: mean positions),
+    expansion/compression/heater/cooler powers and regenerator matrix temperatures."""
     e = model.engine
     lim = max(e.piston.stroke_limit, e.displacer.stroke_limit)
     power = max(abs(s.power_expansion_w), abs(s.power_compression_w), 1e-12)
     values = [s.frequency_hz / model.frequency_estimate, s.piston_amplitude_m / lim,
               s.displacer_amplitude_m / lim, (s.phase_deg or 0.0) / 180.0]
+    if model.leaks:  # the centering ports move the mean positions slowly
+        values += [s.piston_mean_position_m / lim, s.displacer_mean_position_m / lim]
     values += [v / power for v in (s.power_expansion_w, s.power_compression_w,
                                    s.heat_heater_w, s.heat_cooler_w)]
     dt = e.hot_temperature - e.cold_temperature
@@ -210,4 +212,6 @@ def relative_change(model: NodalModel, prev: CycleSummary, cur: CycleSummary) ->
     a, b = steady_metrics(model, prev), steady_metrics(model, cur)
     size = np.maximum(np.abs(b), 1e-3)
     size[3] = 1.0  # phase: relative to 180 degrees
+    if model.leaks:
+        size[4:6] = 1.0  # mean positions: relative to the stroke limit
     return float(np.max(np.abs(b - a) / size))

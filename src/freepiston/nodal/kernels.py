@@ -43,6 +43,7 @@ from .layout import (
     C_NUA,
     C_NUB,
     C_RECON,
+    C_TFACE,
     C_TNOM,
     C_TWALL,
     C_V0,
@@ -221,6 +222,8 @@ def face_enthalpy(scal, cell, wk, a, b, n, md):
     cell, slope limited by minmod (bounded by the neighbours; first-order upwind otherwise)."""
     up, down, far = (a, b, a - 1) if md >= 0.0 else (b, a, b + 1)
     t_up = wk[W_T, up]
+    if cell[C_TFACE, a] > 0.0:  # between ideal exchanger cells: the profile's face value
+        return (scal[S_CV] + scal[S_R] * (1.0 + scal[S_B] * wk[W_RHO, up])) * cell[C_TFACE, a]
     if cell[C_RECON, up] == 0.0 or far < 0 or far >= n:
         return wk[W_H, up]
     s1 = t_up - wk[W_T, far]

@@ -54,8 +54,9 @@ LOAD_ALTERNATOR = 1
 (
     C_V0, C_DVP, C_DVD, C_AW, C_AFLOW, C_DH, C_FLAM, C_FTUR, C_HALF_I, C_HT, C_NUA, C_NUB,
     C_TWALL, C_WALL, C_MATIDX, C_CM, C_TNOM, C_HTMULT, C_ACC, C_RECON, C_ISO, C_FMU, C_FRHO,
+    C_TFACE,  # column j: fixed temperature carried by flow j (> 0), ideal exchangers
     NCELL_ROWS,
-) = range(24)
+) = range(25)
 
 # --- integer parameters -----------------------------------------------------------
 (

@@ -336,6 +336,11 @@ def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) ->
         cell[lay.C_ISO] = 1.0
     elif thermal == "ideal":
         cell[lay.C_ISO, 1:n - 1] = 1.0
+    if thermal in ("isothermal", "ideal"):  # ideal regenerator: faces at the linear profile
+        th, tk = engine.hot_temperature, engine.cold_temperature
+        cell[lay.C_TFACE, 1:n - 2] = ([th] * nh + list(np.linspace(th, tk, nr + 1)[1:-1])
+                                      + [tk] * nk)
+        cell[lay.C_RECON, 1:n - 1] = 0.0
     acc = [lay.A_QE] + [lay.A_QH] * nh + [lay.A_QR] * nr + [lay.A_QK] * nk + [lay.A_QC]
     cell[lay.C_ACC] = acc
     return cell

@@ -86,6 +86,9 @@ def _face_enthalpy(cell, scal, temp, rho, h, mdot) -> np.ndarray:
     s2 = temp[down] - temp[up]
     slope = np.where(s1 * s2 > 0.0, np.where(np.abs(s1) < np.abs(s2), s1, s2), 0.0)
     t_face = temp[up] + 0.5 * slope
+    fixed = cell[lay.C_TFACE][:-1]
+    t_face = np.where(fixed > 0.0, fixed, t_face)
+    valid = valid | (fixed > 0.0)
     h_face = (scal[lay.S_CV] + scal[lay.S_R] * (1.0 + scal[lay.S_B] * rho[up])) * t_face
     return np.where(valid, h_face, h[up])
 

@@ -18,7 +18,7 @@ import math
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -136,13 +136,16 @@ def _end_of_cycle(run: _Run, by_crossing: bool, history: list, index: int, t_cro
 
 
 def simulate(engine: Engine, options: NodalOptions | None = None,
-             progress: Progress | None = None) -> NodalResult:
+             progress: Progress | None = None, physics: str | None = None) -> NodalResult:
     """Run the nodal model until periodic steady state, an event or the cycle budget.
 
     Returns a :class:`NodalResult` (``collision`` and ``stall`` are results, not
     errors); raises :class:`~freepiston.errors.SolverError` if the state becomes
     non-finite. ``progress(summary, wall_seconds)`` is called after every cycle.
+    ``physics`` (``full``, ``matched``) overrides ``options.physics``.
     """
+    if physics is not None:
+        options = replace(options or NodalOptions(), physics=physics)
     model = build_model(engine, options)
     opt = model.options
     max_cycles = opt.max_cycles or engine.solver.max_cycles
