@@ -71,6 +71,19 @@ def test_floquet_trivial_multipliers(cycle):
     assert cycle.stable and 0.9 < fl.max_abs < 1.0  # slow regenerator mode close to 1
 
 
+def test_centering_leaks_conserve_the_total_gas_mass():
+    # with leaks the gas spring and bounce space exchange gas with the working space:
+    # the conserved mass (the left eigenvector with multiplier 1) includes them
+    engine = fp.load_engine("re1000", overrides={"bounce_space.leak_time_constant": 0.5,
+                                                 "gas_spring.leak_time_constant": 0.5})
+    result = find_limit_cycle(engine, options=SMALL)
+    assert result.status == "ok", result.message
+    assert result.floquet.mass == pytest.approx(1.0, abs=1e-6)
+    assert abs(result.floquet.phase - 1.0) < 1e-4
+    # centred: the piston swings about mid-stroke
+    assert result.max_abs_displacement[0] < 1.2 * result.summary.piston_amplitude_m
+
+
 def test_warm_start_reuses_the_cycle(re1000, cycle):
     again = find_limit_cycle(re1000, guess=cycle)
     assert again.status == "ok" and again.iterations == 0

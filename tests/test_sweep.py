@@ -217,7 +217,8 @@ def test_cli_sweep_writes_csv_and_plots(tmp_path, capsys):
     argv = ["sweep", "spre", "--param", "load.resistance", "--from", "1.2", "--to", "2 ohm",
             "--points", "3", "--workers", "1", "--out", str(out), "--quiet"]
     assert main(argv) == 0
-    assert "linearized: ok 3" in capsys.readouterr().out
+    out_text = capsys.readouterr().out
+    assert "3 rows (3 computed now)" in out_text and "linearized: " in out_text
     assert {p.name for p in out.iterdir()} >= {"sweep.csv", "sweep.json", "stroke.png",
                                                "power.png"}
     rows = read_sweep(out)

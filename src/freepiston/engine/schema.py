@@ -113,8 +113,9 @@ def _gas_volume(kind: str) -> tuple[Field, ...]:
         _positive("temperature", "K", "gas temperature (default: the cooler wall temperature)",
                   None),
         _positive("leak_time_constant", "s",
-                  "time constant of the centering port (leak) that equalizes the mean pressure "
-                  "with the working gas; omit for a sealed volume", None),
+                  "time constant, with the port open, of the centering port that equalizes the "
+                  "mean pressure with the working gas (the nodal model opens it near mid-stroke, "
+                  "see docs/nodal.md); omit for a sealed volume", None),
     )
 
 

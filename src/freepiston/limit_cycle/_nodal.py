@@ -51,7 +51,9 @@ class NodalSystem:
     ``active``: indices of the physical states that evolve (states with an
     identically zero derivative, such as the casing of a fixed engine or the
     circuit of a dashpot load, are left out of the map). ``scale``: nominal size
-    of every state. ``mass``: positions, within ``active``, of the cell masses.
+    of every state. ``mass``: positions, within ``active``, of the gas masses whose
+    sum is conserved (cells, and gas spring and bounce space when leaks make them
+    states); ``charge_mass``: that sum.
     """
 
     model: NodalModel
@@ -124,7 +126,16 @@ def _active_states(model: NodalModel) -> np.ndarray:
             idx.append(oa)
         if scal[L.S_ALT_INVC] > 0.0:
             idx.append(oa + 1)
+    idx += _spring_masses(model)
     return np.array(sorted(idx), dtype=np.int64)
+
+
+def _spring_masses(model: NodalModel) -> list[int]:
+    """State indices of the gas-spring and bounce-space masses (states only with leaks)."""
+    ip = model.ip
+    if not hasattr(L, "I_NSPR") or int(ip[L.I_NSPR]) == 0:
+        return []
+    return list(range(int(ip[L.I_OSPR]), int(ip[L.I_OSPR]) + int(ip[L.I_NSPR])))
 
 
 def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None] = (None,) * 3,
@@ -139,12 +150,13 @@ def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None
     ip = model.ip
     active = _active_states(model)
     om, n, ome = int(ip[L.I_OM]), int(ip[L.I_N]), int(ip[L.I_OMECH])
-    mass = np.array([int(np.flatnonzero(active == om + i)[0]) for i in range(n)], dtype=np.int64)
+    gas = [om + i for i in range(n)] + _spring_masses(model)  # all conserved gas mass
+    mass = np.array([int(np.flatnonzero(active == k)[0]) for k in gas], dtype=np.int64)
     return NodalSystem(
         model=model, active=active, scale=np.asarray(model.scale, dtype=float), mass=mass,
         i_yp=ome + L.M_YP, i_vp=ome + L.M_VP, i_yd=ome + L.M_YD, i_vd=ome + L.M_VD,
         i_acc=int(ip[L.I_OACC]), n_physical=int(ip[L.I_NPHYS]),
-        charge_mass=float(model.charge_mass),
+        charge_mass=float(np.sum(model.y0[gas])),
         piston_limit=float(engine.piston.stroke_limit),
         displacer_limit=float(engine.displacer.stroke_limit),
     )

@@ -166,6 +166,7 @@ class LimitCycle:
             "max_abs_displacer_m": self.max_abs_displacement[1],
             "events": list(self.events),
             "wall_time_s": self.wall_time_s,
+            "settings": self.options.to_dict(),
         }
         if self.parameter is not None:
             data["parameter"] = self.parameter

@@ -49,7 +49,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--points", type=int, default=121, help="points per curve")
     p.add_argument("--spacing", choices=("linear", "log"), default="linear",
                    help="spacing of the loads (default: linear)")
-    p.add_argument("--figure", choices=("1", "2", "both"), default="both")
+    p.add_argument("--figure", choices=("1", "2", "both"), default="both",
+                   help="which figure to compute (default: both)")
     p.add_argument("--out", metavar="DIR", default="out/spre-study",
                    help="directory for the sweeps, figures and table")
     p.add_argument("--figures", metavar="DIR", help="directory for the PNG figures (default: OUT)")
