@@ -1,22 +1,22 @@
 """Nonlinear load sweep of re1000: shooting with continuation against brute force.
 
-    python benchmarks/sweep.py [--points 50] [--workers 1] [--json]
+    python benchmarks/sweep.py [--points 50] [--sample K] [--json]
 
-Brute force integrates the nodal model to its periodic steady state at every
-point (method ``nonlinear``, each run started at the previous point's amplitude);
-shooting solves the limit cycle directly, continued from the previous point
-(method ``shooting``). Both run the same sweep, on the same continuation chains.
-Reported: both wall times, the speedup (target >= 10) and the largest difference
-in piston and displacer amplitude over points where both are steady.
-Without a shooting solver in the tree the brute-force side runs alone and the
-speedup is ``null``.
+Shooting (method ``shooting``: ``freepiston.limit_cycle.find_limit_cycle``) runs
+the sweep as one continuation chain, each point starting Newton from the previous
+point's limit cycle. Brute force (method ``integration``:
+``steady_by_integration``, the same model and summary) integrates to the periodic
+steady state at each point. Reported: both wall times, the speedup (target >= 10)
+and the largest difference in piston and displacer amplitude over points where
+both are steady. ``--sample K`` integrates only K evenly spaced points of the grid
+(brute force costs about 80 s a point on re1000) and scales its time by N/K; the
+report says so (``brute_force_extrapolated``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import shutil
 import sys
 import tempfile
@@ -29,9 +29,11 @@ from freepiston.studies.sweep import SweepSpec, linear_values, run_sweep
 PARAM, LOW, HIGH = "load.damping", 450.0, 750.0
 
 
-def timed_sweep(method: str, points: int, workers: int, out: Path) -> tuple[float, list]:
-    spec = SweepSpec("re1000", PARAM, linear_values(LOW, HIGH, points), (method,),
-                     batch_size=points)  # one chain: continuation along the whole sweep
+def timed_sweep(method: str, values: tuple[float, ...], workers: int, out: Path
+                ) -> tuple[float, list]:
+    """Wall time and rows of one sweep (both sides run serially: ``workers=1``)."""
+    spec = SweepSpec("re1000", PARAM, values, (method,),
+                     batch_size=len(values))  # one chain: continuation along the whole sweep
     shutil.rmtree(out / method, ignore_errors=True)  # time a full run, not a resume
     start = time.perf_counter()
     result = run_sweep(spec, out / method, workers=workers)
@@ -39,43 +41,12 @@ def timed_sweep(method: str, points: int, workers: int, out: Path) -> tuple[floa
 
 
 def max_stroke_difference(a: list, b: list) -> float | None:
-    """Largest |amplitude difference| (m) over points where both runs are steady."""
-    diffs = [abs(float(x[k]) - float(y[k])) for x, y in zip(a, b, strict=True)
-             if x["status"] == y["status"] == "ok"
+    """Largest |amplitude difference| (m) at the values of ``b`` where both are steady."""
+    by_value = {row["value"]: row for row in a}
+    diffs = [abs(float(x[k]) - float(y[k])) for y in b if (x := by_value.get(y["value"]))
+             and x["status"] == y["status"] == "ok"
              for k in ("piston_amplitude_m", "displacer_amplitude_m")]
     return max(diffs) if diffs else None
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--points", type=int, default=50)
-    parser.add_argument("--workers", type=int, default=1,
-                        help="processes per sweep (1: serial, the fair comparison)")
-    parser.add_argument("--out", help="directory for the sweep files (default: temporary)")
-    parser.add_argument("--json", action="store_true")
-    args = parser.parse_args(argv)
-    out = Path(args.out or tempfile.mkdtemp(prefix="sweep-bench-"))
-    report: dict[str, object] = {"engine": "re1000", "param": PARAM, "range": [LOW, HIGH],
-                                 "points": args.points, "workers": args.workers}
-    brute_time, brute = timed_sweep("nonlinear", args.points, args.workers, out)
-    report["brute_force_s"] = brute_time
-    report["brute_force_statuses"] = _counts(brute)
-    try:
-        make_method("shooting").check()
-    except MethodUnavailableError as exc:
-        report.update(shooting_s=None, speedup=None, max_stroke_difference=None,
-                      note=str(exc))
-    else:
-        shoot_time, shot = timed_sweep("shooting", args.points, args.workers, out)
-        report.update(shooting_s=shoot_time, speedup=brute_time / shoot_time,
-                      shooting_statuses=_counts(shot),
-                      max_stroke_difference=max_stroke_difference(brute, shot))
-    if args.json:
-        print(json.dumps(report, indent=2, default=_nan_none))
-    else:
-        for key, value in report.items():
-            print(f"{key}: {value}")
-    return 0
 
 
 def _counts(rows: list) -> dict[str, int]:
@@ -85,8 +56,41 @@ def _counts(rows: list) -> dict[str, int]:
     return counts
 
 
-def _nan_none(value: object) -> object:
-    return None if isinstance(value, float) and not math.isfinite(value) else str(value)
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--points", type=int, default=50)
+    parser.add_argument("--sample", type=int, default=0,
+                        help="brute force at this many grid points only (0: all)")
+    parser.add_argument("--out", help="directory for the sweep files (default: temporary)")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    out = Path(args.out or tempfile.mkdtemp(prefix="sweep-bench-"))
+    values = linear_values(LOW, HIGH, args.points)
+    step = max(1, round(args.points / args.sample)) if args.sample else 1
+    sample = values[::step]
+    report: dict[str, object] = {"engine": "re1000", "param": PARAM, "range": [LOW, HIGH],
+                                 "points": args.points, "brute_force_points": len(sample),
+                                 "brute_force_extrapolated": len(sample) < len(values)}
+    try:
+        make_method("shooting").check()
+    except MethodUnavailableError as exc:
+        report["note"] = str(exc)
+        shot, shoot_time = [], None
+    else:
+        shoot_time, shot = timed_sweep("shooting", values, 1, out)
+        report.update(shooting_s=shoot_time, shooting_statuses=_counts(shot))
+    brute_time, brute = timed_sweep("integration", sample, 1, out)
+    brute_total = brute_time * len(values) / len(sample)
+    report.update(brute_force_measured_s=brute_time, brute_force_s=brute_total,
+                  brute_force_statuses=_counts(brute),
+                  speedup=brute_total / shoot_time if shoot_time else None,
+                  max_stroke_difference=max_stroke_difference(shot, brute) if shot else None)
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        for key, value in report.items():
+            print(f"{key}: {value}")
+    return 0
 
 
 if __name__ == "__main__":

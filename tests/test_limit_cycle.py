@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import freepiston as fp
+from freepiston.engine import engine_to_raw
 from freepiston.errors import EngineInputError
 from freepiston.limit_cycle import (
     LimitCycle,
@@ -29,7 +30,12 @@ KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
 
 @pytest.fixture(scope="module")
 def re1000() -> fp.Engine:
-    return fp.load_engine("re1000")
+    """re1000 with sealed gas springs: without the centering ports, whose slow mode
+    (multiplier ~0.9994) would take the brute-force reference ~10^4 cycles."""
+    raw = engine_to_raw(fp.load_engine("re1000"))
+    for volume in ("gas_spring", "bounce_space"):
+        raw[volume].pop("leak_time_constant", None)
+    return fp.load_engine(raw)
 
 
 @pytest.fixture(scope="module")

@@ -43,13 +43,15 @@ class HopfToy:
         r = point.engine.load.resistance
         if self.previous is not None:  # warm start: the previous point of the chain
             assert warm is not None and warm["value"] == self.previous
+        if warm is not None and warm["status"] == "ok":  # its state, even after a resume
+            assert warm["state"] == ("toy state", warm["value"])
         self.previous = r
         if math.isclose(r, 2.5):
             raise SolverError("not_converged", "toy: no convergence at 2.5 ohm")
         if r < CRITICAL:
             return {"status": "stall", "piston_amplitude_m": 0.0, "displacer_amplitude_m": 0.0}
         amplitude = 0.0166 * math.sqrt((r - CRITICAL) / (COLLISION - CRITICAL))
-        return {"status": "ok", "frequency_hz": 100.0 + r / 3.0,
+        return {"status": "ok", "state": ("toy state", r), "frequency_hz": 100.0 + r / 3.0,
                 "piston_amplitude_m": amplitude, "displacer_amplitude_m": 0.9 * amplitude,
                 "stroke_ratio": 0.9, "phase_deg": 50.0 + r / 7.0,
                 "power_indicated_w": 1e6 * amplitude, "power_useful_w": 8e5 * amplitude}
@@ -121,8 +123,10 @@ def test_an_interrupted_sweep_resumes_to_the_same_bytes(tmp_path, workers):
                   on_row=stop_after(7))
     partial = read_sweep(tmp_path / "cut")
     assert 7 <= len(partial) < 24
+    assert (tmp_path / "cut" / "states").is_dir()  # warm-start states saved with the rows
     resumed = run_sweep(spec, tmp_path / "cut", workers=workers, progress=False)
     assert resumed.computed == 24 - len(partial)
+    assert not (tmp_path / "cut" / "states").exists()  # dropped once the sweep is complete
     assert (tmp_path / "cut" / "sweep.csv").read_bytes() == \
         (tmp_path / "full" / "sweep.csv").read_bytes()
 

@@ -21,23 +21,48 @@ from ..nodal.kernels import NWORK, rhs, viscosity
 from ..nodal.layout import (
     C_AFLOW,
     C_DH,
+    C_DVD,
+    C_DVP,
     C_HT,
+    C_V0,
     HT_TUBE,
     I_N,
     I_NPHYS,
+    I_NSPR,
     I_OF,
     I_OM,
+    I_OMECH,
+    I_OSPR,
     I_OU,
+    M_YD,
+    M_YP,
+    S_AP,
+    S_AR,
+    S_B,
     S_CV,
+    S_G_B,
+    S_G_GS,
+    S_NB,
+    S_NGS,
+    S_PB0,
+    S_PGS0,
     S_PR,
+    S_R,
+    S_RHO_B0,
+    S_RHO_GS0,
+    S_VB0,
+    S_VGS0,
 )
 from ..nodal.model import NodalModel, NodalOptions, build_model
 from ..nodal.results import finite_or_none
 
 # the compiled period map uses these (module-level names, so Numba's cache works)
-__all__ = ["C_AFLOW", "C_DH", "C_HT", "HT_TUBE", "I_N", "I_NPHYS", "I_OF", "I_OM", "I_OU",
-           "NWORK", "S_CV", "S_PR", "CycleSummary", "FreeRun", "NodalSystem", "build_system",
-           "finite_or_none", "rhs", "summarize_cycle", "summarize_run_cycle", "viscosity"]
+__all__ = ["C_AFLOW", "C_DH", "C_DVD", "C_DVP", "C_HT", "C_V0", "HT_TUBE", "I_N", "I_NPHYS",
+           "I_NSPR", "I_OF", "I_OM", "I_OMECH", "I_OSPR", "I_OU", "M_YD", "M_YP", "NWORK",
+           "S_AP", "S_AR", "S_B", "S_CV", "S_G_B", "S_G_GS", "S_NB", "S_NGS", "S_PB0", "S_PGS0",
+           "S_PR", "S_R", "S_RHO_B0", "S_RHO_GS0", "S_VB0", "S_VGS0", "CycleSummary", "FreeRun",
+           "NodalSystem", "build_system", "finite_or_none", "rhs", "summarize_cycle",
+           "summarize_run_cycle", "viscosity"]
 
 # status codes of the adaptive loop (kernels.advance)
 ADV_CYCLE, ADV_COLLISION, ADV_TIMEOUT = kernels.ST_CYCLE, kernels.ST_COLLISION, kernels.ST_TIMEOUT
@@ -133,7 +158,7 @@ def _active_states(model: NodalModel) -> np.ndarray:
 def _spring_masses(model: NodalModel) -> list[int]:
     """State indices of the gas-spring and bounce-space masses (states only with leaks)."""
     ip = model.ip
-    if not hasattr(L, "I_NSPR") or int(ip[L.I_NSPR]) == 0:
+    if int(ip[L.I_NSPR]) == 0:
         return []
     return list(range(int(ip[L.I_OSPR]), int(ip[L.I_OSPR]) + int(ip[L.I_NSPR])))
 
@@ -204,9 +229,13 @@ class FreeRun:
         s = self.system
         t0 = self.t
         dt = self.period / max(self.n_samples, 1)
+        # a crossing counts once v_d fell below 5 % of its amplitude (omega |y_d| at the
+        # top position): start-up ringing of the flows must not end a cycle
+        y_top = abs(self.last.state[s.i_yd]) if self.last is not None else abs(self.y[s.i_yd])
+        arm = 0.05 * 2.0 * math.pi / self.period * y_top
         status, self.t, self.h, t_cross, self.sampled = kernels.advance(
             self.y, self.t, self.h, s.scal, s.cell, s.ip, self.rtol, self.atol,
-            self.t + timeout_periods * self.period, 0.05 * self.period, True, 1e-9, t0, dt,
+            self.t + timeout_periods * self.period, 0.05 * self.period, True, arm, t0, dt,
             self._samples, self._times, 10**8, self._ycross, self._info)
         period = t_cross - self.last.t if self.last is not None else math.nan
         if math.isfinite(period) and status == ADV_CYCLE:

@@ -23,16 +23,38 @@ from numba import njit, prange
 from ._nodal import (
     C_AFLOW,
     C_DH,
+    C_DVD,
+    C_DVP,
     C_HT,
+    C_V0,
     HT_TUBE,
     I_N,
     I_NPHYS,
+    I_NSPR,
     I_OF,
     I_OM,
+    I_OMECH,
+    I_OSPR,
     I_OU,
+    M_YD,
+    M_YP,
     NWORK,
+    S_AP,
+    S_AR,
+    S_B,
     S_CV,
+    S_G_B,
+    S_G_GS,
+    S_NB,
+    S_NGS,
+    S_PB0,
+    S_PGS0,
     S_PR,
+    S_R,
+    S_RHO_B0,
+    S_RHO_GS0,
+    S_VB0,
+    S_VGS0,
     rhs,
     viscosity,
 )
@@ -71,11 +93,15 @@ def switch_value(kind, j, theta, h, y0, f0, y1, f1, scal, cell, ip):
     """Switching function of a kink of the right-hand side on the step's cubic interpolant.
 
     ``kind`` 0: the flow ``mdot_j`` (upwind enthalpy, ``|mdot|`` terms reverse at 0);
-    ``kind`` 1: ``Re - Re*`` of tube cell ``j`` (Re* where Dittus-Boelter meets 3.66).
+    ``kind`` 1: ``Re - Re*`` of tube cell ``j`` (Re* where Dittus-Boelter meets 3.66);
+    ``kind`` 2: ``p_c - p`` of centering port ``j`` (0: gas spring, 1: bounce space), whose
+    leak flow reverses there (upwind enthalpy).
     """
     of = ip[I_OF]
     if kind == 0:
         return hermite_value(theta, h, y0[of + j], f0[of + j], y1[of + j], f1[of + j])
+    if kind == 2:
+        return port_switch(j, theta, h, y0, f0, y1, f1, scal, cell, ip)
     n = ip[I_N]
     flow = 0.0
     if j > 0:
@@ -95,15 +121,38 @@ def switch_value(kind, j, theta, h, y0, f0, y1, f1, scal, cell, ip):
 
 
 @njit(**JIT)
+def port_switch(j, theta, h, y0, f0, y1, f1, scal, cell, ip):
+    """``p_c - p`` across centering port ``j`` on the step's interpolant (the leak
+    ``m' = G w(y) (p_c - p)`` reverses at zero; kernels.springs gives the laws)."""
+    n, om, ou, ome, osp = ip[I_N], ip[I_OM], ip[I_OU], ip[I_OMECH], ip[I_OSPR]
+    yp = hermite_value(theta, h, y0[ome + M_YP], f0[ome + M_YP], y1[ome + M_YP], f1[ome + M_YP])
+    yd = hermite_value(theta, h, y0[ome + M_YD], f0[ome + M_YD], y1[ome + M_YD], f1[ome + M_YD])
+    kc, ku, ks = om + n - 1, ou + n - 1, osp + j
+    m = hermite_value(theta, h, y0[kc], f0[kc], y1[kc], f1[kc])
+    u = hermite_value(theta, h, y0[ku], f0[ku], y1[ku], f1[ku])
+    ms = hermite_value(theta, h, y0[ks], f0[ks], y1[ks], f1[ks])
+    vol = cell[C_V0, n - 1] + cell[C_DVP, n - 1] * yp + cell[C_DVD, n - 1] * yd
+    rho = m / vol
+    p_c = rho * scal[S_R] * (u / (m * scal[S_CV])) * (1.0 + scal[S_B] * rho)
+    if j == 0:
+        p = scal[S_PGS0] * (ms / (scal[S_VGS0] - scal[S_AR] * yd) / scal[S_RHO_GS0]) ** scal[S_NGS]
+    else:
+        p = scal[S_PB0] * (ms / (scal[S_VB0] - scal[S_AP] * yp) / scal[S_RHO_B0]) ** scal[S_NB]
+    return p_c - p
+
+
+@njit(**JIT)
 def first_switch(y0, f0, y1, f1, h, scal, cell, ip, skip_kind, skip):
     """Earliest ``theta`` in (0, 1] where a switching function changes sign in the step
     (bisection on the interpolant), with its ``(kind, index)``; ``theta = 2`` if none.
     The switch just located (``skip_kind, skip``) is ignored."""
     best, best_kind, best_j = 2.0, -1, -1
     n = ip[I_N]
-    for kind in range(2):
-        for j in range(n - 1 if kind == 0 else n):
+    for kind in range(3):
+        for j in range(n - 1 if kind == 0 else (n if kind == 1 else ip[I_NSPR])):
             if (kind == skip_kind and j == skip) or (kind == 1 and cell[C_HT, j] != HT_TUBE):
+                continue
+            if kind == 2 and scal[S_G_GS if j == 0 else S_G_B] <= 0.0:
                 continue
             a = switch_value(kind, j, 0.0, h, y0, f0, y1, f1, scal, cell, ip)
             b = switch_value(kind, j, 1.0, h, y0, f0, y1, f1, scal, cell, ip)

@@ -52,9 +52,12 @@ class LimitCycleOptions:
     with ``rho`` the largest eigenvalue modulus of the right-hand-side Jacobian along
     the cycle (RK4 is stable to ``h rho ~ 2.8`` on the imaginary axis).
     ``tolerance``: largest scaled residual accepted. ``fd_step``: relative
-    finite-difference step. ``warmup_cycles``/``max_warmup_cycles``: adaptive free
-    run before the first Newton step of a cold start (stops early once the
-    amplitude changes by less than ``warmup_settled`` per cycle).
+    finite-difference step. ``warmup_cycles``: adaptive free run before the first
+    Newton attempt of a cold start (longer until the amplitude changes by less than
+    ``warmup_settled`` per cycle). If Newton stagnates (``stagnation_steps`` damped
+    steps in a row that cut the residual by less than 20 %: the start is outside
+    its basin), the free run goes on for ``retry_cycles`` more cycles and Newton
+    starts again, up to ``max_warmup_cycles`` in all.
     ``stall_fraction``: a cycle whose displacer amplitude is below this fraction
     of its stroke limit is reported as a stall (the equilibrium). ``thermal``: the
     nodal thermal model (``normal``; ``isothermal``: the Schmidt limit, no thermal
@@ -70,8 +73,10 @@ class LimitCycleOptions:
     max_iterations: int = 20
     fd_step: float = 1e-5
     warmup_cycles: int = 20
-    max_warmup_cycles: int = 80
+    max_warmup_cycles: int = 1000
     warmup_settled: float = 2e-3
+    retry_cycles: int = 200
+    stagnation_steps: int = 3
     stall_fraction: float = 1e-3
     floquet: bool = True
     thermal: str = "normal"
@@ -81,7 +86,8 @@ class LimitCycleOptions:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
                 raise EngineInputError(f"limit_cycle.{name}", value, "a finite number > 0")
-        for name in ("max_iterations", "warmup_cycles", "max_warmup_cycles"):
+        for name in ("max_iterations", "warmup_cycles", "max_warmup_cycles", "retry_cycles",
+                     "stagnation_steps"):
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 1):
                 raise EngineInputError(f"limit_cycle.{name}", value, "an integer >= 1")
@@ -280,7 +286,7 @@ class Shooting:
         norm = float(np.max(np.abs(r)))
         if not math.isfinite(norm):
             return "not_converged", x, period, 0, norm, None
-        fresh = False
+        fresh, slow = False, 0
         for it in range(self.opt.max_iterations + 1):
             if norm < self.opt.tolerance:
                 if self.opt.floquet or derivatives is None:
@@ -306,23 +312,28 @@ class Shooting:
                 continue
             if norm_new > 0.2 * norm:
                 derivatives = None
+            slow = slow + 1 if norm_new > 0.8 * norm else 0
             x, period, r, norm, fresh = x_new, t_new, r_new, norm_new, False
+            if slow >= self.opt.stagnation_steps:  # far from the cycle: let the caller decide
+                return "not_converged", x, period, it + 1, norm, None
         return "not_converged", x, period, self.opt.max_iterations, norm, None
 
 
 # --- starting points ---------------------------------------------------------------------
 
 
-def _warmup(system: NodalSystem, opt: LimitCycleOptions) -> tuple[str, str, np.ndarray, float]:
-    """Adaptive free run until the amplitude is established: ``(status, message, y, T)``."""
-    run = FreeRun(system)
-    amps: list[float] = []
-    first = run.cycle()
-    if first.status == ADV_TIMEOUT:
-        return "stall", "no oscillation: the displacer came to rest in the free run", first.state, \
+def _warmup(system: NodalSystem, opt: LimitCycleOptions, run: FreeRun, cycles: int,
+            amps: list[float]) -> tuple[str, str, np.ndarray, float]:
+    """Go on with the adaptive free run for at least ``cycles`` cycles (more while the
+    amplitude is still settling, at most up to ``max_warmup_cycles`` in all):
+    ``(status, message, y, T)``."""
+    if run.last is None and run.cycle().status == ADV_TIMEOUT:
+        return "stall", "no oscillation: the displacer came to rest in the free run", run.y, \
             math.nan
-    for k in range(1, opt.max_warmup_cycles + 1):
+    target = len(amps) + cycles
+    while len(amps) < opt.max_warmup_cycles:
         c = run.cycle()
+        k = len(amps) + 1
         if c.status == ADV_COLLISION:
             return "collision", f"stroke limit reached in the free run (cycle {k})", c.state, \
                 math.nan
@@ -335,14 +346,15 @@ def _warmup(system: NodalSystem, opt: LimitCycleOptions) -> tuple[str, str, np.n
         if amps[-1] < opt.stall_fraction * system.displacer_limit or _decaying(amps):
             return "stall", f"the oscillation decays to rest (cycle {k})", c.state, c.period
         settled = abs(amps[-1] - amps[-2]) < opt.warmup_settled * amps[-1] if k > 1 else False
-        if k >= opt.warmup_cycles and settled:
+        if k >= target and settled:
             break
-    return "ok", "", c.state, c.period
+    return "ok", "", run.last.state, run.last.period
 
 
 def _decaying(amps: list[float], window: int = 8) -> bool:
-    """Amplitudes falling steadily and geometrically towards zero (a start-up that fails)."""
-    if len(amps) < window + 2:
+    """Amplitudes falling steadily and geometrically towards zero (a start-up that fails):
+    below a tenth of the largest so far, so that a transient overshoot does not count."""
+    if len(amps) < window + 2 or amps[-1] > 0.1 * max(amps):
         return False
     tail = amps[-window:]
     if not all(b < a for a, b in itertools.pairwise(tail)):
@@ -403,24 +415,30 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
     if guess is not None:
         x0, period = guess.state[system.active].copy(), float(guess.period)
         x0[system.mass] *= system.charge_mass / np.sum(x0[system.mass])
-    else:
+    run, amps, attempts = (None, [], 0) if guess is not None else (FreeRun(system), [], 0)
+    while True:
+        if run is not None:
+            try:
+                status, message, y, period = _warmup(
+                    system, opt, run, opt.warmup_cycles if not amps else opt.retry_cycles, amps)
+            except SolverError as exc:
+                return done(LimitCycle("not_converged", f"free run failed: {exc}"))
+            if status != "ok":
+                return done(LimitCycle(status, message))
+            x0 = y[system.active]
+        attempts += 1
+        shooting.n_steps = shooting.choose_steps(x0, period)
+        if guess is not None and 0.8 <= guess.steps_per_period / shooting.n_steps <= 1.25:
+            shooting.n_steps = guess.steps_per_period  # the neighbour's map: smooth branch
+        seed = guess.derivatives if guess is not None else None
+        if seed is not None and seed[0].shape[0] != shooting.m:
+            seed = None
         try:
-            status, message, y, period = _warmup(system, opt)
-        except SolverError as exc:
-            return done(LimitCycle("not_converged", f"free run failed: {exc}"))
-        if status != "ok":
-            return done(LimitCycle(status, message))
-        x0 = y[system.active]
-    shooting.n_steps = shooting.choose_steps(x0, period)
-    if guess is not None and 0.8 <= guess.steps_per_period / shooting.n_steps <= 1.25:
-        shooting.n_steps = guess.steps_per_period  # same map as the neighbour: smooth branch
-    seed = guess.derivatives if guess is not None and guess.derivatives is not None else None
-    if seed is not None and seed[0].shape[0] != shooting.m:
-        seed = None
-    try:
-        status, x, period, its, res, deriv = shooting.newton(x0, period, seed)
-    except SolverError as exc:  # a perturbed map failed: report, do not abort a sweep
-        return done(LimitCycle("not_converged", f"Newton iteration failed: {exc}"))
+            status, x, period, its, res, deriv = shooting.newton(x0, period, seed)
+        except SolverError as exc:  # a perturbed map failed: report, do not abort a sweep
+            return done(LimitCycle("not_converged", f"Newton iteration failed: {exc}"))
+        if status == "ok" or run is None or len(amps) >= opt.max_warmup_cycles:
+            break
     cycle = LimitCycle("not_converged", f"Newton iteration stopped at residual {res:.3g}",
                        iterations=its, residual=res, steps_per_period=shooting.n_steps)
     if status != "ok":
@@ -440,5 +458,8 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
         w[system.mass] = shooting.s[system.mass]
         fl = floquet_multipliers(dx, f, w)
         cycle.floquet, cycle.multipliers, cycle.stable = fl, fl.all, fl.stable
-    cycle.message += f" ({its} iterations, {shooting.map_calls} period maps)"
+    cycle.message += f" ({its} iterations, {shooting.map_calls} period maps"
+    if run is not None:
+        cycle.message += f", {len(amps)} free-run cycles, {attempts} Newton start(s)"
+    cycle.message += ")"
     return done(cycle)

@@ -71,6 +71,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--report", default="docs/validation.md", help="Markdown file to write")
     p.add_argument("--out", default="out/validation", help="directory for the sweep files")
     p.add_argument("--workers", type=int, help="local processes (default: cores)")
+    p.add_argument("--resume", action="store_true",
+                   help="keep the sweep files of an interrupted run (default: recompute all)")
     p.set_defaults(func=run_validate_command)
 
 
@@ -161,6 +163,7 @@ def run_validate_command(args: argparse.Namespace) -> int:
     from .validation import run_validation
 
     path = run_validation([e.strip() for e in args.engines.split(",") if e.strip()],
-                          args.points, Path(args.report), Path(args.out), workers=args.workers)
+                          args.points, Path(args.report), Path(args.out), workers=args.workers,
+                          resume=args.resume)
     print(path, file=sys.stdout)
     return 0

@@ -7,9 +7,13 @@ the previous point's result row on the same continuation chain (``warm``, or
 are written empty). Statuses: ``ok``, ``collision``, ``stall``, ``not_converged``...
 
 ``linearized`` wraps :mod:`freepiston.linearized`, ``nonlinear`` the nodal solver
-run to its periodic steady state (brute force), and ``shooting`` the nodal
-shooting / continuation solver when it exists. When a solver's API changes, only
-its adapter here changes. A new evaluator is added with :func:`register_method`.
+run to its periodic steady state (brute force), ``shooting`` the limit-cycle
+solver (:mod:`freepiston.limit_cycle`, shooting with continuation and Floquet
+multipliers) and ``integration`` its brute-force reference on the same model.
+An evaluator may return a ``"state"`` (any picklable object): it is saved with the
+row and handed back as ``warm["state"]`` to the next point of the chain. When a
+solver's API changes, only its adapter here changes. A new evaluator is added with
+:func:`register_method`.
 """
 
 from __future__ import annotations
@@ -79,19 +83,6 @@ def result_dict(result: object) -> dict[str, object]:
     status = data.get("status", "ok")
     data["status"] = getattr(status, "value", status)
     return {k: data.get(k) for k in RESULT_KEYS}
-
-
-def _find(module: str, names: tuple[str, ...]) -> Callable | None:
-    """The first attribute of ``module`` among ``names`` that is callable, or None."""
-    try:
-        mod = importlib.import_module(module)
-    except ImportError:
-        return None
-    for name in names:
-        fn = getattr(mod, name, None)
-        if callable(fn):
-            return fn
-    return None
 
 
 def _has_module(name: str) -> bool:
@@ -203,34 +194,57 @@ class NonlinearMethod:
         return data
 
 
-class ShootingMethod(NonlinearMethod):
-    """Hook for the nodal shooting + continuation solver (limit cycles, Floquet).
+def _limit_cycle_data(cycle: object, state: bool) -> dict[str, object]:
+    data = result_dict(cycle)
+    data["message"] = getattr(cycle, "message", "")
+    if state and data["status"] == "ok":
+        data["state"] = cycle  # the next point's warm start (saved with the row)
+    return data
 
-    Expected API: ``freepiston.nodal.shooting.limit_cycle(engine, options, guess=row)``
-    returning a result with ``to_dict()``; ``guess`` is the previous point's row
-    (frequency, amplitudes, phase, temperatures) or None.
-    """
+
+class ShootingMethod:
+    """Limit cycle by shooting (``freepiston.limit_cycle.find_limit_cycle``), continued
+    along the sweep: each point starts Newton from the previous point's cycle, kept
+    as the row's state (saved on file, so a resumed sweep continues the same way).
+    Floquet multipliers are computed; ``stable`` is in the solver's own result."""
 
     name = "shooting"
 
+    def __init__(self, elements: str = "all", physics: str = "full"):
+        if physics != "full":
+            raise MethodUnavailableError(self.name, f"no physics={physics!r} in the "
+                                         "limit-cycle solver")
+
     def check(self) -> None:
-        if _find("freepiston.nodal.shooting", ("limit_cycle",)) is None:
-            raise MethodUnavailableError(self.name, "freepiston.nodal.shooting.limit_cycle "
-                                    "does not exist yet")
+        if not _has_module("freepiston.limit_cycle"):
+            raise MethodUnavailableError(self.name, "freepiston.limit_cycle is missing")
 
     def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
                  ) -> dict[str, object]:
-        limit_cycle = _find("freepiston.nodal.shooting", ("limit_cycle",))
-        guess = dict(warm) if warm and warm.get("status") == "ok" else None
-        result = limit_cycle(point.engine, _nodal_options(self.physics, None), guess=guess)
-        data = result_dict(result)
-        data["status"] = self.statuses.get(str(data["status"]), data["status"])
-        return data
+        from ..limit_cycle import find_limit_cycle
+
+        guess = warm.get("state") if warm else None
+        return _limit_cycle_data(find_limit_cycle(point.engine, guess), state=True)
+
+
+class IntegrationMethod(ShootingMethod):
+    """The limit-cycle model integrated to its periodic steady state (brute force,
+    ``freepiston.limit_cycle.steady_by_integration``): the reference of ``shooting``,
+    same model and same summary."""
+
+    name = "integration"
+
+    def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
+                 ) -> dict[str, object]:
+        from ..limit_cycle import steady_by_integration
+
+        return _limit_cycle_data(steady_by_integration(point.engine), state=False)
 
 
 MethodFactory = Callable[..., Method]
 _METHODS: dict[str, MethodFactory] = {
     "linearized": LinearizedMethod, "nonlinear": NonlinearMethod, "shooting": ShootingMethod,
+    "integration": IntegrationMethod,
 }
 
 

@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 
 from ..errors import FreepistonError
-from .sweep import Chain, Row, SweepSpec, run_chain
+from .sweep import Chain, Done, SweepSpec, run_chain
 
 _QUEUE = None  # the row queue of a worker process (set by the pool initializer)
 
@@ -28,7 +28,7 @@ def default_workers() -> int:
 
 
 def run_chains(spec: SweepSpec, unit: str, chains: Sequence[Chain],
-               handle: Callable[[Row], None], *, workers: int | None = None,
+               handle: Callable[[Done], None], *, workers: int | None = None,
                scheduler: object | None = None) -> None:
     """Run every chain; ``handle`` each row in this process as it arrives."""
     if not chains:
@@ -59,7 +59,7 @@ def _worker_chain(spec: SweepSpec, unit: str, chain: Chain) -> int:
 
 
 def _run_local(spec: SweepSpec, unit: str, chains: Sequence[Chain],
-               handle: Callable[[Row], None], workers: int) -> None:
+               handle: Callable[[Done], None], workers: int) -> None:
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     rows = ctx.Queue()
     expected = sum(c.missing for c in chains)
@@ -70,12 +70,12 @@ def _run_local(spec: SweepSpec, unit: str, chains: Sequence[Chain],
         received = 0
         while received < expected:
             try:
-                row = rows.get(timeout=0.2)
+                item = rows.get(timeout=0.2)  # (row, state)
             except queue_module.Empty:
                 _check_workers(futures, rows)
                 continue
             received += 1
-            handle(row)
+            handle(item)
         pool.shutdown(wait=True)
     except BaseException:
         _stop(pool)
@@ -120,7 +120,7 @@ def _client(scheduler: object):
 
 
 def _run_dask(spec: SweepSpec, unit: str, chains: Sequence[Chain],
-              handle: Callable[[Row], None], scheduler: object) -> None:
+              handle: Callable[[Done], None], scheduler: object) -> None:
     from distributed import as_completed
 
     client, owned = _client(scheduler)
@@ -128,8 +128,8 @@ def _run_dask(spec: SweepSpec, unit: str, chains: Sequence[Chain],
         futures = [client.submit(run_chain, spec, unit, c, pure=False) for c in chains]
         try:
             for future in as_completed(futures):
-                for row in future.result():
-                    handle(row)
+                for item in future.result():
+                    handle(item)
         except BaseException:
             client.cancel(futures)
             raise

@@ -23,6 +23,8 @@ import io
 import json
 import math
 import os
+import pickle
+import shutil
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
@@ -47,6 +49,7 @@ CSV_NAME, SPEC_NAME = "sweep.csv", "sweep.json"
 DEFAULT_CHAINS = 8  # a sweep is cut into this many continuation chains per method
 
 Row = dict[str, str]
+Done = tuple[Row, object]  # a row and the solver's warm-start state (or None)
 
 
 # --- the specification ------------------------------------------------------------------
@@ -261,15 +264,20 @@ def make_row(spec: SweepSpec, unit: str, index: int, method: str,
 
 
 def evaluate_point(spec: SweepSpec, unit: str, index: int, method: str, evaluator,
-                   warm: Mapping[str, object] | None) -> Row:
-    """Evaluate one point; a failure becomes a row with its status, never a lost point."""
-    engine = None
+                   warm: Mapping[str, object] | None) -> Done:
+    """Evaluate one point: its row and the solver's warm-start state (or None).
+
+    A failure becomes a row with its status, never a lost point.
+    """
+    engine, state = None, None
     try:
         value = spec.values[index]
         engine = engine_at(spec, value)
         point = PointInput(engine, spec.engine, spec.point_overrides(value), spec.elements,
                            spec.physics)
-        result = classify(engine, dict(evaluator.evaluate(point, warm)))
+        result = dict(evaluator.evaluate(point, warm))
+        state = result.pop("state", None)
+        result = classify(engine, result)
         if not result.get("status"):
             result["status"] = "ok"
     except SolverError as exc:
@@ -278,7 +286,7 @@ def evaluate_point(spec: SweepSpec, unit: str, index: int, method: str, evaluato
         result = {"status": "error", "message": str(exc)}
     except Exception as exc:  # a solver bug must not lose the sweep; recomputed on resume
         result = {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
-    return make_row(spec, unit, index, method, result, engine)
+    return make_row(spec, unit, index, method, result, engine), state
 
 
 # --- chains -----------------------------------------------------------------------------
@@ -287,44 +295,58 @@ class Chain:
     """Contiguous points of one method, evaluated in order with warm starts.
 
     ``done`` holds rows already on file (by index); they are not recomputed but
-    still serve as warm starts for the next point.
+    still serve as warm starts for the next point, with the solver state saved
+    with them (``states``, for the points just before a missing one).
     """
 
     method: str
     indices: tuple[int, ...]
     done: dict[int, Row] = field(default_factory=dict)
+    states: dict[int, object] = field(default_factory=dict)
 
     @property
     def missing(self) -> int:
         return sum(i not in self.done for i in self.indices)
 
 
-def make_chains(spec: SweepSpec, done: Mapping[tuple[str, int], Row]) -> list[Chain]:
+def make_chains(spec: SweepSpec, done: Mapping[tuple[str, int], Row],
+                load_state: Callable[[str, int], object] | None = None) -> list[Chain]:
+    """The chains with missing points, with their done rows and the states they need."""
     n, size = len(spec.values), spec.chain_length
     chains = []
     for method in spec.methods:
         for start in range(0, n, size):
             idx = tuple(range(start, min(n, start + size)))
-            chains.append(Chain(method, idx, {i: done[(method, i)] for i in idx
-                                              if (method, i) in done}))
+            chain = Chain(method, idx, {i: done[(method, i)] for i in idx
+                                        if (method, i) in done})
+            if load_state is not None:
+                chain.states = {i: load_state(method, i) for i in idx
+                                if i in chain.done and i + 1 in idx and i + 1 not in chain.done}
+            chains.append(chain)
     return [c for c in chains if c.missing]
 
 
 def run_chain(spec: SweepSpec, unit: str, chain: Chain,
-              emit: Callable[[Row], None] | None = None) -> list[Row]:
-    """Evaluate the missing points of a chain in order; ``emit`` each new row."""
+              emit: Callable[[Done], None] | None = None) -> list[Done]:
+    """Evaluate the missing points of a chain in order; ``emit`` each new (row, state).
+
+    The warm start of a point is the previous point's row, parsed as written on
+    file, with the solver's state under ``"state"`` when it left one.
+    """
     evaluator = make_method(chain.method, spec.elements, spec.physics)
     warm: dict[str, object] | None = None
-    rows = []
+    out = []
     for i in chain.indices:
-        row = chain.done.get(i)
+        row, state = chain.done.get(i), chain.states.get(i)
         if row is None:
-            row = evaluate_point(spec, unit, i, chain.method, evaluator, warm)
-            rows.append(row)
+            row, state = evaluate_point(spec, unit, i, chain.method, evaluator, warm)
+            out.append((row, state))
             if emit is not None:
-                emit(row)
+                emit((row, state))
         warm = parse_row(row)
-    return rows
+        if state is not None:
+            warm["state"] = state
+    return out
 
 
 # --- the results file -----------------------------------------------------------------------
@@ -390,8 +412,25 @@ class SweepStore:
             os.fsync(f.fileno())
         os.replace(tmp, path)
 
-    def append(self, row: Row) -> None:
-        """Append one row as one write, flushed to disk."""
+    def state_path(self, method: str, index: int) -> Path:
+        return self.dir / "states" / f"{method}-{index}.pickle"
+
+    def load_state(self, method: str, index: int) -> object:
+        """The warm-start state saved with a row, or None."""
+        path = self.state_path(method, index)
+        try:
+            return pickle.loads(path.read_bytes())
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError):
+            return None
+
+    def append(self, row: Row, state: object = None) -> None:
+        """Append one row as one write, flushed to disk (its state saved first)."""
+        if state is not None:
+            path = self.state_path(row["method"], int(row["index"]))
+            path.parent.mkdir(exist_ok=True)
+            tmp = path.with_name(path.name + ".tmp")
+            tmp.write_bytes(pickle.dumps(state))
+            os.replace(tmp, path)
         self.rows[(row["method"], int(row["index"]))] = row
         with open(self.csv, "a", encoding="utf-8", newline="") as f:
             f.write(_line(row))
@@ -403,8 +442,9 @@ class SweepStore:
         return [self.rows[k] for k in sorted(self.rows, key=lambda k: (k[1], order[k[0]]))]
 
     def finish(self) -> None:
-        """Rewrite the file sorted by point index, then method."""
+        """Rewrite the file sorted by point index, then method; drop the saved states."""
         self._atomic_write(self.csv, self._text(self.sorted_rows()))
+        shutil.rmtree(self.dir / "states", ignore_errors=True)
 
 
 # --- running -------------------------------------------------------------------------------
@@ -444,15 +484,16 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path | None = None, *, workers: in
     if store is not None:
         store.open(overwrite=overwrite)
     done = store.rows if store is not None else {}
-    chains = make_chains(spec, done)
+    chains = make_chains(spec, done, store.load_state if store is not None else None)
     total = len(spec.values) * len(spec.methods)
     bar = Progress(total, total - sum(c.missing for c in chains), enabled=progress)
     collected: dict[tuple[str, int], Row] = dict(done)
 
-    def handle(row: Row) -> None:
+    def handle(item: Done) -> None:
+        row, state = item
         collected[(row["method"], int(row["index"]))] = row
         if store is not None:
-            store.append(row)
+            store.append(row, state)
         bar.advance()
         if on_row is not None:
             on_row(row)

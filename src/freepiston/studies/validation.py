@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import math
+import shutil
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -158,8 +159,8 @@ def stable_range(engine: str, elements: str, workers: int | None = None
     return (min(ok), max(ok)) if ok else None
 
 
-def compare(engine: str, physics: str, points: int, out: Path, workers: int | None
-            ) -> Comparison:
+def compare(engine: str, physics: str, points: int, out: Path, workers: int | None,
+            resume: bool = False) -> Comparison:
     """Sweep the load of ``engine`` with both solvers under ``physics``, over the
     linearized model's stable range (the whole scanned range if it has none)."""
     param, lo, hi, unit = CASES[engine]
@@ -176,7 +177,10 @@ def compare(engine: str, physics: str, points: int, out: Path, workers: int | No
     spacing = "linear" if span else "log"
     spec = SweepSpec(engine, param, linear_values(a, b, points, spacing),
                      ("linearized", "nonlinear"), elements, physics)
-    result = run_sweep(spec, out / f"{engine}-{physics}", workers=workers, overwrite=True)
+    folder = out / f"{engine}-{physics}"
+    if not resume:  # the report is of the solvers as they are now
+        shutil.rmtree(folder, ignore_errors=True)
+    result = run_sweep(spec, folder, workers=workers, overwrite=True)
     lin, nl = result.by_method("linearized"), result.by_method("nonlinear")
     return Comparison(engine, physics, param, unit, list(zip(lin, nl, strict=True)),
                       note=note)
@@ -224,7 +228,7 @@ larger differences there measure modelling, not the method.
 
 
 def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
-                   workers: int | None = None) -> Path:
+                   workers: int | None = None, resume: bool = False) -> Path:
     """Run every comparison and write the Markdown report; return its path."""
     from ..errors import EngineInputError
 
@@ -239,7 +243,7 @@ def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
                            ("full", "## (b) Full physics")):
         lines += [title, ""]
         for engine in engines:
-            lines += compare(engine, physics, points, out, workers).markdown()
+            lines += compare(engine, physics, points, out, workers, resume).markdown()
     report.parent.mkdir(parents=True, exist_ok=True)
     report.write_text("\n".join(lines).rstrip() + "\n", encoding="utf-8")
     return report
