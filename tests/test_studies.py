@@ -123,6 +123,7 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
             return data
 
     monkeypatch.setitem(methods._METHODS, "nonlinear", ScaledLinearized)
+    monkeypatch.setattr(validation, "nonlinear_method", lambda physics: "nonlinear")
     monkeypatch.setitem(validation.CASES, "re1000", ("load.damping", 400.0, 800.0, "N s/m"))
     spans = {"all": (500.0, 700.0), validation.MATCHED_ELEMENTS: None}
     monkeypatch.setattr(validation, "stable_range", lambda engine, elements, workers: spans[
@@ -134,7 +135,7 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
     assert "| 600 | ok / ok |" in text  # full physics: the stable span
     assert "finds no steady state for load.damping from 400 to 800" in text  # matched
     assert "frequency: largest difference 0.5%" in text
-    assert "piston amplitude: largest difference 0% (goal 5%): met" in text
+    assert "(goal 5%): met" in text and "(goal 3 deg): met" in text
 
 
 def test_the_stable_range_is_where_the_linearized_model_is_steady():

@@ -31,9 +31,7 @@ the rounded results (a test keeps the two in agreement).
    RE-1000's proportion to the piston's (0.069), and the gas-spring volume that
    puts the displacer's natural frequency on its gas spring at 105 Hz
    (the RE-1000's is at its running frequency).
-6. Stroke limits at 90 % of the clearance lengths (as for the bundled RE-1000);
-   centering ports on gas spring and bounce space with a time constant of 0.05 s
-   (about 5 cycles).
+6. Stroke limits at 90 % of the clearance lengths (as for the bundled RE-1000).
 7. Design mode (seed 000, "Neglected Nonlinearities"): in the linear machine the
    design load is the critical one, so the linearized design mode, with all
    stabilizing elements off, solves Eqs. (28)-(31) and (41) for 12.5 kWe into
@@ -68,7 +66,6 @@ INDUCTIVE_RATIO = 0.3
 BOUNCE_VOLUME = 10e-3  # m^3
 DISPLACER_MASS_RATIO = 0.069
 TARGET_NTU = 3.0
-CENTERING_TIME_CONSTANT = 0.05  # s, about 5 cycles
 DESIGN_UNKNOWNS = ("load.emf_constant", "piston.mass", "gas_spring.mean_volume",
                    "displacer.rod_area")
 DESIGN_STROKE_RATIO = 1.0
@@ -175,10 +172,8 @@ def _similar_engine(ref, scale, a_p, d_p, r_coil, l_coil, k_emf) -> dict:
                         "matrix": regen.matrix, "wire_diameter": regen.wire_diameter,
                         "porosity": regen.porosity, "material": regen.material.name},
         "cooler": exchanger(ref.cooler, COLD),
-        "gas_spring": {"mean_volume": 1.0, "model": "adiabatic",
-                       "leak_time_constant": CENTERING_TIME_CONSTANT},
-        "bounce_space": {"mean_volume": BOUNCE_VOLUME, "model": "isothermal",
-                         "leak_time_constant": CENTERING_TIME_CONSTANT},
+        "gas_spring": {"mean_volume": 1.0, "model": "adiabatic"},
+        "bounce_space": {"mean_volume": BOUNCE_VOLUME, "model": "isothermal"},
         "pressure_drop": {"turbulent": PSI_TR},
         "load": {"type": "alternator", "emf_constant": k_emf, "coil_resistance": r_coil,
                  "coil_inductance": l_coil, "resistance": LOAD_RESISTANCE},
