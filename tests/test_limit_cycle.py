@@ -151,6 +151,8 @@ def test_bad_input(re1000):
         continue_limit_cycles(re1000, "load.damping", [])
     with pytest.raises(EngineInputError):
         continue_limit_cycles(re1000, "load.no_such_field", [1.0], options=SMALL)
+    with pytest.raises(EngineInputError, match="face_temperature"):
+        find_limit_cycle(re1000, options=LimitCycleOptions(face_temperature="central"))
 
 
 def _conserving_map(values: list[complex]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -221,3 +223,17 @@ def cycle_with_amplitude(amplitude: float) -> LimitCycle:
     from types import SimpleNamespace
 
     return LimitCycle("ok", "", summary=SimpleNamespace(displacer_amplitude_m=amplitude))
+
+
+def test_cli_limit_cycle_json(capsys):
+    import json
+
+    from freepiston.cli import main
+
+    code = main(["limit-cycle", "re1000", "--json", "--set", "solver.regenerator_cells=2"])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)["shooting"]
+    assert data["status"] == "ok" and data["stable"] is True
+    assert 25.0 < data["frequency_hz"] < 40.0
+    assert 0.0 < data["piston_amplitude_m"] < 0.0165
+    assert main(["limit-cycle", "re1000", "--set", "solver.regenerator_cells=0"]) == 2

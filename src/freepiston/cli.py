@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "freepiston.nodal.commands",
     "freepiston.linearized.commands",
     "freepiston.studies.commands",
+    "freepiston.limit_cycle.commands",
 )
 
 

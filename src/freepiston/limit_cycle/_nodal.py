@@ -164,14 +164,17 @@ def _spring_masses(model: NodalModel) -> list[int]:
 
 
 def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None] = (None,) * 3,
-                 thermal: str = "normal", rtol: float | None = None) -> NodalSystem:
-    """Free-mode nodal model of ``engine`` with ``(heater, regenerator, cooler)`` cells and
-    the nodal thermal model ``thermal`` (``normal``, ``isothermal``, ``adiabatic``)."""
+                 thermal: str = "normal", rtol: float | None = None,
+                 face_temperature: str = "limited") -> NodalSystem:
+    """Free-mode nodal model of ``engine`` with ``(heater, regenerator, cooler)`` cells, the
+    nodal thermal model ``thermal`` (``normal``, ``isothermal``, ``adiabatic``) and the
+    face-temperature scheme of the flows (``limited`` or the smooth ``upwind``)."""
     if not isinstance(engine, Engine):
         raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     nh, nr, nk = cells
     model = build_model(engine, NodalOptions(mode="free", heater_cells=nh, regenerator_cells=nr,
-                                             cooler_cells=nk, thermal=thermal, rtol=rtol))
+                                             cooler_cells=nk, thermal=thermal, rtol=rtol,
+                                             face_temperature=face_temperature))
     ip = model.ip
     active = _active_states(model)
     om, n, ome = int(ip[L.I_OM]), int(ip[L.I_N]), int(ip[L.I_OMECH])

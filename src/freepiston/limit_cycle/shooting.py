@@ -61,7 +61,8 @@ class LimitCycleOptions:
     ``stall_fraction``: a cycle whose displacer amplitude is below this fraction
     of its stroke limit is reported as a stall (the equilibrium). ``thermal``: the
     nodal thermal model (``normal``; ``isothermal``: the Schmidt limit, no thermal
-    states).
+    states). ``face_temperature``: the nodal face scheme (``limited``, or ``upwind``,
+    whose right-hand side is smooth between flow reversals, so the map is too).
     """
 
     heater_cells: int | None = None
@@ -80,6 +81,7 @@ class LimitCycleOptions:
     stall_fraction: float = 1e-3
     floquet: bool = True
     thermal: str = "normal"
+    face_temperature: str = "limited"
 
     def __post_init__(self) -> None:
         for name in ("tolerance", "fd_step", "step_stability", "stall_fraction"):
@@ -399,7 +401,7 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
     if not isinstance(opt, LimitCycleOptions):
         raise EngineInputError("options", type(opt).__name__, "a LimitCycleOptions or None")
     clock = time.perf_counter()
-    system = build_system(engine, opt.cells, opt.thermal)
+    system = build_system(engine, opt.cells, opt.thermal, face_temperature=opt.face_temperature)
     shooting = Shooting(system, opt)
     name = engine.name
 

@@ -1,0 +1,79 @@
+"""``freepiston limit-cycle ENGINE [--set path=value ...] [--compare] [--json]``
+
+Prints the limit cycle found by shooting, its Floquet multipliers and the timing;
+``--compare`` also integrates to steady state by brute force and prints both.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from .brute_force import steady_by_integration
+from .shooting import LimitCycle, find_limit_cycle
+
+KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
+        "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
+        "power_dissipated_w", "heat_in_w", "efficiency", "floquet_max_abs", "stable")
+
+
+def _report(cycle: LimitCycle, seconds: float, label: str) -> None:
+    data = cycle.to_dict()
+    print(f"{label}: {cycle.status} in {seconds:.2f} s ({cycle.message})")
+    for key in KEYS[1:]:
+        if data.get(key) is not None:
+            print(f"  {key:24s} {data[key]:.7g}" if not isinstance(data[key], bool)
+                  else f"  {key:24s} {data[key]}")
+    fl = cycle.floquet
+    if fl is not None:
+        print(f"  phase multiplier         {fl.phase.real:.9f}  (|mu - 1| = "
+              f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment {fl.phase_alignment:.6f})")
+        print(f"  mass multiplier          {fl.mass:.12f}")
+        print("  largest others           " + ", ".join(
+            f"{m.real:.5f}" + (f"{m.imag:+.5f}j" if m.imag else "") for m in fl.nontrivial[:8]))
+
+
+def register(subparsers) -> None:
+    """``freepiston limit-cycle``: the nonlinear steady state by shooting."""
+    from ..cli import add_engine_arguments
+
+    p = subparsers.add_parser(
+        "limit-cycle", help="periodic steady state of the nodal model by shooting, with Floquet "
+        "multipliers",
+        description="Newton iteration on the one-period map of the nodal model (slow thermal "
+        "states included) after a short free run; prints the cycle, its Floquet multipliers "
+        "and the time taken. Cells from the engine's [solver] table.")
+    add_engine_arguments(p)
+    p.add_argument("--compare", action="store_true",
+                   help="also integrate to steady state by brute force and compare")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..cli import engine_from_args, print_json
+
+    engine = engine_from_args(args)
+    clock = time.perf_counter()
+    cycle = find_limit_cycle(engine)
+    t_shoot = time.perf_counter() - clock
+    reference, t_ref = None, 0.0
+    if args.compare:
+        clock = time.perf_counter()
+        reference = steady_by_integration(engine)
+        t_ref = time.perf_counter() - clock
+    if args.json:
+        out = {"shooting": cycle.to_dict(), "shooting_s": t_shoot}
+        if reference is not None:
+            out.update(brute_force=reference.to_dict(), brute_force_s=t_ref)
+        print_json(out)
+        return 0
+    _report(cycle, t_shoot, "shooting")
+    if reference is not None:
+        _report(reference, t_ref, "brute force")
+        if cycle.summary is not None and reference.summary is not None:
+            for key in ("piston_amplitude_m", "displacer_amplitude_m"):
+                a, b = getattr(cycle.summary, key), getattr(reference.summary, key)
+                print(f"  relative difference in {key}: {(a - b) / b:.2e}")
+    return 0
+
