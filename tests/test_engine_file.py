@@ -109,7 +109,8 @@ def test_every_field_of_the_schema_is_set_in_the_full_example_or_an_alternative(
                     "heater": {"free_flow_area", "hydraulic_diameter", "wetted_area"},
                     "cooler": {"tube_count", "inner_diameter", "wetted_area"},
                     "regenerator": {"housing_area"}, "gas": {"charge_mass"},
-                    "gas_spring": set(), "bounce_space": {"polytropic_index", "temperature", "leak_time_constant"},
+                    "gas_spring": set(),
+                    "bounce_space": {"polytropic_index", "temperature", "leak_time_constant"},
                     "load": {"damping", "damping_exponent", "stiffness", "stiffness_exponent"}}
     for section, fields in SECTIONS.items():
         missing = {f.name for f in fields} - set(raw[section]) - alternatives.get(section, set())
@@ -179,7 +180,7 @@ def test_charge_mass_gives_the_same_engine_as_its_mean_pressure():
      ("88.9 um", "m", 88.9e-6), ("37.97 cm^3", "m^3", 37.97e-6), ("541.15 degC", "K", 814.3),
      ("3.6e7 Pa*s^2/m^6", "Pa*s^2/m^6", 3.6e7), ("2 mH", "H", 2e-3), ("12.5 kW", "W", 12500),
      ("40 V*s/m", "V*s/m", 40.0), ("40 N/A", "V*s/m", 40.0), (0.759, "dimensionless", 0.759),
-     (7100000, "Pa", 7.1e6), ("105 Hz", "Hz", 105.0)],
+     (7100000, "Pa", 7.1e6), ("105 Hz", "Hz", 105.0), ("0.5", "m", 0.5), (" 2e3 ", "Pa", 2e3)],
 )
 def test_units_convert_to_si(text, unit, si):
     assert parse_quantity(text, unit) == pytest.approx(si, rel=1e-12)

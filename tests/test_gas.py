@@ -27,7 +27,8 @@ def test_sutherland_reference_point_and_helium_conductivity():
     for gas in GASES.values():
         if gas.sutherland_t0:
             assert float(gas.viscosity(gas.sutherland_t0)) == pytest.approx(gas.sutherland_mu0)
-    assert float(gas_properties("helium").conductivity(300.0, 1e5)) == pytest.approx(0.152, rel=0.03)
+    helium_k = float(gas_properties("helium").conductivity(300.0, 1e5))
+    assert helium_k == pytest.approx(0.152, rel=0.03)
 
 
 def test_unknown_gas_is_refused():

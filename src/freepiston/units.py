@@ -56,6 +56,8 @@ def _parse_text(text: str, unit: str, field: str, example: str) -> float:
 
     ureg = registry()
     match = _NUMBER_UNIT.match(text)
+    if match and not match.group(2):  # a bare number in quotes is SI, like a plain number
+        return float(match.group(1))
     try:
         if match and match.group(2):  # "541 degC": offset units need number and unit apart
             quantity = ureg.Quantity(float(match.group(1)), match.group(2))

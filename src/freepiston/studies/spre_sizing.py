@@ -114,7 +114,8 @@ def size_spre() -> tuple[dict, list[Step]]:
                     MEAN_PRESSURE * a_p**2 / BOUNCE_VOLUME, "N/m")
     k_gas = note("5. working-gas stiffness (Schmidt, piston alone)",
                  MEAN_PRESSURE * a_p**2 / (COLD * trial.reduced_volume()), "N/m")
-    m_p = note("5. piston mass for 105 Hz (design start)", (k_bounce + k_gas + s_alt) / omega**2, "kg")
+    m_p = note("5. piston mass for 105 Hz (design start)",
+               (k_bounce + k_gas + s_alt) / omega**2, "kg")
     m_d = note("5. displacer mass", DISPLACER_MASS_RATIO * m_p, "kg")
     gamma = gas_properties("helium").gamma
     a_r = raw["displacer"]["rod_area"]
