@@ -157,7 +157,9 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     history: list[CycleSummary] = []
     changes: list[float] = []
     clock = time.perf_counter()
-    status, message, event = "not_converged", f"no steady state within {max_cycles} cycles", {}
+    status, message, event = "not_converged", (
+        f"no steady state within {max_cycles} cycles (slow thermal states still drifting: "
+        "more --cycles, or `freepiston limit-cycle` finds the steady state by shooting)"), {}
     x0 = max(abs(run.y[model.offset("mech") + lay.M_YD]), 1e-12)
     while len(history) < max_cycles:
         t_end = run.t + TIMEOUT_PERIODS * run.period if by_crossing else run.t_start + run.period
