@@ -130,6 +130,15 @@ def hopf_estimate(branch: list[tuple[float | None, LimitCycle]]) -> float | None
     return p1 - a1 * (p1 - p0) / (a1 - a0)
 
 
+def _within_reach(estimate: float | None, p_last: float | None,
+                  target: float | None) -> bool:
+    """True if ``estimate`` lies between the last point and 1.5 steps towards ``target``."""
+    if estimate is None or target is None or p_last is None:
+        return False
+    reach = p_last + 1.5 * (target - p_last)
+    return min(p_last, reach) <= estimate <= max(p_last, reach)
+
+
 def _lost_branch(branch: list, local: list, path: str, value: object) -> str:
     """Event text when the branch cannot reach ``value``: a fold if the multiplier nearest
     +1 extrapolates to 1 before (or near) ``value``, the onset of a stall if the amplitude
@@ -137,19 +146,15 @@ def _lost_branch(branch: list, local: list, path: str, value: object) -> str:
     p_last = local[-1][0]
     target = _number(value)
     estimate = fold_estimate(local)
-    if estimate is not None and target is not None and p_last is not None:
-        reach = p_last + 1.5 * (target - p_last)
-        if min(p_last, reach) <= estimate <= max(p_last, reach):
-            return (f"fold: turning point of the branch near {path} = {estimate:.6g} (between "
-                    f"{p_last:.6g} and {value}; a multiplier approaches +1); restarted from a "
-                    f"free run")
+    if _within_reach(estimate, p_last, target):
+        return (f"fold: turning point of the branch near {path} = {estimate:.6g} (between "
+                f"{p_last:.6g} and {value}; a multiplier approaches +1); restarted from a "
+                f"free run")
     estimate = hopf_estimate(local)
-    if estimate is not None and target is not None and p_last is not None:
-        reach = p_last + 1.5 * (target - p_last)
-        if min(p_last, reach) <= estimate <= max(p_last, reach):
-            return (f"stall_onset: the cycle shrinks to the equilibrium near {path} = "
-                    f"{estimate:.6g} (Hopf point, between {p_last:.6g} and {value}); "
-                    f"restarted from a free run")
+    if _within_reach(estimate, p_last, target):
+        return (f"stall_onset: the cycle shrinks to the equilibrium near {path} = "
+                f"{estimate:.6g} (Hopf point, between {p_last:.6g} and {value}); "
+                f"restarted from a free run")
     return (f"branch_lost: no cycle near the prediction from {path} = {p_last} at {value}; "
             f"restarted from a free run")
 

@@ -533,12 +533,20 @@ def heat_balance(par, out, twh: float, twk: float) -> tuple:
 
 
 @njit(cache=True, error_model="numpy")
+def gas_temperatures(u, par, heat):
+    """``T_wh, T_wk``: unknowns ``u[4], u[5]`` (scaled by the sources) with finite heat
+    transfer, else the source temperatures."""
+    if heat:
+        return u[4] * par[THS], u[5] * par[TKS]
+    return par[THS], par[TKS]
+
+
+@njit(cache=True, error_model="numpy")
 def steady_residual(u, par, x_ref, w_ref, out):
     """Unknowns ``[ln(X_p/X_ref), r, phi, w/w_ref, (T_wh/T_h, T_wk/T_k)]``."""
     heat = par[F_HEAT_TRANSFER] == 1.0
     omega = u[3] * w_ref
-    twh = u[4] * par[THS] if heat else par[THS]
-    twk = u[5] * par[TKS] if heat else par[TKS]
+    twh, twk = gas_temperatures(u, par, heat)
     evaluate(par, x_ref * math.exp(u[0]), u[1], u[2], omega, twh, twk, out)
     res = np.empty(u.size)
     rows(out, complex(0.0, omega), u[1], u[2], w_ref, res)
@@ -552,8 +560,7 @@ def scan_residual(u, par, xp, w_ref, out):
     """At fixed ``X_p``: unknowns ``[r, phi, w/w_ref, growth/w_ref, (T_wh/T_h, T_wk/T_k)]``."""
     heat = par[F_HEAT_TRANSFER] == 1.0
     omega = u[2] * w_ref
-    twh = u[4] * par[THS] if heat else par[THS]
-    twk = u[5] * par[TKS] if heat else par[TKS]
+    twh, twk = gas_temperatures(u, par, heat)
     evaluate(par, xp, u[0], u[1], omega, twh, twk, out)
     res = np.empty(u.size)
     rows(out, complex(u[3] * w_ref, omega), u[0], u[1], w_ref, res)
