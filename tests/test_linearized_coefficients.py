@@ -13,6 +13,7 @@ from scipy.integrate import quad
 from freepiston import load_engine
 from freepiston.engine.model import AlternatorLoad, Casing
 from freepiston.linearized import kernel as k
+from freepiston.linearized import parameters as P  # noqa: N812
 from freepiston.linearized.adiabatic import ideal_adiabatic_cycle
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine
@@ -83,11 +84,30 @@ def test_gas_spring_b_closed_form_and_series_convergence(n):
 def test_every_coefficient_is_one_at_vanishing_stroke(re1000):
     m = machine(re1000, "all")
     o = m.evaluate(1e-9, 1.3, 0.7, 190.0)
-    k.spring_means(m.par, o)
     for name in ("b_w", "a_w", "b_gs", "a_gs", "b_b", "a_b"):
         assert o[getattr(O, name)] == pytest.approx(1.0, abs=1e-9), name
     assert o[O.b_wD] == pytest.approx(0.0, abs=1e-9)
     assert o[O.T_e] == pytest.approx(re1000.hot_temperature, abs=1e-4)  # O(stroke)
+
+
+@pytest.mark.parametrize("volume", ["gas_spring", "bounce"])
+def test_springs_are_charged_to_the_working_gas_mean_pressure(re1000, volume):
+    """Equal mean pressures (Eqs. 23-24): the spring's mid-stroke pressure is a_w p_w0/a_x,
+    so that the cycle mean of p_x0 (V0/V)^n over the motion equals the working gas'."""
+    m = machine(re1000, "all")
+    xp, r, phi, omega = 0.012, 1.4, 0.6, 190.0
+    o = m.evaluate(xp, r, phi, omega)
+    par = m.par
+    if volume == "gas_spring":
+        p0, n, area, v0, amp = o[O.p_gs0], par[P.NGS], par[P.AR], par[P.VGS], o[O.Yd]
+        stiffness = o[O.G_gs]
+    else:
+        p0, n, area, v0, amp = o[O.p_b0], par[P.NB], par[P.AP], par[P.VB], o[O.Yp]
+        stiffness = o[O.B_b]
+    mean = quad(lambda t: p0 * (1 - area * amp * math.sin(t) / v0) ** -n, 0, 2 * math.pi)[0]
+    assert mean / (2 * math.pi) == pytest.approx(o[O.a_w] * o[O.p_w0], rel=1e-10)
+    assert stiffness == pytest.approx(n * p0 * area / v0, rel=1e-12)
+    assert p0 < o[O.a_w] * o[O.p_w0]  # a compressed polytrope's mean exceeds its mid value
 
 
 def test_isothermal_b_w_reproduces_the_schmidt_work(re1000):
@@ -210,7 +230,8 @@ def test_stiffness_and_damping_per_unit_mass_follow_appendix_b(re1000):
     mup, mud = e.mu_pc, e.mu_dc
     mp, md = e.piston.mass, e.displacer.mass
     ap, ar = e.piston.area, e.displacer.rod_area
-    o = machine(e, "all").evaluate(0.01, 1.3, 0.8, 190.0)
+    o = machine(e, "gas,gas_spring,bounce,pressure_drop,load,adiabatic").evaluate(
+        0.01, 1.3, 0.8, 190.0)  # Appendix B: the seed's elements with ideal exchangers
     bw, pp, pd = o[O.b_w], o[O.P_p], o[O.P_d]
     gs, bb = o[O.b_gs] * o[O.G_gs], o[O.b_b] * o[O.B_b]
     s_ld, d_ld = o[O.b_ldS] * o[O.S_ld], o[O.b_ldD] * o[O.D_ld]

@@ -66,14 +66,15 @@ def test_linear_design_load_is_the_critical_load(stiff):
 
 
 def test_nonlinear_design_round_trip(stiff):
-    target = steady(stiff, "all")
+    target = steady(stiff, "seed")
     assert target.status == "ok"
     shifted = replace(stiff, load=replace(stiff.load, damping=5000.0),
                       piston=replace(stiff.piston, mass=6.0))
-    d = design(shifted, target.power_useful, target.frequency, ("load.damping", "piston.mass"))
+    d = design(shifted, target.power_useful, target.frequency, ("load.damping", "piston.mass"),
+               elements="seed")
     assert d.values["load.damping"] == pytest.approx(6000.0, rel=1e-6)
     assert d.values["piston.mass"] == pytest.approx(stiff.piston.mass, rel=1e-6)
-    check = steady(d.engine, "all")
+    check = steady(d.engine, "seed")
     assert check.power_useful == pytest.approx(target.power_useful, rel=1e-6)
 
 

@@ -43,17 +43,17 @@ def _moving_casing(engine):
                                          mount_damping=0.0))
 
 
-CASES = [("all", "quadrature"), ("all", "series"), ("gas,pressure_drop,adiabatic", "quadrature"),
-         ("heat_transfer", "quadrature")]
+CASES = [("seed", "quadrature"), ("seed", "series"), ("gas,pressure_drop,adiabatic", "quadrature"),
+         ("heat_transfer", "quadrature"), ("all", "quadrature")]
 
 
 @pytest.fixture(scope="module", params=[*CASES, ("casing", "quadrature")],
                 ids=lambda c: f"{c[0]}-{c[1]}")
 def solved(request, re1000):
     elements, method = request.param
-    engine = re1000 if elements == "all" and method == "quadrature" else stiff(re1000)
+    engine = re1000 if elements in ("seed", "all") and method == "quadrature" else stiff(re1000)
     if elements == "casing":
-        engine, elements = _moving_casing(stiff(re1000)), "all"
+        engine, elements = _moving_casing(stiff(re1000)), "seed"
     if elements == "heat_transfer":
         engine = stiff(re1000, 10500.0)
     m = machine(engine, elements, method)
@@ -97,7 +97,8 @@ def test_power_balance_and_closed_forms_against_cycle_integration(solved):
     yp, yd, th = o[O.Yp], o[O.Yd], o[O.theta]
     y_d, v_d = yd * np.sin(t), w * yd * np.cos(t)
     y_p, v_p = yp * np.sin(t - th), w * yp * np.cos(t - th)
-    p = o[O.b_w] * (o[O.P_p] * y_p + o[O.P_d] * y_d)  # Eq. (8)
+    p = o[O.b_w] * (o[O.P_p] * y_p + o[O.P_d] * y_d  # Eq. (8), with the lag of finite
+                    + (o[O.P_p_im] * v_p + o[O.P_d_im] * v_d) / w)  # exchanger heat transfer
     mean = lambda f: float(np.mean(f))  # noqa: E731  (f-weighted cycle integral = time mean)
     w_e = mean(p * ad * v_d)  # Eq. (36)
     w_c = -mean(p * (ap * v_p - (ad - ar) * v_d))

@@ -51,7 +51,9 @@ def test_kernel_matches_numpy_transcription(re1000, mode, thermal, physics, leak
                                              virial_coefficient=2.9e-3, heater_cells=2,
                                              physics=physics,
                                              port_width=None if leak else 0.0))
-    assert model.leaks == (leak or (physics == "matched" and mode in ("free", "driven_pressure")))
+    assert model.leaks == leak
+    assert model.recentres == (not leak and physics == "matched"
+                               and mode in ("free", "driven_pressure"))
     rng = np.random.default_rng(7)
     for _ in range(3):
         y = model.y0 * (1.0 + 0.05 * rng.standard_normal(model.y0.size))
@@ -179,7 +181,8 @@ def test_cli_physics_matched(capsys):
     assert rc == 0
     data = json.loads(capsys.readouterr().out)
     assert data["physics"] == "matched" and data["settings"]["thermal"] == "ideal"
-    assert data["mass_springs_kg"] > 0.0  # centering ports: the spring masses are states
+    assert data["settings"]["centering"] == "ideal"  # sealed springs, re-charged per cycle
+    assert set(data["settings"]["spring_charge_pressures_pa"]) == {"gas_spring", "bounce_space"}
     with pytest.raises(SystemExit) as info:  # argparse: not a choice
         main(["simulate", "re1000", "--physics", "wobble", "--quiet"])
     assert info.value.code == 2

@@ -131,7 +131,8 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
     report = validation.run_validation(["re1000"], 3, tmp_path / "validation.md",
                                        tmp_path / "out", workers=1)
     text = report.read_text()
-    assert "## (a) Matched physics" in text and "## (b) Full physics" in text
+    assert "## 2. Matched physics" in text and "## 3. Full physics" in text
+    assert "## 1. At rest" in text and "| matched | `" in text  # the real onset ladder
     assert "| 600 | ok / ok |" in text  # full physics: the stable span
     assert "finds no steady state for load.damping from 400 to 800" in text  # matched
     assert "frequency: largest difference 0.5%" in text
@@ -141,5 +142,5 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
 def test_the_stable_range_is_where_the_linearized_model_is_steady():
     from freepiston.studies.validation import stable_range
 
-    lo, hi = stable_range("spre", "all", workers=1)
+    lo, hi = stable_range("spre", "seed", workers=1)
     assert lo < load_engine("spre").load.resistance * 1.2 < hi

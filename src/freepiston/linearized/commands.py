@@ -17,8 +17,8 @@ from .elements import ELEMENT_NAMES, parse_elements
 from .parameters import METHODS
 from .results import LinearizedResult
 
-ELEMENTS_HELP = ("stabilizing elements: all, none (the seed's linear case) or a comma list of "
-                 + ",".join(ELEMENT_NAMES))
+ELEMENTS_HELP = ("elements: all, seed (seed 000's seven), none (its linear case) or a comma "
+                 "list of " + ",".join(ELEMENT_NAMES))
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

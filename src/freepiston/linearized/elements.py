@@ -13,7 +13,9 @@ from ..errors import EngineInputError
 
 ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
+    "gas_inertia", "thermal_lag",
 )
+SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
 
 @dataclass(frozen=True)
@@ -25,7 +27,15 @@ class Elements:
     * ``pressure_drop``: the turbulent term ``Psi_tr V|V|`` (``b_wD``, Eq. 12);
     * ``load``: load exponents ``n_S``, ``n_D`` (``b_ld,S``, ``b_ld,D``, Eq. 19);
     * ``adiabatic``: adiabatic instead of isothermal working spaces;
-    * ``heat_transfer``: finite heater, cooler and regenerator effectiveness (Eqs. 43-44).
+    * ``heat_transfer``: finite heater, cooler and regenerator effectiveness (Eqs. 43-44);
+    * ``gas_inertia``: the inertia of the gas accelerated through heater, regenerator and
+      cooler;
+    * ``thermal_lag``: finite gas-to-wall heat transfer inside the exchangers at the
+      frequency of the motion: exchanger gas between isothermal and adiabatic, and gas
+      carried along the regenerator's gradient without taking the matrix temperature.
+
+    The last two are not in seed 000 (which neglects them; docs/linearized.md, Section 4b).
+    Both are linear, so they do not limit the stroke, but they move the critical load.
     """
 
     gas: bool = True
@@ -35,10 +45,17 @@ class Elements:
     load: bool = True
     adiabatic: bool = True
     heat_transfer: bool = True
+    gas_inertia: bool = True
+    thermal_lag: bool = True
 
     @classmethod
     def all(cls) -> Elements:
         return cls()
+
+    @classmethod
+    def seed(cls) -> Elements:
+        """The seven stabilizing elements of seed 000 (without the two linear extensions)."""
+        return cls.only(*SEED_ELEMENTS)
 
     @classmethod
     def none(cls) -> Elements:
@@ -48,7 +65,8 @@ class Elements:
     def only(cls, *names: str) -> Elements:
         for name in names:
             if name not in ELEMENT_NAMES:
-                raise EngineInputError("elements", name, "allowed: all, none or a comma list of "
+                raise EngineInputError("elements", name, "allowed: all, seed, none or a comma "
+                                       "list of "
                                        + ", ".join(ELEMENT_NAMES))
         return cls(**{name: name in names for name in ELEMENT_NAMES})
 
@@ -64,11 +82,13 @@ class Elements:
     def label(self) -> str:
         if all(astuple(self)):
             return "all"
+        if self == Elements.seed():
+            return "seed"
         return ",".join(self.names) or "none"
 
 
 def parse_elements(text: str | Elements | None) -> Elements:
-    """``"all"``, ``"none"`` or ``"gas,pressure_drop"`` -> :class:`Elements`."""
+    """``"all"``, ``"seed"`` (seed 000's seven), ``"none"`` or ``"gas,pressure_drop"``."""
     if text is None:
         return Elements.all()
     if isinstance(text, Elements):
@@ -76,6 +96,8 @@ def parse_elements(text: str | Elements | None) -> Elements:
     word = text.strip().lower()
     if word == "all":
         return Elements.all()
+    if word == "seed":
+        return Elements.seed()
     if word in ("none", ""):
         return Elements.none()
     return Elements.only(*[part.strip() for part in word.split(",") if part.strip()])

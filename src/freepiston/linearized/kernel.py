@@ -35,11 +35,14 @@ from .parameters import (
     F_ADIABATIC,
     F_BOUNCE,
     F_GAS,
+    F_GAS_INERTIA,
     F_GAS_SPRING,
     F_HEAT_TRANSFER,
     F_LOAD,
     F_PRESSURE_DROP,
+    F_THERMAL_LAG,
     GAMMA,
+    IW,
     KAH,
     KAK,
     KAR,
@@ -63,7 +66,6 @@ from .parameters import (
     NUA,
     NUB,
     ORDER,
-    PM,
     POR,
     PR,
     PSILM,
@@ -87,7 +89,8 @@ from .parameters import (
 OUT_NAMES = (
     "Spp", "Spd", "Sdp", "Sdd", "Dpp", "Dpd", "Ddp", "Ddd",
     "Yp", "Yd", "theta", "phi_yd", "b_w", "a_w", "b_gs", "a_gs", "b_b", "a_b", "b_wD",
-    "b_ldS", "b_ldD", "P_p", "P_d", "G_gs", "B_b", "p_w0", "T_e", "T_c", "T_r",
+    "b_ldS", "b_ldD", "P_p", "P_d", "P_p_im", "P_d_im", "G_gs", "B_b", "p_w0", "p_gs0", "p_b0",
+    "T_e", "T_c", "T_r",
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
     "eps_h", "eps_k", "m_dot_max", "W_dis_tr",
@@ -336,53 +339,131 @@ def evaluate(par, xp, r, phi, omega, twh, twk, out):
     theta = math.atan2((ydh * yph.conjugate()).imag, (ydh * yph.conjugate()).real)
     out[O.Yp], out[O.Yd], out[O.theta] = yp, yd, theta
     out[O.phi_yd] = -math.atan2(ydh.imag, ydh.real)
-    _working_gas(par, yph, ydh, yp, yd, theta, twh, twk, series, order, out)
-    _springs(par, yp, yd, series, order, out)
     _pressure_drop(par, yph, ydh, omega, out)
+    _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, out)
+    _springs(par, yp, yd, series, order, out)
     _load(par, yp, omega, out)
-    _matrices(par, out)
+    _matrices(par, omega, out)
     _powers(par, yph, ydh, omega, out)
     _heat(par, omega, twh, twk, out)
 
 
 @njit(cache=True, error_model="numpy")
-def _working_gas(par, yph, ydh, yp, yd, theta, twh, twk, series, order, out):
+def exchanger_ua(par, m_mean: float) -> tuple:
+    """``(UA_h, UA_r, UA_k)`` (W/K): film conductances at the cycle-mean mass flow."""
+    ua_h = _tube_nu(m_mean * par[REH], par[PR]) * par[KAH]
+    ua_r = _matrix_nu(m_mean * par[RER], par[PR], par[POR], par[NUA], par[NUB]) * par[KAR]
+    ua_k = _tube_nu(m_mean * par[REK], par[PR]) * par[KAK]
+    return ua_h, ua_r, ua_k
+
+
+@njit(cache=True, error_model="numpy")
+def mean_mass_flow(par, p0: float, vmax: float, twh: float, twk: float) -> tuple:
+    """``(m_max, 2 m_max/pi)``: amplitude and cycle mean of the circuit's mass flow."""
+    mmax = p0 * vmax / ((par[CP] - par[CP] / par[GAMMA]) * 0.5 * (twh + twk))
+    return mmax, 2.0 * mmax / math.pi
+
+
+@njit(cache=True, error_model="numpy")
+def relaxing_volume(volume: float, temp: float, p0: float, ua: complex, omega: float,
+                    par) -> complex:
+    """Reduced volume ``f V/T`` of exchanger gas exchanging heat with its wall.
+
+    A gas element of the exchanger (mass ``m = p0 V/(R T)``) obeys
+    ``m c_p T' ' = V p' ' + UA (T_wall - T)'`` (open-cell energy balance at first order).
+    At frequency ``w`` with ``tau = m c_p/UA``: ``rho'/rho = f p'/p``,
+    ``f = 1 - (1 - 1/gamma) i w tau/(1 + i w tau)``: 1 isothermal (``UA`` large), ``1/gamma``
+    adiabatic; in between, the pressure lags the volume (a hysteresis loss).
+    """
+    gam, cp = par[GAMMA], par[CP]
+    if volume <= 0.0 or omega <= 0.0:
+        return complex(volume / temp, 0.0)
+    iwt = 1j * omega * p0 * volume * cp / ((cp - cp / gam) * temp * ua)
+    return volume / temp * (1.0 - (1.0 - 1.0 / gam) * iwt / (1.0 + iwt))
+
+
+@njit(cache=True, error_model="numpy")
+def dead_volume(par, p0: float, vmax: float, omega: float, twh: float, twk: float,
+                tr: float) -> tuple:
+    """``(S_d, g)``: ``V_h/T_wh + V_r/T_r + V_k/T_wk`` with finite heat transfer, each term
+    times its relaxation factor (:func:`relaxing_volume`), and the regenerator's thermal
+    lag ``g = i w tau_r/(1 + i w tau_r)`` (:func:`regenerator_lag_terms`); the matrix
+    enters through its capacity, ``UA_eff = UA/(1 + UA/(i w C_m))``. Real ``S_d`` and
+    ``g = 0`` (isothermal exchangers, ideal regenerator) with ``thermal_lag`` off."""
+    if par[F_THERMAL_LAG] != 1.0 or omega <= 0.0:
+        return complex(par[VH] / twh + par[VR] / tr + par[VK] / twk, 0.0), 0j
+    ua_h, ua_r, ua_k = exchanger_ua(par, mean_mass_flow(par, p0, vmax, twh, twk)[1])
+    ua_m = ua_r / (1.0 + ua_r / (1j * omega * par[CMAT])) if par[CMAT] > 0.0 else ua_r
+    cp = par[CP]
+    iwmc = 1j * omega * p0 * par[VR] * cp / ((cp - cp / par[GAMMA]) * tr)
+    sd = (relaxing_volume(par[VH], twh, p0, ua_h, omega, par)
+          + relaxing_volume(par[VR], tr, p0, ua_m, omega, par)
+          + relaxing_volume(par[VK], twk, p0, ua_k, omega, par))
+    return sd, iwmc / (ua_m + iwmc)
+
+
+@njit(cache=True, error_model="numpy")
+def regenerator_lag_terms(par, g: complex, twh: float, twk: float) -> tuple:
+    """Additions to ``k_p``, ``k_d`` from gas carried along the regenerator's gradient.
+
+    A gas element displaced through the regenerator keeps part ``g`` of its temperature
+    instead of taking the local matrix temperature (``T' = -g xi dT/dx``, relaxation time
+    ``tau_r = m_r c_p/UA_r``). With the mass displaced hot to cold ``dm`` the same along
+    the regenerator and a linear mean profile, the regenerator then holds
+    ``-g dm ln(T_wh/T_wk)`` more gas than the isothermal one. With
+    ``R dm/p0 = (V_c/T_wk - V_e/T_wh)/2`` (the mean of the two ends' displacements, as
+    ``V_w`` of Eq. 10) this adds ``-g L A_p/(2 T_wk)`` to ``k_p`` and
+    ``g L ((A_d - A_r)/T_wk + A_d/T_wh)/2`` to ``k_d``, ``L = ln(T_wh/T_wk)``. At ``g = 1``
+    (no heat exchange with the matrix) it nearly cancels the displacer's drive ``k_d``:
+    the gas shuttles without being heated or cooled. Derivation in docs/linearized.md.
+    """
+    lg = g * math.log(twh / twk) * 0.5
+    return -lg * par[AP] / twk, lg * ((par[AD] - par[AR]) / twk + par[AD] / twh)
+
+
+@njit(cache=True, error_model="numpy")
+def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, out):
+    """Working-gas pressure: mean state, the complex first derivatives ``P_p``, ``P_d``
+    (complex with finite heat transfer in the exchangers) and ``b_w``, ``a_w``."""
     adiabatic = par[F_ADIABATIC] == 1.0
     gam = par[GAMMA] if adiabatic else 1.0
     te, tc = twh, twk
     if adiabatic:
         te, tc = adiabatic_mean_temperatures(par, yph, ydh, twh, twk)
-    p0, a, ss0, kp, kd, pp, pd, tr = gas_state(par, te, tc, twh, twk, gam)
+    p0, a, ss0, kp, kd, _, _, tr = gas_state(par, te, tc, twh, twk, gam)
+    sd, g = dead_volume(par, p0, out[O.Vdot_max], omega, twh, twk, tr)
+    dkp, dkd = regenerator_lag_terms(par, g, twh, twk)
+    dpdu = -p0 / (ss0 / gam + sd)
     b_w, a_w = 1.0, 1.0
     if par[F_GAS] == 1.0:
         b_w, a_w = gas_b_a(a, gam, kp, kd, ss0, yp, yd, theta, par[AP], par[AR], series, order)
     out[O.T_e], out[O.T_c], out[O.T_r], out[O.p_w0] = te, tc, tr, p0
-    out[O.P_p], out[O.P_d] = pp, pd
+    pp, pd = dpdu * (kp + dkp), dpdu * (kd + dkd)
+    out[O.P_p], out[O.P_d], out[O.P_p_im], out[O.P_d_im] = pp.real, pd.real, pp.imag, pd.imag
     out[O.b_w], out[O.a_w] = b_w, a_w
 
 
 @njit(cache=True, error_model="numpy")
 def _springs(par, yp, yd, series, order, out):
-    pm = par[PM]
-    out[O.G_gs] = par[NGS] * pm * par[AR] / par[VGS] if par[VGS] > 0 else 0.0
-    out[O.B_b] = par[NB] * pm * par[AP] / par[VB] if par[VB] > 0 else 0.0
+    """Gas spring and bounce space: ``b`` (Eq. 15), ``a`` (Eq. 16) and the linear stiffness.
+
+    Eqs. (23)-(24) hold because the mean pressures of gas spring, bounce space and
+    working gas are equal (centering ports make them so). A volume whose pressure at
+    mid-stroke is ``p_x0`` has the cycle mean ``a_x p_x0``, so equal means fix its charge:
+    ``p_x0 = a_w p_w0 / a_x``, and its stiffness is ``n p_x0 A/V_x0`` (docs/linearized.md).
+    Must run after :func:`_working_gas` (it reads ``a_w``, ``p_w0``).
+    """
     xi_gs = par[AR] * yd / par[VGS] if par[VGS] > 0 else 0.0
     xi_b = par[AP] * yp / par[VB] if par[VB] > 0 else 0.0
     on_gs, on_b = par[F_GAS_SPRING] == 1.0, par[F_BOUNCE] == 1.0
     out[O.b_gs] = spring_b(xi_gs, par[NGS], series, order) if on_gs else 1.0
     out[O.b_b] = spring_b(xi_b, par[NB], series, order) if on_b else 1.0
-    out[O.a_gs] = out[O.a_b] = 1.0  # mean-pressure factors: see spring_means
-
-
-@njit(cache=True, error_model="numpy")
-def spring_means(par, out):
-    """``a_gs``, ``a_b`` (Eq. 16) at the state in ``out``: diagnostics only, since equal
-    mean pressures are assumed on both sides of each body (Eqs. 23-24)."""
-    series, order = par[METHOD] == 1.0, int(par[ORDER])
-    if par[F_GAS_SPRING] == 1.0 and par[VGS] > 0:
-        out[O.a_gs] = spring_a(par[AR] * out[O.Yd] / par[VGS], par[NGS], series, order)
-    if par[F_BOUNCE] == 1.0 and par[VB] > 0:
-        out[O.a_b] = spring_a(par[AP] * out[O.Yp] / par[VB], par[NB], series, order)
+    out[O.a_gs] = spring_a(xi_gs, par[NGS], series, order) if on_gs else 1.0
+    out[O.a_b] = spring_a(xi_b, par[NB], series, order) if on_b else 1.0
+    p_mean = out[O.a_w] * out[O.p_w0]
+    out[O.p_gs0], out[O.p_b0] = p_mean / out[O.a_gs], p_mean / out[O.a_b]
+    out[O.G_gs] = par[NGS] * out[O.p_gs0] * par[AR] / par[VGS] if par[VGS] > 0 else 0.0
+    out[O.B_b] = par[NB] * out[O.p_b0] * par[AP] / par[VB] if par[VB] > 0 else 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -435,26 +516,63 @@ def relative_stiffness_damping(par, out) -> tuple:
 
 
 @njit(cache=True, error_model="numpy")
-def _matrices(par, out):
-    """``S' = M^-1 K T``, ``D' = M^-1 C T`` with ``y = T x`` (Appendix B, casing Eq. 4)."""
+def gas_inertia_matrix(par) -> np.ndarray:
+    """``N`` (kg) of the gas inertia force ``-N y''`` on the relative motions.
+
+    The circuit needs ``dp = I_w dV_w/dt`` (``physics.correlations.lumped_inertance``)
+    with ``V_w = (A_p y_p' - e y_d')/2``, ``e = 2 A_d - A_r`` (Eq. 10); ``dp`` acts as the
+    pressure drop does (``p_e = p_w + dp/2``, ``p_c = p_w - dp/2``), so
+    ``N = (I_w/4) [[A_p^2, -A_p e], [-A_p e, e^2]]``. Zero with the element off.
+    """
+    n = np.zeros((2, 2))
+    if par[F_GAS_INERTIA] == 1.0:
+        ap, e, q = par[AP], 2.0 * par[AD] - par[AR], 0.25 * par[IW]
+        n[0, 0], n[0, 1], n[1, 0], n[1, 1] = q * ap * ap, -q * ap * e, -q * ap * e, q * e * e
+    return n
+
+
+@njit(cache=True, error_model="numpy")
+def gas_hysteresis_damping(par, omega: float, out) -> np.ndarray:
+    """Damping (N s/m) of the working-gas force's quadrature part: the pressure
+    ``b_w (P_p y_p + P_d y_d)`` with complex ``P`` acts on the piston (``A_p``) and on the
+    rod (``A_r``) as ``-K y - C y'`` with ``C_ij = -A_i b_w Im(P_j)/w``. Its loss is in
+    the indicated work (Eqs. 39-40 with the complex pressure), not in ``W_dis``."""
+    c = np.zeros((2, 2))
+    if omega > 0.0:
+        bw = out[O.b_w]
+        for i, area in enumerate((par[AP], par[AR])):
+            c[i, 0] = -area * bw * out[O.P_p_im] / omega
+            c[i, 1] = -area * bw * out[O.P_d_im] / omega
+    return c
+
+
+@njit(cache=True, error_model="numpy")
+def _matrices(par, omega, out):
+    """``S' = (M + N T)^-1 K T``, ``D' = (M + N T)^-1 C T`` with ``y = T x`` (Appendix B,
+    casing Eq. 4; ``N`` the gas inertia, :func:`gas_inertia_matrix`; ``M`` diagonal;
+    ``C`` with the gas hysteresis, :func:`gas_hysteresis_damping`)."""
     k, c, dl = relative_stiffness_damping(par, out)
+    c += gas_hysteresis_damping(par, omega, out)
     c[0, 0] += dl
     mup, mud = par[MUP], par[MUD]
     t = np.array([[1.0 + mup, mud], [mup, 1.0 + mud]])
-    s = k @ t
-    d = c @ t
-    m = (par[MP], par[MD])
+    mass = gas_inertia_matrix(par) @ t
+    mass[0, 0] += par[MP]
+    mass[1, 1] += par[MD]
+    inv = np.linalg.inv(mass)
+    s = inv @ (k @ t)
+    d = inv @ (c @ t)
     for i in range(2):
         for j in range(2):
-            out[O.Spp + 2 * i + j] = s[i, j] / m[i]
-            out[O.Dpp + 2 * i + j] = d[i, j] / m[i]
+            out[O.Spp + 2 * i + j] = s[i, j]
+            out[O.Dpp + 2 * i + j] = d[i, j]
 
 
 @njit(cache=True, error_model="numpy")
 def _powers(par, yph, ydh, omega, out):
     """Eqs. (39)-(42): mean powers of the linearized motions (W)."""
     bw = out[O.b_w]
-    ph = bw * (out[O.P_p] * yph + out[O.P_d] * ydh)
+    ph = bw * (complex(out[O.P_p], out[O.P_p_im]) * yph + complex(out[O.P_d], out[O.P_d_im]) * ydh)
     ve = par[AD] * ydh
     vc = par[AP] * yph - (par[AD] - par[AR]) * ydh
     out[O.W_e] = 0.5 * omega * (ph * ve.conjugate()).imag
@@ -480,16 +598,12 @@ def _heat(par, omega, twh, twk, out):
     ``1 - 1/(9 C_r^1.93)``; exchanger ``G = C (1 - exp(-UA/C))`` or ``UA`` if the wall is held.
     """
     cp = par[CP]
-    tref = 0.5 * (twh + twk)
-    mmax = out[O.p_w0] * out[O.Vdot_max] / ((cp - cp / par[GAMMA]) * tref)
-    mmean = 2.0 * mmax / math.pi
+    mmax, mmean = mean_mass_flow(par, out[O.p_w0], out[O.Vdot_max], twh, twk)
     out[O.m_dot_max] = mmax
     q_rg = cp * mmax * (twh - twk) / math.pi
     eps_rg = 1.0
-    ua_h = _tube_nu(mmean * par[REH], par[PR]) * par[KAH]
-    ua_k = _tube_nu(mmean * par[REK], par[PR]) * par[KAK]
+    ua_h, ua_r, ua_k = exchanger_ua(par, mmean)
     if par[F_HEAT_TRANSFER] == 1.0 and mmax > 0.0:
-        ua_r = _matrix_nu(mmean * par[RER], par[PR], par[POR], par[NUA], par[NUB]) * par[KAR]
         ntu = ua_r / (cp * mmean)
         cr = par[CMAT] * omega / (2.0 * cp * mmax)
         eps_rg = ntu / (1.0 + ntu) * max(0.0, 1.0 - 1.0 / (9.0 * cr**1.93))

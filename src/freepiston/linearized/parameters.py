@@ -14,7 +14,12 @@ import numpy as np
 
 from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
 from ..errors import EngineInputError
-from ..physics.correlations import MATRIX_NUSSELT, engine_passages, pressure_drop_coefficients
+from ..physics.correlations import (
+    MATRIX_NUSSELT,
+    engine_passages,
+    lumped_inertance,
+    pressure_drop_coefficients,
+)
 from ..physics.gas import gas_properties
 from ..physics.schmidt import charge_mass
 from .elements import ELEMENT_NAMES, Elements
@@ -26,8 +31,8 @@ _NAMES = (
     "MR", "VE0", "VC0", "VH", "VR", "VK", "GAMMA", "RGAS", "CP", "THS", "TKS",
     # gas spring and bounce space
     "PM", "VGS", "NGS", "DGS", "VB", "NB", "DBH",
-    # pressure drop (Eq. 9)
-    "PSILM", "PSITR",
+    # pressure drop (Eq. 9), gas inertance of the circuit
+    "PSILM", "PSITR", "IW",
     # load: kind (0 dashpot, 1 alternator), dashpot S, nS, D, nD, alternator K, Rc, Lc, R, C
     "LKIND", "LS", "LNS", "LD", "LND", "KEMF", "RCOIL", "LCOIL", "RLOAD", "CTUNE",
     # heat transfer: Re per unit mass flow, k A_w / d_h, Pr, fluid capacity rate (0: wall held)
@@ -38,10 +43,10 @@ _NAMES = (
 INDEX = {name: i for i, name in enumerate(_NAMES)}
 (
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
-    GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, LKIND, LS, LNS, LD,
-    LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA, NUB,
-    CMAT, PR, F_GAS, F_GAS_SPRING, F_BOUNCE, F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
-    F_HEAT_TRANSFER, METHOD, ORDER,
+    GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW, LKIND, LS, LNS,
+    LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
+    NUB, CMAT, PR, F_GAS, F_GAS_SPRING, F_BOUNCE, F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
+    F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -99,6 +104,7 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[[VGS, NGS, DGS]] = gs.mean_volume, volume_exponent(gs, gas.gamma), gs.hysteresis_damping
     p[[VB, NB, DBH]] = bs.mean_volume, volume_exponent(bs, gas.gamma), bs.hysteresis_damping
     p[[PSILM, PSITR]] = pressure_drop_coefficients(engine)
+    p[IW] = lumped_inertance(engine)
     _fill_load(p, engine)
     _fill_heat_transfer(p, engine)
     for name in ELEMENT_NAMES:

@@ -21,7 +21,7 @@ from scipy.optimize import brentq, root
 from ..engine.model import Engine
 from ..errors import EngineInputError, SolverError
 from .elements import Elements, parse_elements
-from .kernel import O, scan_residual, spring_means, steady_residual, track_mode
+from .kernel import O, scan_residual, steady_residual, track_mode
 from .parameters import param_value
 from .results import CriticalResult, DesignResult, LinearizedResult, SweepResult
 from .system import Machine, characteristic
@@ -31,8 +31,8 @@ ACCEPT = 1e-8  # largest residual accepted as a solution
 SCAN = np.geomspace(1e-4, 1.0, 13)  # piston amplitudes scanned, as fractions of its limit
 QUICK = np.geomspace(1e-3, 1.0, 10)  # the same, for the quick bracketing pass
 COEFFICIENT_KEYS = ("b_w", "a_w", "b_gs", "a_gs", "b_b", "a_b", "b_wD", "b_ldS", "b_ldD",
-                    "P_p", "P_d", "p_w0", "Psi_wl", "S_ld", "D_ld", "eps_rg", "eps_h",
-                    "eps_k", "G_h", "G_k", "W_dis_tr", "Vdot_max")
+                    "P_p", "P_d", "p_w0", "p_gs0", "p_b0", "Psi_wl", "S_ld", "D_ld", "eps_rg",
+                    "eps_h", "eps_k", "G_h", "G_k", "W_dis_tr", "Vdot_max")
 
 
 def machine(engine: Engine, elements: Elements | str | None = None, method: str = "quadrature",
@@ -280,7 +280,6 @@ def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
            err: float) -> LinearizedResult:
     """Result from the kernel output at ``state`` (the kernel must hold that state)."""
     o = m.out
-    spring_means(m.par, o)
     xp, r, phi, omega, twh, twk = state
     sp, dp = m.matrices()
     return LinearizedResult(

@@ -48,7 +48,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--physics", default="full", choices=list(PHYSICS),
                    help="full (the nodal model) or matched (the linearized model's assumptions: "
                    "ideal exchangers, adiabatic or --thermal isothermal spaces, lumped "
-                   "pressure-drop law, centering ports); default full")
+                   "pressure-drop law, ideal centering); default full")
+    p.add_argument("--centering", choices=("none", "ideal"),
+                   help="ideal: re-charge the sealed gas spring and bounce space after every "
+                   "cycle so that the bodies oscillate about their centres (default: ideal "
+                   "with --physics matched, else none)")
     p.add_argument("--no-steady", action="store_true",
                    help="run all --cycles cycles without the steady-state stop")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -90,7 +94,7 @@ def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOp
         piston_amplitude=_quantity(args.piston_amplitude, "m", "piston_amplitude"),
         displacer_amplitude=_quantity(args.displacer_amplitude, "m", "displacer_amplitude"),
         phase=_phase(args.phase), thermal=args.thermal, stop_at_steady=not args.no_steady,
-        physics=getattr(args, "physics", "full"),
+        physics=getattr(args, "physics", "full"), centering=getattr(args, "centering", None),
         drive_pressure=1e-3 * mean_pressure if drive is None else drive,
     )
 

@@ -33,8 +33,7 @@ THERMAL_MODELS = ("normal", "isothermal", "adiabatic", "ideal")
 FACE_TEMPERATURES = ("upwind", "limited")
 PHYSICS = ("full", "matched")
 MATCHED_THERMAL = ("ideal", "isothermal")
-MATCHED_INERTANCE = 0.1  # matched physics: flow inertance scale (the linearized model has none)
-MATCHED_LEAK_PERIODS = 10.0  # matched physics: centering-port time constant, in periods
+CENTERING = ("none", "ideal")
 PORT_WIDTH_FRACTION = 0.1  # default centering-port half-width, fraction of the stroke limit
 
 
@@ -59,11 +58,14 @@ class NodalOptions:
     assumptions: ``thermal`` ``ideal`` (default) or ``isothermal``, the lumped
     ``Psi_lm``, ``Psi_tr`` law with fixed coefficients, centering ports; docs/nodal.md).
     ``leak_time_constant`` (s) overrides both volumes' ``leak_time_constant`` (``inf``:
-    sealed; ``None``: the engine file, or in matched physics with a free body
-    ``MATCHED_LEAK_PERIODS`` periods where the file gives none). ``port_width`` (m):
+    sealed; ``None``: the engine file). ``centering``: ``ideal`` re-sets the charge of
+    sealed gas spring and bounce space after every cycle so that the bodies oscillate
+    about their centres (the linearized model's equal mean pressures, without a port's
+    loss); ``none``; ``None``: ``ideal`` in matched physics with a free body and sealed
+    springs, else ``none`` (docs/nodal.md, section 3). ``port_width`` (m):
     half-width of the centering port's opening window; ``None``: ``PORT_WIDTH_FRACTION``
     of the body's stroke limit; ``0``: a plain leak, open at every position.
-    ``inertance_scale`` ``None``: 1, or ``MATCHED_INERTANCE`` in matched physics.
+    ``inertance_scale`` multiplies every flow inertance (1: the passages' own).
     """
 
     mode: str = "free"
@@ -79,7 +81,7 @@ class NodalOptions:
     thermal: str = "normal"
     face_temperature: str = "limited"
     friction_scale: float = 1.0
-    inertance_scale: float | None = None  # None: 1, or MATCHED_INERTANCE in matched physics
+    inertance_scale: float = 1.0
     heat_transfer_scale: float = 1.0
     rtol: float | None = None
     atol: float | None = None
@@ -93,6 +95,7 @@ class NodalOptions:
     physics: str = "full"
     leak_time_constant: float | None = None
     port_width: float | None = None
+    centering: str | None = None
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -135,6 +138,11 @@ class NodalModel:
                             "springs": lay.I_OSPR, "acc": lay.I_OACC}[name]])
 
     @property
+    def recentres(self) -> bool:
+        """True if the spring charges are re-set after every cycle (ideal centering)."""
+        return self.settings.get("centering") == "ideal"
+
+    @property
     def leaks(self) -> bool:
         """True if gas spring and bounce space exchange gas with the working gas (mass states)."""
         return int(self.ip[lay.I_NSPR]) > 0
@@ -175,6 +183,8 @@ def _check_options(engine: Engine, opt: NodalOptions) -> None:
         if value is not None and not (value >= 0.0 and (value > 0.0 or name == "port_width")):
             raise EngineInputError(name, value, "allowed: a number > 0 (s; inf = sealed)"
                                    if name == "leak_time_constant" else "allowed: >= 0 (m)")
+    if opt.centering is not None and opt.centering not in CENTERING:
+        raise EngineInputError("centering", opt.centering, f"allowed: {', '.join(CENTERING)}")
     if opt.face_temperature not in FACE_TEMPERATURES:
         raise EngineInputError("face_temperature", opt.face_temperature,
                                f"allowed: {', '.join(FACE_TEMPERATURES)}")
@@ -201,10 +211,20 @@ def _check_options(engine: Engine, opt: NodalOptions) -> None:
 
 
 def inertance_scale(opt: NodalOptions) -> float:
-    """Factor on the flow inertances: the option, else 1 (full) or ``MATCHED_INERTANCE``."""
-    if opt.inertance_scale is not None:
-        return float(opt.inertance_scale)
-    return MATCHED_INERTANCE if opt.physics == "matched" else 1.0
+    """Factor on the flow inertances (1: the passages' own, as in both physics)."""
+    return float(opt.inertance_scale)
+
+
+def effective_centering(engine: Engine, opt: NodalOptions, leaks: bool) -> str:
+    """``ideal`` or ``none``: the option, else ``ideal`` for matched physics with a free body
+    and sealed springs. Ideal centering needs sealed springs (a leak has its own)."""
+    free_body = opt.mode in ("free", "driven_pressure")
+    if opt.centering is None:
+        return "ideal" if opt.physics == "matched" and free_body and not leaks else "none"
+    if opt.centering == "ideal" and (leaks or not free_body):
+        raise EngineInputError("centering", opt.centering, "allowed only in the free and "
+                               "driven_pressure modes with sealed springs (no leak_time_constant)")
+    return opt.centering
 
 
 def effective_thermal(opt: NodalOptions) -> str:
@@ -374,27 +394,22 @@ def _mechanics_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties) -> 
     scal[lay.S_LIM_P], scal[lay.S_LIM_D] = pis.stroke_limit, dis.stroke_limit
 
 
-def leak_time_constants(engine: Engine, opt: NodalOptions,
-                        period: float) -> tuple[float | None, float | None]:
+def leak_time_constants(engine: Engine, opt: NodalOptions) -> tuple[float | None, float | None]:
     """Leak (centering-port) time constants of gas spring and bounce space; None = sealed."""
     out = []
     for vol in (engine.gas_spring, engine.bounce_space):
         tau = opt.leak_time_constant
         if tau is None:
             tau = vol.leak_time_constant
-            if tau is None and opt.physics == "matched" and opt.mode in ("free",
-                                                                         "driven_pressure"):
-                tau = MATCHED_LEAK_PERIODS * period  # only a free body needs centering
         out.append(None if tau is None or math.isinf(tau) else float(tau))
     return out[0], out[1]
 
 
-def _spring_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, b: float,
-                    period: float) -> bool:
+def _spring_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, b: float) -> bool:
     """Charge densities, leak conductances ``G = m_0/(p_m tau)`` and port widths of gas spring
     and bounce space; True if either leaks (their masses become states)."""
     r = scal[lay.S_R]
-    taus = leak_time_constants(engine, opt, period)
+    taus = leak_time_constants(engine, opt)
     rows = ((engine.gas_spring, engine.displacer, lay.S_RHO_GS0, lay.S_G_GS, lay.S_PORT_GS),
             (engine.bounce_space, engine.piston, lay.S_RHO_B0, lay.S_G_B, lay.S_PORT_B))
     p_m = engine.gas.mean_pressure
@@ -579,7 +594,7 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
     _load_scalars(scal, engine)
     _drive_scalars(scal, engine, opt, f_est)
     freq = f_est if opt.mode == "free" else scal[lay.S_OMEGA] / (2.0 * math.pi)
-    leaks = _spring_scalars(scal, engine, opt, b, 1.0 / freq)
+    leaks = _spring_scalars(scal, engine, opt, b)
     ip = offsets(nh, nr, nk, leaks)
     mass = total_charge(engine, cell, gas.gas_constant, b)
     mech = initial_mechanics(scal, opt, engine)
@@ -604,6 +619,7 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
                       "inertance_scale": inertance_scale(opt),
                       "leak_time_constants_s": dict(zip(
                           ("gas_spring", "bounce_space"),
-                          leak_time_constants(engine, opt, 1.0 / freq), strict=True)),
-                      "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])]}
+                          leak_time_constants(engine, opt), strict=True)),
+                      "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])],
+                      "centering": effective_centering(engine, opt, leaks)}
     return model

@@ -32,6 +32,7 @@ from .results import NodalResult, build_series
 
 Progress = Callable[[CycleSummary, float], None]
 STALL_FRACTION = 1e-3  # amplitude below this fraction of the initial one: at rest
+STALL_MIN_DECAY = 1e-3  # least relative decay over 6 cycles for the extrapolated stall test
 TIMEOUT_PERIODS = 20.0  # no top dead centre within this many estimated periods: at rest
 MAX_STEPS_PER_CYCLE = 5_000_000
 
@@ -87,6 +88,8 @@ def _stalled(history: list[CycleSummary], x0: float) -> bool:
         return True
     if len(amp) < 8 or not all(b < a for a, b in zip(amp[-7:-1], amp[-6:], strict=True)):
         return False
+    if amp[-7] - amp[-1] < STALL_MIN_DECAY * amp[-1]:
+        return False  # creeping, not decaying: the extrapolation below would be noise
     d1, d2 = amp[-3] - amp[-2], amp[-2] - amp[-1]
     r = d2 / d1
     limit = amp[-1] - d2 * r / (1.0 - r) if r < 1.0 else -math.inf
@@ -133,6 +136,27 @@ def _end_of_cycle(run: _Run, by_crossing: bool, history: list, index: int, t_cro
             run.arm = 0.05 * float(np.max(np.abs(ys[:, ivd]))) if len(ys) else 0.0
     run.y_start, run.t_start = ycross.copy(), t_cross
     return summary
+
+
+def recentre(model: NodalModel, summary: CycleSummary) -> None:
+    """Ideal centering: re-charge each sealed spring, after a cycle with the body's mean
+    position ``y``, to the charge that balances the body at its centre.
+
+    The spring (``V_x = V_x0 - A_x y``: gas spring on the displacer, ``A_r``; bounce space
+    on the piston, ``A_p``) would have its mean pressure at the centre times
+    ``((V_x0 - A_x y)/V_x0)^n``, and the working gas, whose volume changes by ``A_x y``
+    with either body, its mean times ``1 + A_x y/V_w`` (isothermal, ``V_w`` its volume at
+    mid-stroke). Equal means at the centre then need
+    ``p_x0 <- p_x0 (V_x0/(V_x0 - A_x y))^n (1 + A_x y/V_w)``. Iterated cycle by cycle the
+    mean positions go to zero, as the linearized model assumes; nothing leaks in a cycle."""
+    s = model.scal
+    v_w = float(np.sum(model.cell[lay.C_V0]))
+    for i_p, i_v, i_a, i_n, mean in (
+            (lay.S_PGS0, lay.S_VGS0, lay.S_AR, lay.S_NGS, summary.displacer_mean_position_m),
+            (lay.S_PB0, lay.S_VB0, lay.S_AP, lay.S_NB, summary.piston_mean_position_m)):
+        if s[i_v] > 0.0 and math.isfinite(mean):
+            shift = s[i_a] * mean
+            s[i_p] *= (s[i_v] / (s[i_v] - shift)) ** s[i_n] * (1.0 + shift / v_w)
 
 
 def simulate(engine: Engine, options: NodalOptions | None = None,
@@ -185,6 +209,8 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             continue
         if progress is not None:
             progress(summary, time.perf_counter() - clock)
+        if model.recentres:
+            recentre(model, summary)
         if opt.mode == "free" and _stalled(history, x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
             event = {"type": "stall", "time_s": summary.time_s}
@@ -210,6 +236,9 @@ def _result(model: NodalModel, run: _Run, history: list, status: str, message: s
                 "atol": model.options.atol if model.options.atol is not None
                 else model.engine.solver.atol,
                 "states": model.n_physical, "engine_solver": vars(model.engine.solver)}
+    if model.recentres:
+        settings["spring_charge_pressures_pa"] = {"gas_spring": float(model.scal[lay.S_PGS0]),
+                                                  "bounce_space": float(model.scal[lay.S_PB0])}
     return NodalResult(status, model.engine.name, model.options.mode, settings, history, message,
                        event, series, run.steps, run.rejected, wall, run.y.copy())
 

@@ -87,6 +87,12 @@ class Passage:
         a, b = MATRIX_NUSSELT[self.kind]
         return matrix_nusselt(reynolds, prandtl, self.porosity, a, b)
 
+    @property
+    def inertance(self) -> float:
+        """``l/A`` (1/m): the pressure difference per unit rate of change of the mass flow
+        that accelerates the gas through the passage (seed 001 Eq. 35)."""
+        return self.length / self.free_flow_area
+
     def pressure_drop_coefficients(self, viscosity: float, density: float) -> tuple[float, float]:
         """``(psi_lm, psi_tr)`` of ``dp = psi_lm Q + psi_tr Q|Q|`` for this passage's flow Q."""
         a, d, length = self.free_flow_area, self.hydraulic_diameter, self.length
@@ -143,6 +149,21 @@ def lumped_pressure_drop(engine: Engine) -> dict[str, tuple[float, float]]:
         scale = t / t_ref
         out[passage.name] = (psi_lm * scale, psi_tr * scale**2)
     return out
+
+
+def lumped_inertance(engine: Engine) -> float:
+    """Gas inertance of the heater-regenerator-cooler circuit referred to ``V_w``, Pa s^2/m^3.
+
+    With one mass flow ``m'`` along the circuit, accelerating the gas of a passage takes
+    ``dp = (l/A) dm'/dt``; with ``V_w = m'/rho_ref`` (the volume flow at ``T_ref``, as in
+    :func:`lumped_pressure_drop`) the circuit needs ``dp = I_w dV_w/dt``,
+    ``I_w = rho(p_m, T_ref) sum l/A``. The working spaces add none (their gas is not
+    channelled), as in the nodal model's flows.
+    """
+    gas = gas_properties(engine.gas.species)
+    t_ref = 0.5 * (engine.hot_temperature + engine.cold_temperature)
+    rho_ref = float(gas.density(engine.gas.mean_pressure, t_ref))
+    return rho_ref * sum(p.inertance for p in engine_passages(engine))
 
 
 def pressure_drop_coefficients(engine: Engine) -> tuple[float, float]:

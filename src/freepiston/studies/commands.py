@@ -75,6 +75,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="keep the sweep files of an interrupted run (default: recompute all)")
     p.set_defaults(func=run_validate_command)
 
+    p = subparsers.add_parser(
+        "onset", help="does the engine start? both solvers' linear modes at rest",
+        description="The dominant oscillatory mode at vanishing stroke of the linearized "
+        "model and of the nodal model linearized about its equilibrium: frequency, growth "
+        "rate (> 0: the engine starts by itself), stroke ratio and phase. With --critical, "
+        "the value of a field (e.g. the load) at which the growth rate changes sign, by "
+        "both solvers.",
+    )
+    add_engine_arguments(p)
+    p.add_argument("--elements", default="all",
+                   help="linearized elements: all, seed, none or a comma list (default all)")
+    p.add_argument("--physics", default="full", choices=("full", "matched"),
+                   help="nodal model physics (default full)")
+    p.add_argument("--critical", metavar="PATH", help="field to solve for zero growth rate, "
+                   "e.g. load.resistance")
+    p.add_argument("--from", dest="start", metavar="A", help="bracket of --critical (low)")
+    p.add_argument("--to", dest="stop", metavar="B", help="bracket of --critical (high)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run_onset_command)
+
 
 def add_solver_arguments(p: argparse.ArgumentParser) -> None:
     """Options shared by every command that runs sweeps."""
@@ -166,4 +186,44 @@ def run_validate_command(args: argparse.Namespace) -> int:
                           args.points, Path(args.report), Path(args.out), workers=args.workers,
                           resume=args.resume)
     print(path, file=sys.stdout)
+    return 0
+
+
+def run_onset_command(args: argparse.Namespace) -> int:
+    from ..cli import engine_from_args
+    from ..errors import EngineInputError
+    from ..linearized.solver import critical
+    from ..nodal import NodalOptions
+    from .onset import compare_onset, nodal_critical
+    from .sweep import numeric_field, quantity
+
+    engine = engine_from_args(args)
+    opts = NodalOptions(physics=args.physics)
+    data = compare_onset(engine, args.elements, opts).to_dict()
+    if args.critical:
+        if args.start is None or args.stop is None:
+            raise EngineInputError("--from/--to", None, "a bracket for --critical, e.g. "
+                                   "--from '1 ohm' --to '4 ohm'")
+        unit = numeric_field(args.critical, args.start).unit or "dimensionless"
+        bracket = (quantity(args.start, unit, "--from"), quantity(args.stop, unit, "--to"))
+        value, _ = nodal_critical(engine, args.critical, bracket, opts)
+        data["critical"] = {"param": args.critical, "unit": unit, "nodal": value,
+                            "linearized": critical(engine, args.critical, args.elements,
+                                                   bracket=bracket).value}
+    if args.json:
+        print_json(data)
+        return 0
+    for solver in ("linearized", "nodal"):
+        m = data[solver]
+        start = "starts by itself" if m["growth_rate_per_s"] > 0 else "returns to rest"
+        print(f"{solver:10s}  f = {m['frequency_hz']:9.4f} Hz  growth = "
+              f"{m['growth_rate_per_s']:+9.3f} 1/s  X_d/X_p = {m['stroke_ratio']:.4f}  "
+              f"phase = {m['phase_deg']:7.2f} deg  ({start})")
+    print(f"difference  frequency {100 * data['frequency_difference']:+.3f} %, growth "
+          f"{data['growth_rate_difference_per_s']:+.3f} 1/s, phase "
+          f"{data['phase_difference_deg']:+.2f} deg")
+    if "critical" in data:
+        c = data["critical"]
+        print(f"critical {c['param']}: linearized {c['linearized']:.6g}, nodal "
+              f"{c['nodal']:.6g} ({c['unit']})")
     return 0

@@ -41,7 +41,7 @@ FIG1_CURVES = (
     ("pressure_drop", "turbulent pressure drop"),
     ("adiabatic", "adiabatic spaces"),
     ("heat_transfer", "heat transfer"),
-    ("all", "all elements"),
+    ("seed", "all elements"),
 )
 PSI_TR = (3.6e7, 4.6e7, 5.6e7)
 
@@ -342,7 +342,7 @@ def run_spre_study(engine: str = "spre", start: str | float = 1.0, stop: str | f
                                             figure_dir / "spre_fig1_strokes.png", table.log))
     if figures in ("2", "both"):
         table.fig2 = [run_curve(Curve(f"psi_tr_{psi:.1e}", f"Psi_tr = {psi:.1e} Pa s^2/m^6",
-                                      "all", (*fixed, ("pressure_drop.turbulent", psi))),
+                                      "seed", (*fixed, ("pressure_drop.turbulent", psi))),
                                 engine, values, out / "fig2", workers) for psi in PSI_TR]
         table.figures.append(_fig2(table.fig2, limits, figure_dir / "spre_fig2.png", table.log))
     table.critical = linear_critical(engine, fixed, table.fig1)

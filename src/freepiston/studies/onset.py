@@ -1,0 +1,174 @@
+"""Onset of oscillation: the linear modes of both solvers at rest, side by side.
+
+At vanishing stroke the equivalent linearization is exact (every ``a``, ``b`` -> 1), so
+the zero-amplitude eigenvalue of the linearized model (seed 000 Eqs. 23-24) and the
+eigenvalue of the nodal model linearized about its equilibrium (gas at rest at
+uniform pressure and nominal temperatures, bodies centred) are the same quantity:
+the frequency and the growth rate with which the engine leaves rest, and the
+displacer/piston ratio and phase of that motion. Whatever differs between them is a
+difference of the two models' *linear* physics, not of the method; the comparison is
+cheap (one finite-difference Jacobian) and sharp, so it is the first check of the two
+solvers against each other (docs/validation.md, section "Onset").
+
+The nodal Jacobian is taken by central differences of the NumPy right-hand side
+(:mod:`freepiston.nodal.reference`). At rest every flow is zero, where the upwind
+switch of the enthalpy a flow carries has a kink; the central difference takes the
+mean of the two one-sided slopes, which is the describing-function (fundamental)
+linearization of the switched flux for an oscillating flow.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..engine.model import Engine
+from ..errors import SolverError
+
+FD_STEP = 1e-7  # central-difference step, relative to each state's nominal size
+FREQUENCY_WINDOW = (0.2, 5.0)  # engine modes searched within these multiples of the estimate
+
+
+@dataclass(frozen=True)
+class OnsetMode:
+    """The dominant oscillatory mode at rest (SI: 1/s, rad).
+
+    ``eigenvalue`` ``sigma + i w``; ``ratio``: displacer over piston (relative
+    motions) in that mode, so ``abs(ratio)`` is the stroke ratio and ``angle(ratio)``
+    the phase by which the displacer leads.
+    """
+
+    solver: str
+    eigenvalue: complex
+    ratio: complex
+
+    @property
+    def frequency_hz(self) -> float:
+        return self.eigenvalue.imag / (2.0 * math.pi)
+
+    @property
+    def growth_rate(self) -> float:
+        """``sigma`` (1/s): > 0, the engine starts by itself; < 0, it returns to rest."""
+        return self.eigenvalue.real
+
+    @property
+    def stroke_ratio(self) -> float:
+        return abs(self.ratio)
+
+    @property
+    def phase_deg(self) -> float:
+        return math.degrees(math.atan2(self.ratio.imag, self.ratio.real))
+
+    def to_dict(self) -> dict[str, object]:
+        return {"solver": self.solver, "frequency_hz": self.frequency_hz,
+                "growth_rate_per_s": self.growth_rate, "stroke_ratio": self.stroke_ratio,
+                "phase_deg": self.phase_deg}
+
+
+def linearized_onset(engine: Engine, elements: str = "all") -> OnsetMode:
+    """Zero-amplitude dominant mode of the linearized model with ``elements``."""
+    from ..linearized.solver import machine
+
+    lam, r, phi = machine(engine, elements).linear_mode()
+    return OnsetMode("linearized", complex(lam), r * complex(math.cos(phi), math.sin(phi)))
+
+
+def rest_jacobian(model) -> np.ndarray:
+    """Jacobian of the nodal model's physical states at its initial state (central FD)."""
+    from ..nodal.reference import make_rhs
+
+    f = make_rhs(model.scal, model.cell, model.ip)
+    n, y0 = model.n_physical, model.y0
+    jac = np.empty((n, n))
+    for j in range(n):
+        h = FD_STEP * model.scale[j]
+        up, down = y0.copy(), y0.copy()
+        up[j] += h
+        down[j] -= h
+        jac[:, j] = (f(0.0, up)[:n] - f(0.0, down)[:n]) / (2.0 * h)
+    if not np.all(np.isfinite(jac)):
+        raise SolverError("nonfinite", "the nodal right-hand side is not finite at rest")
+    return jac
+
+
+def nodal_onset(engine: Engine, options=None) -> OnsetMode:
+    """Dominant oscillatory mode of the free nodal model about its equilibrium.
+
+    ``options``: :class:`~freepiston.nodal.NodalOptions` (mode and initial displacement
+    are overridden: free, at rest). Among the eigenvalues whose frequency lies within
+    ``FREQUENCY_WINDOW`` of the model's natural-frequency estimate (which leaves out the
+    fast flow modes and the real thermal ones), the one of largest real part.
+    """
+    from ..nodal import NodalOptions, build_model
+    from ..nodal import layout as lay
+
+    opts = replace(options or NodalOptions(), mode="free", initial_displacement=0.0)
+    model = build_model(engine, opts)
+    lam, vec = np.linalg.eig(rest_jacobian(model))
+    w_est = 2.0 * math.pi * model.frequency_estimate
+    lo, hi = (k * w_est for k in FREQUENCY_WINDOW)
+    pick = [i for i in range(lam.size) if lo < lam[i].imag < hi]
+    if not pick:
+        raise SolverError("no_mode", f"the nodal model has no oscillatory mode between "
+                          f"{lo / 2 / math.pi:.3g} and {hi / 2 / math.pi:.3g} Hz at rest")
+    i = max(pick, key=lambda k: lam[k].real)
+    ome = int(model.ip[lay.I_OMECH])
+    ratio = vec[ome + lay.M_YD, i] / vec[ome + lay.M_YP, i]
+    return OnsetMode("nodal", complex(lam[i]), complex(ratio))
+
+
+@dataclass(frozen=True)
+class OnsetComparison:
+    """Both solvers' onset modes and their differences (lin - nodal)."""
+
+    linearized: OnsetMode
+    nodal: OnsetMode
+
+    @property
+    def frequency_difference(self) -> float:
+        """Relative to the nodal frequency."""
+        return self.linearized.frequency_hz / self.nodal.frequency_hz - 1.0
+
+    @property
+    def eigenvalue_difference(self) -> float:
+        """``|lambda_lin - lambda_nodal| / |lambda_nodal|``: one number for both parts."""
+        return abs(self.linearized.eigenvalue - self.nodal.eigenvalue) / abs(
+            self.nodal.eigenvalue)
+
+    def to_dict(self) -> dict[str, object]:
+        return {"linearized": self.linearized.to_dict(), "nodal": self.nodal.to_dict(),
+                "frequency_difference": self.frequency_difference,
+                "growth_rate_difference_per_s": self.linearized.growth_rate
+                - self.nodal.growth_rate,
+                "stroke_ratio_difference": self.linearized.stroke_ratio
+                / self.nodal.stroke_ratio - 1.0,
+                "phase_difference_deg": self.linearized.phase_deg - self.nodal.phase_deg,
+                "eigenvalue_difference": self.eigenvalue_difference}
+
+
+def compare_onset(engine: Engine, elements: str = "all", options=None) -> OnsetComparison:
+    """Onset modes of ``engine``: linearized with ``elements``, nodal with ``options``."""
+    return OnsetComparison(linearized_onset(engine, elements), nodal_onset(engine, options))
+
+
+def nodal_critical(engine: Engine, param: str, bracket: tuple[float, float],
+                   options=None) -> tuple[float, OnsetMode]:
+    """Value of ``param`` in ``bracket`` where the nodal onset growth rate is zero (the
+    nodal model's critical load), and the mode there. Raises
+    :class:`~freepiston.errors.SolverError` if the growth rate does not change sign."""
+    from scipy.optimize import brentq
+
+    from ..linearized.parameters import with_param
+
+    def growth(value: float) -> float:
+        return nodal_onset(with_param(engine, param, value), options).growth_rate
+
+    lo, hi = bracket
+    g_lo, g_hi = growth(lo), growth(hi)
+    if g_lo * g_hi > 0.0:
+        raise SolverError("no_sign_change", f"the nodal growth rate at rest does not change "
+                          f"sign over {param} = {lo:g}..{hi:g} ({g_lo:.4g}, {g_hi:.4g} 1/s)")
+    value = brentq(growth, lo, hi, xtol=1e-10 * abs(hi), rtol=1e-10)
+    return value, nodal_onset(with_param(engine, param, value), options)

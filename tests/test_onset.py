@@ -1,0 +1,106 @@
+"""The two solvers at vanishing stroke: onset eigenvalues and critical loads agree.
+
+At rest the equivalent linearization is exact, so under the same linear physics the
+nodal model's eigenvalue about its equilibrium must be the linearized model's
+zero-amplitude eigenvalue. The residual comes from the small inertance the nodal flows
+keep (x 0.01 here) and the spread of the mass flow along the circuit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from freepiston import load_engine
+from freepiston.linearized.solver import critical
+from freepiston.nodal import NodalOptions
+from freepiston.studies.onset import compare_onset, nodal_critical, nodal_onset
+
+MATCHED = "gas,gas_spring,bounce,pressure_drop,load,adiabatic"
+SEALED = {"physics": "matched", "leak_time_constant": math.inf, "inertance_scale": 0.01}
+
+
+@pytest.mark.parametrize("engine", ["re1000", "spre"])
+@pytest.mark.parametrize("thermal", ["ideal", "isothermal"])
+def test_onset_modes_agree_under_matched_physics(engine, thermal):
+    elements = MATCHED if thermal == "ideal" else "none"
+    cmp = compare_onset(load_engine(engine), elements, NodalOptions(thermal=thermal, **SEALED))
+    assert cmp.eigenvalue_difference < 0.008  # measured 0.003 (re1000), 0.0056 (spre)
+    assert abs(cmp.frequency_difference) < 0.007
+    assert abs(cmp.linearized.stroke_ratio / cmp.nodal.stroke_ratio - 1.0) < 0.008
+    assert abs(cmp.linearized.phase_deg - cmp.nodal.phase_deg) < 0.8
+
+
+def test_onset_residual_vanishes_with_the_inertance():
+    """The gap at rest is the flows' inertance: it shrinks as the inertance goes to zero."""
+    spre = load_engine("spre")
+    gaps = [compare_onset(spre, MATCHED, NodalOptions(**{**SEALED, "inertance_scale": s}))
+            .eigenvalue_difference for s in (0.1, 0.01, 0.001)]
+    assert gaps[0] > 2.0 * gaps[1] > 2.0 * gaps[2]
+
+
+def test_nodal_and_linearized_critical_loads_agree():
+    """The load at which the machine at rest starts by itself (Hopf point), both solvers."""
+    spre = load_engine("spre")
+    opts = NodalOptions(thermal="isothermal", **SEALED)
+    value, mode = nodal_critical(spre, "load.resistance", (1.2, 2.5), opts)
+    lin = critical(spre, "load.resistance", "none")
+    assert value == pytest.approx(lin.value, rel=0.012)  # measured 0.8 %
+    assert mode.growth_rate == pytest.approx(0.0, abs=1e-6)
+    assert mode.frequency_hz == pytest.approx(lin.omega / (2 * math.pi), rel=0.007)
+
+
+def test_centering_leak_damps_the_onset():
+    """A leak open at every position (the centering port at small stroke) is a loss: it
+    lowers the growth rate at rest, which is why it is not part of matched physics."""
+    spre = load_engine("spre")
+    sealed = nodal_onset(spre, NodalOptions(**SEALED))
+    leaky = nodal_onset(spre, NodalOptions(**{**SEALED, "leak_time_constant": 0.1}))
+    assert leaky.growth_rate < sealed.growth_rate - 5.0
+
+
+@pytest.mark.parametrize("engine", ["re1000", "spre"])
+def test_gas_inertia_element_is_the_nodal_flow_inertia(engine):
+    """The nodal flows with their full inertance against the linearized gas_inertia element
+    (one lumped I_w on V_w): the onset modes agree; without the element they do not."""
+    eng = load_engine(engine)
+    opts = NodalOptions(**{**SEALED, "inertance_scale": 1.0})
+    with_it = compare_onset(eng, MATCHED + ",gas_inertia", opts)
+    without = compare_onset(eng, MATCHED, opts)
+    assert with_it.eigenvalue_difference < 0.008  # measured 0.002 (re1000), 0.0035 (spre)
+    assert without.eigenvalue_difference > 5.0 * with_it.eigenvalue_difference
+
+
+@pytest.mark.parametrize("engine", ["re1000", "spre"])
+def test_thermal_lag_brings_the_full_models_together_at_rest(engine):
+    """Full physics at rest: the nodal model's finite gas-to-matrix heat transfer (16
+    regenerator cells, converged) shifts frequency, phase and growth; the linearized
+    thermal_lag element (regenerator lag, exchanger gas relaxation) follows it, the seed's
+    model (isothermal exchanger gas, ideal regenerator at first order) does not."""
+    eng = load_engine(engine)
+    nodal = nodal_onset(eng, NodalOptions(regenerator_cells=16))
+    best = compare_onset(eng, "all", NodalOptions(regenerator_cells=16))
+    seed = compare_onset(eng, "seed", NodalOptions(regenerator_cells=16))
+    assert abs(best.frequency_difference) < 0.06  # measured -5.0 % (re1000), -2.7 % (spre)
+    assert abs(best.linearized.phase_deg - nodal.phase_deg) < 4.0  # 3.0, 0.1 deg
+    assert abs(seed.frequency_difference) > 0.10  # +12.8 %, +46 %
+    assert abs(seed.linearized.phase_deg - nodal.phase_deg) > 15.0
+
+
+def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
+    from freepiston.linearized import parameters as P
+    from freepiston.linearized.kernel import regenerator_lag_terms, relaxing_volume
+    from freepiston.linearized.solver import machine
+
+    par = machine(load_engine("re1000"), "all").par
+    v, t, p0, w, gam = 1e-4, 500.0, 7e6, 190.0, par[P.GAMMA]
+    assert relaxing_volume(v, t, p0, 1e12, w, par) == pytest.approx(v / t, rel=1e-8)
+    assert relaxing_volume(v, t, p0, 1e-12, w, par) == pytest.approx(v / (gam * t), rel=1e-8)
+    lossy = relaxing_volume(v, t, p0, 30.0, w, par)
+    assert lossy.imag < 0.0 and v / (gam * t) < lossy.real < v / t
+    # no heat exchange with the matrix: most of the displacer's drive k_d vanishes (82 %)
+    th, tk = 2.0 * 300.0, 300.0
+    kd = par[P.AD] / th - (par[P.AD] - par[P.AR]) / tk
+    dkp, dkd = regenerator_lag_terms(par, 1.0 + 0j, th, tk)
+    assert abs((kd + dkd).real) < 0.25 * abs(kd) and dkp.real < 0.0
