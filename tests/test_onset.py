@@ -104,3 +104,28 @@ def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
     kd = par[P.AD] / th - (par[P.AD] - par[P.AR]) / tk
     dkp, dkd = regenerator_lag_terms(par, 1.0 + 0j, th, tk)
     assert abs((kd + dkd).real) < 0.25 * abs(kd) and dkp.real < 0.0
+
+
+def test_cli_onset_json_and_critical(capsys):
+    import json
+
+    from freepiston.cli import main
+
+    rc = main(["onset", "spre", "--physics", "matched", "--elements", "seed", "--json",
+               "--critical", "load.resistance", "--from", "1 ohm", "--to", "4 ohm"])
+    assert rc == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) >= {"linearized", "nodal", "frequency_difference", "critical"}
+    assert data["critical"]["unit"] == "ohm" and 1.0 < data["critical"]["nodal"] < 4.0
+    assert main(["onset", "re1000"]) == 0
+    assert "starts by itself" in capsys.readouterr().out
+
+
+def test_cli_onset_bad_input_names_the_field(capsys):
+    from freepiston.cli import main
+
+    assert main(["onset", "spre", "--critical", "load.resistance"]) == 2
+    assert "--from/--to" in capsys.readouterr().err
+    assert main(["onset", "spre", "--critical", "load.resistance", "--from", "3 ohm",
+                 "--to", "4 ohm"]) == 2  # no sign change in the bracket: said, not raised
+    assert "does not change sign" in capsys.readouterr().err
