@@ -82,8 +82,8 @@ def test_thermal_lag_brings_the_full_models_together_at_rest(engine):
     nodal = nodal_onset(eng, NodalOptions(regenerator_cells=16))
     best = compare_onset(eng, "all", NodalOptions(regenerator_cells=16))
     seed = compare_onset(eng, "seed", NodalOptions(regenerator_cells=16))
-    assert abs(best.frequency_difference) < 0.06  # measured -5.0 % (re1000), -2.7 % (spre)
-    assert abs(best.linearized.phase_deg - nodal.phase_deg) < 4.0  # 3.0, 0.1 deg
+    assert abs(best.frequency_difference) < 0.05  # measured -3.4 % (re1000), -2.4 % (spre)
+    assert abs(best.linearized.phase_deg - nodal.phase_deg) < 3.0  # 1.9, 2.1 deg
     assert abs(seed.frequency_difference) > 0.10  # +12.8 %, +46 %
     assert abs(seed.linearized.phase_deg - nodal.phase_deg) > 15.0
 
@@ -102,7 +102,7 @@ def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
     # no heat exchange with the matrix: most of the displacer's drive k_d vanishes (82 %)
     th, tk = 2.0 * 300.0, 300.0
     kd = par[P.AD] / th - (par[P.AD] - par[P.AR]) / tk
-    dkp, dkd = regenerator_lag_terms(par, 1.0 + 0j, th, tk)
+    dkp, dkd, _ = regenerator_lag_terms(par, 1.0 + 0j, th, tk, th, tk, par[P.GAMMA])
     assert abs((kd + dkd).real) < 0.25 * abs(kd) and dkp.real < 0.0
 
 

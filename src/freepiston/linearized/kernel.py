@@ -403,22 +403,30 @@ def dead_volume(par, p0: float, vmax: float, omega: float, twh: float, twk: floa
 
 
 @njit(cache=True, error_model="numpy")
-def regenerator_lag_terms(par, g: complex, twh: float, twk: float) -> tuple:
-    """Additions to ``k_p``, ``k_d`` from gas carried along the regenerator's gradient.
+def regenerator_lag_terms(par, g: complex, te: float, tc: float, twh: float, twk: float,
+                          gam: float) -> tuple:
+    """``(dk_p, dk_d, dS)``: additions to ``k_p``, ``k_d`` and to the compliance
+    ``S_s0/gamma + S_d`` from gas carried along the regenerator's gradient.
 
     A gas element displaced through the regenerator keeps part ``g`` of its temperature
     instead of taking the local matrix temperature (``T' = -g xi dT/dx``, relaxation time
     ``tau_r = m_r c_p/UA_r``). With the mass displaced hot to cold ``dm`` the same along
     the regenerator and a linear mean profile, the regenerator then holds
-    ``-g dm ln(T_wh/T_wk)`` more gas than the isothermal one. With
-    ``R dm/p0 = (V_c/T_wk - V_e/T_wh)/2`` (the mean of the two ends' displacements, as
-    ``V_w`` of Eq. 10) this adds ``-g L A_p/(2 T_wk)`` to ``k_p`` and
-    ``g L ((A_d - A_r)/T_wk + A_d/T_wh)/2`` to ``k_d``, ``L = ln(T_wh/T_wk)``. At ``g = 1``
-    (no heat exchange with the matrix) it nearly cancels the displacer's drive ``k_d``:
-    the gas shuttles without being heated or cooled. Derivation in docs/linearized.md.
+    ``-g L dm`` more gas than the isothermal one, ``L = ln(T_wh/T_wk)``. ``dm`` is the mean
+    of what crosses its two faces: at the cold face the gas pushed out of compression
+    space and cooler, ``R dm_k/p0 = V_c/T_wk + (p'/p0) S_k``, at the hot face
+    ``R dm_h/p0 = -V_e/T_wh - (p'/p0) S_h`` (``S_k = V_c0/(gamma T_c) + V_k/T_wk``,
+    ``S_h = V_e0/(gamma T_e) + V_h/T_wh``). Mass conservation then adds
+    ``-g L A_p/(2 T_wk)`` to ``k_p``, ``g L ((A_d - A_r)/T_wk + A_d/T_wh)/2`` to ``k_d`` and
+    ``-g L (S_k - S_h)/2`` to the compliance. At ``g = 1`` (no heat exchange with the
+    matrix) ``dk_d`` cancels most of the displacer's drive: the gas shuttles without
+    being heated or cooled. Derivation in docs/linearized.md, Section 4b.
     """
     lg = g * math.log(twh / twk) * 0.5
-    return -lg * par[AP] / twk, lg * ((par[AD] - par[AR]) / twk + par[AD] / twh)
+    s_cold = par[VC0] / (gam * tc) + par[VK] / twk
+    s_hot = par[VE0] / (gam * te) + par[VH] / twh
+    return (-lg * par[AP] / twk, lg * ((par[AD] - par[AR]) / twk + par[AD] / twh),
+            -lg * (s_cold - s_hot))
 
 
 @njit(cache=True, error_model="numpy")
@@ -432,8 +440,8 @@ def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, o
         te, tc = adiabatic_mean_temperatures(par, yph, ydh, twh, twk)
     p0, a, ss0, kp, kd, _, _, tr = gas_state(par, te, tc, twh, twk, gam)
     sd, g = dead_volume(par, p0, out[O.Vdot_max], omega, twh, twk, tr)
-    dkp, dkd = regenerator_lag_terms(par, g, twh, twk)
-    dpdu = -p0 / (ss0 / gam + sd)
+    dkp, dkd, dsd = regenerator_lag_terms(par, g, te, tc, twh, twk, gam)
+    dpdu = -p0 / (ss0 / gam + sd + dsd)
     b_w, a_w = 1.0, 1.0
     if par[F_GAS] == 1.0:
         b_w, a_w = gas_b_a(a, gam, kp, kd, ss0, yp, yd, theta, par[AP], par[AR], series, order)
