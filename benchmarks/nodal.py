@@ -1,9 +1,10 @@
-"""Benchmark of the nodal solver: compiled DOPRI5 loop against solve_ivp on a NumPy RHS.
+"""Benchmark of the nodal solver: compiled integrator loop against solve_ivp on a NumPy RHS.
 
 Runs the RE-1000 nodal model (free mode, self-starting) for N cycles two ways in one
 process, with the same equations, tolerances and initial state:
 
-1. this solver: the Numba-compiled right-hand side inside the Numba-compiled DOPRI5 loop;
+1. this solver: the Numba-compiled right-hand side inside the Numba-compiled stepping loop
+   (``--method``: the solver's default DOPRI5, or the ROS34PW2 Rosenbrock W-method);
 2. the NumPy transcription of the same equations (``freepiston.nodal.reference``) driven by
    ``scipy.integrate.solve_ivp(method="RK45")``.
 
@@ -12,7 +13,7 @@ difference between the two final states (each state relative to its nominal size
 one-time compilation cost is measured separately, in a subprocess with an empty cache.
 
     python benchmarks/nodal.py [--cycles 100] [--baseline-cycles N] [--physics full|matched]
-                               [--json]
+                               [--method dopri5|rosenbrock] [--json]
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -46,13 +48,16 @@ def compile_seconds() -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def build(cells: tuple[int, int, int], rtol: float, atol: float, physics: str = "full"):
+def build(cells: tuple[int, int, int], rtol: float, atol: float, physics: str = "full",
+          method: str | None = None):
     from freepiston import load_engine
     from freepiston.nodal import NodalOptions, build_model
 
     engine = load_engine("re1000")
     opts = NodalOptions(heater_cells=cells[0], regenerator_cells=cells[1],
                         cooler_cells=cells[2], rtol=rtol, atol=atol, physics=physics)
+    if method is not None:
+        opts = replace(opts, method=method)
     return engine, opts, build_model(engine, opts)
 
 
@@ -99,12 +104,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rtol", type=float, default=1e-6)
     ap.add_argument("--atol", type=float, default=1e-9, help="relative to each state's size")
     ap.add_argument("--physics", default="full", choices=("full", "matched"))
+    ap.add_argument("--method", default=None, choices=("dopri5", "rosenbrock"),
+                    help="integrator of the compiled loop (default: the solver's default)")
     ap.add_argument("--no-compile", action="store_true", help="skip the cold-compile run")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     cells = tuple(int(c) for c in args.cells.split(","))
     cold = None if args.no_compile else compile_seconds()
-    _, _, model = build(cells, args.rtol, args.atol, args.physics)
+    _, _, model = build(cells, args.rtol, args.atol, args.physics, args.method)
+    method = model.options.method
     wall, t_end, y_fast, steps = run_compiled(model, args.cycles)
     base_cycles = args.baseline_cycles or args.cycles
     if base_cycles == args.cycles:
@@ -120,7 +128,8 @@ def main(argv: list[str] | None = None) -> int:
     size = np.maximum(np.abs(y_base[:n]), model.scale[:n])
     diff = float(np.max(np.abs(y_ref[:n] - y_base[:n]) / size))
     out = {
-        "engine": "re1000", "physics": args.physics, "states": n, "cycles": args.cycles,
+        "engine": "re1000", "physics": args.physics, "method": method, "states": n,
+        "cycles": args.cycles,
         "simulated_time_s": t_end,
         "rtol": args.rtol, "atol_relative": args.atol, "cells": list(cells),
         "compiled_wall_s": wall, "compiled_steps": steps,
@@ -137,7 +146,8 @@ def main(argv: list[str] | None = None) -> int:
           f"({t_end:.3f} s simulated), rtol {args.rtol:g}")
     if cold is not None:
         print(f"  one-time cost (import + compile, empty cache): {cold:8.2f} s")
-    print(f"  compiled DOPRI5 loop (Numba):      {wall:8.3f} s  ({steps} steps)")
+    label = f"compiled {method} loop (Numba):"
+    print(f"  {label:35s}{wall:8.3f} s  ({steps} steps)")
     note = f" (measured on {base_cycles} cycles, scaled)" if base_cycles != args.cycles else ""
     print(f"  solve_ivp RK45 + NumPy RHS:        {base_scaled:8.3f} s{note}  ({base_steps} steps)")
     print(f"  speedup:                           {base_scaled / wall:8.1f} x")

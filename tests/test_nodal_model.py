@@ -114,6 +114,7 @@ def test_real_gas_from_coolprop_or_a_clear_error(re1000):
     (dict(inertance_scale=0.0), "inertance_scale"), (dict(physics="exact"), "physics"),
     (dict(physics="matched", thermal="adiabatic"), "thermal"),
     (dict(leak_time_constant=-1.0), "leak_time_constant"), (dict(port_width=-1e-3), "port_width"),
+    (dict(method="rk4"), "method"),
 ])
 def test_bad_options_name_field_value_and_allowed(re1000, options, field):
     with pytest.raises(EngineInputError) as info:
@@ -133,9 +134,10 @@ def test_volume_through_zero_is_a_solver_error_not_nan(re1000):
     assert "t =" in str(info.value)
 
 
-def test_prescribed_stroke_beyond_stop_is_a_collision(re1000):
+@pytest.mark.parametrize("method", ["dopri5", "rosenbrock"])
+def test_prescribed_stroke_beyond_stop_is_a_collision(re1000, method):
     opts = NodalOptions(mode="kinematic", displacer_amplitude=0.02, piston_amplitude=0.005,
-                        frequency=30.0, max_cycles=2)
+                        frequency=30.0, max_cycles=2, method=method)
     result = simulate(re1000, opts)
     assert result.status == "collision"
     assert result.event["body"] == "displacer"

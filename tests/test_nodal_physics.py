@@ -18,6 +18,8 @@ from freepiston.nodal.solver import integrate
 from freepiston.physics.schmidt import schmidt_cycle
 
 XP, XD, PHI, FREQ = 0.008, 0.008, math.radians(60.0), 30.0
+# the integrators: DOPRI5 at the engine file's tolerances, ROS34PW2 at the loose one it is for
+METHODS = [("dopri5", None), ("rosenbrock", 1e-4)]
 
 
 @pytest.fixture(scope="module")
@@ -32,10 +34,11 @@ def kinematic(**kw) -> NodalOptions:
     return NodalOptions(**base)
 
 
-def test_isothermal_limit_reproduces_schmidt(re1000):
+@pytest.mark.parametrize(("method", "rtol"), METHODS)
+def test_isothermal_limit_reproduces_schmidt(re1000, method, rtol):
     """Isothermal cells, no friction, inertance / 100: work and pressure swing of Schmidt."""
     opts = kinematic(thermal="isothermal", friction_scale=0.0, inertance_scale=1e-2,
-                     max_cycles=2, samples_per_cycle=3600)
+                     max_cycles=2, samples_per_cycle=3600, method=method, rtol=rtol)
     result = simulate(re1000, opts)
     ref = schmidt_cycle(re1000, XP, XD, PHI, FREQ)
     cyc = result.final
@@ -62,13 +65,15 @@ def test_adiabatic_closed_volume_follows_pv_gamma(re1000):
         assert np.ptp(pv) / np.mean(pv) < 1e-8
 
 
+@pytest.mark.parametrize(("method", "rtol"), METHODS)
 @pytest.mark.parametrize("tau", [None, 0.02])
-def test_mass_conserved_to_round_off(re1000, tau):
+def test_mass_conserved_to_round_off(re1000, tau, method, rtol):
     """Working gas (sealed), or working gas + gas spring + bounce space (leaking)."""
     engine = re1000.with_changes(
         gas_spring=replace(re1000.gas_spring, leak_time_constant=tau),
         bounce_space=replace(re1000.bounce_space, leak_time_constant=tau))
-    result = simulate(engine, NodalOptions(max_cycles=3, stop_at_steady=False))
+    result = simulate(engine, NodalOptions(max_cycles=3, stop_at_steady=False, method=method,
+                                           rtol=rtol))
     model = build_model(engine)
     assert model.leaks == (tau is not None)
     total0 = model.total_mass(model.y0)
@@ -78,7 +83,8 @@ def test_mass_conserved_to_round_off(re1000, tau):
         assert abs(result.final_state[osp + 1] - model.y0[osp + 1]) > 1e-9 * total0
 
 
-def test_first_law_closure_at_steady_state(re1000):
+@pytest.mark.parametrize(("method", "rtol"), [("dopri5", None), ("rosenbrock", 1e-5)])
+def test_first_law_closure_at_steady_state(re1000, method, rtol):
     """Kinematic run to periodic steady state: heat in - heat out - work below 1e-4 of heat in.
 
     The matrix heat capacity is cut 100 times so that its thermal lag settles in ~50 cycles."""
@@ -86,11 +92,26 @@ def test_first_law_closure_at_steady_state(re1000):
     material = replace(reg.material, specific_heat=1e-2 * reg.material.specific_heat)
     engine = re1000.with_changes(regenerator=replace(reg, material=material))
     result = simulate(engine, kinematic(max_cycles=120, stop_at_steady=True,
-                                        steady_tolerance=1e-5))
+                                        steady_tolerance=1e-5, method=method, rtol=rtol))
     assert result.status == "steady"
     assert abs(result.final.energy_closure) < 1e-4
     first = result.cycles[0]
     assert abs(first.energy_closure) > 1e-2  # the closure is not trivially zero
+
+
+def test_rosenbrock_cycles_agree_with_dopri5(re1000):
+    """Free RE-1000 from rest, 12 cycles: the L-stable W-method at rtol 1e-4 (stepping over the
+    fast flow modes, 5x fewer steps) gives the cycle figures of DOPRI5 at the file's 1e-7
+    (measured: within 6e-6; energy closure within 3e-6)."""
+    runs = [simulate(re1000, NodalOptions(max_cycles=12, stop_at_steady=False, **kw))
+            for kw in ({}, {"method": "rosenbrock", "rtol": 1e-4, "atol": 1e-7})]
+    assert runs[1].steps < 0.5 * runs[0].steps
+    ref, ros = (r.final for r in runs)
+    for name in ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "phase_deg",
+                 "power_expansion_w", "power_compression_w", "power_indicated_w",
+                 "power_useful_w", "power_dissipated_w", "heat_heater_w", "heat_cooler_w"):
+        assert getattr(ros, name) == pytest.approx(getattr(ref, name), rel=1e-4), name
+    assert ros.energy_closure == pytest.approx(ref.energy_closure, abs=2e-5)
 
 
 def linear_modes(engine, gamma: float) -> tuple[np.ndarray, np.ndarray]:

@@ -89,7 +89,7 @@ def test_thermal_lag_brings_the_full_models_together_at_rest(engine):
 
 
 def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
-    from freepiston.linearized import parameters as P
+    from freepiston.linearized import parameters as P  # noqa: N812
     from freepiston.linearized.kernel import regenerator_lag_terms, relaxing_volume
     from freepiston.linearized.solver import machine
 

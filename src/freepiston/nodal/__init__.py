@@ -1,6 +1,7 @@
 """Nonlinear time-domain solver: the energy-state lumped-volume (nodal) model, seed 001.
 
-``simulate(engine, NodalOptions(...))`` integrates the nodal model (compiled DOPRI5)
+``simulate(engine, NodalOptions(...))`` integrates the nodal model (compiled DOPRI5, or
+the ROS34PW2 Rosenbrock method with ``method="rosenbrock"``)
 cycle by cycle until periodic steady state, a collision or a stall, and returns a
 :class:`NodalResult`. The equations are listed in ``docs/nodal.md``.
 """

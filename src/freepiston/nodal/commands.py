@@ -14,6 +14,7 @@ import sys
 from ..cli import add_engine_arguments, engine_from_args, print_json
 from ..errors import EngineInputError
 from .cycles import CycleSummary
+from .layout import METHODS
 from .model import MODES, PHYSICS, THERMAL_MODELS, NodalOptions
 
 
@@ -53,6 +54,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="ideal: re-charge the sealed gas spring and bounce space after every "
                    "cycle so that the bodies oscillate about their centres (default: ideal "
                    "with --physics matched, else none)")
+    p.add_argument("--method", default="dopri5", choices=list(METHODS),
+                   help="integrator: dopri5 (explicit, default) or rosenbrock (L-stable "
+                   "ROS34PW2, faster at loose tolerances: --set solver.rtol=1e-4)")
     p.add_argument("--no-steady", action="store_true",
                    help="run all --cycles cycles without the steady-state stop")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -94,6 +98,7 @@ def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOp
         piston_amplitude=_quantity(args.piston_amplitude, "m", "piston_amplitude"),
         displacer_amplitude=_quantity(args.displacer_amplitude, "m", "displacer_amplitude"),
         phase=_phase(args.phase), thermal=args.thermal, stop_at_steady=not args.no_steady,
+        method=getattr(args, "method", "dopri5"),
         physics=getattr(args, "physics", "full"), centering=getattr(args, "centering", None),
         drive_pressure=1e-3 * mean_pressure if drive is None else drive,
     )

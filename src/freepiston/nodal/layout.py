@@ -36,6 +36,11 @@ THERMAL_IDEAL = 2  # exchanger cells held at their nominal temperature, working 
 LOAD_DASHPOT = 0
 LOAD_ALTERNATOR = 1
 
+# --- integrators (NodalOptions.method) --------------------------------------------
+METHOD_DOPRI5 = 0  # explicit Dormand-Prince 5(4)
+METHOD_ROSENBROCK = 1  # ROS34PW2 Rosenbrock W-method, L-stable
+METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
+
 # --- scalar parameters ---------------------------------------------------------
 (
     S_R, S_CV, S_B, S_VISC_KIND, S_VISC_A, S_VISC_B, S_SUTH_T0, S_SUTH_S, S_PR, S_CP,

@@ -66,6 +66,9 @@ class NodalOptions:
     half-width of the centering port's opening window; ``None``: ``PORT_WIDTH_FRACTION``
     of the body's stroke limit; ``0``: a plain leak, open at every position.
     ``inertance_scale`` multiplies every flow inertance (1: the passages' own).
+    ``method``: the integrator, ``dopri5`` (explicit Dormand-Prince, the default) or
+    ``rosenbrock`` (the L-stable ROS34PW2 W-method, for loose tolerances; docs/nodal.md
+    section 5).
     """
 
     mode: str = "free"
@@ -95,6 +98,7 @@ class NodalOptions:
     physics: str = "full"
     leak_time_constant: float | None = None
     port_width: float | None = None
+    method: str = "dopri5"
     centering: str | None = None
 
     def to_dict(self) -> dict:
@@ -131,6 +135,11 @@ class NodalModel:
     def n_physical(self) -> int:
         """Number of physical states (the state vector a one-period map acts on)."""
         return int(self.ip[lay.I_NPHYS])
+
+    @property
+    def method_code(self) -> int:
+        """The integrator's code for :func:`freepiston.nodal.kernels.advance`."""
+        return lay.METHODS[self.options.method]
 
     def offset(self, name: str) -> int:
         return int(self.ip[{"mass": lay.I_OM, "energy": lay.I_OU, "flow": lay.I_OF,
@@ -185,6 +194,8 @@ def _check_options(engine: Engine, opt: NodalOptions) -> None:
                                    if name == "leak_time_constant" else "allowed: >= 0 (m)")
     if opt.centering is not None and opt.centering not in CENTERING:
         raise EngineInputError("centering", opt.centering, f"allowed: {', '.join(CENTERING)}")
+    if opt.method not in lay.METHODS:
+        raise EngineInputError("method", opt.method, f"allowed: {', '.join(lay.METHODS)}")
     if opt.face_temperature not in FACE_TEMPERATURES:
         raise EngineInputError("face_temperature", opt.face_temperature,
                                f"allowed: {', '.join(FACE_TEMPERATURES)}")

@@ -65,7 +65,7 @@ def _advance(run: _Run, by_crossing: bool, t_end: float):
     status, t, h, t_cross, ns = kern.advance(
         run.y, run.t, run.h, m.scal, m.cell, m.ip, rtol, atol, t_end, run.period / 20.0,
         by_crossing, run.arm, run.t, run.period / n_samp, samp, ts, MAX_STEPS_PER_CYCLE,
-        ycross, info)
+        ycross, info, m.method_code)
     run.t, run.h = t, h
     run.steps += int(info[3])
     run.rejected += int(info[4])
@@ -261,7 +261,7 @@ def integrate(model: NodalModel, y0: np.ndarray, t0: float, t1: float,
     info = np.zeros(5)
     code, _, _, _, ns = kern.advance(run.y, t0, run.h, model.scal, model.cell, model.ip, rtol, atol,
                                   t1, (t1 - t0) / 20.0, False, 0.0, t0, (t1 - t0) / n, samp, ts,
-                                  MAX_STEPS_PER_CYCLE, ycross, info)
+                                  MAX_STEPS_PER_CYCLE, ycross, info, model.method_code)
     if code == kern.ST_COLLISION:
         raise SolverError("collision", f"stroke limit reached at t = {info[2]:.6g} s")
     if code != kern.ST_CYCLE:
