@@ -101,18 +101,20 @@ def test_ideal_exchangers_hold_nominal_temperatures(re1000):
 def test_matched_powers_balance_and_centre(matched_steady):
     """At the periodic steady state: indicated + spring work = useful + mechanical loss (the
     bodies' energy balance; W_t = W_u + W_dis of seed 000 with the flow dissipation on both
-    sides), first law closed, bounce mean pressure equal to the working gas', piston centred."""
+    sides), first law closed; ideal centering: both bodies centred, the sealed springs doing
+    no net work and the bounce mean pressure equal to the working gas' (Eqs. 23-24)."""
     result = matched_steady
     assert result.status == "steady"
     c = result.final
     balance = c.power_indicated_w + c.power_springs_w - c.power_useful_w - c.power_mechanical_loss_w
     assert abs(balance) < 1e-4 * c.power_indicated_w
-    assert abs(c.power_springs_w) < 2e-3 * c.power_indicated_w  # the ports' loss is small
+    assert abs(c.power_springs_w) < 1e-5 * c.power_indicated_w  # sealed: no net work
     assert abs(c.energy_closure) < 1e-4
     assert c.power_dissipated_w > 0.05 * c.power_indicated_w
-    assert c.bounce_pressure_mean_pa == pytest.approx(c.pressure_mean_pa, rel=1e-5)
-    assert abs(c.piston_mean_position_m) < 0.03 * 0.0165
-    assert abs(c.displacer_mean_position_m) < 0.03 * 0.0167
+    assert c.bounce_pressure_mean_pa == pytest.approx(c.pressure_mean_pa, rel=1e-6)
+    assert abs(c.piston_mean_position_m) < 1e-6 and abs(c.displacer_mean_position_m) < 1e-6
+    charges = result.settings["spring_charge_pressures_pa"]
+    assert charges["bounce_space"] > 1.005 * 7.1e6  # re-charged to the heated working gas
 
 
 def test_centering_port_centres_the_piston(re1000):
@@ -174,3 +176,15 @@ def test_small_amplitude_matches_the_linearized_linear_mode(re1000):
     assert 2.0 * math.pi * b.frequency_hz == pytest.approx(lam.imag, rel=1e-2)
     growth = math.log(b.displacer_amplitude_m / a.displacer_amplitude_m) / b.period_s
     assert growth == pytest.approx(lam.real, rel=5e-2)
+
+
+def test_ideal_centering_needs_a_free_body_and_sealed_springs(re1000):
+    from freepiston.errors import EngineInputError
+
+    for opts in (NodalOptions(mode="kinematic", centering="ideal"),
+                 NodalOptions(centering="ideal", leak_time_constant=0.1),
+                 NodalOptions(centering="always")):
+        with pytest.raises(EngineInputError, match="centering"):
+            build_model(re1000, opts)
+    assert build_model(re1000, NodalOptions(physics="matched")).recentres
+    assert not build_model(re1000, NodalOptions()).recentres  # full physics: as the file says
