@@ -1,6 +1,6 @@
 """Nonlinear load sweep of re1000: shooting with continuation against brute force.
 
-    python benchmarks/sweep.py [--points 50] [--sample K] [--json]
+    python benchmarks/sweep.py [--points 50] [--sample K] [--shooting-only] [--json]
 
 Shooting (method ``shooting``: ``freepiston.limit_cycle.find_limit_cycle``) runs
 the sweep as one continuation chain, each point starting Newton from the previous
@@ -10,7 +10,8 @@ steady state at each point. Reported: both wall times, the speedup (target >= 10
 and the largest difference in piston and displacer amplitude over points where
 both are steady. ``--sample K`` integrates only K evenly spaced points of the grid
 (brute force costs about 80 s a point on re1000) and scales its time by N/K; the
-report says so (``brute_force_extrapolated``).
+report says so (``brute_force_extrapolated``). ``--shooting-only`` skips brute force
+(no speedup then): for a quick look at the shooting side.
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--points", type=int, default=50)
     parser.add_argument("--sample", type=int, default=0,
                         help="brute force at this many grid points only (0: all)")
+    parser.add_argument("--shooting-only", action="store_true", help="skip brute force")
     parser.add_argument("--out", help="directory for the sweep files (default: temporary)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
@@ -69,7 +71,8 @@ def main(argv: list[str] | None = None) -> int:
     step = max(1, round(args.points / args.sample)) if args.sample else 1
     sample = values[::step]
     report: dict[str, object] = {"engine": "re1000", "param": PARAM, "range": [LOW, HIGH],
-                                 "points": args.points, "brute_force_points": len(sample),
+                                 "points": args.points,
+                                 "brute_force_points": 0 if args.shooting_only else len(sample),
                                  "brute_force_extrapolated": len(sample) < len(values)}
     try:
         make_method("shooting").check()
@@ -79,12 +82,13 @@ def main(argv: list[str] | None = None) -> int:
     else:
         shoot_time, shot = timed_sweep("shooting", values, 1, out)
         report.update(shooting_s=shoot_time, shooting_statuses=_counts(shot))
-    brute_time, brute = timed_sweep("integration", sample, 1, out)
-    brute_total = brute_time * len(values) / len(sample)
-    report.update(brute_force_measured_s=brute_time, brute_force_s=brute_total,
-                  brute_force_statuses=_counts(brute),
-                  speedup=brute_total / shoot_time if shoot_time else None,
-                  max_stroke_difference=max_stroke_difference(shot, brute) if shot else None)
+    if not args.shooting_only:
+        brute_time, brute = timed_sweep("integration", sample, 1, out)
+        brute_total = brute_time * len(values) / len(sample)
+        report.update(brute_force_measured_s=brute_time, brute_force_s=brute_total,
+                      brute_force_statuses=_counts(brute),
+                      speedup=brute_total / shoot_time if shoot_time else None,
+                      max_stroke_difference=max_stroke_difference(shot, brute) if shot else None)
     if args.json:
         print(json.dumps(report, indent=2))
     else:

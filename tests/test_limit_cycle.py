@@ -67,14 +67,47 @@ def test_converged_cycle_is_periodic_and_conserves_charge(cycle):
 
 def test_floquet_trivial_multipliers(cycle):
     fl = cycle.floquet
-    assert fl.mass == pytest.approx(1.0, abs=1e-6)  # conserved gas mass, divided out exactly
-    # phase mode: eigenvector along the orbit; about 1e-5 with the default kernel and step
-    # count, limited by the discrete map (docs/limit-cycles.md, "Accuracy and known limits")
-    assert abs(fl.phase - 1.0) < 1e-4
+    assert fl.mass == pytest.approx(1.0, abs=1e-12)  # RK4 and its tangent conserve mass
+    # phase mode: eigenvector along the orbit; 1 to the accuracy of the discrete map, whose
+    # steps at flow reversals are divided (docs/limit-cycles.md, "Accuracy")
+    assert abs(fl.phase - 1.0) < 1e-6
     assert fl.phase_alignment > 0.99
     assert np.all(np.abs(fl.nontrivial - 1.0) > abs(fl.phase - 1.0))
     assert cycle.stable == (fl.max_abs < 1.0)
     assert cycle.stable and 0.9 < fl.max_abs < 1.0  # slow regenerator mode close to 1
+
+
+def test_monodromy_is_the_derivative_of_the_map(re1000, cycle):
+    # the tangent-linear RK4 against central differences of the map itself (step 1e-6 of the
+    # nominal sizes), along a random direction and in the period
+    from freepiston.limit_cycle._nodal import build_system
+    from freepiston.limit_cycle.shooting import Shooting
+
+    system = build_system(re1000, SMALL.cells)
+    shooting = Shooting(system, SMALL)
+    shooting.grid = cycle.grid
+    x, s, act = cycle.state[system.active], shooting.s, system.active
+    dx, dt = cycle.derivatives
+    v = np.random.default_rng(3).normal(size=shooting.m)
+    v /= np.linalg.norm(v)
+    d = 1e-6
+    plus, minus = (shooting.run(x + e * v * s, cycle.period)[1][act] for e in (d, -d))
+    assert np.linalg.norm(dx @ v - (plus - minus) / (2 * d) / s) < 1e-6
+    plus, minus = (shooting.run(x, cycle.period * (1 + e))[1][act] for e in (d, -d))
+    assert np.linalg.norm(dt - (plus - minus) / (2 * d) / s) < 1e-6 * np.linalg.norm(dt)
+
+
+def test_switch_grid_divides_the_steps_at_switches():
+    from freepiston.limit_cycle.shooting import base_steps, covers, switch_grid
+
+    grid = switch_grid(100, np.array([0.255, 0.999]), 8, 0.02)
+    steps = np.diff(grid)
+    assert grid[0] == 0.0 and grid[-1] == 1.0 and np.all(steps > 0.0)
+    assert base_steps(grid) == 100
+    assert steps[np.searchsorted(grid, 0.255) - 1] == pytest.approx(1e-2 / 8)
+    assert steps[0] == pytest.approx(1e-2 / 8)  # the window of 0.999 wraps around
+    assert steps[np.searchsorted(grid, 0.5) - 1] == pytest.approx(1e-2)
+    assert covers(grid, np.array([0.257]), 0.02) and not covers(grid, np.array([0.5]), 0.02)
 
 
 def test_centering_leaks_conserve_the_total_gas_mass():
@@ -84,8 +117,8 @@ def test_centering_leaks_conserve_the_total_gas_mass():
                                                  "gas_spring.leak_time_constant": 0.5})
     result = find_limit_cycle(engine, options=SMALL)
     assert result.status == "ok", result.message
-    assert result.floquet.mass == pytest.approx(1.0, abs=1e-6)
-    assert abs(result.floquet.phase - 1.0) < 1e-4
+    assert result.floquet.mass == pytest.approx(1.0, abs=1e-12)
+    assert abs(result.floquet.phase - 1.0) < 1e-6
     # centred: the piston swings about mid-stroke
     assert result.max_abs_displacement[0] < 1.2 * result.summary.piston_amplitude_m
 
@@ -129,6 +162,21 @@ def test_failed_newton_is_a_status_not_nan(re1000, cycle):
     assert data["piston_amplitude_m"] is None
 
 
+def test_a_failed_warm_start_restarts_cold(re1000, cycle):
+    from freepiston.limit_cycle.continuation import continue_from
+    from freepiston.studies.methods import _limit_cycle_data
+
+    opt = LimitCycleOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1,
+                            tolerance=1e-300, max_iterations=1, max_warmup_cycles=25)
+    result = continue_from(re1000, cycle, opt)
+    assert result.status == "not_converged"
+    assert result.events and result.events[0].startswith("branch_lost: ")
+    # a cycle beyond a stroke limit is still on the branch: the next sweep point starts there
+    beyond = LimitCycle("collision", "", period=cycle.period, state=cycle.state)
+    assert _limit_cycle_data(beyond, state=True)["state"] is beyond
+    assert "state" not in _limit_cycle_data(result, state=True)
+
+
 def test_stall_with_a_cool_heater():
     engine = fp.load_engine("re1000", overrides={"heater.wall_temperature": 330.0})
     result = find_limit_cycle(engine, options=SMALL)
@@ -136,7 +184,8 @@ def test_stall_with_a_cool_heater():
 
 
 @pytest.mark.parametrize("bad", [{"tolerance": -1.0}, {"max_iterations": 0},
-                                 {"steps_per_period": 3}, {"fd_step": math.nan}])
+                                 {"steps_per_period": 3}, {"fd_step": math.nan},
+                                 {"switch_stability": 3.0}, {"derivatives": "complex"}])
 def test_bad_options(bad):
     with pytest.raises(EngineInputError):
         LimitCycleOptions(**bad)

@@ -7,7 +7,7 @@ parameter and reports folds and changes of stability. Method: docs/limit-cycles.
 """
 
 from .brute_force import steady_by_integration
-from .continuation import continue_limit_cycles
+from .continuation import continue_from, continue_limit_cycles
 from .floquet import FloquetResult, floquet_multipliers
 from .shooting import LimitCycle, LimitCycleOptions, find_limit_cycle
 
@@ -15,6 +15,7 @@ __all__ = [
     "FloquetResult",
     "LimitCycle",
     "LimitCycleOptions",
+    "continue_from",
     "continue_limit_cycles",
     "find_limit_cycle",
     "floquet_multipliers",

@@ -24,6 +24,10 @@ from ..nodal.layout import (
     C_DVD,
     C_DVP,
     C_HT,
+    C_ISO,
+    C_RECON,
+    C_TFACE,
+    C_TNOM,
     C_V0,
     HT_TUBE,
     I_N,
@@ -57,7 +61,8 @@ from ..nodal.model import NodalModel, NodalOptions, build_model
 from ..nodal.results import finite_or_none
 
 # the compiled period map uses these (module-level names, so Numba's cache works)
-__all__ = ["C_AFLOW", "C_DH", "C_DVD", "C_DVP", "C_HT", "C_V0", "HT_TUBE", "I_N", "I_NPHYS",
+__all__ = ["C_AFLOW", "C_DH", "C_DVD", "C_DVP", "C_HT", "C_ISO", "C_RECON", "C_TFACE", "C_TNOM",
+           "C_V0", "HT_TUBE", "I_N", "I_NPHYS",
            "I_NSPR", "I_OF", "I_OM", "I_OMECH", "I_OSPR", "I_OU", "M_YD", "M_YP", "NWORK",
            "S_AP", "S_AR", "S_B", "S_CV", "S_G_B", "S_G_GS", "S_NB", "S_NGS", "S_PB0", "S_PGS0",
            "S_PR", "S_R", "S_RHO_B0", "S_RHO_GS0", "S_VB0", "S_VGS0", "CycleSummary", "FreeRun",
@@ -260,11 +265,8 @@ def summarize_run_cycle(system: NodalSystem, start: Cycle, end: Cycle, ts: np.nd
                      ys[inside])
 
 
-def summarize_cycle(system: NodalSystem, period: float, traj: np.ndarray) -> CycleSummary:
-    """The nodal package's cycle summary of one period sampled at uniform steps.
-
-    ``traj``: states at ``t = k T / N``, ``k = 0..N`` (row 0: accumulators zero).
-    """
-    n = traj.shape[0] - 1
-    ts = np.linspace(0.0, period, n + 1)
-    return summarize(system.model, 1, 0.0, period, traj[0], traj[-1], ts[1:-1], traj[1:-1])
+def summarize_cycle(system: NodalSystem, times: np.ndarray, traj: np.ndarray) -> CycleSummary:
+    """The nodal package's cycle summary of one period sampled at ``times`` (from 0 to the
+    period; ``traj``: the states there, row 0 with the accumulators zero)."""
+    return summarize(system.model, 1, 0.0, float(times[-1]), traj[0], traj[-1], times[1:-1],
+                     traj[1:-1])

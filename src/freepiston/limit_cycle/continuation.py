@@ -11,13 +11,13 @@ Newton fails the interval is halved (up to ``MAX_HALVINGS`` times). Reports, in
   real multiplier through +1, ``period_doubling``: through -1, ``torus``: a complex
   pair), from the count of non-trivial multipliers outside the unit circle;
 * ``fold``: the branch cannot be continued to this value (no cycle near the
-  prediction, even with halved steps) and the real multiplier nearest +1, linearly
-  extrapolated from the last two cycles, reaches 1 before it: a turning point
-  (saddle-node of cycles) near the estimate; ``stall_onset`` when instead the squared
-  displacer amplitude extrapolates to zero there (the cycle shrinks to the
-  equilibrium: a Hopf point); ``branch_lost`` when the branch ends without either
-  sign. The point is then started cold (free run), which finds
-  whatever attractor exists there;
+  prediction, or only the equilibrium, even with halved steps) and the real
+  multiplier nearest +1, linearly extrapolated from the last two cycles, reaches 1
+  before it: a turning point (saddle-node of cycles) near the estimate;
+  ``stall_onset`` when instead the squared displacer amplitude extrapolates to zero
+  there (the cycle shrinks to the equilibrium: a Hopf point); ``branch_lost`` when
+  the branch ends without either sign. The point is then started cold (free run),
+  which finds whatever attractor exists there;
 * ``collision`` / ``stall``: the cycle reaches a stroke limit / shrinks to the
   equilibrium (statuses), ``branch_resumed`` when a regular cycle follows them.
 """
@@ -76,20 +76,20 @@ def _solve(raw: dict, path: str, value: object, branch: list, options: LimitCycl
         return find_limit_cycle(engine, None, options), False, branch
     cycle = find_limit_cycle(engine, guess, options)
     p_last = branch[-1][0]
-    if _on_branch(cycle) or target is None or p_last is None:
-        return cycle, _on_branch(cycle), branch
+    if on_branch(cycle) or target is None or p_last is None:
+        return cycle, on_branch(cycle), branch
     # halve the step: intermediate cycles extend the branch towards the target
     local, upper = list(branch), target
     for _ in range(MAX_HALVINGS):
         mid = 0.5 * (local[-1][0] + upper)
         mid_cycle = find_limit_cycle(load_engine(raw, overrides={path: mid}),
                                      _predict(local, mid), options)
-        if not _on_branch(mid_cycle):
+        if not on_branch(mid_cycle):
             upper = mid
             continue
         local.append((mid, mid_cycle))
         cycle = find_limit_cycle(engine, _predict(local, target), options)
-        if _on_branch(cycle):
+        if on_branch(cycle):
             return cycle, True, local
     return cycle, False, local
 
@@ -159,9 +159,28 @@ def _lost_branch(branch: list, local: list, path: str, value: object) -> str:
             f"restarted from a free run")
 
 
-def _on_branch(cycle: LimitCycle) -> bool:
+def on_branch(cycle: object) -> bool:
     """A converged cycle that can seed the next point (regular or beyond a stroke limit)."""
-    return cycle.status in ("ok", "collision") and cycle.state is not None
+    return (isinstance(cycle, LimitCycle) and cycle.status in ("ok", "collision")
+            and cycle.state is not None)
+
+
+
+def continue_from(engine: Engine, previous: object,
+                  options: LimitCycleOptions | None = None) -> LimitCycle:
+    """The cycle of ``engine`` warm-started from ``previous`` (a neighbouring cycle on the
+    branch; cold if it is not one), restarted cold (free run) if the warm start fails,
+    as :func:`continue_limit_cycles` does (event ``branch_lost``): one step of a chain
+    that keeps only the previous cycle, such as a sweep."""
+    if not on_branch(previous):
+        return find_limit_cycle(engine, None, options)
+    cycle = find_limit_cycle(engine, previous, options)
+    if cycle.status == "not_converged":
+        event = (f"branch_lost: no cycle near the previous one ({cycle.message}); restarted "
+                 f"from a free run")
+        cycle = find_limit_cycle(engine, None, options)
+        cycle.events.append(event)
+    return cycle
 
 
 def continue_limit_cycles(engine: Engine, path: str, values: Sequence[object],
@@ -183,14 +202,14 @@ def continue_limit_cycles(engine: Engine, path: str, values: Sequence[object],
     previous: LimitCycle | None = None
     for index, value in enumerate(values):
         cycle, continued, local = _solve(raw, path, value, branch, opt)
-        if branch and not continued and cycle.status == "not_converged":
+        if branch and not continued and cycle.status in ("not_converged", "stall"):
             event = _lost_branch(branch, local, path, value)
             cycle = find_limit_cycle(load_engine(raw, overrides={path: value}), None, opt)
             cycle.events.append(event)
             branch = []
         cycle.parameter = _number(value)
         _note_changes(previous, cycle)
-        if _on_branch(cycle):
+        if on_branch(cycle):
             branch.append((cycle.parameter, cycle))
             del branch[:-2]
         else:

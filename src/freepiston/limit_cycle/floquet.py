@@ -8,7 +8,7 @@ structural reasons:
 * the **mass mode**: the total gas mass ``w^T x`` is conserved, ``w^T M = w^T``, so
   1 is an eigenvalue with left eigenvector ``w``. Perturbing the mass moves the
   state to a neighbouring cycle of another period: in general the two unit
-  multipliers form a Jordan block, which finite-difference noise would split into
+  multipliers form a Jordan block, which an error of the derivatives would split into
   ``1 +- O(sqrt(eps))``.
 
 The mass mode is therefore divided out exactly: ``M`` maps the mass-conserving

@@ -10,9 +10,11 @@ sizes ``s``:
 
 That is ``m + 2`` equations in ``m + 1`` unknowns, consistent at the solution (the
 mass row of the periodicity block is identically zero), solved by damped
-Gauss-Newton with a least-squares step. The Jacobian comes from central finite
-differences of the fixed-step map (:mod:`freepiston.limit_cycle.period_map`); at
-the converged cycle it is the monodromy matrix used for the Floquet multipliers.
+Gauss-Newton with a least-squares step. The Jacobian is the exact derivative of the
+discrete map (tangent-linear RK4, :mod:`freepiston.limit_cycle.period_map`); at the
+converged cycle it is the monodromy matrix used for the Floquet multipliers. The map's
+grid has ``N`` equal steps, those at the cycle's switches (flow reversals, tube law)
+divided further (:func:`switch_grid`).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 
+import numba
 import numpy as np
 
 from ..engine.model import Engine
@@ -39,20 +42,80 @@ from ._nodal import (
 )
 from ._nodal import summarize_cycle as _summarize
 from .floquet import FloquetResult, floquet_multipliers
-from .period_map import map_jacobian, rk4_period
+from .period_map import kink_track, map_jacobian, map_tangent, rk4_period
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
+DERIVATIVES = ("tangent", "differences")
+
+
+def uniform_grid(n_steps: int) -> np.ndarray:
+    """``n_steps`` equal RK4 steps: the grid of the map as fractions of the period."""
+    return np.linspace(0.0, 1.0, n_steps + 1)
+
+
+def switch_steps(n_steps: int, switches: np.ndarray, window: float, core: float = 1.0
+                 ) -> np.ndarray:
+    """Which of ``n_steps`` equal steps overlap a window centred on a switch (at phase
+    ``switches[k]``), ``core * window`` long (a fraction of the period)."""
+    lo = np.arange(n_steps) / n_steps
+    near = np.zeros(n_steps, dtype=bool)
+    for p in switches:
+        start = (lo - (p - 0.5 * core * window)) % 1.0  # step starts, from the window's
+        near |= (start < core * window) | (start > 1.0 - 1.0 / n_steps)
+    return near
+
+
+def switch_grid(n_steps: int, switches: np.ndarray, factor: int, window: float
+                ) -> np.ndarray:
+    """``n_steps`` equal steps, those near a switch (:func:`switch_steps`) divided into
+    ``factor`` equal steps. A split step's local error depends on where the kink falls in
+    it, so with equal steps the map is not quite invariant under a shift along the orbit
+    (its phase multiplier is 1 only to about 2e-5 on re1000); the divided steps make that
+    error small."""
+    counts = np.where(switch_steps(n_steps, switches, window), factor, 1)
+    first = np.repeat(np.arange(n_steps), counts)
+    sub = np.arange(first.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    return np.append((first + sub / np.repeat(counts, counts)) / n_steps, 1.0)
+
+
+def covers(grid: np.ndarray, switches: np.ndarray, window: float) -> bool:
+    """True if ``grid`` is divided around each of the ``switches`` (over the middle half
+    of its windows, so that switches that moved a little are still covered)."""
+    n = base_steps(grid)
+    divided = np.histogram(grid[:-1], bins=n, range=(0.0, 1.0))[0] > 1
+    return bool(np.all(divided[switch_steps(n, switches, window, core=0.5)]))
+
+
+def base_steps(grid: np.ndarray) -> int:
+    """``N`` of a grid from :func:`switch_grid` (its longest step is ``1/N``)."""
+    return round(1.0 / float(np.max(np.diff(grid))))
+
+
+def switch_phases(system: NodalSystem, grid: np.ndarray, traj: np.ndarray) -> np.ndarray:
+    """Phases (fractions of the period) of the flow reversals and of the changes of the tube
+    heat-transfer law (Re through Re*) along a recorded map."""
+    n = system.model.n_cells
+    g = kink_track(traj, system.scal, system.cell, system.ip)[:, : 2 * n - 1]
+    k, j = np.nonzero(np.sign(g[:-1]) != np.sign(g[1:]))
+    a, b = g[k, j], g[k + 1, j]
+    frac = np.divide(a, a - b, out=np.zeros_like(a), where=a != b)
+    return grid[k] + frac * (grid[k + 1] - grid[k])
 
 
 @dataclass(frozen=True)
 class LimitCycleOptions:
     """Settings of the shooting solver (``None``: from the engine file or automatic).
 
-    ``steps_per_period``: RK4 steps of the map; automatic: ``h rho <= step_stability``
-    with ``rho`` the largest eigenvalue modulus of the right-hand-side Jacobian along
-    the cycle (RK4 is stable to ``h rho ~ 2.8`` on the imaginary axis).
-    ``tolerance``: largest scaled residual accepted. ``fd_step``: relative
-    finite-difference step. ``warmup_cycles``: adaptive free run before the first
+    ``steps_per_period``: equal RK4 steps ``N`` of the map's grid; automatic:
+    ``h rho <= step_stability`` with ``rho`` the largest eigenvalue modulus of the
+    right-hand-side Jacobian along the cycle (RK4 is stable to ``h rho ~ 2.8`` on the
+    imaginary axis). The steps that overlap a window ``switch_window`` long (a fraction
+    of the period) centred on a flow reversal or a change of the tube heat-transfer law
+    are divided so that ``h rho <= switch_stability`` there (:func:`switch_grid`).
+    ``tolerance``: largest scaled residual accepted. ``derivatives``: ``tangent`` (exact
+    derivatives of the map, tangent-linear RK4) or ``differences`` (central differences
+    of the map); ``fd_step``: the relative step of the directional differences of the
+    right-hand side (tangent) or of the map's. ``warmup_cycles``: adaptive free run before the first
     Newton attempt of a cold start (longer until the amplitude changes by less than
     ``warmup_settled`` per cycle). If Newton stagnates (``stagnation_steps`` damped
     steps in a row that cut the residual by less than 20 %: the start is outside
@@ -61,8 +124,7 @@ class LimitCycleOptions:
     ``stall_fraction``: a cycle whose displacer amplitude is below this fraction
     of its stroke limit is reported as a stall (the equilibrium). ``thermal``: the
     nodal thermal model (``normal``; ``isothermal``: the Schmidt limit, no thermal
-    states). ``face_temperature``: the nodal face scheme (``limited``, or ``upwind``,
-    whose right-hand side is smooth between flow reversals, so the map is too).
+    states). ``face_temperature``: the nodal face scheme (``limited``, or ``upwind``).
     """
 
     heater_cells: int | None = None
@@ -70,6 +132,8 @@ class LimitCycleOptions:
     cooler_cells: int | None = None
     steps_per_period: int | None = None
     step_stability: float = 2.0
+    switch_stability: float = 0.125
+    switch_window: float = 0.001
     tolerance: float = 1e-9
     max_iterations: int = 20
     fd_step: float = 1e-5
@@ -80,11 +144,13 @@ class LimitCycleOptions:
     stagnation_steps: int = 3
     stall_fraction: float = 1e-3
     floquet: bool = True
+    derivatives: str = "tangent"
     thermal: str = "normal"
     face_temperature: str = "limited"
 
     def __post_init__(self) -> None:
-        for name in ("tolerance", "fd_step", "step_stability", "stall_fraction"):
+        for name in ("tolerance", "fd_step", "step_stability", "switch_stability",
+                     "switch_window", "stall_fraction"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
                 raise EngineInputError(f"limit_cycle.{name}", value, "a finite number > 0")
@@ -96,6 +162,13 @@ class LimitCycleOptions:
         n = self.steps_per_period
         if n is not None and not (isinstance(n, int) and n >= 16):
             raise EngineInputError("limit_cycle.steps_per_period", n, "an integer >= 16 or None")
+        if not self.switch_stability <= self.step_stability or self.switch_window >= 1.0:
+            raise EngineInputError("limit_cycle.switch_stability/switch_window",
+                                   (self.switch_stability, self.switch_window),
+                                   "switch_stability <= step_stability, switch_window < 1")
+        if self.derivatives not in DERIVATIVES:
+            raise EngineInputError("limit_cycle.derivatives", self.derivatives,
+                                   "allowed: " + ", ".join(DERIVATIVES))
 
     @property
     def cells(self) -> tuple[int | None, int | None, int | None]:
@@ -116,7 +189,8 @@ class LimitCycle:
     circle. ``summary``: the nodal package's cycle summary (powers, heats, amplitudes)
     of the converged cycle. ``events``: notes added by continuation (``fold``,
     ``stability_lost`` ...). ``derivatives``: scaled ``(dP/dx, T dP/dT)`` of the
-    map at the cycle (``dP/dx`` is the monodromy matrix), reused by a warm start.
+    map at the cycle (``dP/dx`` is the monodromy matrix) and ``grid`` (the map's RK4
+    grid, fractions of the period), reused by a warm start.
     """
 
     status: str
@@ -136,6 +210,7 @@ class LimitCycle:
     parameter: float | None = None
     events: list[str] = field(default_factory=list)
     derivatives: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    grid: np.ndarray | None = field(default=None, repr=False)
     options: LimitCycleOptions = field(default_factory=LimitCycleOptions, repr=False)
 
     @property
@@ -197,9 +272,14 @@ class Shooting:
         self.y_base = np.zeros(system.y_initial.shape[0])
         self.y_base[: system.n_physical] = system.y_initial[: system.n_physical]
         self.y_base[act] = 0.0
-        self.n_steps = options.steps_per_period or 0
+        self.grid = uniform_grid(options.steps_per_period or 1)
         self._empty = np.empty((0, self.y_base.shape[0]))
         self.map_calls = 0
+        self.jacobians = 0
+
+    @property
+    def n_steps(self) -> int:
+        return self.grid.size - 1
 
     # full state <-> active states
     def full(self, x: np.ndarray) -> np.ndarray:
@@ -210,8 +290,8 @@ class Shooting:
     def run(self, x: np.ndarray, period: float, record: bool = False):
         """``(ok, end state, trajectory or None)`` of one period."""
         y_end = np.empty_like(self.y_base)
-        traj = np.empty((self.n_steps + 1, self.y_base.shape[0])) if record else self._empty
-        ok = rk4_period(self.full(x), period, self.n_steps, self.sys.scal, self.sys.cell,
+        traj = np.empty((self.grid.size, self.y_base.shape[0])) if record else self._empty
+        ok = rk4_period(self.full(x), period, self.grid, self.sys.scal, self.sys.cell,
                         self.sys.ip, y_end, traj)
         self.map_calls += 1
         return bool(ok), y_end, (traj if record else None)
@@ -229,10 +309,16 @@ class Shooting:
 
     def map_derivatives(self, x: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
         """Scaled ``dP/dx`` (m x m) and ``T dP/dT`` (m) of the active states."""
-        steps = np.append(self.opt.fd_step * self.s, self.opt.fd_step * period)
-        jac, ok = map_jacobian(self.y_base, self.sys.active, x, period, self.n_steps, steps,
-                               self.sys.scal, self.sys.cell, self.sys.ip)
-        self.map_calls += 2 * (self.m + 1)
+        self.jacobians += 1
+        if self.opt.derivatives == "tangent":
+            jac, _, ok = map_tangent(self.y_base, self.sys.active, x, period, self.grid,
+                                     self.sys.scale, self.opt.fd_step, numba.get_num_threads(),
+                                     self.sys.scal, self.sys.cell, self.sys.ip)
+        else:
+            steps = np.append(self.opt.fd_step * self.s, self.opt.fd_step * period)
+            jac, ok = map_jacobian(self.y_base, self.sys.active, x, period, self.grid, steps,
+                                   self.sys.scal, self.sys.cell, self.sys.ip)
+            self.map_calls += 2 * (self.m + 1)
         if not ok or not np.all(np.isfinite(jac)):
             raise SolverError("nonfinite", "a perturbed period integration failed")
         rows = jac[self.sys.active]
@@ -261,18 +347,39 @@ class Shooting:
         values = np.linalg.eigvals(jac)
         return float(np.max(np.abs(values))) if np.all(np.isfinite(values)) else math.inf
 
-    def choose_steps(self, x: np.ndarray, period: float) -> int:
-        """RK4 steps per period from the stiffness along a coarse pass over the cycle."""
-        if self.opt.steps_per_period:
-            return self.opt.steps_per_period
-        rho = self.spectral_radius(self.full(x))
-        self.n_steps = max(400, math.ceil(period * rho / self.opt.step_stability))
+    def stiffness_steps(self, period: float, states: list[np.ndarray]) -> int:
+        """Equal RK4 steps for ``h rho <= step_stability`` at the given full states."""
+        rho = max(self.spectral_radius(y) for y in states)
+        return max(400, 50 * math.ceil(period * rho / self.opt.step_stability / 50))
+
+    def choose_grid(self, x: np.ndarray, period: float, previous: np.ndarray | None = None
+                    ) -> np.ndarray:
+        """The map's grid: ``N`` equal steps from the stiffness along a pass over the cycle
+        (or ``steps_per_period``), those near its switches divided
+        (:func:`switch_grid`). A neighbour's grid (``previous``) is kept if it covers
+        the switches and its ``N`` is within 25 %: the branch then has one map."""
+        n = self.opt.steps_per_period
+        self.grid = uniform_grid(n or self.stiffness_steps(period, [self.full(x)]))
         ok, _, traj = self.run(x, period, record=True)
-        if ok:
-            picks = np.linspace(0, self.n_steps, 13).astype(int)[1:-1]
-            rho = max([rho] + [self.spectral_radius(traj[i]) for i in picks])
-        n = math.ceil(period * rho / self.opt.step_stability)
-        return max(400, 50 * math.ceil(n / 50))
+        if not ok:
+            return self.grid
+        if not n:
+            picks = np.linspace(0, self.n_steps, 13).astype(int)
+            n = self.stiffness_steps(period, [traj[i] for i in picks[:-1]])
+        switches = switch_phases(self.sys, self.grid, traj)
+        if previous is not None and 0.8 <= base_steps(previous) / n <= 1.25 and \
+                self.covers(previous, switches):
+            return previous
+        return switch_grid(n, switches, self.switch_factor, self.opt.switch_window)
+
+    @property
+    def switch_factor(self) -> int:
+        """Steps into which an equal step at a switch is divided."""
+        return math.ceil(self.opt.step_stability / self.opt.switch_stability - 1e-9)
+
+    def covers(self, grid: np.ndarray, switches: np.ndarray) -> bool:
+        """True if ``grid`` is divided at the ``switches`` (:func:`covers`), or need not be."""
+        return self.switch_factor == 1 or covers(grid, switches, self.opt.switch_window)
 
     def newton(self, x: np.ndarray, period: float, derivatives: tuple | None = None
                ) -> tuple[str, np.ndarray, float, int, float, tuple | None]:
@@ -281,8 +388,8 @@ class Shooting:
 
         A Jacobian is reused (chord step) while each step cuts the residual by 5x, and
         recomputed otherwise; ``derivatives`` (e.g. a neighbouring cycle's) seed the
-        first step. The returned derivatives are fresh at the converged point (the
-        monodromy matrix) when Floquet multipliers are wanted.
+        first step. The returned derivatives are the last ones used (stale when a chord
+        step converged); :func:`_newton_on_grid` takes fresh ones at the cycle.
         """
         r = self.residual(x, period)
         norm = float(np.max(np.abs(r)))
@@ -291,8 +398,6 @@ class Shooting:
         fresh, slow = False, 0
         for it in range(self.opt.max_iterations + 1):
             if norm < self.opt.tolerance:
-                if self.opt.floquet or derivatives is None:
-                    derivatives = self.map_derivatives(x, period)
                 return "ok", x, period, it, norm, derivatives
             if it == self.opt.max_iterations:
                 break
@@ -383,6 +488,31 @@ def _classify(system: NodalSystem, summary: CycleSummary, extremes: tuple[float,
     return "ok", "converged"
 
 
+def _newton_on_grid(shooting: Shooting, x: np.ndarray, period: float, seed: tuple | None,
+                    previous: np.ndarray | None) -> tuple:
+    """Newton on a grid divided around the switches of the converged cycle: ``(status, x,
+    T, iterations, residual, derivatives, trajectory)``. The grid is chosen at the start
+    (``previous``: a neighbour's) and, if the switches of the converged cycle moved out
+    of its divided windows, chosen again there and Newton goes on (twice at most). The
+    derivatives are then taken fresh at the cycle (the monodromy matrix) if Floquet
+    multipliers are wanted or none were computed.
+    """
+    shooting.grid = shooting.choose_grid(x, period, previous)
+    total, traj = 0, None
+    for _ in range(3):
+        status, x, period, its, res, seed = shooting.newton(x, period, seed)
+        total += its
+        ok, _, traj = shooting.run(x, period, record=True) if status == "ok" else (0, 0, None)
+        if not ok:
+            return status, x, period, total, res, seed, None
+        if shooting.covers(shooting.grid, switch_phases(shooting.sys, shooting.grid, traj)):
+            break
+        shooting.grid = shooting.choose_grid(x, period)
+    if shooting.opt.floquet or seed is None:
+        seed = shooting.map_derivatives(x, period)
+    return status, x, period, total, res, seed, traj
+
+
 def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
                      options: LimitCycleOptions | None = None) -> LimitCycle:
     """Limit cycle of the free-mode nodal model of ``engine`` by shooting.
@@ -429,38 +559,35 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
                 return done(LimitCycle(status, message))
             x0 = y[system.active]
         attempts += 1
-        shooting.n_steps = shooting.choose_steps(x0, period)
-        if guess is not None and 0.8 <= guess.steps_per_period / shooting.n_steps <= 1.25:
-            shooting.n_steps = guess.steps_per_period  # the neighbour's map: smooth branch
         seed = guess.derivatives if guess is not None else None
         if seed is not None and seed[0].shape[0] != shooting.m:
             seed = None
         try:
-            status, x, period, its, res, deriv = shooting.newton(x0, period, seed)
+            status, x, period, its, res, deriv, traj = _newton_on_grid(
+                shooting, x0, period, seed, guess.grid if guess is not None else None)
         except SolverError as exc:  # a perturbed map failed: report, do not abort a sweep
             return done(LimitCycle("not_converged", f"Newton iteration failed: {exc}"))
         if status == "ok" or run is None or len(amps) >= opt.max_warmup_cycles:
             break
     cycle = LimitCycle("not_converged", f"Newton iteration stopped at residual {res:.3g}",
-                       iterations=its, residual=res, steps_per_period=shooting.n_steps)
-    if status != "ok":
+                       iterations=its, residual=res, steps_per_period=shooting.n_steps,
+                       grid=shooting.grid)
+    if status != "ok" or traj is None:
         return done(cycle)
-    ok, _, traj = shooting.run(x, period, record=True)
-    if not ok:
-        return done(cycle)
-    cycle.summary = _summarize(system, period, traj)
+    cycle.summary = _summarize(system, period * shooting.grid, traj)
     cycle.period, cycle.state = period, traj[0, : system.n_physical].copy()
     cycle.max_abs_displacement = _extremes(system, traj)
     cycle.status, cycle.message = _classify(system, cycle.summary, cycle.max_abs_displacement, opt)
     dx, _ = deriv
     cycle.derivatives = deriv
-    if opt.floquet:
+    if opt.floquet and cycle.status != "stall":  # the equilibrium has no orbital multipliers
         f = system.derivative(shooting.full(x))[system.active] / shooting.s
         w = np.zeros(shooting.m)
         w[system.mass] = shooting.s[system.mass]
         fl = floquet_multipliers(dx, f, w)
         cycle.floquet, cycle.multipliers, cycle.stable = fl, fl.all, fl.stable
-    cycle.message += f" ({its} iterations, {shooting.map_calls} period maps"
+    cycle.message += (f" ({its} iterations, {shooting.map_calls} period maps, "
+                      f"{shooting.jacobians} Jacobians")
     if run is not None:
         cycle.message += f", {len(amps)} free-run cycles, {attempts} Newton start(s)"
     cycle.message += ")"

@@ -195,18 +195,21 @@ class NonlinearMethod:
 
 
 def _limit_cycle_data(cycle: object, state: bool) -> dict[str, object]:
+    from ..limit_cycle.continuation import on_branch
+
     data = result_dict(cycle)
     data["message"] = getattr(cycle, "message", "")
-    if state and data["status"] == "ok":
+    if state and on_branch(cycle):  # also a cycle beyond a stroke limit: still the branch
         data["state"] = cycle  # the next point's warm start (saved with the row)
     return data
 
 
 class ShootingMethod:
-    """Limit cycle by shooting (``freepiston.limit_cycle.find_limit_cycle``), continued
+    """Limit cycle by shooting (``freepiston.limit_cycle.continue_from``), continued
     along the sweep: each point starts Newton from the previous point's cycle, kept
-    as the row's state (saved on file, so a resumed sweep continues the same way).
-    Floquet multipliers are computed; ``stable`` is in the solver's own result."""
+    as the row's state (saved on file, so a resumed sweep continues the same way), and
+    starts cold if that fails. Floquet multipliers are computed; ``stable`` is in the
+    solver's own result."""
 
     name = "shooting"
 
@@ -221,10 +224,10 @@ class ShootingMethod:
 
     def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
                  ) -> dict[str, object]:
-        from ..limit_cycle import find_limit_cycle
+        from ..limit_cycle.continuation import continue_from
 
         guess = warm.get("state") if warm else None
-        return _limit_cycle_data(find_limit_cycle(point.engine, guess), state=True)
+        return _limit_cycle_data(continue_from(point.engine, guess), state=True)
 
 
 class IntegrationMethod(ShootingMethod):
