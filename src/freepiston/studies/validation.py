@@ -298,17 +298,27 @@ casing.
   (last row of each table); the linearized `thermal_lag` element (docs/linearized.md,
   Section 4b) recovers most of it. The remaining few percent are its lumping (one
   relaxation time, a uniform displacement along the regenerator).
+* **Critical loads** compare growth rates where they cross zero. Where the growth rate
+  at rest hardly depends on the load (the SPRE estimate with its gas inertia, within a
+  few 1/s at 85 Hz over the whole range), a growth-rate difference of a few 1/s moves
+  the critical load by tens of percent although the eigenvalues agree to 0.4 %.
 * **At finite stroke** the equivalent linearization keeps the fundamental of each
   motion and the describing function of each nonlinear force. The energy check shows
-  where it parts from the nodal model: the working gas' indicated power agrees within
-  about 1 % at the same motion, while the nodal flow friction exceeds the lumped law's
-  (its mass flow differs along the circuit, and the turbulent loss grows with the cube
-  of the local flow). A small deficit at the linearized motion becomes a large
-  amplitude difference where the engine's net gain is small, i.e. near the critical
-  load: there the steady stroke is where a small surplus changes sign.
+  where it parts from the nodal model: at small stroke the terms agree closely; as the
+  stroke grows the nodal working gas delivers less than the linearized indicated power
+  (the harmonics of pressure and motion, and the non-sinusoidal flows), and the nodal
+  flow friction exceeds the lumped law's (its mass flow differs along the circuit,
+  and the turbulent loss grows with the cube of the local flow). Where the engine's
+  net gain is small, near the critical load, a small deficit at the linearized motion
+  becomes a large amplitude difference: the steady stroke is where a small surplus
+  changes sign. Frequency and phase are not sensitive in this way and agree closely.
 * **Status differences** near a collision or a critical load follow from the same
   sensitivity: a few percent in the energy balance moves the load at which a stroke
   limit is reached or the engine stops.
+* **Full physics** adds, beyond the thermal lag at rest, the finite-stroke heat
+  transfer and flow losses each model resolves its own way (per cell in the nodal
+  model; lumped, Eqs. 9 and 43-44, in the linearized one): those gaps measure
+  modelling, not the method.
 """
 
 
