@@ -314,7 +314,9 @@ casing.
   changes sign. Frequency and phase are not sensitive in this way and agree closely.
 * **Status differences** near a collision or a critical load follow from the same
   sensitivity: a few percent in the energy balance moves the load at which a stroke
-  limit is reached or the engine stops.
+  limit is reached or the engine stops. The file's RE-1000 with ideal exchangers
+  collides at every load in both solvers; docs/nodal.md (section 3b) compares it with
+  doubled friction, where both reach a steady state.
 * **Full physics** adds, beyond the thermal lag at rest, the finite-stroke heat
   transfer and flow losses each model resolves its own way (per cell in the nodal
   model; lumped, Eqs. 9 and 43-44, in the linearized one): those gaps measure
