@@ -378,6 +378,8 @@ def relaxing_volume(volume: float, temp: float, p0: float, ua: complex, omega: f
     gam, cp = par[GAMMA], par[CP]
     if volume <= 0.0 or omega <= 0.0:
         return complex(volume / temp, 0.0)
+    if ua == 0.0:
+        return complex(volume / (gam * temp), 0.0)  # no heat exchange: adiabatic
     iwt = 1j * omega * p0 * volume * cp / ((cp - cp / gam) * temp * ua)
     return volume / temp * (1.0 - (1.0 - 1.0 / gam) * iwt / (1.0 + iwt))
 
