@@ -21,11 +21,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..engine.model import Engine
 from ..errors import SolverError
+
+if TYPE_CHECKING:
+    from ..nodal import NodalModel, NodalOptions
 
 FD_STEP = 1e-7  # central-difference step, relative to each state's nominal size
 FREQUENCY_WINDOW = (0.2, 5.0)  # engine modes searched within these multiples of the estimate
@@ -75,7 +79,7 @@ def linearized_onset(engine: Engine, elements: str = "all") -> OnsetMode:
     return OnsetMode("linearized", complex(lam), r * complex(math.cos(phi), math.sin(phi)))
 
 
-def rest_jacobian(model) -> np.ndarray:
+def rest_jacobian(model: NodalModel) -> np.ndarray:
     """Jacobian of the nodal model's physical states at its initial state (central FD)."""
     from ..nodal.reference import make_rhs
 
@@ -93,7 +97,7 @@ def rest_jacobian(model) -> np.ndarray:
     return jac
 
 
-def nodal_onset(engine: Engine, options=None) -> OnsetMode:
+def nodal_onset(engine: Engine, options: NodalOptions | None = None) -> OnsetMode:
     """Dominant oscillatory mode of the free nodal model about its equilibrium.
 
     ``options``: :class:`~freepiston.nodal.NodalOptions` (mode and initial displacement
@@ -148,13 +152,14 @@ class OnsetComparison:
                 "eigenvalue_difference": self.eigenvalue_difference}
 
 
-def compare_onset(engine: Engine, elements: str = "all", options=None) -> OnsetComparison:
+def compare_onset(engine: Engine, elements: str = "all",
+                  options: NodalOptions | None = None) -> OnsetComparison:
     """Onset modes of ``engine``: linearized with ``elements``, nodal with ``options``."""
     return OnsetComparison(linearized_onset(engine, elements), nodal_onset(engine, options))
 
 
 def nodal_critical(engine: Engine, param: str, bracket: tuple[float, float],
-                   options=None) -> tuple[float, OnsetMode]:
+                   options: NodalOptions | None = None) -> tuple[float, OnsetMode]:
     """Value of ``param`` in ``bracket`` where the nodal onset growth rate is zero (the
     nodal model's critical load), and the mode there. Raises
     :class:`~freepiston.errors.SolverError` if the growth rate does not change sign."""
