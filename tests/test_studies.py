@@ -126,13 +126,14 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
     monkeypatch.setattr(validation, "nonlinear_method", lambda physics: "nonlinear")
     monkeypatch.setitem(validation.CASES, "re1000", ("load.damping", 400.0, 800.0, "N s/m"))
     spans = {"all": (500.0, 700.0), validation.MATCHED_ELEMENTS: None}
-    monkeypatch.setattr(validation, "stable_range", lambda engine, elements, workers: spans[
+    monkeypatch.setattr(validation, "stable_range", lambda engine, elements, workers, *_: spans[
         elements])
     report = validation.run_validation(["re1000"], 3, tmp_path / "validation.md",
                                        tmp_path / "out", workers=1)
     text = report.read_text()
     assert "## 2. Matched physics" in text and "## 3. Full physics" in text
     assert "## 1. At rest" in text and "| matched | `" in text  # the real onset ladder
+    assert "### re1000, matched physics, pressure drop x2" in text  # the variant with a range
     assert "| 600 | ok / ok |" in text  # full physics: the stable span
     assert "finds no steady state for load.damping from 400 to 800" in text  # matched
     assert "frequency: largest difference 0.5%" in text

@@ -95,13 +95,15 @@ ENERGY_HEAD = ("load", "load power (W)", "gas lin (W)", "gas nl (W)", "flow lin 
 
 
 def energy_check(engine: str, param: str, value: float, elements: str, physics: str,
-                 cycles: int = 60) -> EnergyCheck | None:
+                 cycles: int = 60, overrides: tuple[tuple[str, object], ...] = ()
+                 ) -> EnergyCheck | None:
     """Drive the nodal model (``physics``) through the linearized steady motion at
-    ``param = value``; None if the linearized model has no steady state there."""
+    ``param = value`` (with the fixed ``overrides``); None if the linearized model has no
+    steady state there."""
     from ..linearized.solver import steady
     from ..nodal import NodalOptions, simulate
 
-    eng = load_engine(engine, overrides={param: value})
+    eng = load_engine(engine, overrides={**dict(overrides), param: value})
     lin = steady(eng, elements)
     if lin.status != "ok":
         return None

@@ -36,6 +36,18 @@ SCAN_POINTS = 41
 # the linearized elements of matched physics: all but heat_transfer and thermal_lag
 MATCHED_ELEMENTS = "gas,gas_spring,bounce,pressure_drop,load,adiabatic,gas_inertia"
 GOALS = {"frequency_pct": 1.0, "piston_pct": 5.0, "phase_deg": 3.0}
+# matched physics, a variant with a stable range: the file's RE-1000 with ideal exchangers
+# collides at every load in both solvers; with its pressure drop doubled both run
+MATCHED_FRICTION_VARIANTS: dict[str, float] = {"re1000": 2.0}
+
+
+def friction_variant(engine: str, factor: float) -> tuple[str, tuple[tuple[str, float], ...]]:
+    """``(label, overrides)``: the engine's lumped ``Psi_lm``, ``Psi_tr`` times ``factor``."""
+    from ..physics.correlations import pressure_drop_coefficients
+
+    lam, tur = pressure_drop_coefficients(load_engine(engine))
+    return (f"pressure drop x{factor:g}", (("pressure_drop.laminar", factor * lam),
+                                          ("pressure_drop.turbulent", factor * tur)))
 
 
 @dataclass(frozen=True)
@@ -78,6 +90,8 @@ class Comparison:
     pairs: list[tuple[Mapping[str, object], Mapping[str, object]]]
     skipped: str = ""
     note: str = ""
+    variant: str = ""
+    overrides: tuple[tuple[str, object], ...] = ()
 
     def both_ok(self) -> list[tuple[Mapping[str, object], Mapping[str, object]]]:
         return [(a, b) for a, b in self.pairs if a["status"] == "ok" and b["status"] == "ok"]
@@ -107,7 +121,8 @@ class Comparison:
         return lines
 
     def markdown(self) -> list[str]:
-        title = f"### {self.engine}, {self.physics} physics"
+        title = f"### {self.engine}, {self.physics} physics" + (
+            f", {self.variant}" if self.variant else "")
         if self.skipped:
             return [title, "", f"Not run: {self.skipped}", ""]
         head = [f"{self.param} ({self.unit})", "status lin / nl"]
@@ -149,22 +164,24 @@ def _num(value: object, scale: float) -> str:
     return f"{value * scale:.4g}"
 
 
-def stable_range(engine: str, elements: str, workers: int | None = None
-                 ) -> tuple[float, float] | None:
+def stable_range(engine: str, elements: str, workers: int | None = None,
+                 overrides: tuple[tuple[str, object], ...] = ()) -> tuple[float, float] | None:
     """The span of loads where the linearized model finds a steady state, scanned over
     the case's range (log-spaced); None if there is none."""
     param, lo, hi, _ = CASES[engine]
     spec = SweepSpec(engine, param, linear_values(lo, hi, SCAN_POINTS, "log"),
-                     ("linearized",), elements)
+                     ("linearized",), elements, overrides=overrides)
     ok = [float(r["value"]) for r in run_sweep(spec, None, workers=workers, progress=False).rows
           if r["status"] == "ok"]
     return (min(ok), max(ok)) if ok else None
 
 
 def compare(engine: str, physics: str, points: int, out: Path, workers: int | None,
-            resume: bool = False) -> Comparison:
-    """Sweep the load of ``engine`` with both solvers under ``physics``, over the
-    linearized model's stable range (the whole scanned range if it has none)."""
+            resume: bool = False, variant: str = "",
+            overrides: tuple[tuple[str, object], ...] = ()) -> Comparison:
+    """Sweep the load of ``engine`` (with the fixed ``overrides`` of a ``variant``) with
+    both solvers under ``physics``, over the linearized model's stable range (the whole
+    scanned range if it has none)."""
     param, lo, hi, unit = CASES[engine]
     elements = MATCHED_ELEMENTS if physics == "matched" else "all"
     method = nonlinear_method(physics)
@@ -172,22 +189,24 @@ def compare(engine: str, physics: str, points: int, out: Path, workers: int | No
         make_method(method, elements, physics).check()
     except MethodUnavailableError as exc:
         return Comparison(engine, physics, param, unit, [], skipped=str(exc))
-    span = stable_range(engine, elements, workers)
+    span = stable_range(engine, elements, workers, overrides)
     note = "" if span else (f"The linearized model (elements `{elements}`) finds no steady "
                             f"state for {param} from {lo:g} to {hi:g} {unit}; the sweep "
                             "covers that whole range.")
     a, b = span if span else (lo, hi)
     spacing = "linear" if span else "log"
     spec = SweepSpec(engine, param, linear_values(a, b, points, spacing),
-                     ("linearized", method), elements, physics, batch_size=points)
-    folder = out / f"{engine}-{physics}"
+                     ("linearized", method), elements, physics, overrides, batch_size=points)
+    folder = out / (f"{engine}-{physics}" + (f"-{variant.replace(' ', '-')}" if variant else ""))
     if not resume:  # the report is of the solvers as they are now
         shutil.rmtree(folder, ignore_errors=True)
     result = run_sweep(spec, folder, workers=workers, overwrite=True)
     lin, nl = result.by_method("linearized"), result.by_method(method)
     note = f"Nonlinear method: `{method}`. " + note
+    if variant:
+        note = note.strip() + " Fixed: " + ", ".join(f"`{k} = {v:.4g}`" for k, v in overrides) + "."
     return Comparison(engine, physics, param, unit, list(zip(lin, nl, strict=True)),
-                      note=note.strip())
+                      note=note.strip(), variant=variant, overrides=overrides)
 
 
 ONSET_INTRO = """## 1. At rest: onset eigenvalues
@@ -238,9 +257,10 @@ def energy_section(comparison: Comparison, count: int = 3) -> list[str]:
         return []
     picks = sorted({values[round(k * (len(values) - 1) / max(count - 1, 1))]
                     for k in range(count)})
-    checks = [energy_check(comparison.engine, comparison.param, v, MATCHED_ELEMENTS, "matched")
-              for v in picks]
-    return [f"Energy balance of {comparison.engine} at the linearized steady motion (nodal "
+    checks = [energy_check(comparison.engine, comparison.param, v, MATCHED_ELEMENTS, "matched",
+                           overrides=comparison.overrides) for v in picks]
+    name = comparison.engine + (f" ({comparison.variant})" if comparison.variant else "")
+    return [f"Energy balance of {name} at the linearized steady motion (nodal "
             "model driven kinematically; gas = indicated power with flow friction, other = "
             "hysteresis and mechanical dampers; the linearized surplus is zero):", "",
             *energy_table([c for c in checks if c is not None])]
@@ -315,8 +335,8 @@ casing.
 * **Status differences** near a collision or a critical load follow from the same
   sensitivity: a few percent in the energy balance moves the load at which a stroke
   limit is reached or the engine stops. The file's RE-1000 with ideal exchangers
-  collides at every load in both solvers; docs/nodal.md (section 3b) compares it with
-  doubled friction, where both reach a steady state.
+  collides at every load in both solvers; the table "pressure drop x2" doubles its
+  friction, which gives both a stable range.
 * **Full physics** adds, beyond the thermal lag at rest, the finite-stroke heat
   transfer and flow losses each model resolves its own way (per cell in the nodal
   model; lumped, Eqs. 9 and 43-44, in the linearized one): those gaps measure
@@ -341,10 +361,15 @@ def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
                            ("full", "## 3. Full physics")):
         lines += [title, ""]
         for engine in engines:
-            comparison = compare(engine, physics, points, out, workers, resume)
-            lines += comparison.markdown()
-            if physics == "matched":
-                lines += energy_section(comparison)
+            runs = [("", ())]
+            if physics == "matched" and engine in MATCHED_FRICTION_VARIANTS:
+                runs.append(friction_variant(engine, MATCHED_FRICTION_VARIANTS[engine]))
+            for variant, overrides in runs:
+                comparison = compare(engine, physics, points, out, workers, resume, variant,
+                                     overrides)
+                lines += comparison.markdown()
+                if physics == "matched":
+                    lines += energy_section(comparison)
     report.parent.mkdir(parents=True, exist_ok=True)
     report.write_text("\n".join(lines).rstrip() + "\n", encoding="utf-8")
     return report
