@@ -365,6 +365,21 @@ def mean_mass_flow(par, p0: float, vmax: float, twh: float, twk: float) -> tuple
 
 
 @njit(cache=True, error_model="numpy")
+def lag_fraction(volume: float, temp: float, p0: float, ua: complex, omega: float,
+                 par) -> complex:
+    """``i w tau/(1 + i w tau)``, ``tau = m c_p/UA``, ``m = p0 V/(R T)``: the part of its own
+    temperature swing that exchanger gas keeps at frequency ``w`` (0: it follows the wall,
+    1: no heat exchange)."""
+    if volume <= 0.0 or omega <= 0.0:
+        return 0j
+    if ua == 0.0:
+        return 1.0 + 0j
+    cp = par[CP]
+    iwt = 1j * omega * p0 * volume * cp / ((cp - cp / par[GAMMA]) * temp * ua)
+    return iwt / (1.0 + iwt)
+
+
+@njit(cache=True, error_model="numpy")
 def relaxing_volume(volume: float, temp: float, p0: float, ua: complex, omega: float,
                     par) -> complex:
     """Reduced volume ``f V/T`` of exchanger gas exchanging heat with its wall.
@@ -372,16 +387,12 @@ def relaxing_volume(volume: float, temp: float, p0: float, ua: complex, omega: f
     A gas element of the exchanger (mass ``m = p0 V/(R T)``) obeys
     ``m c_p T' ' = V p' ' + UA (T_wall - T)'`` (open-cell energy balance at first order).
     At frequency ``w`` with ``tau = m c_p/UA``: ``rho'/rho = f p'/p``,
-    ``f = 1 - (1 - 1/gamma) i w tau/(1 + i w tau)``: 1 isothermal (``UA`` large), ``1/gamma``
-    adiabatic; in between, the pressure lags the volume (a hysteresis loss).
+    ``f = 1 - (1 - 1/gamma) i w tau/(1 + i w tau)`` (:func:`lag_fraction`): 1 isothermal
+    (``UA`` large), ``1/gamma`` adiabatic; in between, the pressure lags the volume (a
+    hysteresis loss).
     """
-    gam, cp = par[GAMMA], par[CP]
-    if volume <= 0.0 or omega <= 0.0:
-        return complex(volume / temp, 0.0)
-    if ua == 0.0:
-        return complex(volume / (gam * temp), 0.0)  # no heat exchange: adiabatic
-    iwt = 1j * omega * p0 * volume * cp / ((cp - cp / gam) * temp * ua)
-    return volume / temp * (1.0 - (1.0 - 1.0 / gam) * iwt / (1.0 + iwt))
+    lag = lag_fraction(volume, temp, p0, ua, omega, par)
+    return volume / temp * (1.0 - (1.0 - 1.0 / par[GAMMA]) * lag)
 
 
 @njit(cache=True, error_model="numpy")
@@ -396,12 +407,10 @@ def dead_volume(par, p0: float, vmax: float, omega: float, twh: float, twk: floa
         return complex(par[VH] / twh + par[VR] / tr + par[VK] / twk, 0.0), 0j
     ua_h, ua_r, ua_k = exchanger_ua(par, mean_mass_flow(par, p0, vmax, twh, twk)[1])
     ua_m = ua_r / (1.0 + ua_r / (1j * omega * par[CMAT])) if par[CMAT] > 0.0 else ua_r
-    cp = par[CP]
-    iwmc = 1j * omega * p0 * par[VR] * cp / ((cp - cp / par[GAMMA]) * tr)
     sd = (relaxing_volume(par[VH], twh, p0, ua_h, omega, par)
           + relaxing_volume(par[VR], tr, p0, ua_m, omega, par)
           + relaxing_volume(par[VK], twk, p0, ua_k, omega, par))
-    return sd, iwmc / (ua_m + iwmc)
+    return sd, lag_fraction(par[VR], tr, p0, ua_m, omega, par)
 
 
 @njit(cache=True, error_model="numpy")

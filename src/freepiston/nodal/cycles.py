@@ -198,7 +198,7 @@ def steady_metrics(model: NodalModel, s: CycleSummary) -> np.ndarray:
     power = max(abs(s.power_expansion_w), abs(s.power_compression_w), 1e-12)
     values = [s.frequency_hz / model.frequency_estimate, s.piston_amplitude_m / lim,
               s.displacer_amplitude_m / lim, (s.phase_deg or 0.0) / 180.0]
-    if model.leaks or model.recentres:  # centering moves the mean positions slowly
+    if model.centres:  # centering moves the mean positions slowly
         values += [s.piston_mean_position_m / lim, s.displacer_mean_position_m / lim]
     values += [v / power for v in (s.power_expansion_w, s.power_compression_w,
                                    s.heat_heater_w, s.heat_cooler_w)]
@@ -212,6 +212,6 @@ def relative_change(model: NodalModel, prev: CycleSummary, cur: CycleSummary) ->
     a, b = steady_metrics(model, prev), steady_metrics(model, cur)
     size = np.maximum(np.abs(b), 1e-3)
     size[3] = 1.0  # phase: relative to 180 degrees
-    if model.leaks or model.recentres:
+    if model.centres:
         size[4:6] = 1.0  # mean positions: relative to the stroke limit
     return float(np.max(np.abs(b - a) / size))

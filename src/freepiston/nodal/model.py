@@ -152,6 +152,12 @@ class NodalModel:
         return self.settings.get("centering") == "ideal"
 
     @property
+    def centres(self) -> bool:
+        """True if something moves the mean positions cycle by cycle (ports or ideal
+        centering), so that they belong to the steady-state metrics."""
+        return self.leaks or self.recentres
+
+    @property
     def leaks(self) -> bool:
         """True if gas spring and bounce space exchange gas with the working gas (mass states)."""
         return int(self.ip[lay.I_NSPR]) > 0

@@ -111,14 +111,20 @@ def add_solver_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
+def value_range(param: str, start: str, stop: str) -> tuple[str, float, float]:
+    """``(unit, start, stop)`` of ``--from``/``--to`` for the field ``param`` (SI values)."""
+    from .sweep import numeric_field, quantity
+
+    unit = numeric_field(param, start).unit or "dimensionless"
+    return unit, quantity(start, unit, "--from"), quantity(stop, unit, "--to")
+
+
 def spec_from_args(args: argparse.Namespace):
     """The :class:`SweepSpec` of ``freepiston sweep`` arguments (input errors raised)."""
-    from .sweep import SweepSpec, linear_values, numeric_field, parse_methods, quantity
+    from .sweep import SweepSpec, linear_values, parse_methods
 
     overrides = parse_overrides(args.overrides)
-    unit = numeric_field(args.param, args.start).unit or "dimensionless"
-    start = quantity(args.start, unit, "--from")
-    stop = quantity(args.stop, unit, "--to")
+    _, start, stop = value_range(args.param, args.start, args.stop)
     return SweepSpec(
         engine=args.engine, param=args.param,
         values=linear_values(start, stop, args.points, args.spacing),
@@ -195,7 +201,6 @@ def run_onset_command(args: argparse.Namespace) -> int:
     from ..linearized.solver import critical
     from ..nodal import NodalOptions
     from .onset import compare_onset, nodal_critical
-    from .sweep import numeric_field, quantity
 
     engine = engine_from_args(args)
     opts = NodalOptions(physics=args.physics)
@@ -204,8 +209,8 @@ def run_onset_command(args: argparse.Namespace) -> int:
         if args.start is None or args.stop is None:
             raise EngineInputError("--from/--to", None, "a bracket for --critical, e.g. "
                                    "--from '1 ohm' --to '4 ohm'")
-        unit = numeric_field(args.critical, args.start).unit or "dimensionless"
-        bracket = (quantity(args.start, unit, "--from"), quantity(args.stop, unit, "--to"))
+        unit, low, high = value_range(args.critical, args.start, args.stop)
+        bracket = (low, high)
         value, _ = nodal_critical(engine, args.critical, bracket, opts)
         data["critical"] = {"param": args.critical, "unit": unit, "nodal": value,
                             "linearized": critical(engine, args.critical, args.elements,
