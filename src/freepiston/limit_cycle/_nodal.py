@@ -17,7 +17,7 @@ from ..errors import EngineInputError
 from ..nodal import kernels
 from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
 from ..nodal.cycles import CycleSummary, summarize
-from ..nodal.kernels import NWORK, rhs, viscosity
+from ..nodal.kernels import NWORK, face_stencil, rhs, viscosity
 from ..nodal.layout import (
     C_AFLOW,
     C_DH,
@@ -25,8 +25,6 @@ from ..nodal.layout import (
     C_DVP,
     C_HT,
     C_ISO,
-    C_RECON,
-    C_TFACE,
     C_TNOM,
     C_V0,
     HT_TUBE,
@@ -61,13 +59,13 @@ from ..nodal.model import NodalModel, NodalOptions, build_model
 from ..nodal.results import finite_or_none
 
 # the compiled period map uses these (module-level names, so Numba's cache works)
-__all__ = ["C_AFLOW", "C_DH", "C_DVD", "C_DVP", "C_HT", "C_ISO", "C_RECON", "C_TFACE", "C_TNOM",
+__all__ = ["C_AFLOW", "C_DH", "C_DVD", "C_DVP", "C_HT", "C_ISO", "C_TNOM",
            "C_V0", "HT_TUBE", "I_N", "I_NPHYS",
            "I_NSPR", "I_OF", "I_OM", "I_OMECH", "I_OSPR", "I_OU", "M_YD", "M_YP", "NWORK",
            "S_AP", "S_AR", "S_B", "S_CV", "S_G_B", "S_G_GS", "S_NB", "S_NGS", "S_PB0", "S_PGS0",
            "S_PR", "S_R", "S_RHO_B0", "S_RHO_GS0", "S_VB0", "S_VGS0", "CycleSummary", "FreeRun",
-           "NodalSystem", "build_system", "finite_or_none", "rhs", "summarize_cycle",
-           "summarize_run_cycle", "viscosity"]
+           "NodalSystem", "build_system", "face_stencil", "finite_or_none", "rhs",
+           "summarize_cycle", "summarize_run_cycle", "viscosity"]
 
 # status codes of the adaptive loop (kernels.advance)
 ADV_CYCLE, ADV_COLLISION, ADV_TIMEOUT = kernels.ST_CYCLE, kernels.ST_COLLISION, kernels.ST_TIMEOUT

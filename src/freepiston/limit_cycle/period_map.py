@@ -32,8 +32,6 @@ from ._nodal import (
     C_DVP,
     C_HT,
     C_ISO,
-    C_RECON,
-    C_TFACE,
     C_TNOM,
     C_V0,
     HT_TUBE,
@@ -64,6 +62,7 @@ from ._nodal import (
     S_RHO_GS0,
     S_VB0,
     S_VGS0,
+    face_stencil,
     rhs,
     viscosity,
 )
@@ -167,13 +166,9 @@ def cell_temperature(i, theta, h, y0, f0, y1, f1, scal, cell, ip):
 @njit(**JIT)
 def limited_cells(face, forward, cell, ip):
     """``(up, down, far)`` cells of the limited face temperature of flow ``face`` in the
-    direction ``forward`` (as kernels.face_enthalpy), or ``up = -1`` if it is not limited."""
-    n = ip[I_N]
-    a, b = face, face + 1
-    up, down, far = (a, b, a - 1) if forward else (b, a, b + 1)
-    if cell[C_TFACE, a] > 0.0 or cell[C_RECON, up] == 0.0 or far < 0 or far >= n:
-        return -1, down, far
-    return up, down, far
+    direction ``forward`` (the kernel's own stencil), or ``up = -1`` if it is not limited."""
+    up, down, far, limited = face_stencil(face, forward, cell, ip[I_N])
+    return (up if limited else -1), down, far
 
 
 @njit(**JIT)

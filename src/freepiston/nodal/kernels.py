@@ -222,16 +222,28 @@ def gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
 
 
 @njit(**KERNEL)
-def face_enthalpy(scal, cell, wk, a, b, n, md):
-    """Enthalpy carried by the flow between cells ``a`` and ``b``: that of the upstream cell
-    (switching on the flow direction), at the upstream cell's face temperature. With
+def face_stencil(a, forward, cell, n):
+    """``(up, down, far, limited)`` of the flow from cell ``a`` to ``a + 1`` in the direction
+    ``forward``: its upstream and downstream cells, the cell beyond the upstream one, and
+    whether its face temperature is minmod-limited (not a fixed profile face, the upstream
+    cell reconstructed, the far cell inside the chain). Shared with the limit-cycle code,
+    whose switch functions must follow the same cells."""
+    up, down, far = (a, a + 1, a - 1) if forward else (a + 1, a, a + 2)
+    limited = cell[C_TFACE, a] <= 0.0 and cell[C_RECON, up] != 0.0 and 0 <= far < n
+    return up, down, far, limited
+
+
+@njit(**KERNEL)
+def face_enthalpy(scal, cell, wk, a, n, md):
+    """Enthalpy carried by the flow between cells ``a`` and ``a + 1``: that of the upstream
+    cell (switching on the flow direction), at the upstream cell's face temperature. With
     ``C_RECON`` set, the face temperature is reconstructed linearly inside the upstream
     cell, slope limited by minmod (bounded by the neighbours; first-order upwind otherwise)."""
-    up, down, far = (a, b, a - 1) if md >= 0.0 else (b, a, b + 1)
+    up, down, far, limited = face_stencil(a, md >= 0.0, cell, n)
     t_up = wk[W_T, up]
     if cell[C_TFACE, a] > 0.0:  # between ideal exchanger cells: the profile's face value
         return (scal[S_CV] + scal[S_R] * (1.0 + scal[S_B] * wk[W_RHO, up])) * cell[C_TFACE, a]
-    if cell[C_RECON, up] == 0.0 or far < 0 or far >= n:
+    if not limited:
         return wk[W_H, up]
     s1 = t_up - wk[W_T, far]
     s2 = wk[W_T, down] - t_up
@@ -268,7 +280,7 @@ def flows(y, scal, cell, ip, wk, dy):
         inertance = cell[C_HALF_I, a] + cell[C_HALF_I, b]
         dy[of + j] = (wk[W_P, a] - wk[W_P, b] - dpa - dpb) / inertance
         diss += (dpa / wk[W_RHO, a] + dpb / wk[W_RHO, b]) * md
-        h_up = face_enthalpy(scal, cell, wk, a, b, n, md)
+        h_up = face_enthalpy(scal, cell, wk, a, n, md)
         wk[W_DM, a] -= md
         wk[W_DM, b] += md
         wk[W_E, a] -= md * h_up
