@@ -267,3 +267,13 @@ def test_values_are_linear_or_geometric_and_whole_fields_take_whole_values():
     assert spec.point_overrides(3.0)["solver.regenerator_cells"] == 3
     with pytest.raises(EngineInputError, match="whole"):
         validate(SweepSpec("spre", "solver.regenerator_cells", (2.0, 2.5), ("linearized",)))
+
+
+def test_nonlinear_method_is_shooting_with_full_physics_and_nodal_when_matched():
+    """The issue's `--method nonlinear` sweeps the limit cycles by shooting; matched physics,
+    which the shooting code does not model, falls to the nodal time-domain run."""
+    from freepiston.studies.methods import NodalMethod, ShootingMethod, make_method
+
+    assert isinstance(make_method("nonlinear"), ShootingMethod)
+    assert isinstance(make_method("nonlinear", physics="matched"), NodalMethod)
+    assert isinstance(make_method("nodal", physics="full"), NodalMethod)

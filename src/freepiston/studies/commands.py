@@ -99,9 +99,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def add_solver_arguments(p: argparse.ArgumentParser) -> None:
     """Options shared by every command that runs sweeps."""
     p.add_argument("--method", default="linearized",
-                   help="linearized, nonlinear, both, or a comma list (default: linearized)")
+                   help="linearized; nonlinear (the limit cycle by shooting with continuation, "
+                   "or with --physics matched the nodal model run to steady state); both (these "
+                   "two); shooting, nodal, integration; or a comma list (default: linearized)")
     p.add_argument("--elements", default="all",
-                   help="linearized stabilizing elements: all, none or a comma list")
+                   help="linearized elements: all, seed, none or a comma list")
     p.add_argument("--physics", default="full", choices=("full", "matched"),
                    help="nonlinear model physics (matched: the linearized model's assumptions)")
     p.add_argument("--workers", type=int, help="local processes (default: cores)")

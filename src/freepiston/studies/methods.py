@@ -160,7 +160,7 @@ def _nodal_options(physics: str, warm: Mapping[str, object] | None):
     return NodalOptions(**kwargs)
 
 
-class NonlinearMethod:
+class NodalMethod:
     """Nodal time-domain solver integrated to its periodic steady state (brute force).
 
     ``physics="matched"`` runs the nodal model under the linearized model's
@@ -168,7 +168,7 @@ class NonlinearMethod:
     initial displacer displacement to the previous point's amplitude.
     """
 
-    name = "nonlinear"
+    name = "nodal"
     statuses: ClassVar[dict[str, str]] = {"steady": "ok", "completed": "not_converged"}
 
     def __init__(self, elements: str = "all", physics: str = "full"):
@@ -244,10 +244,19 @@ class IntegrationMethod(ShootingMethod):
         return _limit_cycle_data(steady_by_integration(point.engine), state=False)
 
 
+def nonlinear_method(elements: str = "all", physics: str = "full") -> Method:
+    """The nonlinear solver at its best for ``physics``: the limit cycle by shooting with
+    continuation (``full``), or the nodal model run to its periodic steady state
+    (``matched``, which the shooting code does not model)."""
+    if physics == "full":
+        return ShootingMethod(elements, physics)
+    return NodalMethod(elements, physics)
+
+
 MethodFactory = Callable[..., Method]
 _METHODS: dict[str, MethodFactory] = {
-    "linearized": LinearizedMethod, "nonlinear": NonlinearMethod, "shooting": ShootingMethod,
-    "integration": IntegrationMethod,
+    "linearized": LinearizedMethod, "nonlinear": nonlinear_method, "shooting": ShootingMethod,
+    "nodal": NodalMethod, "integration": IntegrationMethod,
 }
 
 

@@ -267,15 +267,16 @@ def energy_section(comparison: Comparison, count: int = 3) -> list[str]:
 
 
 def nonlinear_method(physics: str) -> str:
-    """The nonlinear solver at its best: the limit cycle by shooting with continuation
-    (full physics, when available), else the nodal solver run to steady state."""
+    """The sweep method the report names: the limit cycle by shooting with continuation
+    (full physics, when available), else the nodal solver run to steady state (``nodal``);
+    the choice of the ``nonlinear`` method, spelled out."""
     if physics == "full":
         try:
             make_method("shooting").check()
         except MethodUnavailableError:
-            return "nonlinear"
+            return "nodal"
         return "shooting"
-    return "nonlinear"
+    return "nodal"
 
 
 INTRO = """# Cross-validation: linearized against nonlinear
