@@ -57,6 +57,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--method", default="dopri5", choices=list(METHODS),
                    help="integrator: dopri5 (explicit, default) or rosenbrock (L-stable "
                    "ROS34PW2, faster at loose tolerances: --set solver.rtol=1e-4)")
+    p.add_argument("--no-extrapolate", action="store_true",
+                   help="do not extrapolate the slow approach of the regenerator matrix "
+                   "temperatures (the plain transient, many more cycles to steady state)")
     p.add_argument("--no-steady", action="store_true",
                    help="run all --cycles cycles without the steady-state stop")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -99,6 +102,7 @@ def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOp
         displacer_amplitude=_quantity(args.displacer_amplitude, "m", "displacer_amplitude"),
         phase=_phase(args.phase), thermal=args.thermal, stop_at_steady=not args.no_steady,
         method=getattr(args, "method", "dopri5"),
+        extrapolate=not getattr(args, "no_extrapolate", False),
         physics=getattr(args, "physics", "full"), centering=getattr(args, "centering", None),
         drive_pressure=1e-3 * mean_pressure if drive is None else drive,
     )

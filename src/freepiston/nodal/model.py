@@ -69,6 +69,9 @@ class NodalOptions:
     ``method``: the integrator, ``dopri5`` (explicit Dormand-Prince, the default) or
     ``rosenbrock`` (the L-stable ROS34PW2 W-method, for loose tolerances; docs/nodal.md
     section 5).
+    ``extrapolate``: jump the regenerator matrix temperatures to the end of their slow
+    geometric approach once it is established (free and driven runs reach the periodic
+    state in far fewer cycles; the state itself is not moved; docs/nodal.md section 7).
     """
 
     mode: str = "free"
@@ -100,6 +103,7 @@ class NodalOptions:
     port_width: float | None = None
     method: str = "dopri5"
     centering: str | None = None
+    extrapolate: bool = True
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}

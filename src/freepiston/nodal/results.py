@@ -74,6 +74,7 @@ class NodalResult:
     rejected_steps: int = 0
     wall_time_s: float = 0.0
     final_state: np.ndarray | None = None
+    extrapolations: int = 0
 
     @property
     def final(self) -> CycleSummary | None:
@@ -95,6 +96,7 @@ class NodalResult:
         out["physics"] = self.settings.get("physics", "full")
         out["event"] = self.event or None
         out["steps"], out["rejected_steps"] = self.steps, self.rejected_steps
+        out["extrapolations"] = self.extrapolations
         out["wall_time_s"] = self.wall_time_s
         out["settings"] = self.settings
         return finite_or_none(out)

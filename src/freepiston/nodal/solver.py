@@ -7,7 +7,7 @@ the run has reached its periodic steady state, stalled, collided or failed.
 Steady-state criterion: with ``d_k`` the largest relative change of the steady
 metrics (:func:`freepiston.nodal.cycles.steady_metrics`: frequency, amplitudes,
 phase, expansion/compression powers, heater/cooler heats, matrix temperatures)
-from cycle ``k-1`` to ``k``, and ``r = d_k / d_{k-1}`` capped at 0.95, the
+from cycle ``k-1`` to ``k``, and ``r = d_k / d_{k-1}`` capped at 0.99, the
 remaining drift is estimated as ``d_k / (1 - r)`` (a geometric tail). The run is
 steady when this estimate is below ``steady_tolerance`` for three cycles in a row.
 """
@@ -31,10 +31,16 @@ from .model import NodalModel, NodalOptions, build_model
 from .results import NodalResult, build_series
 
 Progress = Callable[[CycleSummary, float], None]
+STEADY_MAX_RATIO = 0.99  # largest cycle-to-cycle ratio the steady test extrapolates with
 STALL_FRACTION = 1e-3  # amplitude below this fraction of the initial one: at rest
 STALL_MIN_DECAY = 1e-3  # least relative decay over 6 cycles for the extrapolated stall test
+STALL_COLLAPSE_CYCLES = 20  # a decline not slowing down, to rest within this many cycles
 TIMEOUT_PERIODS = 20.0  # no top dead centre within this many estimated periods: at rest
 MAX_STEPS_PER_CYCLE = 5_000_000
+# slow-mode extrapolation of the regenerator matrix temperatures (see SlowModeExtrapolation)
+EXTRAPOLATE_RATIOS = (0.95, 0.999)  # per-cycle decay ratios it acts on
+EXTRAPOLATE_RATIO_SPREAD = 0.05  # largest change of that ratio over the last cycles, times 1 - r
+EXTRAPOLATE_ALIGNMENT = 0.99  # least cosine between successive cycle-to-cycle changes
 
 
 @dataclass
@@ -81,19 +87,71 @@ def _fail(run: _Run, status: int, info: np.ndarray) -> None:
                       f"t = {run.t:.6g} s")
 
 
+class SlowModeExtrapolation:
+    """Jump the regenerator matrix temperatures to the end of their slow geometric approach.
+
+    The matrix heat capacity makes the cycle-start matrix temperatures ``T_k`` relax
+    towards the periodic state as ``T_k = T* + q r^k``, with a decay ratio ``r`` close to
+    one (0.990 per cycle on the RE-1000: hundreds of cycles). Once the last five changes
+    ``d_k = T_k - T_{k-1}`` point the same way and give the same ratio
+    ``r = d_k.d_{k-1} / |d_{k-1}|^2`` (to ``EXTRAPOLATE_RATIO_SPREAD`` times ``1 - r``, so
+    that ``1/(1 - r)`` is known to that fraction), the rest of the approach,
+    ``d_k r / (1 - r)``, is added at once. The periodic state is a fixed point of the
+    cycle, so the jump cannot move it: the run continues, and the steady test of the
+    following cycles decides (docs/nodal.md, section 7)."""
+
+    def __init__(self, model: NodalModel):
+        ot, nr = model.offset("matrix"), int(model.ip[lay.I_NR])
+        self.span = slice(ot, ot + nr)
+        self.starts: deque = deque(maxlen=6)  # refilled after a jump: the settling cycles
+        self.jumps = 0
+
+    def __call__(self, run: _Run) -> bool:
+        """After a cycle (``run.y_start``: the next cycle's start): jump if the slow
+        approach is established; True if it jumped."""
+        self.starts.append(run.y_start[self.span].copy())
+        if len(self.starts) < self.starts.maxlen:
+            return False
+        d = np.diff(np.array(self.starts), axis=0)
+        norms = np.linalg.norm(d, axis=1)
+        if not np.all(norms > 0.0):
+            return False
+        ratios = np.einsum("ij,ij->i", d[1:], d[:-1]) / norms[:-1] ** 2
+        cosines = ratios * norms[:-1] / norms[1:]
+        low, high = EXTRAPOLATE_RATIOS
+        r = float(ratios[-1])
+        if not (np.all(cosines > EXTRAPOLATE_ALIGNMENT) and np.all((ratios > low) & (ratios < high))
+                and np.ptp(ratios) < EXTRAPOLATE_RATIO_SPREAD * (1.0 - r)):
+            return False
+        target = run.y_start[self.span] + d[-1] * r / (1.0 - r)
+        if not np.all(np.isfinite(target) & (target > 0.0)):
+            return False
+        jump = target - run.y_start[self.span]
+        run.y[self.span] += jump
+        run.y_start[self.span] += jump
+        self.starts.clear()
+        self.jumps += 1
+        return True
+
+
 def _stalled(history: list[CycleSummary], x0: float) -> bool:
-    """Amplitude below STALL_FRACTION of the start, or decaying geometrically towards zero."""
+    """Amplitude below STALL_FRACTION of the start, or decaying geometrically towards zero
+    (the decrement ratio: the smaller of the last two, so that one ripple, as after an
+    extrapolation, is not taken for a collapse)."""
     amp = [max(c.displacer_amplitude_m, c.piston_amplitude_m) for c in history]
+    if not amp:
+        return False
     if amp[-1] < STALL_FRACTION * x0:
         return True
     if len(amp) < 8 or not all(b < a for a, b in zip(amp[-7:-1], amp[-6:], strict=True)):
         return False
     if amp[-7] - amp[-1] < STALL_MIN_DECAY * amp[-1]:
         return False  # creeping, not decaying: the extrapolation below would be noise
-    d1, d2 = amp[-3] - amp[-2], amp[-2] - amp[-1]
-    r = d2 / d1
-    limit = amp[-1] - d2 * r / (1.0 - r) if r < 1.0 else -math.inf
-    return limit < 0.1 * amp[-1]
+    d1, d2, d3 = amp[-4] - amp[-3], amp[-3] - amp[-2], amp[-2] - amp[-1]
+    r = min(d2 / d1, d3 / d2)  # the slower of the last two ratios: a ripple is no collapse
+    if r >= 1.0:  # not slowing down: a collapse if at this pace it reaches zero soon
+        return amp[-1] < STALL_COLLAPSE_CYCLES * d3
+    return amp[-1] - d3 * r / (1.0 - r) < 0.1 * amp[-1]
 
 
 def _steady(model: NodalModel, history: list[CycleSummary], changes: list[float],
@@ -104,7 +162,7 @@ def _steady(model: NodalModel, history: list[CycleSummary], changes: list[float]
         return False
     tail = []
     for k in range(len(changes) - 3, len(changes)):
-        r = min(changes[k] / changes[k - 1], 0.95) if changes[k - 1] > 0.0 else 0.0
+        r = min(changes[k] / changes[k - 1], STEADY_MAX_RATIO) if changes[k - 1] > 0.0 else 0.0
         tail.append(changes[k] / (1.0 - r))
     return max(tail) < tol
 
@@ -185,6 +243,8 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
         f"no steady state within {max_cycles} cycles (slow thermal states still drifting: "
         "more --cycles, or `freepiston limit-cycle` finds the steady state by shooting)"), {}
     x0 = max(abs(run.y[model.offset("mech") + lay.M_YD]), 1e-12)
+    extrapolate = SlowModeExtrapolation(model) if opt.extrapolate else None
+    since = 0
     while len(history) < max_cycles:
         t_end = run.t + TIMEOUT_PERIODS * run.period if by_crossing else run.t_start + run.period
         code, t_cross, ycross, ts, ys, info = _advance(run, by_crossing, t_end)
@@ -211,7 +271,10 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             progress(summary, time.perf_counter() - clock)
         if model.recentres:
             recentre(model, summary)
-        if opt.mode == "free" and _stalled(history, x0):
+        if extrapolate is not None and extrapolate(run):
+            changes.clear()
+            since = len(history)  # the jump is no free decay: stall tests restart after it
+        if opt.mode == "free" and _stalled(history[since:], x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
             event = {"type": "stall", "time_s": summary.time_s}
             break
@@ -221,7 +284,12 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     else:
         if not opt.stop_at_steady:
             status, message = "completed", f"ran {max_cycles} cycles"
-    return _result(model, run, history, status, message, event, time.perf_counter() - clock)
+    jumps = extrapolate.jumps if extrapolate is not None else 0
+    if jumps:
+        message += f" (matrix temperatures extrapolated {jumps} times)"
+    result = _result(model, run, history, status, message, event, time.perf_counter() - clock)
+    result.extrapolations = jumps
+    return result
 
 
 def _result(model: NodalModel, run: _Run, history: list, status: str, message: str, event: dict,
