@@ -12,7 +12,10 @@ measures, on a developed cycle:
    method is stable on the imaginary axis only up to ``|h omega| <= s - 1`` (Kinnmark &
    Gray 1984), so it needs at least ``omega_max T s/(s - 1) > omega_max T`` evaluations
    per cycle of period ``T``, whatever its order or tolerance;
-4. steps per cycle and wall time of DOPRI5 and ROS34PW2 against the tolerance.
+4. steps per cycle and wall time of DOPRI5 and ROS34PW2 against the tolerance, and of
+   DOPRI5 on the model with every inertance times 10 (flow modes 3.2 times slower: what
+   is left when stability no longer binds, the steps accuracy asks for; a different
+   engine, so only its step counts mean anything).
 
     python benchmarks/nodal_stiffness.py [--json]
 """
@@ -93,18 +96,20 @@ def fastest_abs(model, states: np.ndarray) -> float:
 
 
 def step_counts(engine, cycles: int = 10) -> list[dict]:
+    runs = [(m, rtol, 1.0) for m in ("dopri5", "rosenbrock") for rtol in TOLERANCES]
     rows = []
-    for method in ("dopri5", "rosenbrock"):
-        for rtol in TOLERANCES:
-            opt = NodalOptions(**CELLS, rtol=rtol, atol=rtol * 1e-3, method=method,
-                               max_cycles=cycles, stop_at_steady=False, extrapolate=False)
-            simulate(engine, NodalOptions(**{**opt.to_dict(), "max_cycles": 1}))  # compile
-            run = simulate(engine, opt)
-            rows.append({"method": method, "rtol": rtol,
-                         "steps_per_cycle": run.steps / cycles,
-                         "rejected_per_cycle": run.rejected_steps / cycles,
-                         "ms_per_cycle": 1e3 * run.wall_time_s / cycles,
-                         "piston_amplitude_m": run.final.piston_amplitude_m})
+    for method, rtol, inertance in [*runs, ("dopri5", 1e-6, 10.0), ("dopri5", 1e-5, 10.0)]:
+        opt = NodalOptions(**CELLS, rtol=rtol, atol=rtol * 1e-3, method=method,
+                           max_cycles=cycles, stop_at_steady=False, extrapolate=False,
+                           inertance_scale=inertance)
+        simulate(engine, NodalOptions(**{**opt.to_dict(), "max_cycles": 1}))  # compile
+        run = min((simulate(engine, opt) for _ in range(2)), key=lambda r: r.wall_time_s)
+        rows.append({"method": method, "rtol": rtol, "inertance_scale": inertance,
+                     "steps_per_cycle": run.steps / cycles,
+                     "rejected_per_cycle": run.rejected_steps / cycles,
+                     "period_s": run.final.period_s,
+                     "ms_per_cycle": 1e3 * run.wall_time_s / cycles,
+                     "piston_amplitude_m": run.final.piston_amplitude_m})
     return rows
 
 
@@ -143,10 +148,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  right-hand side: {1e6 * t_rhs:.3f} us")
     print(f"  any explicit RK: >= {evals:.0f} evaluations per cycle, "
           f"<= {out['explicit_max_cycles_per_second']:.0f} cycles per second")
-    print("  method      rtol   steps/cycle  rejected  ms/cycle  piston amplitude")
+    print("  method    inertance  rtol  steps/cycle  rejected  ms/cycle  period  piston amplitude")
     for r in out["steps"]:
-        print(f"  {r['method']:10s} {r['rtol']:6.0e} {r['steps_per_cycle']:10.0f} "
-              f"{r['rejected_per_cycle']:9.1f} {r['ms_per_cycle']:9.2f}  "
+        print(f"  {r['method']:10s} x{r['inertance_scale']:<4g} {r['rtol']:6.0e} "
+              f"{r['steps_per_cycle']:10.0f} "
+              f"{r['rejected_per_cycle']:9.1f} {r['ms_per_cycle']:9.2f} "
+              f"{1e3 * r['period_s']:6.1f} ms  "
               f"{1e3 * r['piston_amplitude_m']:.6f} mm")
     return 0
 
