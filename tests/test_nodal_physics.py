@@ -261,8 +261,8 @@ def test_collision_and_stall_are_results(re1000):
     limit = {"piston": light.piston.stroke_limit, "displacer": light.displacer.stroke_limit}
     assert abs(result.event["position_m"]) == pytest.approx(limit[result.event["body"]])
     assert 0.0 < result.event["time_s"] < 60 / result.final.frequency_hz
-    heavy = re1000.with_changes(load=replace(re1000.load, damping=6000.0))
-    stalled = simulate(heavy, NodalOptions(max_cycles=200, regenerator_cells=1))
+    heavy = re1000.with_changes(load=replace(re1000.load, damping=20000.0))
+    stalled = simulate(heavy, NodalOptions(max_cycles=300, regenerator_cells=1))
     assert stalled.status == "stall"
     amps = [c.displacer_amplitude_m for c in stalled.cycles]
     assert all(b < a for a, b in zip(amps[-6:-1], amps[-5:], strict=True))  # decaying

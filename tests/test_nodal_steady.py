@@ -110,3 +110,20 @@ def test_stall_test_separates_decay_from_slow_decline(values, stalled):
     from freepiston.nodal.solver import _stalled
 
     assert _stalled(amplitudes(values), x0=1e-4) == stalled
+
+
+def test_heavy_load_settles_on_the_small_limit_cycle_shooting_finds(re1000):
+    """At 6000 N s/m (one regenerator cell) the strokes fall from 7.5 mm for hundreds of
+    cycles; the plain run's stall test once read that as a decay to rest. Shooting finds a
+    stable small limit cycle there, and the extrapolated run settles on it."""
+    from dataclasses import replace
+
+    heavy = re1000.with_changes(load=replace(re1000.load, damping=6000.0))
+    shot = find_limit_cycle(heavy, options=LimitCycleOptions(regenerator_cells=1))
+    assert shot.status == "ok" and shot.stable
+    run = simulate(heavy, NodalOptions(regenerator_cells=1, max_cycles=1500))
+    assert run.status == "steady", run.message
+    assert run.final.displacer_amplitude_m == pytest.approx(
+        shot.summary.displacer_amplitude_m, rel=1e-3)
+    assert run.final.displacer_amplitude_m < 0.15 * max(
+        c.displacer_amplitude_m for c in run.cycles)  # small against the start-up peak
