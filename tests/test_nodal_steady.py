@@ -127,3 +127,12 @@ def test_heavy_load_settles_on_the_small_limit_cycle_shooting_finds(re1000):
         shot.summary.displacer_amplitude_m, rel=1e-3)
     assert run.final.displacer_amplitude_m < 0.15 * max(
         c.displacer_amplitude_m for c in run.cycles)  # small against the start-up peak
+
+
+def test_fixed_cycle_runs_keep_the_plain_transient(re1000):
+    """``stop_at_steady=False`` (``--no-steady``): the asked-for cycles of the transient
+    itself, without jumps, even past the point where the steady run would jump."""
+    run = simulate(re1000, NodalOptions(**CELLS, max_cycles=80, stop_at_steady=False))
+    assert run.status == "completed" and run.extrapolations == 0
+    steady = simulate(re1000, NodalOptions(**CELLS, max_cycles=80))
+    assert steady.extrapolations >= 1

@@ -70,8 +70,9 @@ class NodalOptions:
     ``rosenbrock`` (the L-stable ROS34PW2 W-method, for loose tolerances; docs/nodal.md
     section 5).
     ``extrapolate``: jump the regenerator matrix temperatures to the end of their slow
-    geometric approach once it is established (free and driven runs reach the periodic
-    state in far fewer cycles; the state itself is not moved; docs/nodal.md section 7).
+    geometric approach once it is established (runs reach the periodic state in far
+    fewer cycles; the state itself is not moved; docs/nodal.md section 5). Only in runs
+    that stop at the steady state: with ``stop_at_steady=False`` the transient is plain.
     """
 
     mode: str = "free"

@@ -98,7 +98,7 @@ class SlowModeExtrapolation:
     that ``1/(1 - r)`` is known to that fraction), the rest of the approach,
     ``d_k r / (1 - r)``, is added at once. The periodic state is a fixed point of the
     cycle, so the jump cannot move it: the run continues, and the steady test of the
-    following cycles decides (docs/nodal.md, section 7)."""
+    following cycles decides (docs/nodal.md, section 5)."""
 
     def __init__(self, model: NodalModel):
         ot, nr = model.offset("matrix"), int(model.ip[lay.I_NR])
@@ -243,7 +243,8 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
         f"no steady state within {max_cycles} cycles (slow thermal states still drifting: "
         "more --cycles, or `freepiston limit-cycle` finds the steady state by shooting)"), {}
     x0 = max(abs(run.y[model.offset("mech") + lay.M_YD]), 1e-12)
-    extrapolate = SlowModeExtrapolation(model) if opt.extrapolate else None
+    extrapolate = (SlowModeExtrapolation(model) if opt.extrapolate and opt.stop_at_steady
+                   else None)
     since = 0
     while len(history) < max_cycles:
         t_end = run.t + TIMEOUT_PERIODS * run.period if by_crossing else run.t_start + run.period
