@@ -173,7 +173,8 @@ def test_cli_json_output(tmp_path, capsys):
     assert data["status"] == "completed"
     assert data["piston_amplitude_m"] == pytest.approx(0.006, rel=1e-4)
     assert data["phase_deg"] == pytest.approx(70.0, abs=1e-3)
-    for name in ("summary.json", "cycles.csv", "timeseries.csv", "pv.png", "displacements.png"):
+    for name in ("summary.json", "cycles.csv", "timeseries.csv", "pv.png", "displacements.png",
+                 "cycles.png"):
         assert (tmp_path / name).exists()
 
 

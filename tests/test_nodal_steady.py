@@ -69,7 +69,10 @@ def test_extrapolated_run_reaches_the_shooting_limit_cycle(re1000):
                                           extrapolate=False))
     shot = find_limit_cycle(re1000, options=LimitCycleOptions(**CELLS))
     assert run.status == "steady" and run.extrapolations >= 1
-    assert "extrapolated" in run.message
+    jumps = run.to_dict()["extrapolated_after_cycles"]
+    assert jumps == sorted(jumps) and len(jumps) == run.extrapolations
+    assert jumps[-1] <= run.final.index - 4  # the steady test decided on cycles after it
+    assert f"extrapolated {run.extrapolations} times" in run.message
     assert plain.status == "not_converged" and plain.extrapolations == 0
     assert shot.status == "ok" and 0.98 < shot.floquet.max_abs < 1.0
     a, b = run.final, shot.summary

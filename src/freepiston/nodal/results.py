@@ -74,7 +74,12 @@ class NodalResult:
     rejected_steps: int = 0
     wall_time_s: float = 0.0
     final_state: np.ndarray | None = None
-    extrapolations: int = 0
+    extrapolated_cycles: list[int] = field(default_factory=list)  # jumps after these cycles
+
+    @property
+    def extrapolations(self) -> int:
+        """Number of slow-mode jumps of the matrix temperatures (docs/nodal.md, section 5)."""
+        return len(self.extrapolated_cycles)
 
     @property
     def final(self) -> CycleSummary | None:
@@ -97,6 +102,7 @@ class NodalResult:
         out["event"] = self.event or None
         out["steps"], out["rejected_steps"] = self.steps, self.rejected_steps
         out["extrapolations"] = self.extrapolations
+        out["extrapolated_after_cycles"] = list(self.extrapolated_cycles)
         out["wall_time_s"] = self.wall_time_s
         out["settings"] = self.settings
         return finite_or_none(out)

@@ -104,7 +104,6 @@ class SlowModeExtrapolation:
         ot, nr = model.offset("matrix"), int(model.ip[lay.I_NR])
         self.span = slice(ot, ot + nr)
         self.starts: deque = deque(maxlen=6)  # refilled after a jump: the settling cycles
-        self.jumps = 0
 
     def __call__(self, run: _Run) -> bool:
         """After a cycle (``run.y_start``: the next cycle's start): jump if the slow
@@ -130,7 +129,6 @@ class SlowModeExtrapolation:
         run.y[self.span] += jump
         run.y_start[self.span] += jump
         self.starts.clear()
-        self.jumps += 1
         return True
 
 
@@ -245,7 +243,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     x0 = max(abs(run.y[model.offset("mech") + lay.M_YD]), 1e-12)
     extrapolate = (SlowModeExtrapolation(model) if opt.extrapolate and opt.stop_at_steady
                    else None)
-    since = 0
+    since, jumped = 0, []
     while len(history) < max_cycles:
         t_end = run.t + TIMEOUT_PERIODS * run.period if by_crossing else run.t_start + run.period
         code, t_cross, ycross, ts, ys, info = _advance(run, by_crossing, t_end)
@@ -274,6 +272,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             recentre(model, summary)
         if extrapolate is not None and extrapolate(run):
             changes.clear()
+            jumped.append(summary.index)
             since = len(history)  # the jump is no free decay: stall tests restart after it
         if opt.mode == "free" and _stalled(history[since:], x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
@@ -285,11 +284,10 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     else:
         if not opt.stop_at_steady:
             status, message = "completed", f"ran {max_cycles} cycles"
-    jumps = extrapolate.jumps if extrapolate is not None else 0
-    if jumps:
-        message += f" (matrix temperatures extrapolated {jumps} times)"
+    if jumped:
+        message += f" (matrix temperatures extrapolated {len(jumped)} times)"
     result = _result(model, run, history, status, message, event, time.perf_counter() - clock)
-    result.extrapolations = jumps
+    result.extrapolated_cycles = jumped
     return result
 
 
