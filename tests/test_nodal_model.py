@@ -62,8 +62,16 @@ def test_kernel_matches_numpy_transcription(re1000, mode, thermal, physics, leak
         mech = model.offset("mech")
         y[mech:mech + 8] = rng.standard_normal(8) * [1e-3, 1, 1e-3, 1, 1e-4, 0.1, 5.0, 1e-3]
         fast = kern.rhs_into(0.013, y, model.scal, model.cell, model.ip)
-        slow = evaluate(0.013, y, model.scal, model.cell, model.ip)[0]
+        slow, diag = evaluate(0.013, y, model.scal, model.cell, model.ip)
         np.testing.assert_allclose(fast, slow, rtol=1e-12, atol=1e-12 * np.abs(slow).max())
+        # the compiled diagnostics of the time series: the same pressures, volumes, ...
+        p, vol, temp, springs, pos = kern.diagnostics(np.array([0.013]), y[None, :],
+                                                      model.scal, model.cell, model.ip)
+        for got, key in ((p, "pressure"), (vol, "volume"), (temp, "temperature")):
+            np.testing.assert_allclose(got[0], diag[key], rtol=1e-12)
+        np.testing.assert_allclose(springs[0], [diag["gas_spring_pressure"],
+                                                diag["bounce_pressure"]], rtol=1e-12)
+        np.testing.assert_allclose(pos[0], [diag["y_p"], diag["y_d"]], rtol=1e-12, atol=1e-18)
 
 
 def test_initial_state_is_the_schmidt_charge_at_mean_pressure(re1000):

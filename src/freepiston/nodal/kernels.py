@@ -488,13 +488,11 @@ def mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add, p_gs, p_
 
 
 @njit(**KERNEL)
-def rhs(t, y, scal, cell, ip, dy, wk):
-    """Right-hand side ``dy/dt`` of the nodal model (all equations of docs/nodal.md).
-
-    An unphysical state (non-positive mass, temperature or volume) gives NaN
-    derivatives, which the step control rejects.
-    """
-    ome, oc = ip[I_OMECH], ip[I_OACC]
+def body_motion(t, y, scal, ip):
+    """``(y_p, v_p, y_d, v_d, x_c, v_c, a_p, a_d)``: the states in the free mode; the
+    prescribed sinusoids (piston locked when driven, casing fixed) otherwise, with their
+    accelerations (zero where the mechanics compute them)."""
+    ome = ip[I_OMECH]
     mode = scal[S_MODE]
     yp, vp, yd, vd = y[ome + M_YP], y[ome + M_VP], y[ome + M_YD], y[ome + M_VD]
     xc, vc = y[ome + M_XC], y[ome + M_VC]
@@ -508,6 +506,18 @@ def rhs(t, y, scal, cell, ip, dy, wk):
             yp, vp = 0.0, 0.0
         if mode == MODE_KINEMATIC or mode == MODE_DRIVEN:  # noqa: SIM109 (Numba)
             yd, vd, add = dp_, dv, da
+    return yp, vp, yd, vd, xc, vc, app, add
+
+
+@njit(**KERNEL)
+def rhs(t, y, scal, cell, ip, dy, wk):
+    """Right-hand side ``dy/dt`` of the nodal model (all equations of docs/nodal.md).
+
+    An unphysical state (non-positive mass, temperature or volume) gives NaN
+    derivatives, which the step control rejects.
+    """
+    oc = ip[I_OACC]
+    yp, vp, yd, vd, xc, vc, app, add = body_motion(t, y, scal, ip)
     for k in range(oc, ip[I_NY]):
         dy[k] = 0.0
     if not gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
@@ -1043,6 +1053,29 @@ def advance(y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing, arm_l
             np.zeros(nj, np.int64), np.array([0.0, float(ROS_JAC_STEPS)]))
     return integrate_loop(method, y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing,
                           arm_level, t_samp0, dt_samp, samp, ts_out, max_steps, ycross, info, work)
+
+
+@njit(**JIT)
+def diagnostics(ts, ys, scal, cell, ip):
+    """The time series' derived quantities at samples ``(ts[k], ys[k])``: ``(p, V, T)`` of
+    every cell (``(ns, n)`` each), ``(p_gs, p_b)`` and ``(y_p, y_d)`` (``(ns, 2)`` each); NaN
+    at an unphysical state. The same functions as :func:`rhs`, so the same numbers."""
+    ns, n = ts.shape[0], ip[I_N]
+    p, vol, temp = np.full((ns, n), np.nan), np.full((ns, n), np.nan), np.full((ns, n), np.nan)
+    spr, pos = np.full((ns, 2), np.nan), np.empty((ns, 2))
+    wk = np.empty((NWORK, n))
+    dy = np.empty(ys.shape[1])
+    for k in range(ns):
+        y = ys[k]
+        yp, vp, yd, vd, _, _, _, _ = body_motion(ts[k], y, scal, ip)
+        pos[k, 0], pos[k, 1] = yp, yd
+        if not gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
+            continue
+        for i in range(n):
+            p[k, i], temp[k, i] = wk[W_P, i], wk[W_T, i]
+            vol[k, i] = cell[C_V0, i] + cell[C_DVP, i] * yp + cell[C_DVD, i] * yd
+        spr[k, 0], spr[k, 1] = springs(y, scal, ip, wk, dy, yp, yd)
+    return p, vol, temp, spr, pos
 
 
 @njit(**JIT)

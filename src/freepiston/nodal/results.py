@@ -133,23 +133,23 @@ class NodalResult:
 
 def build_series(model, ts: np.ndarray, ys: np.ndarray) -> TimeSeries:
     """Time series of states and derived pressures, volumes and temperatures of each cell."""
-    from .reference import evaluate
+    from .kernels import diagnostics
 
-    diags = [evaluate(t, y, model.scal, model.cell, model.ip)[1] for t, y in zip(ts, ys,
-                                                                                strict=True)]
+    p, vol, temp, springs, pos = diagnostics(np.ascontiguousarray(ts, dtype=float),
+                                             np.ascontiguousarray(ys, dtype=float),
+                                             model.scal, model.cell, model.ip)
     cols: dict[str, np.ndarray] = {}
     ome = model.offset("mech")
     for k, name in enumerate(("y_p", "v_p", "y_d", "v_d", "x_c", "v_c")):
         cols[f"{name}_m" if name[0] in "yx" else f"{name}_m_per_s"] = ys[:, ome + k]
     if model.mode_is_prescribed:
-        cols["y_p_m"] = np.array([d["y_p"] for d in diags])
-        cols["y_d_m"] = np.array([d["y_d"] for d in diags])
-    for key, unit in (("pressure", "pa"), ("volume", "m3"), ("temperature", "k")):
-        arr = np.array([d[key] for d in diags])
+        cols["y_p_m"], cols["y_d_m"] = pos[:, 0], pos[:, 1]
+    for key, unit, arr in (("pressure", "pa", p), ("volume", "m3", vol),
+                           ("temperature", "k", temp)):
         for i, cname in enumerate(model.cell_names):
             cols[f"{key}_{cname}_{unit}"] = arr[:, i]
-    cols["pressure_gas_spring_pa"] = np.array([d["gas_spring_pressure"] for d in diags])
-    cols["pressure_bounce_pa"] = np.array([d["bounce_pressure"] for d in diags])
+    cols["pressure_gas_spring_pa"] = springs[:, 0]
+    cols["pressure_bounce_pa"] = springs[:, 1]
     of = model.offset("flow")
     for j in range(model.n_cells - 1):
         cols[model.state_names[of + j] + "_kg_per_s"] = ys[:, of + j]
