@@ -164,30 +164,33 @@ def cell_temperature(i, theta, h, y0, f0, y1, f1, scal, cell, ip):
 
 
 @njit(**JIT)
-def limited_cells(face, forward, cell, ip):
-    """``(up, down, far)`` cells of the limited face temperature of flow ``face`` in the
-    direction ``forward`` (the kernel's own stencil), or ``up = -1`` if it is not limited."""
+def limiter_slopes(face, forward, theta, h, y0, f0, y1, f1, scal, cell, ip):
+    """``(limited, s1, s2)``: the minmod slopes ``s1 = T_up - T_far``, ``s2 = T_down - T_up``
+    of the face temperature of flow ``face`` in the direction ``forward`` (the kernel's own
+    stencil), on the step's interpolant; ``limited`` False if that face is not limited."""
     up, down, far, limited = face_stencil(face, forward, cell, ip[I_N])
-    return (up if limited else -1), down, far
+    if not limited:
+        return False, 0.0, 0.0
+    t_up = cell_temperature(up, theta, h, y0, f0, y1, f1, scal, cell, ip)
+    s1 = t_up - cell_temperature(far, theta, h, y0, f0, y1, f1, scal, cell, ip)
+    s2 = cell_temperature(down, theta, h, y0, f0, y1, f1, scal, cell, ip) - t_up
+    return True, s1, s2
 
 
 @njit(**JIT)
 def limiter_switch(j, theta, h, y0, f0, y1, f1, scal, cell, ip):
     """Kinks of the minmod-limited face temperature ``T_up + minmod(s1, s2) / 2`` of flow
-    ``face = j // 3``: ``s1 = T_up - T_far`` (``j % 3 == 0``), ``s2 = T_down - T_up`` (1) and
-    ``s1 - s2`` (2; where ``|s1| = |s2|`` with a common sign). The flow direction is that at
-    the start of the step (at its end if the flow starts at 0, after a reversal): the part
-    of a step beyond a reversal is a step of its own once the reversal is split off.
+    ``face = j // 3``: ``s1`` (``j % 3 == 0``), ``s2`` (1) and ``s1 - s2`` (2; where
+    ``|s1| = |s2|`` with a common sign; :func:`limiter_slopes`). The flow direction is that
+    at the start of the step (at its end if the flow starts at 0, after a reversal): the
+    part of a step beyond a reversal is a step of its own once the reversal is split off.
     1 if the face is not limited."""
     face, which = j // 3, j % 3
     k = ip[I_OF] + face
     forward = (y0[k] >= 0.0) if y0[k] != 0.0 else (y1[k] >= 0.0)
-    up, down, far = limited_cells(face, forward, cell, ip)
-    if up < 0:
+    limited, s1, s2 = limiter_slopes(face, forward, theta, h, y0, f0, y1, f1, scal, cell, ip)
+    if not limited:
         return 1.0
-    t_up = cell_temperature(up, theta, h, y0, f0, y1, f1, scal, cell, ip)
-    s1 = t_up - cell_temperature(far, theta, h, y0, f0, y1, f1, scal, cell, ip)
-    s2 = cell_temperature(down, theta, h, y0, f0, y1, f1, scal, cell, ip) - t_up
     return s1 if which == 0 else (s2 if which == 1 else s1 - s2)
 
 
@@ -356,15 +359,13 @@ def kink_values(y, scal, cell, ip, out):
             out[first + j] = switch_value(kind, j, 0.0, 1.0, y, y, y, y, scal, cell, ip) \
                 if kink_active(kind, j, scal, cell) else 1.0
     pos = 2 * n - 1 + nspr
-    for face in range(n - 1):  # the limiter, as limiter_switch but temperatures once
-        up, down, far = limited_cells(face, y[of + face] >= 0.0, cell, ip)
-        if up < 0:
-            out[pos:pos + 3] = 1.0
-        else:
-            t_up = cell_temperature(up, 0.0, 1.0, y, y, y, y, scal, cell, ip)
-            s1 = t_up - cell_temperature(far, 0.0, 1.0, y, y, y, y, scal, cell, ip)
-            s2 = cell_temperature(down, 0.0, 1.0, y, y, y, y, scal, cell, ip) - t_up
+    for face in range(n - 1):  # the limiter, as limiter_switch but its slopes once
+        limited, s1, s2 = limiter_slopes(face, y[of + face] >= 0.0, 0.0, 1.0, y, y, y, y,
+                                         scal, cell, ip)
+        if limited:
             out[pos], out[pos + 1], out[pos + 2] = s1, s2, s1 - s2
+        else:
+            out[pos:pos + 3] = 1.0
         pos += 3
 
 
