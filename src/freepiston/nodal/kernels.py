@@ -147,7 +147,6 @@ JIT = {"cache": True, "error_model": "numpy"}
 # the right-hand side (1.5 -> 0.8 us per call, 33-state RE-1000). Allocating code uses ``JIT``.
 KERNEL = {**JIT, "_nrt": False}
 
-tube_nusselt = njit(**KERNEL)(correlations.tube_nusselt)
 matrix_nusselt = njit(**KERNEL)(correlations.matrix_nusselt)
 
 # work-array rows
@@ -304,7 +303,8 @@ def film_conductances(y, scal, cell, ip, wk):
         mu = wk[W_MU, i]
         re = 0.5 * (m_in + m_out) * cell[C_DH, i] / (cell[C_AFLOW, i] * mu)
         if kind == HT_TUBE:
-            # below Re_lam the laminar 3.66 governs: skip the power law (same value)
+            # correlations.tube_nusselt with its Prandtl factor hoisted; below Re_lam the
+            # laminar 3.66 governs: skip the power law (same value)
             nu = 3.66 if re < scal[S_RE_LAM] else max(3.66, 0.023 * re**0.8 * pr_04)
         else:
             nu = matrix_nusselt(re, pr, 1.0, cell[C_NUA, i], 0.0) * cell[C_NUB, i]
