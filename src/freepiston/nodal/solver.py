@@ -58,6 +58,7 @@ class _Run:
     t_start: float = 0.0
     arm: float = 0.0
     kept: deque = field(default_factory=deque)
+    jumped: list = field(default_factory=list)  # cycles after which the matrix was extrapolated
 
 
 def _advance(run: _Run, by_crossing: bool, t_end: float):
@@ -243,7 +244,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     x0 = max(abs(run.y[model.offset("mech") + lay.M_YD]), 1e-12)
     extrapolate = (SlowModeExtrapolation(model) if opt.extrapolate and opt.stop_at_steady
                    else None)
-    since, jumped = 0, []
+    since = 0
     while len(history) < max_cycles:
         t_end = run.t + TIMEOUT_PERIODS * run.period if by_crossing else run.t_start + run.period
         code, t_cross, ycross, ts, ys, info = _advance(run, by_crossing, t_end)
@@ -272,7 +273,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             recentre(model, summary)
         if extrapolate is not None and extrapolate(run):
             changes.clear()
-            jumped.append(summary.index)
+            run.jumped.append(summary.index)
             since = len(history)  # the jump is no free decay: stall tests restart after it
         if opt.mode == "free" and _stalled(history[since:], x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
@@ -284,11 +285,9 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     else:
         if not opt.stop_at_steady:
             status, message = "completed", f"ran {max_cycles} cycles"
-    if jumped:
-        message += f" (matrix temperatures extrapolated {len(jumped)} times)"
-    result = _result(model, run, history, status, message, event, time.perf_counter() - clock)
-    result.extrapolated_cycles = jumped
-    return result
+    if run.jumped:
+        message += f" (matrix temperatures extrapolated {len(run.jumped)} times)"
+    return _result(model, run, history, status, message, event, time.perf_counter() - clock)
 
 
 def _result(model: NodalModel, run: _Run, history: list, status: str, message: str, event: dict,
@@ -307,7 +306,8 @@ def _result(model: NodalModel, run: _Run, history: list, status: str, message: s
         settings["spring_charge_pressures_pa"] = {"gas_spring": float(model.scal[lay.S_PGS0]),
                                                   "bounce_space": float(model.scal[lay.S_PB0])}
     return NodalResult(status, model.engine.name, model.options.mode, settings, history, message,
-                       event, series, run.steps, run.rejected, wall, run.y.copy())
+                       event, series, run.steps, run.rejected, wall, run.y.copy(),
+                       list(run.jumped))
 
 
 def integrate(model: NodalModel, y0: np.ndarray, t0: float, t1: float,
