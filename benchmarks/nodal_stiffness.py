@@ -3,7 +3,7 @@
 On the benchmark's model (RE-1000, full physics, 2/2/2 cells, 33 states, rtol 1e-6) this
 measures, on a developed cycle:
 
-1. the spectrum of the Jacobian (central differences of the compiled right-hand side) at
+1. the spectrum of the Jacobian (``studies.onset.state_jacobian``: central differences) at
    16 phases of the cycle: the fastest modes, their kind (the largest components of the
    eigenvector), and the real eigenvalue each lightly damped pair would become if its flow
    were quasi-steady (no inertance: ``|lambda|^2 / (2 |Re lambda|)``, i.e. ``1/(R C)``);
@@ -34,6 +34,7 @@ from freepiston import load_engine
 from freepiston.nodal import NodalOptions, build_model, simulate
 from freepiston.nodal import kernels as kern
 from freepiston.nodal.solver import integrate
+from freepiston.studies.onset import state_jacobian
 
 CELLS = {"heater_cells": 2, "regenerator_cells": 2, "cooler_cells": 2}
 TOLERANCES = (1e-6, 1e-5, 1e-4, 1e-3)
@@ -60,26 +61,12 @@ def rhs_seconds(model, y: np.ndarray, calls: int = 300_000) -> float:
     return best
 
 
-def jacobian(model, y: np.ndarray) -> np.ndarray:
-    n = model.n_physical
-    jac = np.empty((n, n))
-    for j in range(n):
-        d = 1e-7 * max(abs(y[j]), model.scale[j])
-        yp, ym = y.copy(), y.copy()
-        yp[j] += d
-        ym[j] -= d
-        fp = kern.rhs_into(0.0, yp, model.scal, model.cell, model.ip)[:n]
-        fm = kern.rhs_into(0.0, ym, model.scal, model.cell, model.ip)[:n]
-        jac[:, j] = (fp - fm) / (2.0 * d)
-    return jac
-
-
 def spectrum(model, states: np.ndarray) -> dict:
     """Fastest modes over the cycle: the largest |lambda| and its kind at each phase."""
     n = model.n_physical
     fastest, kinds = [], []
     for y in states:
-        lam, vec = np.linalg.eig(jacobian(model, y))
+        lam, vec = np.linalg.eig(state_jacobian(model, y))
         k = int(np.argmax(np.abs(lam)))
         fastest.append(lam[k])
         weights = np.abs(vec[:, k]) / model.scale[:n]
@@ -92,7 +79,7 @@ def spectrum(model, states: np.ndarray) -> dict:
 
 
 def fastest_abs(model, states: np.ndarray) -> float:
-    return max(float(np.max(np.abs(np.linalg.eigvals(jacobian(model, y))))) for y in states)
+    return max(float(np.max(np.abs(np.linalg.eigvals(state_jacobian(model, y))))) for y in states)
 
 
 def step_counts(engine, cycles: int = 10) -> list[dict]:

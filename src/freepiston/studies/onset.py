@@ -79,12 +79,14 @@ def linearized_onset(engine: Engine, elements: str = "all") -> OnsetMode:
     return OnsetMode("linearized", complex(lam), r * complex(math.cos(phi), math.sin(phi)))
 
 
-def rest_jacobian(model: NodalModel) -> np.ndarray:
-    """Jacobian of the nodal model's physical states at its initial state (central FD)."""
+def state_jacobian(model: NodalModel, y: np.ndarray | None = None) -> np.ndarray:
+    """Jacobian of the nodal model's physical states at ``y`` (default: its initial state,
+    at rest), by central differences of steps ``FD_STEP`` times each state's nominal size."""
     from ..nodal.reference import make_rhs
 
     f = make_rhs(model.scal, model.cell, model.ip)
-    n, y0 = model.n_physical, model.y0
+    n = model.n_physical
+    y0 = model.y0 if y is None else y
     jac = np.empty((n, n))
     for j in range(n):
         h = FD_STEP * model.scale[j]
@@ -93,7 +95,8 @@ def rest_jacobian(model: NodalModel) -> np.ndarray:
         down[j] -= h
         jac[:, j] = (f(0.0, up)[:n] - f(0.0, down)[:n]) / (2.0 * h)
     if not np.all(np.isfinite(jac)):
-        raise SolverError("nonfinite", "the nodal right-hand side is not finite at rest")
+        where = "at rest" if y is None else "at the given state"
+        raise SolverError("nonfinite", f"the nodal right-hand side is not finite {where}")
     return jac
 
 
@@ -110,7 +113,7 @@ def nodal_onset(engine: Engine, options: NodalOptions | None = None) -> OnsetMod
 
     opts = replace(options or NodalOptions(), mode="free", initial_displacement=0.0)
     model = build_model(engine, opts)
-    lam, vec = np.linalg.eig(rest_jacobian(model))
+    lam, vec = np.linalg.eig(state_jacobian(model))
     w_est = 2.0 * math.pi * model.frequency_estimate
     lo, hi = (k * w_est for k in FREQUENCY_WINDOW)
     pick = [i for i in range(lam.size) if lo < lam[i].imag < hi]
