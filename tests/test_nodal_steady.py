@@ -3,6 +3,8 @@ matrix temperatures, exact on a geometric approach and checked against shooting.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -90,9 +92,15 @@ def test_extrapolated_run_reaches_the_shooting_limit_cycle(re1000):
 
 
 def test_cli_no_extrapolate(capsys):
-    assert main(["simulate", "re1000", "--cycles", "3", "--no-extrapolate", "--quiet",
-                 "--json"]) == 0
-    assert '"extrapolations": 0' in capsys.readouterr().out
+    """60 cycles of the 1/2/1-cell model: the default run jumps (first after cycle 46),
+    ``--no-extrapolate`` does not."""
+    args = ["simulate", "re1000", "--cycles", "60", "--quiet", "--json",
+            "--set", "solver.regenerator_cells=2"]
+    counts = []
+    for extra in ([], ["--no-extrapolate"]):
+        assert main(args + extra) == 0
+        counts.append(json.loads(capsys.readouterr().out)["extrapolations"])
+    assert counts[0] >= 1 and counts[1] == 0
 
 
 def amplitudes(values):
