@@ -36,11 +36,13 @@ def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def engine_from_args(args: argparse.Namespace):
-    """Load the engine named on the command line, with its ``--set`` overrides."""
+def engine_from_args(args: argparse.Namespace, solved: dict[str, float] | None = None):
+    """Load the engine named on the command line, with its ``--set`` overrides (and the
+    fields ``solved`` for operating targets, which win)."""
     from .engine import load_engine, parse_overrides
 
-    return load_engine(args.engine, overrides=parse_overrides(args.overrides))
+    return load_engine(args.engine, overrides={**parse_overrides(args.overrides),
+                                               **(solved or {})})
 
 
 def print_json(data: object) -> None:

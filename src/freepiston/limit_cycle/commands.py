@@ -1,7 +1,11 @@
-"""``freepiston limit-cycle ENGINE [--set path=value ...] [--compare] [--json]``
+"""``freepiston limit-cycle ENGINE [--set path=value ...] [--target OUTPUT=VALUE --vary FIELD]
+[--compare] [--json]``
 
 Prints the limit cycle found by shooting, its Floquet multipliers and the timing;
-``--compare`` also integrates to steady state by brute force and prints both.
+``--compare`` also integrates to steady state by brute force and prints both. With
+operating targets (:mod:`freepiston.studies.targets`) the fields are solved first,
+each shooting warm-started from the previous cycle, and the cycle printed is the
+one that meets them.
 """
 
 from __future__ import annotations
@@ -44,6 +48,9 @@ def register(subparsers) -> None:
         "states included) after a short free run; prints the cycle, its Floquet multipliers "
         "and the time taken. Cells from the engine's [solver] table.")
     add_engine_arguments(p)
+    from ..studies.targets import add_target_arguments
+
+    add_target_arguments(p)
     p.add_argument("--compare", action="store_true",
                    help="also integrate to steady state by brute force and compare")
     p.add_argument("--json", action="store_true", help="machine-readable output")
@@ -53,9 +60,17 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..cli import engine_from_args, print_json
 
-    engine = engine_from_args(args)
     clock = time.perf_counter()
-    cycle = find_limit_cycle(engine)
+    solution = None
+    if args.targets or args.vary:
+        from ..studies.targets import solve_from_args
+
+        solution = solve_from_args(args, _shoot)
+        cycle = solution.state
+        engine = engine_from_args(args, solution.fields)
+    else:
+        engine = engine_from_args(args)
+        cycle = find_limit_cycle(engine)
     t_shoot = time.perf_counter() - clock
     reference, t_ref = None, 0.0
     if args.compare:
@@ -64,10 +79,15 @@ def run(args: argparse.Namespace) -> int:
         t_ref = time.perf_counter() - clock
     if args.json:
         out = {"shooting": cycle.to_dict(), "shooting_s": t_shoot}
+        if solution is not None:
+            out["targets"] = solution.to_dict()
         if reference is not None:
             out.update(brute_force=reference.to_dict(), brute_force_s=t_ref)
         print_json(out)
         return 0
+    if solution is not None:
+        print("operating targets met:")
+        print("\n".join(solution.lines()))
     _report(cycle, t_shoot, "shooting")
     if reference is not None:
         _report(reference, t_ref, "brute force")
@@ -77,3 +97,9 @@ def run(args: argparse.Namespace) -> int:
                 print(f"  relative difference in {key}: {(a - b) / b:.2e}")
     return 0
 
+
+
+def _shoot(engine, warm) -> tuple[dict, LimitCycle]:
+    """One evaluation of a target search: the cycle, warm-started from the last one."""
+    cycle = find_limit_cycle(engine, warm if isinstance(warm, LimitCycle) else None)
+    return cycle.to_dict(), cycle

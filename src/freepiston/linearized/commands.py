@@ -31,6 +31,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _common(p, default_elements="all")
     p.add_argument("--method", choices=["linearized"], default="linearized",
                    help="solution method (default linearized)")
+    from ..studies.targets import add_target_arguments
+
+    add_target_arguments(p)
     p.set_defaults(func=run_steady)
 
     p = subparsers.add_parser("design", help="load for a given power and frequency",
@@ -64,11 +67,30 @@ def _common(p: argparse.ArgumentParser, default_elements: str) -> None:
 
 
 def run_steady(args: argparse.Namespace) -> int:
-    from .solver import steady
+    from .solver import machine, solve_machine
 
-    engine = engine_from_args(args)
-    result = steady(engine, parse_elements(args.elements), args.coefficients, args.order)
-    _print_result(result, args.json)
+    elements = parse_elements(args.elements)
+
+    def run(engine, warm) -> tuple[dict, dict]:
+        from ..studies.methods import LinearizedMethod
+
+        m = machine(engine, elements, args.coefficients, args.order)
+        data = solve_machine(m, LinearizedMethod.guess(m, warm)).to_dict()
+        return data, data
+
+    if not (args.targets or args.vary):
+        _print_result(solve_machine(machine(engine_from_args(args), elements,
+                                            args.coefficients, args.order)), args.json)
+        return 0
+    from ..studies.targets import solve_from_args
+
+    solution = solve_from_args(args, run)
+    if args.json:
+        print_json({**solution.result, "targets": solution.to_dict()})
+        return 0
+    print("operating targets met:")
+    print("\n".join(solution.lines()))
+    _print_result(solution.result, False)
     return 0
 
 
@@ -111,11 +133,11 @@ def run_critical(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_result(result: LinearizedResult, as_json: bool) -> None:
+def _print_result(result: LinearizedResult | dict, as_json: bool) -> None:
+    d = result if isinstance(result, dict) else result.to_dict()
     if as_json:
-        print_json(result.to_dict())
+        print_json(d)
         return
-    d = result.to_dict()
     print(f"status: {d['status']} ({d['message']})")
     rows = [("frequency", "frequency_hz", "Hz"), ("piston amplitude", "piston_amplitude_m", "m"),
             ("displacer amplitude", "displacer_amplitude_m", "m"),

@@ -19,8 +19,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "points. Strokes and powers are plotted to DIR/stroke.png and DIR/power.png.",
     )
     add_engine_arguments(p)
-    p.add_argument("--param", required=True, metavar="PATH",
-                   help="dotted engine field, e.g. load.resistance, heater.wall_temperature")
+    p.add_argument("--param", metavar="PATH",
+                   help="dotted engine field, e.g. load.resistance, heater.wall_temperature "
+                   "(omit when the swept quantity is a --target without a value)")
     p.add_argument("--from", dest="start", required=True, metavar="A",
                    help="first value (SI number or text with units)")
     p.add_argument("--to", dest="stop", required=True, metavar="B", help="last value")
@@ -28,6 +29,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--spacing", choices=("linear", "log"), default="linear",
                    help="even or geometric spacing of the values (default: linear)")
     add_solver_arguments(p)
+    from .targets import add_target_arguments
+
+    add_target_arguments(p, swept=True)
     p.add_argument("--out", metavar="DIR", help="output directory (default out/sweep-ENGINE-PATH)")
     p.add_argument("--overwrite", action="store_true",
                    help="discard the results of a different sweep in DIR (the same one resumes)")
@@ -113,26 +117,38 @@ def add_solver_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
-def value_range(param: str, start: str, stop: str) -> tuple[str, float, float]:
-    """``(unit, start, stop)`` of ``--from``/``--to`` for the field ``param`` (SI values)."""
+def value_range(param: str, start: str, stop: str, unit: str | None = None
+                ) -> tuple[str, float, float]:
+    """``(unit, start, stop)`` of ``--from``/``--to`` for the field ``param`` (SI values;
+    ``unit`` given for a quantity that is not a field, e.g. a target output)."""
     from .sweep import numeric_field, quantity
 
-    unit = numeric_field(param, start).unit or "dimensionless"
+    unit = unit or numeric_field(param, start).unit or "dimensionless"
     return unit, quantity(start, unit, "--from"), quantity(stop, unit, "--to")
 
 
 def spec_from_args(args: argparse.Namespace):
     """The :class:`SweepSpec` of ``freepiston sweep`` arguments (input errors raised)."""
     from .sweep import SweepSpec, linear_values, parse_methods
+    from .targets import swept_output
 
     overrides = parse_overrides(args.overrides)
-    _, start, stop = value_range(args.param, args.start, args.stop)
+    targets = tuple((t.output, t.text) for t in map(_target, args.targets))
+    param, unit = swept_output(targets, args.param)
+    _, start, stop = value_range(param, args.start, args.stop, unit)
     return SweepSpec(
-        engine=args.engine, param=args.param,
+        engine=args.engine, param=param,
         values=linear_values(start, stop, args.points, args.spacing),
         methods=parse_methods(args.method), elements=args.elements, physics=args.physics,
         overrides=tuple(overrides.items()), batch_size=args.batch_size,
+        targets=targets, vary=tuple(args.vary),
     )
+
+
+def _target(text: str):
+    from .targets import parse_target
+
+    return parse_target(text)
 
 
 def run_sweep_command(args: argparse.Namespace) -> int:
@@ -140,7 +156,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     from .sweep import run_sweep
 
     spec = spec_from_args(args)
-    out = Path(args.out or f"out/sweep-{Path(args.engine).stem}-{args.param}")
+    out = Path(args.out or f"out/sweep-{Path(args.engine).stem}-{spec.param}")
     result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.quiet, overwrite=args.overwrite)
     plots = [] if args.no_plots else write_plots(result, Path(args.plots or out))

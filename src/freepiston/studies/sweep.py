@@ -42,9 +42,9 @@ COLUMNS = (
     "index", "parameter", "value", "unit", "method", "elements", "physics", "status",
     "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
     "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w", "efficiency",
-    "T_wh_k", "T_wk_k", "power_turbulent_w", "message",
+    "T_wh_k", "T_wk_k", "power_turbulent_w", "message", "solved",
 )
-NUMERIC_COLUMNS = tuple(c for c in COLUMNS[8:] if c != "message")
+NUMERIC_COLUMNS = tuple(c for c in COLUMNS[8:] if c not in ("message", "solved"))
 CSV_NAME, SPEC_NAME = "sweep.csv", "sweep.json"
 DEFAULT_CHAINS = 8  # a sweep is cut into this many continuation chains per method
 
@@ -65,12 +65,23 @@ class SweepSpec:
     physics: str = "full"
     overrides: tuple[tuple[str, object], ...] = ()
     batch_size: int = 0  # 0: len(values) / DEFAULT_CHAINS, rounded up
+    # operating targets (freepiston.studies.targets): (output, value text or None: the
+    # swept quantity, then ``param`` names that output) and the fields solved for them
+    targets: tuple[tuple[str, str | None], ...] = ()
+    vary: tuple[str, ...] = ()
 
     @property
     def chain_length(self) -> int:
         return self.batch_size or max(1, math.ceil(len(self.values) / DEFAULT_CHAINS))
 
+    @property
+    def swept_target(self) -> bool:
+        """The swept quantity is an operating target's value, not an engine field."""
+        return any(text is None for _, text in self.targets)
+
     def point_overrides(self, value: float) -> dict[str, object]:
+        if self.swept_target:
+            return dict(self.overrides)
         f = field_of(self.param)
         whole = f is not None and f.kind == "int" and float(value).is_integer()
         return {**dict(self.overrides), self.param: int(value) if whole else float(value)}
@@ -79,6 +90,8 @@ class SweepSpec:
         data = asdict(self)
         data["values"] = [repr(float(v)) for v in self.values]
         data["overrides"] = [[k, v] for k, v in self.overrides]
+        data["targets"] = [list(t) for t in self.targets]
+        data["vary"] = list(self.vary)
         return data
 
 
@@ -172,8 +185,15 @@ def validate(spec: SweepSpec) -> str:
         raise EngineInputError("--points", len(spec.values), "expected a whole number >= 2")
     if len(set(spec.values)) != len(spec.values):
         raise EngineInputError("--from/--to", spec.values, "the values must be distinct")
-    f = numeric_field(spec.param, spec.values[0])
-    if f.kind == "int" and any(not float(v).is_integer() for v in spec.values):
+    f = None if spec.swept_target else numeric_field(spec.param, spec.values[0])
+    if spec.targets or spec.vary:
+        from .targets import check_sweep
+
+        unit = check_sweep(spec)
+    else:
+        unit = f.unit or "dimensionless"
+    if f is not None and f.kind == "int" and any(not float(v).is_integer()
+                                                 for v in spec.values):
         raise EngineInputError(spec.param, list(spec.values),
                                "a whole-number field: choose --points to give whole values")
     engine_at(spec, spec.values[0])
@@ -183,7 +203,7 @@ def validate(spec: SweepSpec) -> str:
         raise EngineInputError("--batch-size", spec.batch_size, "expected a whole number >= 1")
     for name in spec.methods:
         make_method(name, spec.elements, spec.physics).check()
-    return f.unit or "dimensionless"
+    return unit
 
 
 # --- rows ---------------------------------------------------------------------------------
@@ -253,7 +273,7 @@ def make_row(spec: SweepSpec, unit: str, index: int, method: str,
     data: dict[str, object] = {
         "index": index, "parameter": spec.param, "value": spec.values[index], "unit": unit,
         "method": method, "elements": spec.elements, "physics": spec.physics,
-        **{k: result.get(k) for k in RESULT_KEYS},
+        **{k: result.get(k) for k in RESULT_KEYS}, "solved": result.get("solved"),
     }
     if data["power_turbulent_w"] is None and engine is not None \
             and data["status"] in ("ok", "collision"):
@@ -275,8 +295,13 @@ def evaluate_point(spec: SweepSpec, unit: str, index: int, method: str, evaluato
         engine = engine_at(spec, value)
         point = PointInput(engine, spec.engine, spec.point_overrides(value), spec.elements,
                            spec.physics)
-        result = dict(evaluator.evaluate(point, warm))
-        state = result.pop("state", None)
+        if spec.vary:
+            from .targets import solve_point
+
+            result, state = solve_point(spec, index, point, evaluator, warm)
+        else:
+            result = dict(evaluator.evaluate(point, warm))
+            state = result.pop("state", None)
         result = classify(engine, result)
         if not result.get("status"):
             result["status"] = "ok"
