@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.energy_state import (
     chain_equations,
@@ -113,7 +114,7 @@ def test_simulator_mechanics_are_the_derived_equations(mechanics_free):
     """The kernel's piston, displacer and casing accelerations equal Lagrange's, evaluated
     with the kernel's own face pressures and load force."""
     system, s, acc = mechanics_free
-    engine = load_engine("re1000").with_changes(casing=Casing(False, 35.0, 1.5e5, 40.0))
+    engine = load_engine(RE1000_2019).with_changes(casing=Casing(False, 35.0, 1.5e5, 40.0))
     model = build_model(engine)
     yp, yd, xc = system.coordinates
     states = [yp, yd, xc, yp.diff(t), yd.diff(t), xc.diff(t)]
@@ -151,7 +152,7 @@ def test_simulator_flow_equations_are_the_derived_eq_35():
     w_dot, s = mass_flow_equation()
     f = sp.lambdify([s["w"], s["rho"], s["L"], s["A"], s["p_up"], s["p_down"], s["R"], s["S"]],
                     w_dot)
-    model = build_model(load_engine("re1000"), NodalOptions(heater_cells=2, cooler_cells=2))
+    model = build_model(load_engine(RE1000_2019), NodalOptions(heater_cells=2, cooler_cells=2))
     rng = np.random.default_rng(5)
     of = model.offset("flow")
     cell = model.cell

@@ -7,6 +7,7 @@ import tomllib
 
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import EngineInputError, load_engine
 from freepiston.engine import bundled_engines, engine_to_raw, engine_to_toml, read_engine_file
 from freepiston.engine.schema import SECTIONS, markdown_reference
@@ -158,7 +159,7 @@ def test_round_trip_reproduces_the_engine(source, tmp_path):
 def test_nonlinear_dashpot_fields_round_trip():
     loads = {"load.damping": 400, "load.damping_exponent": 2.0, "load.stiffness": "5 kN/m",
              "load.stiffness_exponent": 1.5}
-    engine = load_engine("re1000", overrides=loads)
+    engine = load_engine(RE1000_2019, overrides=loads)
     assert (engine.load.damping, engine.load.damping_exponent) == (400.0, 2.0)
     assert (engine.load.stiffness, engine.load.stiffness_exponent) == (5000.0, 1.5)
     assert load_engine(tomllib.loads(engine_to_toml(engine))) == engine
@@ -167,8 +168,8 @@ def test_nonlinear_dashpot_fields_round_trip():
 def test_charge_mass_gives_the_same_engine_as_its_mean_pressure():
     from freepiston.physics.schmidt import charge_mass
 
-    engine = load_engine("re1000")
-    raw, _ = read_engine_file("re1000")
+    engine = load_engine(RE1000_2019)
+    raw, _ = read_engine_file(RE1000_2019)
     raw["gas"] = {"species": "helium", "charge_mass": charge_mass(engine)}
     assert load_engine(raw).gas.mean_pressure == pytest.approx(engine.gas.mean_pressure, rel=1e-12)
 
@@ -246,7 +247,7 @@ BAD = [
 
 @pytest.mark.parametrize(("case", "mutate", "field"), BAD, ids=[b[0] for b in BAD])
 def test_bad_input_names_the_field(case, mutate, field):
-    raw, _ = read_engine_file("re1000")
+    raw, _ = read_engine_file(RE1000_2019)
     mutate(raw)
     with pytest.raises(EngineInputError) as err:
         load_engine(raw)
@@ -255,17 +256,17 @@ def test_bad_input_names_the_field(case, mutate, field):
 
 
 def test_misspelt_key_suggests_the_right_one():
-    raw, _ = read_engine_file("re1000")
+    raw, _ = read_engine_file(RE1000_2019)
     raw["regenerator"]["porosty"] = 0.7
     with pytest.raises(EngineInputError, match="did you mean 'porosity'"):
         load_engine(raw)
 
 
 def test_override_sets_a_field_and_refuses_unknown_paths():
-    engine = load_engine("re1000", overrides={"load.damping": "600 N*s/m"})
+    engine = load_engine(RE1000_2019, overrides={"load.damping": "600 N*s/m"})
     assert engine.load.damping == 600.0
     with pytest.raises(EngineInputError, match=r"did you mean 'load\.damping'") as err:
-        load_engine("re1000", overrides={"load.dampin": 600})
+        load_engine(RE1000_2019, overrides={"load.dampin": 600})
     assert err.value.field == "load.dampin"
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import freepiston as fp
+from engine_files import RE1000_2019
 from freepiston.engine import engine_to_raw
 from freepiston.errors import EngineInputError
 from freepiston.limit_cycle import (
@@ -32,7 +33,7 @@ KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
 def re1000() -> fp.Engine:
     """re1000 with sealed gas springs: without the centering ports, whose slow mode
     (multiplier ~0.9994) would take the brute-force reference ~10^4 cycles."""
-    raw = engine_to_raw(fp.load_engine("re1000"))
+    raw = engine_to_raw(fp.load_engine(RE1000_2019))
     for volume in ("gas_spring", "bounce_space"):
         raw[volume].pop("leak_time_constant", None)
     return fp.load_engine(raw)
@@ -113,7 +114,7 @@ def test_switch_grid_divides_the_steps_at_switches():
 def test_centering_leaks_conserve_the_total_gas_mass():
     # with leaks the gas spring and bounce space exchange gas with the working space:
     # the conserved mass (the left eigenvector with multiplier 1) includes them
-    engine = fp.load_engine("re1000", overrides={"bounce_space.leak_time_constant": 0.5,
+    engine = fp.load_engine(RE1000_2019, overrides={"bounce_space.leak_time_constant": 0.5,
                                                  "gas_spring.leak_time_constant": 0.5})
     result = find_limit_cycle(engine, options=SMALL)
     assert result.status == "ok", result.message
@@ -178,7 +179,7 @@ def test_a_failed_warm_start_restarts_cold(re1000, cycle):
 
 
 def test_stall_with_a_cool_heater():
-    engine = fp.load_engine("re1000", overrides={"heater.wall_temperature": 330.0})
+    engine = fp.load_engine(RE1000_2019, overrides={"heater.wall_temperature": 330.0})
     result = find_limit_cycle(engine, options=SMALL)
     assert result.status == "stall", result.message
 
@@ -193,7 +194,7 @@ def test_bad_options(bad):
 
 def test_bad_input(re1000):
     with pytest.raises(EngineInputError):
-        find_limit_cycle("re1000")  # type: ignore[arg-type]
+        find_limit_cycle(RE1000_2019)  # type: ignore[arg-type]
     with pytest.raises(EngineInputError):
         find_limit_cycle(re1000, options={"tolerance": 1e-9})  # type: ignore[arg-type]
     with pytest.raises(EngineInputError):
@@ -279,10 +280,10 @@ def test_cli_limit_cycle_json(capsys):
 
     from freepiston.cli import main
 
-    code = main(["limit-cycle", "re1000", "--json", "--set", "solver.regenerator_cells=2"])
+    code = main(["limit-cycle", RE1000_2019, "--json", "--set", "solver.regenerator_cells=2"])
     assert code == 0
     data = json.loads(capsys.readouterr().out)["shooting"]
     assert data["status"] == "ok" and data["stable"] is True
     assert 25.0 < data["frequency_hz"] < 40.0
     assert 0.0 < data["piston_amplitude_m"] < 0.0165
-    assert main(["limit-cycle", "re1000", "--set", "solver.regenerator_cells=0"]) == 2
+    assert main(["limit-cycle", RE1000_2019, "--set", "solver.regenerator_cells=0"]) == 2

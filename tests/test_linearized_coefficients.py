@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.engine.model import AlternatorLoad, Casing
 from freepiston.linearized import kernel as k
@@ -25,7 +26,7 @@ T = np.linspace(0.0, 2 * math.pi, 4001)
 
 @pytest.fixture(scope="module")
 def re1000():
-    return load_engine("re1000")
+    return load_engine(RE1000_2019)
 
 
 def test_b_wd_is_the_equivalent_damping_of_v_abs_v(re1000):

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.cli import main
 from freepiston.engine.model import AlternatorLoad
@@ -18,7 +19,7 @@ from freepiston.linearized.solver import critical, design, machine, steady
 
 @pytest.fixture(scope="module")
 def stiff():
-    e = load_engine("re1000")
+    e = load_engine(RE1000_2019)
     return replace(e, gas_spring=replace(e.gas_spring, mean_volume=20e-6),
                    load=replace(e.load, damping=6000.0))
 
@@ -92,7 +93,7 @@ def _run(capsys, *argv):
 
 
 def test_cli_steady_json_has_the_shared_keys(capsys):
-    status, out, _ = _run(capsys, "steady", "re1000", "--json")
+    status, out, _ = _run(capsys, "steady", RE1000_2019, "--json")
     data = json.loads(out)
     assert status == 0 and data["status"] == "ok"
     for key in ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
@@ -104,19 +105,19 @@ def test_cli_steady_json_has_the_shared_keys(capsys):
 
 
 def test_cli_critical_design_and_errors(capsys):
-    status, out, _ = _run(capsys, "critical", "re1000", "--param", "load.damping",
+    status, out, _ = _run(capsys, "critical", RE1000_2019, "--param", "load.damping",
                           "--set", "gas_spring.mean_volume=20 cm^3", "--json")
     assert status == 0 and json.loads(out)["critical_value"] == pytest.approx(11134.12, rel=1e-5)
-    status, out, _ = _run(capsys, "design", "re1000", "--power", "0.5 kW", "--frequency",
+    status, out, _ = _run(capsys, "design", RE1000_2019, "--power", "0.5 kW", "--frequency",
                           "26 Hz", "--elements", "none", "--set",
                           "gas_spring.mean_volume=20 cm^3", "--json")
     data = json.loads(out)
     assert status == 0 and data["steady"]["power_useful_w"] == pytest.approx(500.0, rel=1e-8)
-    status, _, err = _run(capsys, "steady", "re1000", "--elements", "gas,warp")
+    status, _, err = _run(capsys, "steady", RE1000_2019, "--elements", "gas,warp")
     assert status == 2 and "elements" in err and "warp" in err
-    status, _, err = _run(capsys, "critical", "re1000", "--param", "load.bogus")
+    status, _, err = _run(capsys, "critical", RE1000_2019, "--param", "load.bogus")
     assert status == 2 and "load.bogus" in err
-    status, _, err = _run(capsys, "design", "re1000", "--power", "-3 W", "--frequency", "30 Hz")
+    status, _, err = _run(capsys, "design", RE1000_2019, "--power", "-3 W", "--frequency", "30 Hz")
     assert status == 2 and "power" in err
 
 

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.engine.model import Casing
 from freepiston.errors import EngineInputError
@@ -29,7 +30,7 @@ JSON_KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitud
 
 @pytest.fixture(scope="module")
 def re1000():
-    return load_engine("re1000")
+    return load_engine(RE1000_2019)
 
 
 def stiff(engine, damping=6000.0):

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.nodal import NodalOptions, build_model, simulate
 from freepiston.nodal import kernels as kern
@@ -22,7 +23,7 @@ XP, XD, PHI, FREQ = 0.008, 0.008, math.radians(60.0), 30.0
 
 @pytest.fixture(scope="module")
 def re1000():
-    return load_engine("re1000")
+    return load_engine(RE1000_2019)
 
 
 @pytest.fixture(scope="module")

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.cli import main
 from freepiston.engine.model import AlternatorLoad, Casing, Gas
@@ -22,7 +23,7 @@ from freepiston.physics.schmidt import charge_mass
 
 @pytest.fixture(scope="module")
 def re1000():
-    return load_engine("re1000")
+    return load_engine(RE1000_2019)
 
 
 def every_branch(engine, leak: bool = False):
@@ -169,7 +170,7 @@ def test_driven_displacer_with_locked_piston(re1000):
 
 
 def test_cli_json_output(tmp_path, capsys):
-    rc = main(["simulate", "re1000", "--cycles", "2", "--json", "--quiet", "--mode", "kinematic",
+    rc = main(["simulate", RE1000_2019, "--cycles", "2", "--json", "--quiet", "--mode", "kinematic",
                "--frequency", "30 Hz", "--piston-amplitude", "6 mm", "--displacer-amplitude",
                "7 mm", "--phase", "70", "--no-steady", "--out", str(tmp_path)])
     assert rc == 0
@@ -187,20 +188,20 @@ def test_cli_json_output(tmp_path, capsys):
 
 
 def test_cli_physics_matched(capsys):
-    rc = main(["simulate", "re1000", "--physics", "matched", "--cycles", "2", "--json", "--quiet",
-               "--no-steady", "--set", "solver.regenerator_cells=1"])
+    rc = main(["simulate", RE1000_2019, "--physics", "matched", "--cycles", "2", "--json",
+               "--quiet", "--no-steady", "--set", "solver.regenerator_cells=1"])
     assert rc == 0
     data = json.loads(capsys.readouterr().out)
     assert data["physics"] == "matched" and data["settings"]["thermal"] == "ideal"
     assert data["settings"]["centering"] == "ideal"  # sealed springs, re-charged per cycle
     assert set(data["settings"]["spring_charge_pressures_pa"]) == {"gas_spring", "bounce_space"}
     with pytest.raises(SystemExit) as info:  # argparse: not a choice
-        main(["simulate", "re1000", "--physics", "wobble", "--quiet"])
+        main(["simulate", RE1000_2019, "--physics", "wobble", "--quiet"])
     assert info.value.code == 2
 
 
 def test_cli_bad_input_exit_status_2(capsys):
-    assert main(["simulate", "re1000", "--cycles", "-1", "--quiet"]) == 2
+    assert main(["simulate", RE1000_2019, "--cycles", "-1", "--quiet"]) == 2
     assert "cycles" in capsys.readouterr().err
 
 

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.engine.model import Casing
 from freepiston.nodal import NodalOptions, build_model, simulate
@@ -24,7 +25,7 @@ METHODS = [("dopri5", None), ("rosenbrock", 1e-4)]
 
 @pytest.fixture(scope="module")
 def re1000():
-    return load_engine("re1000")
+    return load_engine(RE1000_2019)
 
 
 def kinematic(**kw) -> NodalOptions:

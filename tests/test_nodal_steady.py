@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.cli import main
 from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
@@ -19,7 +20,7 @@ CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 
 @pytest.fixture(scope="module")
 def re1000():
-    return load_engine("re1000")
+    return load_engine(RE1000_2019)
 
 
 @pytest.fixture(scope="module")
@@ -97,7 +98,7 @@ def test_extrapolated_run_reaches_the_shooting_limit_cycle(re1000):
 def test_cli_no_extrapolate(capsys):
     """60 cycles of the 1/2/1-cell model: the default run jumps (first after cycle 46),
     ``--no-extrapolate`` does not."""
-    args = ["simulate", "re1000", "--cycles", "60", "--quiet", "--json",
+    args = ["simulate", RE1000_2019, "--cycles", "60", "--quiet", "--json",
             "--set", "solver.regenerator_cells=2"]
     counts = []
     for extra in ([], ["--no-extrapolate"]):

@@ -12,6 +12,7 @@ import math
 
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.linearized.solver import critical
 from freepiston.nodal import NodalOptions
@@ -21,7 +22,7 @@ MATCHED = "gas,gas_spring,bounce,pressure_drop,load,adiabatic"
 SEALED = {"physics": "matched", "leak_time_constant": math.inf, "inertance_scale": 0.01}
 
 
-@pytest.mark.parametrize("engine", ["re1000", "spre"])
+@pytest.mark.parametrize("engine", [RE1000_2019, "spre"])
 @pytest.mark.parametrize("thermal", ["ideal", "isothermal"])
 def test_onset_modes_agree_under_matched_physics(engine, thermal):
     elements = MATCHED if thermal == "ideal" else "none"
@@ -60,7 +61,7 @@ def test_centering_leak_damps_the_onset():
     assert leaky.growth_rate < sealed.growth_rate - 5.0
 
 
-@pytest.mark.parametrize("engine", ["re1000", "spre"])
+@pytest.mark.parametrize("engine", [RE1000_2019, "spre"])
 def test_gas_inertia_element_is_the_nodal_flow_inertia(engine):
     """The nodal flows with their full inertance against the linearized gas_inertia element
     (one lumped I_w on V_w): the onset modes agree; without the element they do not."""
@@ -72,7 +73,7 @@ def test_gas_inertia_element_is_the_nodal_flow_inertia(engine):
     assert without.eigenvalue_difference > 5.0 * with_it.eigenvalue_difference
 
 
-@pytest.mark.parametrize("engine", ["re1000", "spre"])
+@pytest.mark.parametrize("engine", [RE1000_2019, "spre"])
 def test_thermal_lag_brings_the_full_models_together_at_rest(engine):
     """Full physics at rest: the nodal model's finite gas-to-matrix heat transfer (16
     regenerator cells, converged) shifts frequency, phase and growth; the linearized
@@ -93,7 +94,7 @@ def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
     from freepiston.linearized.kernel import regenerator_lag_terms, relaxing_volume
     from freepiston.linearized.solver import machine
 
-    par = machine(load_engine("re1000"), "all").par
+    par = machine(load_engine(RE1000_2019), "all").par
     v, t, p0, w, gam = 1e-4, 500.0, 7e6, 190.0, par[P.GAMMA]
     assert relaxing_volume(v, t, p0, 1e12, w, par) == pytest.approx(v / t, rel=1e-8)
     assert relaxing_volume(v, t, p0, 1e-12, w, par) == pytest.approx(v / (gam * t), rel=1e-8)
@@ -117,7 +118,7 @@ def test_cli_onset_json_and_critical(capsys):
     data = json.loads(capsys.readouterr().out)
     assert set(data) >= {"linearized", "nodal", "frequency_difference", "critical"}
     assert data["critical"]["unit"] == "ohm" and 1.0 < data["critical"]["nodal"] < 4.0
-    assert main(["onset", "re1000"]) == 0
+    assert main(["onset", RE1000_2019]) == 0
     assert "starts by itself" in capsys.readouterr().out
 
 

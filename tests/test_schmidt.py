@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.physics.gas import gas_properties
 from freepiston.physics.schmidt import charge_mass, schmidt_cycle
@@ -35,7 +36,7 @@ def quadrature_cycle(engine, xp, xd, phase, n=4096):
 @pytest.mark.parametrize(("xp", "xd", "phase_deg"), [(0.01, 0.01, 60), (0.005, 0.012, 95),
                                                       (0.015, 0.003, 30), (0.008, 0.008, -40)])
 def test_closed_form_matches_quadrature(xp, xd, phase_deg):
-    engine = load_engine("re1000")
+    engine = load_engine(RE1000_2019)
     phase = math.radians(phase_deg)
     we, wc, p = quadrature_cycle(engine, xp, xd, phase)
     cycle = schmidt_cycle(engine, xp, xd, phase, 30.0)
@@ -48,7 +49,7 @@ def test_closed_form_matches_quadrature(xp, xd, phase_deg):
 
 
 def test_limits_of_the_schmidt_cycle():
-    engine = load_engine("re1000")
+    engine = load_engine(RE1000_2019)
     piston_only = schmidt_cycle(engine, 0.01, 0.0, 1.0, 30.0)
     work_scale = engine.gas.mean_pressure * engine.piston.area * 0.01  # ~ 180 J
     assert abs(piston_only.net_work) < 1e-12 * work_scale

@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.studies import spre
 from freepiston.studies.spre import Curve, StudyTable, analyse, transitions
@@ -124,16 +125,17 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
 
     monkeypatch.setitem(methods._METHODS, "nonlinear", ScaledLinearized)
     monkeypatch.setattr(validation, "nonlinear_method", lambda physics: "nonlinear")
-    monkeypatch.setitem(validation.CASES, "re1000", ("load.damping", 400.0, 800.0, "N s/m"))
+    monkeypatch.setitem(validation.CASES, RE1000_2019, ("load.damping", 400.0, 800.0, "N s/m"))
+    monkeypatch.setitem(validation.MATCHED_FRICTION_VARIANTS, RE1000_2019, 2.0)
     spans = {"all": (500.0, 700.0), validation.MATCHED_ELEMENTS: None}
     monkeypatch.setattr(validation, "stable_range", lambda engine, elements, workers, *_: spans[
         elements])
-    report = validation.run_validation(["re1000"], 3, tmp_path / "validation.md",
+    report = validation.run_validation([RE1000_2019], 3, tmp_path / "validation.md",
                                        tmp_path / "out", workers=1)
     text = report.read_text()
     assert "## 2. Matched physics" in text and "## 3. Full physics" in text
     assert "## 1. At rest" in text and "| matched | `" in text  # the real onset ladder
-    assert "### re1000, matched physics, pressure drop x2" in text  # the variant with a range
+    assert f"### {RE1000_2019}, matched physics, pressure drop x2" in text  # a variant
     assert "| 600 | ok / ok |" in text  # full physics: the stable span
     assert "finds no steady state for load.damping from 400 to 800" in text  # matched
     assert "frequency: largest difference 0.5%" in text
