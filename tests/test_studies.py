@@ -131,7 +131,7 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
     monkeypatch.setattr(validation, "stable_range", lambda engine, elements, workers, *_: spans[
         elements])
     report = validation.run_validation([RE1000_2019], 3, tmp_path / "validation.md",
-                                       tmp_path / "out", workers=1)
+                                       tmp_path / "out", workers=1, sections=("solvers",))
     text = report.read_text()
     assert "## 2. Matched physics" in text and "## 3. Full physics" in text
     assert "## 1. At rest" in text and "| matched | `" in text  # the real onset ladder

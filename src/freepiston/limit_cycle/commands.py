@@ -63,9 +63,9 @@ def run(args: argparse.Namespace) -> int:
     clock = time.perf_counter()
     solution = None
     if args.targets or args.vary:
-        from ..studies.targets import solve_from_args
+        from ..studies.targets import shooting_run, solve_from_args
 
-        solution = solve_from_args(args, _shoot)
+        solution = solve_from_args(args, shooting_run)
         cycle = solution.state
         engine = engine_from_args(args, solution.fields)
     else:
@@ -96,10 +96,3 @@ def run(args: argparse.Namespace) -> int:
                 a, b = getattr(cycle.summary, key), getattr(reference.summary, key)
                 print(f"  relative difference in {key}: {(a - b) / b:.2e}")
     return 0
-
-
-
-def _shoot(engine, warm) -> tuple[dict, LimitCycle]:
-    """One evaluation of a target search: the cycle, warm-started from the last one."""
-    cycle = find_limit_cycle(engine, warm if isinstance(warm, LimitCycle) else None)
-    return cycle.to_dict(), cycle

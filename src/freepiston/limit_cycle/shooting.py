@@ -237,7 +237,8 @@ class LimitCycle:
             **{k: get(k) for k in ("piston_amplitude_m", "displacer_amplitude_m",
                                    "stroke_ratio", "phase_deg", "power_indicated_w",
                                    "power_useful_w", "power_dissipated_w", "heat_in_w",
-                                   "efficiency")},
+                                   "heat_out_w", "efficiency", "temperature_expansion_k",
+                                   "temperature_compression_k")},
             "floquet_max_abs": self.floquet_max_abs,
             "stable": self.stable,
             "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
@@ -439,11 +440,13 @@ def _warmup(system: NodalSystem, opt: LimitCycleOptions, run: FreeRun, cycles: i
             math.nan
     target = len(amps) + cycles
     while len(amps) < opt.max_warmup_cycles:
+        last = run.last if amps else None  # the last full cycle, if any
         c = run.cycle()
         k = len(amps) + 1
-        if c.status == ADV_COLLISION:
-            return "collision", f"stroke limit reached in the free run (cycle {k})", c.state, \
-                math.nan
+        if c.status == ADV_COLLISION:  # with the last full cycle: a start for Newton
+            return "collision", f"stroke limit reached in the free run (cycle {k})", \
+                c.state if last is None else last.state, math.nan if last is None else \
+                last.period
         if c.status == ADV_TIMEOUT:
             return "stall", f"the displacer came to rest in the free run (cycle {k})", c.state, \
                 math.nan
@@ -548,6 +551,7 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
         x0, period = guess.state[system.active].copy(), float(guess.period)
         x0[system.mass] *= system.charge_mass / np.sum(x0[system.mass])
     run, amps, attempts = (None, [], 0) if guess is not None else (FreeRun(system), [], 0)
+    collided = ""
     while True:
         if run is not None:
             try:
@@ -555,7 +559,11 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
                     system, opt, run, opt.warmup_cycles if not amps else opt.retry_cycles, amps)
             except SolverError as exc:
                 return done(LimitCycle("not_converged", f"free run failed: {exc}"))
-            if status != "ok":
+            if status == "collision" and math.isfinite(period):
+                # a start-up transient can overshoot a cycle that lies inside the limits:
+                # one Newton attempt from the last full cycle before the collision
+                collided, run = message, None
+            elif status != "ok":
                 return done(LimitCycle(status, message))
             x0 = y[system.active]
         attempts += 1
@@ -572,6 +580,9 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
     cycle = LimitCycle("not_converged", f"Newton iteration stopped at residual {res:.3g}",
                        iterations=its, residual=res, steps_per_period=shooting.n_steps,
                        grid=shooting.grid)
+    if collided and (status != "ok" or traj is None):
+        return done(LimitCycle("collision", f"{collided}; Newton from the last full cycle "
+                               f"did not converge (residual {res:.3g})"))
     if status != "ok" or traj is None:
         return done(cycle)
     cycle.summary = _summarize(system, period * shooting.grid, traj)
@@ -588,7 +599,9 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
         cycle.floquet, cycle.multipliers, cycle.stable = fl, fl.all, fl.stable
     cycle.message += (f" ({its} iterations, {shooting.map_calls} period maps, "
                       f"{shooting.jacobians} Jacobians")
-    if run is not None:
+    if run is not None or collided:
         cycle.message += f", {len(amps)} free-run cycles, {attempts} Newton start(s)"
+    if collided:
+        cycle.message += f"; the start-up transient overshot: {collided}"
     cycle.message += ")"
     return done(cycle)

@@ -67,24 +67,16 @@ def _common(p: argparse.ArgumentParser, default_elements: str) -> None:
 
 
 def run_steady(args: argparse.Namespace) -> int:
-    from .solver import machine, solve_machine
-
-    elements = parse_elements(args.elements)
-
-    def run(engine, warm) -> tuple[dict, dict]:
-        from ..studies.methods import LinearizedMethod
-
-        m = machine(engine, elements, args.coefficients, args.order)
-        data = solve_machine(m, LinearizedMethod.guess(m, warm)).to_dict()
-        return data, data
+    from .solver import steady
 
     if not (args.targets or args.vary):
-        _print_result(solve_machine(machine(engine_from_args(args), elements,
-                                            args.coefficients, args.order)), args.json)
+        _print_result(steady(engine_from_args(args), parse_elements(args.elements),
+                             args.coefficients, args.order), args.json)
         return 0
-    from ..studies.targets import solve_from_args
+    from ..studies.targets import linearized_run, solve_from_args
 
-    solution = solve_from_args(args, run)
+    solution = solve_from_args(args, linearized_run(args.elements, args.coefficients,
+                                                    args.order))
     if args.json:
         print_json({**solution.result, "targets": solution.to_dict()})
         return 0

@@ -26,6 +26,8 @@ class CycleSummary:
     ``power_springs_w``: work done by the gas-spring and bounce gas on the bodies
     (``oint p_gs dV_gs + p_b dV_b / T``; 0 for sealed lossless springs), ``heat_leak_w``: the
     enthalpy the leaks carry into the working gas (both enter the balances of docs/nodal.md).
+    ``temperature_expansion_k``, ``temperature_compression_k``: time means of the gas
+    temperature in the expansion and compression spaces.
     """
 
     index: int
@@ -67,6 +69,8 @@ class CycleSummary:
     gas_spring_pressure_mean_pa: float | None = None
     bounce_pressure_mean_pa: float | None = None
     mass_springs_kg: float = 0.0
+    temperature_expansion_k: float | None = None
+    temperature_compression_k: float | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -140,7 +144,19 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         gas_spring_pressure_mean_pa=float(np.trapezoid(p_gs, t_all) / period),
         bounce_pressure_mean_pa=float(np.trapezoid(p_b, t_all) / period),
         mass_springs_kg=float(y_end[osp:osp + nsp].sum()),
+        temperature_expansion_k=_mean(t_all, gas_temperature(model, y_all, 0), period),
+        temperature_compression_k=_mean(t_all, gas_temperature(model, y_all, model.n_cells - 1),
+                                        period),
     )
+
+
+def gas_temperature(model: NodalModel, ys: np.ndarray, cell: int) -> np.ndarray:
+    """Gas temperature of one cell per sample, ``T = U / (m c_v)`` (its nominal temperature
+    in an isothermal cell)."""
+    m = ys[:, cell]
+    if model.cell[lay.C_ISO, cell] != 0.0:
+        return np.full_like(m, model.cell[lay.C_TNOM, cell])
+    return ys[:, model.n_cells + cell] / (m * model.scal[lay.S_CV])
 
 
 def positions(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -181,10 +197,7 @@ def compression_pressure(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> n
     yp, yd = positions(model, ys, ts)
     vol = cell[lay.C_V0, n - 1] + cell[lay.C_DVP, n - 1] * yp + cell[lay.C_DVD, n - 1] * yd
     m = ys[:, n - 1]
-    if cell[lay.C_ISO, n - 1] != 0.0:
-        temp = np.full_like(m, cell[lay.C_TNOM, n - 1])
-    else:
-        temp = ys[:, 2 * n - 1] / (m * scal[lay.S_CV])
+    temp = gas_temperature(model, ys, n - 1)
     rho = m / vol
     return rho * scal[lay.S_R] * temp * (1.0 + scal[lay.S_B] * rho)
 

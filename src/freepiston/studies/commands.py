@@ -68,7 +68,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "validate", help="cross-validate the linearized and nonlinear solvers (Markdown report)",
         description="Sweep the load of re1000 and spre with both solvers, under matched and "
-        "full physics, and write the side-by-side comparison to docs/validation.md.",
+        "full physics, and compare both solvers with NASA RE-1000 test run #1011; write the "
+        "report to docs/validation.md.",
     )
     p.add_argument("--engines", default="re1000,spre", help="comma list of engines")
     p.add_argument("--points", type=int, default=7, help="points per sweep")
@@ -77,6 +78,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, help="local processes (default: cores)")
     p.add_argument("--resume", action="store_true",
                    help="keep the sweep files of an interrupted run (default: recompute all)")
+    p.add_argument("--section", dest="sections", action="append", metavar="NAME",
+                   help="regenerate only this section of the report, keeping the others: "
+                   "solvers (the solvers against each other) or re1000-test (NASA test run "
+                   "#1011); repeatable (default: all)")
     p.set_defaults(func=run_validate_command)
 
     p = subparsers.add_parser(
@@ -204,11 +209,11 @@ def run_spre_command(args: argparse.Namespace) -> int:
 
 
 def run_validate_command(args: argparse.Namespace) -> int:
-    from .validation import run_validation
+    from .validation import SECTIONS, run_validation
 
     path = run_validation([e.strip() for e in args.engines.split(",") if e.strip()],
                           args.points, Path(args.report), Path(args.out), workers=args.workers,
-                          resume=args.resume)
+                          resume=args.resume, sections=args.sections or SECTIONS)
     print(path, file=sys.stdout)
     return 0
 

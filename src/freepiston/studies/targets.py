@@ -40,6 +40,7 @@ DEFAULT_TOLERANCE = 1e-4
 SPAN = 30.0          # default search range: the file's value divided and multiplied by this
 MAX_FACTOR = 1.6     # largest change of a positive field in one step
 MAX_EVALUATIONS = 40
+MAX_HALVINGS = 4     # of a step of several unknowns that ends in a collision or stall
 
 Result = dict[str, object]
 Evaluate = Callable[[Mapping[str, float], object], tuple[Result, object]]
@@ -222,7 +223,7 @@ class _Search:
         self.states: list[object] = []
 
     def __call__(self, u: Sequence[float]) -> np.ndarray | None:
-        """Residuals ``output / value - 1`` at the point ``u`` (None: no usable output)."""
+        """Residuals (:func:`_residual`) at the point ``u`` (None: no usable output)."""
         if len(self.history) >= MAX_EVALUATIONS:
             raise TargetError(f"no convergence after {MAX_EVALUATIONS} evaluations; "
                               + self.seen())
@@ -237,8 +238,7 @@ class _Search:
         outputs = [_finite(result.get(k)) for k in self.keys]
         if any(o is None for o in outputs):
             return None
-        return np.array([o / v - 1.0 if v else o for o, v in zip(outputs, self.values,
-                                                                  strict=True)])
+        return np.array([_residual(o, v) for o, v in zip(outputs, self.values, strict=True)])
 
     def _resolve(self, result: Result) -> None:
         known = [k for k, v in result.items() if isinstance(v, int | float)
@@ -282,6 +282,16 @@ class _Search:
         where = ", ".join(f"{p}={v:.5g}" for p, v in fields.items())
         return TargetError(f"{status} before the target: at {where} the solver reports "
                            f"{status} ({result.get('message', '')}); " + self.seen())
+
+
+def _residual(output: float, value: float) -> float:
+    """``ln(output / value)`` where both have one sign (amplitudes grow like the square
+    root of the distance to an onset: the logarithm is nearer linear), else the relative
+    difference; either is the relative error to first order."""
+    if value == 0.0:
+        return output
+    ratio = output / value
+    return math.log(ratio) if ratio > 1e-300 else ratio - 1.0
 
 
 def _finite(value: object) -> float | None:
@@ -329,11 +339,15 @@ def _secant(search: _Search, u0: float) -> None:
         r = search([u])
         if search.met(r):
             raise _TargetMet
+        if r is not None and abs(r[0]) <= search.tolerance:  # met, but not a steady state
+            raise search.fail_status()
         return None if r is None else float(r[0])
 
     try:
         r0 = at(u0)
         if r0 is None:
+            if search.history[-1][1].get("status") in ("collision", "stall"):
+                raise search.fail_status()
             raise TargetError("no usable output at the starting value; " + search.seen())
         good.append((u0, r0))
         u1 = u0 + (0.1 * step if u0 + 0.1 * step <= hi else -0.1 * step)
@@ -432,16 +446,21 @@ def _broyden(search: _Search, u: np.ndarray) -> None:
             raise TargetError("the outputs do not depend independently on the varied fields; "
                               + search.seen()) from None
         scale = min(1.0, float(np.min(steps / np.maximum(np.abs(move), 1e-300))))
-        nxt = np.clip(u + scale * move, lows, highs)
-        if np.allclose(nxt, u, rtol=0, atol=1e-12):
-            raise TargetError("the search reached the edge of the range: searched "
-                              + "; ".join(k.describe() for k in search.unknowns) + "; "
-                              + search.seen())
-        rn = search(nxt)
-        if search.met(rn):
-            return
-        if rn is None:
-            raise TargetError("no usable output on the way; " + search.seen())
+        for _ in range(MAX_HALVINGS + 1):  # a step into a collision or stall is halved
+            nxt = np.clip(u + scale * move, lows, highs)
+            if np.allclose(nxt, u, rtol=0, atol=1e-12):
+                raise TargetError("the search reached the edge of the range: searched "
+                                  + "; ".join(k.describe() for k in search.unknowns) + "; "
+                                  + search.seen())
+            rn = search(nxt)
+            if search.met(rn):
+                return
+            if rn is not None and search.history[-1][1].get("status") == "ok":
+                break
+            scale *= 0.5
+        else:
+            raise search.fail_status() if rn is not None else TargetError(
+                "no usable output on the way; " + search.seen())
         s, y = nxt - u, rn - r
         jac += np.outer(y - jac @ s, s) / float(s @ s)
         u, r = nxt, rn
@@ -506,6 +525,31 @@ def engine_evaluator(raw: Mapping, overrides: Mapping[str, object],
         return run(load_engine(raw, overrides={**overrides, **fields}), warm)
 
     return evaluate
+
+
+def shooting_run(engine, warm) -> tuple[Result, object]:
+    """The limit cycle by shooting, warm-started from the last cycle (``limit-cycle``)."""
+    from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
+
+    cycle = find_limit_cycle(engine, warm if isinstance(warm, LimitCycle) else None)
+    return cycle.to_dict(), cycle
+
+
+def linearized_run(elements: str = "all", coefficients: str = "quadrature", order: int = 7
+                   ) -> Callable[[object, object], tuple[Result, object]]:
+    """The linearized steady state, warm-started from the last result (``steady``)."""
+    from ..linearized.elements import parse_elements
+    from ..linearized.solver import machine, solve_machine
+    from .methods import LinearizedMethod
+
+    chosen = parse_elements(elements)
+
+    def run(engine, warm) -> tuple[Result, object]:
+        m = machine(engine, chosen, coefficients, order)
+        data = solve_machine(m, LinearizedMethod.guess(m, warm)).to_dict()
+        return data, data
+
+    return run
 
 
 def solve_from_args(args, run: Callable[[object, object], tuple[Result, object]]

@@ -345,9 +345,53 @@ casing.
 """
 
 
+SECTIONS = ("solvers", "re1000-test")  # the cross-validation (1-3), the test (4)
+
+
 def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
-                   workers: int | None = None, resume: bool = False) -> Path:
-    """Run every comparison and write the Markdown report; return its path."""
+                   workers: int | None = None, resume: bool = False,
+                   sections: Sequence[str] = SECTIONS) -> Path:
+    """Run every comparison and write the Markdown report; return its path.
+
+    ``sections``: ``solvers`` (sections 1-3), ``re1000-test`` (section 4,
+    :mod:`freepiston.studies.re1000_test`). A report with only some sections keeps the
+    others from the file already there.
+    """
+    from ..errors import EngineInputError
+
+    for name in sections:
+        if name not in SECTIONS:
+            raise EngineInputError("--section", name, "allowed: " + ", ".join(SECTIONS))
+    if "solvers" in sections:
+        solvers = solver_lines(engines, points, out, workers, resume)
+    else:
+        solvers = kept_part(report, None)
+    if "re1000-test" in sections:
+        from .re1000_test import section
+
+        test = [TEST_MARK, *section(out, report.parent / "figures", workers)]
+    else:
+        test = kept_part(report, TEST_MARK)
+    report.parent.mkdir(parents=True, exist_ok=True)
+    report.write_text("\n".join([*solvers, "", *test]).rstrip() + "\n", encoding="utf-8")
+    return report
+
+
+TEST_MARK = "<!-- section: re1000-test -->"
+
+
+def kept_part(report: Path, mark: str | None) -> list[str]:
+    """The part of an existing report before the test section (``mark`` None) or from it."""
+    text = report.read_text(encoding="utf-8") if report.exists() else ""
+    before, found, after = text.partition(TEST_MARK)
+    if mark is None:
+        return before.rstrip().split("\n") if before.strip() else []
+    return [TEST_MARK, *after.strip().split("\n")] if found else []
+
+
+def solver_lines(engines: Sequence[str], points: int, out: Path, workers: int | None,
+                 resume: bool) -> list[str]:
+    """Sections 1-3: the two solvers against each other."""
     from ..errors import EngineInputError
 
     for name in engines:
@@ -371,6 +415,4 @@ def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
                 lines += comparison.markdown()
                 if physics == "matched":
                     lines += energy_section(comparison)
-    report.parent.mkdir(parents=True, exist_ok=True)
-    report.write_text("\n".join(lines).rstrip() + "\n", encoding="utf-8")
-    return report
+    return lines
