@@ -35,6 +35,15 @@ def bundled_engines() -> dict[str, Path]:
     return {Path(p.name).stem: Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml")}
 
 
+def reference_engine_file(name: str) -> Path:
+    """A reference input set shipped with freepiston but not bundled as an engine (e.g.
+    ``re1000_2019``, the template of the SPRE-class sizing)."""
+    path = Path(str(resources.files("freepiston") / "engines" / "reference" / f"{name}.toml"))
+    if not path.is_file():
+        raise EngineInputError("reference engine", name, "no such reference input set")
+    return path
+
+
 def read_engine_file(source: str | Path) -> tuple[dict, str]:
     """The raw TOML table of a bundled name or a file path, and a label for messages."""
     path = Path(source)

@@ -48,6 +48,7 @@ import math
 from dataclasses import dataclass
 
 from ..engine import load_engine
+from ..engine.loading import reference_engine_file
 from ..engine.model import circle_area
 from ..physics.correlations import tube_nusselt
 from ..physics.gas import gas_properties
@@ -96,7 +97,7 @@ def size_spre() -> tuple[dict, list[Step]]:
     a_p = note("2. piston area", v_sw / (2 * PISTON_AMPLITUDE), "m^2")
     d_p = note("2. piston (= displacer) diameter", math.sqrt(4 * a_p / math.pi), "m")
 
-    ref = load_engine("re1000")
+    ref = load_engine(reference_engine_file("re1000_2019"))  # the template it was sized on
     scale = note("3. volume scale from the RE-1000", v_sw / (2 * ref.piston.area * 0.6
                                                            * ref.piston.stroke_limit), "")
     current = math.sqrt(2 * POWER_ELECTRIC / LOAD_RESISTANCE)

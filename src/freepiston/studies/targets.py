@@ -241,8 +241,7 @@ class _Search:
         return np.array([_residual(o, v) for o, v in zip(outputs, self.values, strict=True)])
 
     def _resolve(self, result: Result) -> None:
-        known = [k for k, v in result.items() if isinstance(v, int | float)
-                 and not isinstance(v, bool)]
+        known = [k for k, v in result.items() if _numeric(k, v)]
         self.keys = tuple(t.key(known) for t in self.targets)
         self.values = self.preset if self.preset is not None else tuple(
             t.value(k) for t, k in zip(self.targets, self.keys, strict=True))
@@ -282,6 +281,16 @@ class _Search:
         where = ", ".join(f"{p}={v:.5g}" for p, v in fields.items())
         return TargetError(f"{status} before the target: at {where} the solver reports "
                            f"{status} ({result.get('message', '')}); " + self.seen())
+
+
+DIMENSIONLESS_OUTPUTS = ("stroke_ratio", "efficiency", "floquet_max_abs", "energy_closure")
+
+
+def _numeric(key: str, value: object) -> bool:
+    """A numeric output of a result: a number, or undefined (None) with a numeric name."""
+    if value is None:
+        return output_unit(key) != "dimensionless" or key in DIMENSIONLESS_OUTPUTS
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def _residual(output: float, value: float) -> float:
@@ -368,6 +377,9 @@ def _secant(search: _Search, u0: float) -> None:
                 move = math.copysign(step, -rb * (slope or 1.0))
             nxt = min(hi, max(lo, ub + max(-step, min(step, move))))
             if nxt == ub or any(abs(nxt - u) < 1e-12 for u, _ in good):
+                nearest = min(range(len(good)), key=lambda i: abs(good[i][1]))
+                if search.status_at(good[nearest][0]) in ("collision", "stall"):
+                    raise search.fail_status()  # the nearest approach is past a limit
                 raise TargetError(_unreachable(search, unknown))
             u1 = nxt
     except _TargetMet:
