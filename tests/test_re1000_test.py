@@ -1,0 +1,84 @@
+"""The bundled re1000 as NASA test run #1011, and the validation section against it."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from freepiston import load_engine
+from freepiston.studies import re1000_test, validation
+from freepiston.studies.re1000_test import MEASURED, Prediction, volumes
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return load_engine("re1000")
+
+
+def test_the_file_carries_the_test_inputs(engine):
+    assert engine.gas.mean_pressure == pytest.approx(7.034e6)
+    assert engine.heater.wall_temperature == pytest.approx(873.15)  # source, not gas
+    assert engine.cooler.wall_temperature == pytest.approx(298.15)  # sink, not gas
+    assert engine.displacer.mass == pytest.approx(0.426)
+    assert engine.displacer.rod_area == pytest.approx(math.pi / 4 * 16.657e-3**2)
+    assert engine.gas_spring.mean_volume == pytest.approx(31.79e-6)
+    assert engine.regenerator.length == pytest.approx(64.46e-3)
+    assert engine.regenerator.porosity == pytest.approx(0.759)
+
+
+def test_the_chosen_cooler_keeps_the_tabulated_volume_and_the_heater_ntu(engine):
+    """79 tubes of 2.053 mm: the tabulated free-flow area, and N L equal to the heater's
+    (34 tubes of 183.4 mm), the laminar equal-NTU rule of docs/re1000-test-engine.md."""
+    assert engine.cooler.free_flow_area == pytest.approx(2.6163e-4, rel=2e-3)
+    def tubes(exchanger):
+        return exchanger.free_flow_area / (math.pi / 4 * exchanger.hydraulic_diameter**2)
+
+    heater_tubes, cooler_tubes = tubes(engine.heater), tubes(engine.cooler)
+    assert cooler_tubes * engine.cooler.length == pytest.approx(
+        heater_tubes * engine.heater.length, abs=engine.cooler.length)
+
+
+def test_measured_volumes_follow_from_the_measured_motions(engine):
+    """The test's V_c/V_e, volume phase and swept volume, from its strokes and phase by the
+    volume laws of docs/conventions.md: the data and the conventions agree."""
+    v = volumes(engine, 0.0140, MEASURED["displacer_amplitude_m"], MEASURED["phase_deg"])
+    assert v["volume_ratio"] == pytest.approx(MEASURED["volume_ratio"], abs=0.003)
+    assert v["volume_phase_deg"] == pytest.approx(MEASURED["volume_phase_deg"], abs=0.2)
+    assert v["swept_volume_m3"] == pytest.approx(MEASURED["swept_volume_m3"], rel=2e-3)
+
+
+def test_the_readme_job_converges_near_the_test_stroke(engine):
+    """``freepiston limit-cycle re1000``: a stable cycle at the file's load, near 14 mm."""
+    from freepiston.limit_cycle import find_limit_cycle
+
+    cycle = find_limit_cycle(engine)
+    assert cycle.status == "ok" and cycle.stable
+    assert cycle.summary.piston_amplitude_m == pytest.approx(0.0140, rel=2e-3)
+    assert abs(cycle.summary.energy_closure) < 1e-3
+    te, tc = cycle.summary.temperature_expansion_k, cycle.summary.temperature_compression_k
+    assert engine.cooler.wall_temperature < tc < te < engine.heater.wall_temperature
+
+
+def test_tables_report_errors_and_goals():
+    values = dict(MEASURED, frequency_hz=1.1 * MEASURED["frequency_hz"], phase_deg=50.0)
+    p = Prediction("nodal", "ok", values=values, load_damping=400.0)
+    table = "\n".join(re1000_test.comparison_table([p]))
+    assert "| frequency (Hz) | 30.1 | 33.11 | +10.0 % |" in table
+    assert "| phase, displacer leading (deg) | 57.5 | 50 | -7.5 |" in table
+    assert "+15.6 %" in table  # the other models' errors in the same table
+    goals = "\n".join(re1000_test.goal_lines([p]))
+    assert "frequency +10.0 % (goal 3 %): missed by 7.0 %" in goals
+    assert "phase, displacer leading -7.5 deg (goal 5 deg): missed by 2.5 deg" in goals
+    assert "power to the dashpot +0.0 % (goal 15 %): met" in goals
+
+
+def test_one_section_keeps_the_others(tmp_path, monkeypatch):
+    report = tmp_path / "validation.md"
+    report.write_text("# report\n\nsolver part\n\n" + validation.TEST_MARK + "\nold test\n")
+    monkeypatch.setattr(re1000_test, "section", lambda out, figures, workers: ["new test"])
+    validation.run_validation(["re1000"], 3, report, tmp_path, sections=("re1000-test",))
+    text = report.read_text()
+    assert "solver part" in text and "new test" in text and "old test" not in text
+    with pytest.raises(Exception, match="allowed: solvers, re1000-test"):
+        validation.run_validation(["re1000"], 3, report, tmp_path, sections=("bogus",))
