@@ -352,7 +352,7 @@ def heat_balance(p: Prediction, engine) -> list[tuple[str, float | None, str]]:
         ("    dissipated in the bodies' dampers (incl. the calibrated displacer damping)",
          None if other is None else other, "model"),
         ("  heat rejected (cooler + compression space)", get("heat_out_w"), "model"),
-        ("flow friction (dissipated in the gas, within the indicated power's deficit)",
+        ("flow friction (work dissipated in the flow, returned to the gas as heat)",
          dissipated, "model"),
         ("static conduction, regenerator matrix (k A dT/L, not modelled)",
          conduction_estimate(engine), "estimate"),
@@ -397,6 +397,8 @@ SENSITIVITY: tuple[tuple[str, dict[str, object]], ...] = (
      {"cooler.tube_count": 157, "cooler.inner_diameter": "1.457 mm"}),
     ("heater wall 20 K below the source", {"heater.wall_temperature": "853.15 K"}),
     ("cooler wall 10 K above the sink", {"cooler.wall_temperature": "308.15 K"}),
+    ("25.7 cm^3 more dead volume on the cold side (compression clearance 28.3 mm)",
+     {"compression_space.clearance_length": "28.3 mm"}),
 )
 
 
@@ -450,7 +452,8 @@ solver with `all` against the same goal, reported.
 clearance-seal drag, leakage past the rod into the gas spring, the appendix gap and
 shuttle losses: none of them in the models yet, issue 11) the displacer of run
 #1011's engine is unstable on its own in both solvers: it grows to its stroke limit at
-every load, so no prediction exists (table 4.1b). `{calibrated}` is the stand-in for
+every load tried, from a tenth to fifty times the file's (table 4.1b), so no prediction
+exists. `{calibrated}` is the stand-in for
 those missing losses, calibrated once, by the nodal limit cycle, to the measured
 displacer amplitude at the test's stroke (two targets, two unknowns); it is
 {value:.4g} N s/m in the file. The displacer amplitude is therefore not a prediction
@@ -544,20 +547,34 @@ def balance_notes(p: Prediction, engine) -> list[str]:
 def reading(base: Mapping[str, Prediction]) -> list[str]:
     """What the errors say about the missing physics (from the numbers of this run)."""
     n = base["nodal"]
-    q = next(q for q in QUANTITIES if q.key == "heat_in_w")
-    e = n.error(q)
-    lines = []
-    if e is not None:
-        lines.append(f"- Heat input: the nodal model takes {e:+.0f} % of the measured "
-                     "4.04 kW. The test's electric input also pays for the static "
-                     "conduction through matrix, housing and walls, the shuttle and "
-                     "appendix-gap losses and the heater's losses to its surroundings, none "
-                     "of which the model has (issue 11); the efficiency error follows.")
-    lines.append("- Frequency and phase depend on the displacer's dynamics (gas spring, rod, "
-                 "pressure drop) and on the calibrated displacer damping, which stands in for "
-                 "losses of another form (a leak into the gas spring also changes its "
-                 "stiffness and mean pressure).")
-    lines.append("- The linearized model has neither the finite-stroke harmonics nor the "
-                 "per-cell flow and heat transfer of the nodal one; its disagreement with the "
-                 "nodal solver at this stroke is the subject of sections 2 and 3.")
+    errors = {q.key: n.error(q) for q in QUANTITIES}
+    if any(errors[k] is None for k in ("frequency_hz", "power_useful_w", "heat_in_w")):
+        return ["- The nodal model gives no steady state at the test's stroke."]
+    more = "more" if errors["heat_in_w"] > 0 else "less"
+    lines = [
+        f"- Heat input {errors['heat_in_w']:+.0f} %, power {errors['power_useful_w']:+.0f} %, "
+        f"efficiency {errors['efficiency']:+.0f} %: the model's engine takes {more} heat than "
+        "the test's. The losses the model lacks (conduction through matrix, housing and "
+        "walls, shuttle and appendix-gap losses, the heater's losses to its surroundings: "
+        "issue 11) all add to the heat input and lower the efficiency; they account for "
+        "the efficiency error only in part and cannot account for a heat input or a power "
+        "above the test's.",
+        f"- Frequency {errors['frequency_hz']:+.0f} % and phase "
+        f"{errors['phase_deg']:+.0f} deg with the swept volume within "
+        f"{abs(errors['swept_volume_m3']):.0f} %: in the model the working gas is a stiffer "
+        "spring on the piston and a stronger engine than in the test, as it would be with "
+        "too little dead volume (headers, manifolds and ducts that the tabulated geometry "
+        "does not list) or without the blow-by of the piston's clearance seal into the "
+        "bounce space (which lowers the pressure swing, issue 11). The sensitivity table "
+        "shows the size of the first; the second is not in the model yet.",
+        "- The calibrated displacer damping stands in for losses of another form: a leak "
+        "past the rod into the gas spring also changes the spring's stiffness and mean "
+        "pressure, and so the displacer's phase.",
+        "- The file's uncertain inputs (cooler geometry, wall temperatures) move power and "
+        "efficiency by a few percent to about 15 % (section 4.4), far less than the errors: "
+        "no choice among them meets the goal, and none is tuned to.",
+        "- The linearized model has neither the finite-stroke harmonics nor the per-cell "
+        "flow and heat transfer of the nodal one; its disagreement with the nodal solver is "
+        "the subject of sections 2 and 3.",
+    ]
     return lines
