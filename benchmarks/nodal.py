@@ -33,8 +33,10 @@ COMPILE_SNIPPET = """
 import time
 t0 = time.perf_counter()
 from freepiston import load_engine
+from freepiston.engine.loading import reference_engine_file
 from freepiston.nodal import NodalOptions, simulate
-simulate(load_engine("re1000"), NodalOptions(max_cycles=1, regenerator_cells=1))
+simulate(load_engine(reference_engine_file("re1000_2019")),
+         NodalOptions(max_cycles=1, regenerator_cells=1))
 print(time.perf_counter() - t0)
 """
 
@@ -51,9 +53,10 @@ def compile_seconds() -> float:
 def build(cells: tuple[int, int, int], rtol: float, atol: float, physics: str = "full",
           method: str | None = None):
     from freepiston import load_engine
+    from freepiston.engine.loading import reference_engine_file
     from freepiston.nodal import NodalOptions, build_model
 
-    engine = load_engine("re1000")
+    engine = load_engine(reference_engine_file("re1000_2019"))
     opts = NodalOptions(heater_cells=cells[0], regenerator_cells=cells[1],
                         cooler_cells=cells[2], rtol=rtol, atol=atol, physics=physics)
     if method is not None:

@@ -31,6 +31,7 @@ import numpy as np
 from numba import njit
 
 from freepiston import load_engine
+from freepiston.engine.loading import reference_engine_file
 from freepiston.nodal import NodalOptions, build_model, simulate
 from freepiston.nodal import kernels as kern
 from freepiston.nodal.solver import integrate
@@ -104,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    engine = load_engine("re1000")
+    engine = load_engine(reference_engine_file("re1000_2019"))
     opt = NodalOptions(**CELLS, rtol=1e-6, atol=1e-9)
     model = build_model(engine, opt)
     developed = simulate(engine, NodalOptions(**{**opt.to_dict(), "max_cycles": 30,

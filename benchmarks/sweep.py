@@ -1,4 +1,5 @@
-"""Nonlinear load sweep of re1000: shooting with continuation against brute force.
+"""Nonlinear load sweep of re1000 (its 2019 input set): shooting with continuation against
+brute force.
 
     python benchmarks/sweep.py [--points 50] [--sample K] [--shooting-only] [--json]
 
@@ -24,6 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from freepiston.engine.loading import reference_engine_file
 from freepiston.studies.methods import MethodUnavailableError, make_method
 from freepiston.studies.sweep import SweepSpec, linear_values, run_sweep
 
@@ -33,7 +35,7 @@ PARAM, LOW, HIGH = "load.damping", 450.0, 750.0
 def timed_sweep(method: str, values: tuple[float, ...], workers: int, out: Path
                 ) -> tuple[float, list]:
     """Wall time and rows of one sweep (both sides run serially: ``workers=1``)."""
-    spec = SweepSpec("re1000", PARAM, values, (method,),
+    spec = SweepSpec(str(reference_engine_file("re1000_2019")), PARAM, values, (method,),
                      batch_size=len(values))  # one chain: continuation along the whole sweep
     shutil.rmtree(out / method, ignore_errors=True)  # time a full run, not a resume
     start = time.perf_counter()
