@@ -369,12 +369,16 @@ def plot_balance(rows: Sequence[tuple[str, float | None, str]], path: Path) -> P
     from .plots import pyplot
 
     plt = pyplot()
-    shown = [(n.strip(), w, s) for n, w, s in rows if w is not None]
+    shown = [(n.strip().split(" (")[0], w, s) for n, w, s in rows if w is not None]
     fig, ax = plt.subplots(figsize=(9, 4))
-    colors = {"test": "black", "model": "tab:blue", "estimate": "tab:orange"}
+    colors = {"test": "black", "model": "tab:blue", "estimate": "tab:orange"}  # as the table
     ax.barh(range(len(shown)), [w for _, w, _ in shown],
             color=[colors[s] for _, _, s in shown])
     ax.set_yticks(range(len(shown)), [n for n, _, _ in shown], fontsize=7)
+    for source, color in colors.items():
+        ax.barh([0], [0], color=color, label={"test": "measured", "model": "nodal model",
+                                              "estimate": "estimate, not modelled"}[source])
+    ax.legend(fontsize=8, loc="lower right")
     ax.invert_yaxis()
     ax.set_xlabel("W")
     ax.set_title("RE-1000 run #1011: heat input and where it goes (nodal model)")
@@ -565,8 +569,10 @@ def reading(base: Mapping[str, Prediction]) -> list[str]:
         "spring on the piston and a stronger engine than in the test, as it would be with "
         "too little dead volume (headers, manifolds and ducts that the tabulated geometry "
         "does not list) or without the blow-by of the piston's clearance seal into the "
-        "bounce space (which lowers the pressure swing, issue 11). The sensitivity table "
-        "shows the size of the first; the second is not in the model yet.",
+        "bounce space (which lowers the pressure swing, issue 11). Neither is settled here: "
+        "the dead-volume row of section 4.4 gives the direction and size of the first in "
+        "the linearized model (the nodal cycle reaches a stroke limit there), and the "
+        "second is not in the model yet.",
         "- The calibrated displacer damping stands in for losses of another form: a leak "
         "past the rod into the gas spring also changes the spring's stiffness and mean "
         "pressure, and so the displacer's phase.",

@@ -36,8 +36,7 @@ SCAN_POINTS = 41
 # the linearized elements of matched physics: all but heat_transfer and thermal_lag
 MATCHED_ELEMENTS = "gas,gas_spring,bounce,pressure_drop,load,adiabatic,gas_inertia"
 GOALS = {"frequency_pct": 1.0, "piston_pct": 5.0, "phase_deg": 3.0}
-# matched physics, a variant with a stable range: the file's RE-1000 with ideal exchangers
-# collides at every load in both solvers; with its pressure drop doubled both run
+# matched physics, a variant at smaller strokes: the RE-1000 with its pressure drop doubled
 MATCHED_FRICTION_VARIANTS: dict[str, float] = {"re1000": 2.0}
 
 
@@ -335,9 +334,10 @@ casing.
   changes sign. Frequency and phase are not sensitive in this way and agree closely.
 * **Status differences** near a collision or a critical load follow from the same
   sensitivity: a few percent in the energy balance moves the load at which a stroke
-  limit is reached or the engine stops. The file's RE-1000 with ideal exchangers
-  collides at every load in both solvers; the table "pressure drop x2" doubles its
-  friction, which gives both a stable range.
+  limit is reached or the engine stops. The table "pressure drop x2" repeats the
+  RE-1000's matched comparison with its friction doubled, at smaller strokes (the
+  engine's earlier input set collided at every load with ideal exchangers, and
+  needed it for a stable range).
 * **Full physics** adds, beyond the thermal lag at rest, the finite-stroke heat
   transfer and flow losses each model resolves its own way (per cell in the nodal
   model; lumped, Eqs. 9 and 43-44, in the linearized one): those gaps measure
@@ -362,16 +362,16 @@ def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
     for name in sections:
         if name not in SECTIONS:
             raise EngineInputError("--section", name, "allowed: " + ", ".join(SECTIONS))
-    if "solvers" in sections:
-        solvers = solver_lines(engines, points, out, workers, resume)
-    else:
-        solvers = kept_part(report, None)
+    solvers = solver_lines(engines, points, out, workers, resume) \
+        if "solvers" in sections else None
+    test = None
     if "re1000-test" in sections:
         from .re1000_test import section
 
         test = [TEST_MARK, *section(out, report.parent / "figures", workers)]
-    else:
-        test = kept_part(report, TEST_MARK)
+    # the parts not regenerated are read now, after the long runs, as the file is now
+    solvers = kept_part(report, None) if solvers is None else solvers
+    test = kept_part(report, TEST_MARK) if test is None else test
     report.parent.mkdir(parents=True, exist_ok=True)
     report.write_text("\n".join([*solvers, "", *test]).rstrip() + "\n", encoding="utf-8")
     return report
