@@ -25,8 +25,9 @@ def test_viscosity_against_handbook_values(species, t, mu):
 
 def test_sutherland_reference_point_and_helium_conductivity():
     for gas in GASES.values():
-        if gas.sutherland_t0:
-            assert float(gas.viscosity(gas.sutherland_t0)) == pytest.approx(gas.sutherland_mu0)
+        law = gas.viscosity_law
+        if law.t0:  # Sutherland's law passes through its reference point
+            assert float(gas.viscosity(law.t0)) == pytest.approx(law.a, rel=1e-12)
     helium_k = float(gas_properties("helium").conductivity(300.0, 1e5))
     assert helium_k == pytest.approx(0.152, rel=0.03)
 

@@ -25,6 +25,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..physics import laws
 from ._nodal import (
     C_AFLOW,
     C_DH,
@@ -68,6 +69,7 @@ from ._nodal import (
 )
 
 JIT = {"cache": True, "error_model": "numpy"}
+tube_laminar_reynolds = njit(**JIT)(laws.tube_laminar_reynolds)
 
 
 @njit(**JIT)
@@ -126,8 +128,7 @@ def switch_value(kind, j, theta, h, y0, f0, y1, f1, scal, cell, ip):
     u = hermite_value(theta, h, y0[ku], f0[ku], y1[ku], f1[ku])
     temp = u / (m * scal[S_CV])
     mu = viscosity(temp, math.log(temp), scal)
-    # the kink of correlations.tube_nusselt: max(3.66, 0.023 Re^0.8 Pr^0.4)
-    re_kink = (3.66 / (0.023 * scal[S_PR] ** 0.4)) ** 1.25
+    re_kink = tube_laminar_reynolds(scal[S_PR])  # the kink of laws.tube_nusselt
     return 0.5 * flow * cell[C_DH, j] / (cell[C_AFLOW, j] * mu) - re_kink
 
 

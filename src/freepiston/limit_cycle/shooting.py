@@ -38,7 +38,7 @@ from ._nodal import (
     FreeRun,
     NodalSystem,
     build_system,
-    finite_or_none,
+    json_safe,
 )
 from ._nodal import summarize_cycle as _summarize
 from .floquet import FloquetResult, floquet_multipliers
@@ -253,7 +253,7 @@ class LimitCycle:
         }
         if self.parameter is not None:
             data["parameter"] = self.parameter
-        return finite_or_none(data)
+        return json_safe(data)
 
 
 # --- the shooting problem --------------------------------------------------------------

@@ -18,7 +18,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from ..physics.correlations import matrix_nusselt, tube_nusselt
+from ..physics import laws
 from .parameters import (
     AD,
     AP,
@@ -103,8 +103,10 @@ _T = 2.0 * np.pi * np.arange(NQ) / NQ
 SIN = np.sin(_T)
 COS = np.cos(_T)
 
-_tube_nu = njit(cache=True)(tube_nusselt)
-_matrix_nu = njit(cache=True)(matrix_nusselt)
+_tube_nu = njit(cache=True)(laws.tube_nusselt)
+_matrix_nu = njit(cache=True)(laws.matrix_nusselt)
+_alternator_impedance = njit(cache=True)(laws.alternator_impedance)
+_turbulent_dissipation = njit(cache=True)(laws.turbulent_dissipation)
 
 
 # --- nonlinear coefficients (Appendix A) ----------------------------------------------
@@ -313,14 +315,12 @@ def load_coefficients(par, omega: float) -> tuple:
     """``(S_ld, D_ld, useful fraction)`` of the load at ``omega``.
 
     Alternator: ``Z_m = K^2 i w / (R_c + R + i w L_c + 1/(i w C))``,
-    ``S = Re Z_m``, ``D = Im Z_m / w`` (same law as ``physics.loads``).
+    ``S = Re Z_m``, ``D = Im Z_m / w`` (:func:`freepiston.physics.laws.alternator_impedance`).
     """
     if par[LKIND] == 0.0:
         return par[LS], par[LD], 1.0
-    z = complex(par[RCOIL] + par[RLOAD], omega * par[LCOIL])
-    if par[CTUNE] > 0.0:
-        z += 1.0 / complex(0.0, omega * par[CTUNE])
-    zm = par[KEMF] ** 2 * complex(0.0, omega) / z
+    inv_c = 1.0 / par[CTUNE] if par[CTUNE] > 0.0 else 0.0
+    zm = _alternator_impedance(par[KEMF], par[RCOIL], par[RLOAD], par[LCOIL], inv_c, omega)
     return zm.real, zm.imag / omega, par[RLOAD] / (par[RLOAD] + par[RCOIL])
 
 
@@ -603,8 +603,8 @@ def _powers(par, yph, ydh, omega, out):
     diss = (c[0, 0] * abs(yph) ** 2 + (c[0, 1] + c[1, 0]) * (yph.conjugate() * ydh).real
             + c[1, 1] * abs(ydh) ** 2)
     out[O.W_dis] = w2 * diss
-    vmax = out[O.Vdot_max]
-    out[O.W_dis_tr] = 0.5 * out[O.b_wD] * par[PSITR] * vmax * vmax
+    on = par[F_PRESSURE_DROP] == 1.0  # b_wD Psi_tr V_max^2 / 2 with b_wD = 8/(3 pi) V_max
+    out[O.W_dis_tr] = _turbulent_dissipation(par[PSITR], out[O.Vdot_max]) if on else 0.0
 
 
 @njit(cache=True, error_model="numpy")

@@ -7,19 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-
-def finite(value: object) -> object:
-    """A JSON-safe value: finite floats kept, NaN/inf -> None (recursively)."""
-    if isinstance(value, dict):
-        return {k: finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [finite(v) for v in value]
-    if isinstance(value, bool | str) or value is None:
-        return value
-    if isinstance(value, complex):
-        return [finite(value.real), finite(value.imag)]
-    number = float(value)
-    return number if math.isfinite(number) else None
+from ..values import json_safe
 
 
 @dataclass
@@ -115,10 +103,10 @@ class LinearizedResult:
             "growth_rate_per_s": self.growth_rate,
             "collision_body": self.collision_body,
             "hurwitz_ok": self.hurwitz_ok,
-            "eigenvalues": [finite(complex(v)) for v in self.eigenvalues],
+            "eigenvalues": [json_safe(complex(v)) for v in self.eigenvalues],
             "coefficients": self.coefficients,
         }
-        return finite(data)
+        return json_safe(data)
 
 
 @dataclass
@@ -136,7 +124,7 @@ class CriticalResult:
     above: tuple[float, list[complex]]
 
     def to_dict(self) -> dict:
-        return finite({
+        return json_safe({
             "param": self.param,
             "critical_value": self.value,
             "elements": self.elements,
@@ -162,7 +150,7 @@ class DesignResult:
     power_basis: str
 
     def to_dict(self) -> dict:
-        return finite({
+        return json_safe({
             "values": self.values,
             "power_w": self.power,
             "power_basis": self.power_basis,
@@ -192,5 +180,5 @@ class SweepResult:
     T_wk: np.ndarray
 
     def to_dict(self) -> dict:
-        return finite({name: (list(map(float, v)) if isinstance(v, np.ndarray) else v)
+        return json_safe({name: (list(map(float, v)) if isinstance(v, np.ndarray) else v)
                        for name, v in self.__dict__.items()})

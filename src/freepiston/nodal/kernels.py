@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..physics import correlations
+from ..physics import laws
 from .layout import (
     A_DISS,
     A_HLEAK,
@@ -90,6 +90,11 @@ from .layout import (
     S_CASING_FREE,
     S_CDD,
     S_CMD,
+    S_COND_E,
+    S_COND_EP,
+    S_COND_K0,
+    S_COND_KIND,
+    S_COND_KP,
     S_CP,
     S_CPD,
     S_CV,
@@ -147,7 +152,7 @@ JIT = {"cache": True, "error_model": "numpy"}
 # the right-hand side (1.5 -> 0.8 us per call, 33-state RE-1000). Allocating code uses ``JIT``.
 KERNEL = {**JIT, "_nrt": False}
 
-matrix_nusselt = njit(**KERNEL)(correlations.matrix_nusselt)
+matrix_nusselt = njit(**KERNEL)(laws.matrix_nusselt)
 
 # work-array rows
 W_P, W_RHO, W_T, W_DV, W_H, W_MU, W_HA, W_Q, W_DM, W_E, W_LNT = range(11)
@@ -157,23 +162,28 @@ NWORK = 11
 ST_CYCLE, ST_COLLISION, ST_TIMEOUT, ST_FAIL, ST_MAXSTEPS = range(5)
 
 
+_viscosity_law = njit(**KERNEL)(laws.viscosity)
+_conductivity_law = njit(**KERNEL)(laws.conductivity)
+_tube_nusselt = njit(**KERNEL)(laws.tube_nusselt_factored)
+_prandtl_factor = njit(**KERNEL)(laws.dittus_boelter_prandtl_factor)
+TUBE_LAMINAR_NUSSELT = laws.TUBE_LAMINAR_NUSSELT
+_cell_pressure = njit(**KERNEL)(laws.cell_pressure)
+_polytropic_pressure = njit(**KERNEL)(laws.polytropic_pressure)
+
+
 @njit(**KERNEL)
 def viscosity(temperature, log_t, scal):
-    """Dynamic viscosity: helium power law (kind 0) or Sutherland's law (see physics/gas.py)."""
-    if scal[S_VISC_KIND] == 0.0:
-        return scal[S_VISC_A] * math.exp(scal[S_VISC_B] * log_t)
-    t0, s = scal[S_SUTH_T0], scal[S_SUTH_S]
-    return scal[S_VISC_A] * (temperature / t0) ** 1.5 * (t0 + s) / (temperature + s)
+    """Dynamic viscosity of the gas (:func:`freepiston.physics.laws.viscosity`)."""
+    return _viscosity_law(temperature, log_t, scal[S_VISC_KIND], scal[S_VISC_A],
+                          scal[S_VISC_B], scal[S_SUTH_T0], scal[S_SUTH_S])
 
 
 @njit(**KERNEL)
 def conductivity(log_t, pressure, mu, scal):
-    """Thermal conductivity: Petersen's helium law (kind 0), else ``mu c_p / Pr``."""
-    if scal[S_VISC_KIND] == 0.0:
-        p_bar = pressure * 1e-5
-        exponent = 0.71 * (1.0 - 2e-4 * p_bar)
-        return 2.682e-3 * (1.0 + 1.123e-3 * p_bar) * math.exp(exponent * log_t)
-    return mu * scal[S_CP] / scal[S_PR]
+    """Thermal conductivity of the gas (:func:`freepiston.physics.laws.conductivity`)."""
+    return _conductivity_law(log_t, pressure, mu, scal[S_COND_KIND], scal[S_COND_K0],
+                             scal[S_COND_KP], scal[S_COND_E], scal[S_COND_EP], scal[S_CP],
+                             scal[S_PR])
 
 
 @njit(**KERNEL)
@@ -204,7 +214,7 @@ def gas_state(y, scal, cell, ip, yp, vp, yd, vd, wk):
         if not (vol > 0.0 and m > 0.0 and temp > 0.0):
             return False
         rho = m / vol
-        p = rho * r * temp * (1.0 + b * rho)
+        p = _cell_pressure(rho, r, temp, b)
         wk[W_P, i] = p
         wk[W_RHO, i] = rho
         wk[W_T, i] = temp
@@ -292,7 +302,7 @@ def film_conductances(y, scal, cell, ip, wk):
     """``h A_w`` of every cell from the tube or matrix Nusselt number at the local state."""
     n, of = ip[I_N], ip[I_OF]
     pr = scal[S_PR]
-    pr_04 = pr**0.4  # Dittus-Boelter's Prandtl factor, once per call
+    pr_04 = _prandtl_factor(pr)  # Dittus-Boelter's, once per call
     for i in range(n):
         kind = cell[C_HT, i]
         if kind == HT_NONE:
@@ -303,9 +313,8 @@ def film_conductances(y, scal, cell, ip, wk):
         mu = wk[W_MU, i]
         re = 0.5 * (m_in + m_out) * cell[C_DH, i] / (cell[C_AFLOW, i] * mu)
         if kind == HT_TUBE:
-            # correlations.tube_nusselt with its Prandtl factor hoisted; below Re_lam the
-            # laminar 3.66 governs: skip the power law (same value)
-            nu = 3.66 if re < scal[S_RE_LAM] else max(3.66, 0.023 * re**0.8 * pr_04)
+            # below Re_lam the laminar value governs: skip the power law (same value)
+            nu = TUBE_LAMINAR_NUSSELT if re < scal[S_RE_LAM] else _tube_nusselt(re, pr_04)
         else:
             nu = matrix_nusselt(re, pr, 1.0, cell[C_NUA, i], 0.0) * cell[C_NUB, i]
         k = conductivity(wk[W_LNT, i], wk[W_P, i], mu, scal)
@@ -398,8 +407,8 @@ def springs(y, scal, ip, wk, dy, yp, yd):
     if not (v_gs > 0.0 and v_b > 0.0):
         return np.nan, np.nan
     if ip[I_NSPR] == 0:
-        return (scal[S_PGS0] * (scal[S_VGS0] / v_gs) ** scal[S_NGS],
-                scal[S_PB0] * (scal[S_VB0] / v_b) ** scal[S_NB])
+        return (_polytropic_pressure(scal[S_PGS0], scal[S_VGS0], v_gs, scal[S_NGS]),
+                _polytropic_pressure(scal[S_PB0], scal[S_VB0], v_b, scal[S_NB]))
     osp = ip[I_OSPR]
     r, cv, b = scal[S_R], scal[S_CV], scal[S_B]
     p_c, h_c = wk[W_P, n - 1], wk[W_H, n - 1]

@@ -52,8 +52,9 @@ METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
     S_FLUID_TIN_H, S_FLUID_C_H, S_FLUID_TIN_K, S_FLUID_C_K,
     S_LIM_P, S_LIM_D, S_RE_LAM,
     S_RHO_GS0, S_RHO_B0, S_G_GS, S_G_B, S_PORT_GS, S_PORT_B,
+    S_COND_KIND, S_COND_K0, S_COND_KP, S_COND_E, S_COND_EP,
     NSCAL,
-) = range(60)
+) = range(65)
 
 # --- per-cell rows ---------------------------------------------------------------
 (

@@ -15,15 +15,15 @@ import numpy as np
 
 from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
 from ..errors import EngineInputError, FreepistonError
-from ..physics import correlations
+from ..physics import correlations, laws
 from ..physics.correlations import (
     Passage,
     engine_passages,
-    log_mean,
     lumped_pressure_drop,
     passage_temperatures,
 )
 from ..physics.gas import GasProperties, gas_properties
+from ..physics.laws import log_mean
 from ..physics.schmidt import charge_mass
 from . import layout as lay
 
@@ -464,12 +464,11 @@ def _gas_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties, b: float)
     scal[lay.S_B] = b
     scal[lay.S_PR] = gas.prandtl
     # Reynolds number below which Dittus-Boelter is under the laminar 3.66 (kernel shortcut)
-    scal[lay.S_RE_LAM] = 0.999 * (3.66 / (0.023 * gas.prandtl**0.4)) ** 1.25
-    if gas.name == "helium":
-        scal[lay.S_VISC_KIND], scal[lay.S_VISC_A], scal[lay.S_VISC_B] = 0.0, 3.674e-7, 0.7
-    else:
-        scal[lay.S_VISC_KIND], scal[lay.S_VISC_A] = 1.0, gas.sutherland_mu0
-        scal[lay.S_SUTH_T0], scal[lay.S_SUTH_S] = gas.sutherland_t0, gas.sutherland_s
+    scal[lay.S_RE_LAM] = 0.999 * laws.tube_laminar_reynolds(gas.prandtl)
+    scal[[lay.S_VISC_KIND, lay.S_VISC_A, lay.S_VISC_B, lay.S_SUTH_T0, lay.S_SUTH_S]] = (
+        gas.viscosity_law.coefficients)
+    scal[[lay.S_COND_KIND, lay.S_COND_K0, lay.S_COND_KP, lay.S_COND_E, lay.S_COND_EP]] = (
+        gas.conductivity_law.coefficients)
     for hx, tin, crate in ((engine.heater, lay.S_FLUID_TIN_H, lay.S_FLUID_C_H),
                            (engine.cooler, lay.S_FLUID_TIN_K, lay.S_FLUID_C_K)):
         if hx.has_external_fluid:

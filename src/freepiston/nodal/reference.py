@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..physics import laws
 from . import layout as lay
 
 
@@ -31,24 +32,23 @@ def _motion(t: float, y: np.ndarray, scal: np.ndarray, ip: np.ndarray) -> tuple:
 
 
 def _transport(temp: np.ndarray, p: np.ndarray, scal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    if scal[lay.S_VISC_KIND] == 0.0:
-        mu = scal[lay.S_VISC_A] * temp ** scal[lay.S_VISC_B]
-        p_bar = p * 1e-5
-        k = 2.682e-3 * (1.0 + 1.123e-3 * p_bar) * temp ** (0.71 * (1.0 - 2e-4 * p_bar))
-        return mu, k
-    t0, s = scal[lay.S_SUTH_T0], scal[lay.S_SUTH_S]
-    mu = scal[lay.S_VISC_A] * (temp / t0) ** 1.5 * (t0 + s) / (temp + s)
-    return mu, mu * scal[lay.S_CP] / scal[lay.S_PR]
+    log_t = np.log(temp)
+    mu = laws.viscosity(temp, log_t, scal[lay.S_VISC_KIND], scal[lay.S_VISC_A],
+                        scal[lay.S_VISC_B], scal[lay.S_SUTH_T0], scal[lay.S_SUTH_S])
+    k = laws.conductivity(log_t, p, mu, scal[lay.S_COND_KIND], scal[lay.S_COND_K0],
+                          scal[lay.S_COND_KP], scal[lay.S_COND_E], scal[lay.S_COND_EP],
+                          scal[lay.S_CP], scal[lay.S_PR])
+    return mu, k
 
 
 def _film(cell: np.ndarray, scal: np.ndarray, mdot: np.ndarray, mu, k) -> np.ndarray:
     """``h A_w`` per cell (tube: max(3.66, Dittus-Boelter); matrix: Gedeon-Wood)."""
     flow = np.concatenate(([0.0], np.abs(mdot))) + np.concatenate((np.abs(mdot), [0.0]))
     with np.errstate(divide="ignore", invalid="ignore"):
-        re = 0.5 * flow * cell[lay.C_DH] / (cell[lay.C_AFLOW] * mu)
+        re = np.abs(0.5 * flow * cell[lay.C_DH] / (cell[lay.C_AFLOW] * mu))
     pr = scal[lay.S_PR]
-    nu_tube = np.maximum(3.66, 0.023 * np.abs(re) ** 0.8 * pr**0.4)
-    nu_matrix = (1.0 + cell[lay.C_NUA] * np.abs(re * pr) ** 0.66) * cell[lay.C_NUB]
+    nu_tube = laws.tube_nusselt(re, pr)
+    nu_matrix = laws.matrix_nusselt(re, pr, 1.0, cell[lay.C_NUA], 0.0) * cell[lay.C_NUB]
     nu = np.where(cell[lay.C_HT] == lay.HT_TUBE, nu_tube, nu_matrix)
     with np.errstate(divide="ignore", invalid="ignore"):
         ha = cell[lay.C_HTMULT] * nu * k / cell[lay.C_DH] * cell[lay.C_AW]
@@ -127,7 +127,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     m, u, mdot = y[om:om + n], y[ou:ou + n], y[of:of + n - 1]
     temp = np.where(iso, cell[lay.C_TNOM], u / (m * cv))
     rho = m / vol
-    p = rho * r * temp * (1.0 + b * rho)
+    p = laws.cell_pressure(rho, r, temp, b)
     h = cv * temp + p / rho
     mu_all, k_all = _transport(temp, p, scal)
     mu = np.where(cell[lay.C_HT] == lay.HT_NONE, 0.0, mu_all)
@@ -179,7 +179,7 @@ def _springs(y, scal, ip, yp, yd, p_c, h_c) -> tuple[float, float, np.ndarray, n
     p0 = np.array([scal[lay.S_PGS0], scal[lay.S_PB0]])
     nx = np.array([scal[lay.S_NGS], scal[lay.S_NB]])
     if int(ip[lay.I_NSPR]) == 0:
-        p = p0 * (v0 / vol) ** nx
+        p = laws.polytropic_pressure(p0, v0, vol, nx)
         return p[0], p[1], np.zeros(2), np.zeros(2)
     osp = int(ip[lay.I_OSPR])
     rho = y[osp:osp + lay.NSPR] / vol

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..values import json_safe
 from . import layout as lay
 from .cycles import CycleSummary
 
@@ -23,20 +23,6 @@ JSON_KEYS = (
     "energy_closure", "pressure_mean_pa", "pressure_amplitude_pa", "power_springs_w",
     "heat_leak_w", "gas_spring_pressure_mean_pa", "bounce_pressure_mean_pa",
 )
-
-
-def finite_or_none(value):
-    """JSON-safe value: finite floats kept, NaN/inf become ``None``; recurses into containers."""
-    if isinstance(value, dict):
-        return {k: finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [finite_or_none(v) for v in value]
-    if isinstance(value, (bool, str)) or value is None:
-        return value
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    value = float(value)
-    return value if math.isfinite(value) else None
 
 
 @dataclass
@@ -105,7 +91,7 @@ class NodalResult:
         out["extrapolated_after_cycles"] = list(self.extrapolated_cycles)
         out["wall_time_s"] = self.wall_time_s
         out["settings"] = self.settings
-        return finite_or_none(out)
+        return json_safe(out)
 
     def save(self, directory: str | Path, plots: bool = True) -> list[Path]:
         """Write ``summary.json``, ``cycles.csv``, ``timeseries.csv`` (and plots) to a directory."""
@@ -125,7 +111,7 @@ class NodalResult:
 
     def _cycles_csv(self, path: Path) -> None:
         keys = ("index", "time_s", *JSON_KEYS)
-        rows = [[finite_or_none(c.to_dict()[k]) for k in keys] for c in self.cycles]
+        rows = [[json_safe(c.to_dict()[k]) for k in keys] for c in self.cycles]
         lines = [",".join(keys)] + [",".join("" if v is None else f"{v:.10g}" for v in r)
                                     for r in rows]
         path.write_text("\n".join(lines) + "\n")

@@ -29,16 +29,17 @@ Heat transfer, ``h = Nu k / d_h``:
 * woven screens: Gedeon & Wood (1996), ``Nu = (1 + 0.99 (Re Pr)^0.66) phi^1.79``;
 * random fibres: Gedeon & Wood (1996), ``Nu = (1 + 1.16 (Re Pr)^0.66) phi^2.61``.
 
-The scalar functions use only arithmetic, so the nodal solver compiles them.
+The scalar laws themselves live in :mod:`freepiston.physics.laws`, where the nodal and
+linearized kernels compile them from the same source.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from ..engine.model import Engine, HeatExchanger, Regenerator
 from .gas import gas_properties
+from .laws import matrix_nusselt, tube_nusselt
 
 MATRIX_FRICTION = {"woven_screen": (175.0, 1.60), "random_fiber": (192.0, 3.31)}
 MATRIX_NUSSELT = {"woven_screen": (0.99, 1.79), "random_fiber": (1.16, 2.61)}
@@ -46,21 +47,6 @@ TUBE = 0
 WOVEN_SCREEN = 1
 RANDOM_FIBER = 2
 KIND_CODE = {"tubes": TUBE, "woven_screen": WOVEN_SCREEN, "random_fiber": RANDOM_FIBER}
-
-
-def friction_factor(reynolds: float, c_lam: float, c_tr: float) -> float:
-    """Darcy friction factor of the two-term law (``Re`` floored to avoid 0/0)."""
-    return c_lam / max(reynolds, 1e-12) + c_tr
-
-
-def tube_nusselt(reynolds: float, prandtl: float) -> float:
-    """Nusselt number in a tube: laminar 3.66 or Dittus-Boelter, whichever is larger."""
-    return max(3.66, 0.023 * reynolds**0.8 * prandtl**0.4)
-
-
-def matrix_nusselt(reynolds: float, prandtl: float, porosity: float, a: float, b: float) -> float:
-    """Gedeon-Wood matrix Nusselt number ``(1 + a (Re Pr)^0.66) phi^b``."""
-    return (1.0 + a * (reynolds * prandtl) ** 0.66) * porosity**b
 
 
 @dataclass(frozen=True)
@@ -189,8 +175,3 @@ def heat_transfer_coefficient(passage: Passage, reynolds_number: float, prandtl:
                               conductivity: float) -> float:
     """Film coefficient ``h = Nu k / d_h``, W/(m^2 K)."""
     return passage.nusselt(reynolds_number, prandtl) * conductivity / passage.hydraulic_diameter
-
-
-def log_mean(a: float, b: float) -> float:
-    """Logarithmic mean of two positive numbers (their value if equal)."""
-    return a if abs(a - b) < 1e-12 * a else (a - b) / math.log(a / b)

@@ -11,7 +11,9 @@ Transport properties (SI):
   *Viscous Fluid Flow*, 3rd ed., Table 1-2, ``mu = mu0 (T/T0)^1.5 (T0+S)/(T+S)``;
   conductivity from a constant Prandtl number, ``k = mu c_p / Pr``.
 
-Specific heats are constant (ideal gas, fixed ``gamma``). The real-gas option
+The laws themselves are :mod:`freepiston.physics.laws` (compiled by the nodal kernels
+from the same source); each gas carries its coefficients as data. Specific heats are
+constant (ideal gas, fixed ``gamma``). The real-gas option
 uses CoolProp (imported lazily, optional) for the compressibility factor.
 """
 
@@ -23,8 +25,39 @@ from functools import lru_cache
 import numpy as np
 
 from ..errors import FreepistonError
+from . import laws
 
 UNIVERSAL_GAS_CONSTANT = 8.314462618  # J/(mol K)
+
+
+@dataclass(frozen=True)
+class ViscosityLaw:
+    """Coefficients of a viscosity law of :func:`freepiston.physics.laws.viscosity`."""
+
+    kind: int  # laws.VISCOSITY_POWER or laws.VISCOSITY_SUTHERLAND
+    a: float  # Pa s (power law: Pa s K^-b)
+    b: float = 0.0  # power-law exponent
+    t0: float = 0.0  # Sutherland reference temperature, K
+    s: float = 0.0  # Sutherland constant, K
+
+    @property
+    def coefficients(self) -> tuple[int, float, float, float, float]:
+        return self.kind, self.a, self.b, self.t0, self.s
+
+
+@dataclass(frozen=True)
+class ConductivityLaw:
+    """Coefficients of a conductivity law of :func:`freepiston.physics.laws.conductivity`."""
+
+    kind: int  # laws.CONDUCTIVITY_PETERSEN or laws.CONDUCTIVITY_PRANDTL
+    k0: float = 0.0  # W/(m K^e)
+    kp: float = 0.0  # 1/bar
+    exponent: float = 0.0
+    exponent_pressure: float = 0.0  # 1/bar
+
+    @property
+    def coefficients(self) -> tuple[int, float, float, float, float]:
+        return self.kind, self.k0, self.kp, self.exponent, self.exponent_pressure
 
 
 @dataclass(frozen=True)
@@ -35,9 +68,8 @@ class GasProperties:
     molar_mass: float  # kg/mol
     gamma: float
     prandtl: float
-    sutherland_mu0: float | None = None
-    sutherland_t0: float | None = None
-    sutherland_s: float | None = None
+    viscosity_law: ViscosityLaw
+    conductivity_law: ConductivityLaw = ConductivityLaw(laws.CONDUCTIVITY_PRANDTL)
     coolprop_name: str = ""
 
     @property
@@ -56,35 +88,38 @@ class GasProperties:
     def viscosity(self, temperature):
         """Dynamic viscosity, Pa s."""
         t = np.asarray(temperature, dtype=float)
-        if self.name == "helium":
-            return 3.674e-7 * t**0.7
-        mu0, t0, s = self.sutherland_mu0, self.sutherland_t0, self.sutherland_s
-        return mu0 * (t / t0) ** 1.5 * (t0 + s) / (t + s)
+        return laws.viscosity(t, np.log(t), *self.viscosity_law.coefficients)
 
     def conductivity(self, temperature, pressure=0.0):
         """Thermal conductivity, W/(m K)."""
         t = np.asarray(temperature, dtype=float)
-        if self.name == "helium":
-            p_bar = np.asarray(pressure, dtype=float) / 1e5
-            return 2.682e-3 * (1.0 + 1.123e-3 * p_bar) * t ** (0.71 * (1.0 - 2e-4 * p_bar))
-        return self.viscosity(t) * self.cp / self.prandtl
+        log_t = np.log(t)
+        mu = laws.viscosity(t, log_t, *self.viscosity_law.coefficients)
+        return laws.conductivity(log_t, np.asarray(pressure, dtype=float), mu,
+                                 *self.conductivity_law.coefficients, self.cp, self.prandtl)
 
     def density(self, pressure, temperature):
         """Ideal-gas density, kg/m^3."""
         return np.asarray(pressure, dtype=float) / (self.gas_constant * np.asarray(temperature))
 
 
+def _sutherland(mu0: float, t0: float, s: float) -> ViscosityLaw:
+    return ViscosityLaw(laws.VISCOSITY_SUTHERLAND, mu0, t0=t0, s=s)
+
+
 GASES: dict[str, GasProperties] = {
-    "helium": GasProperties("helium", 4.002602e-3, 5.0 / 3.0, 0.67, coolprop_name="Helium"),
-    "hydrogen": GasProperties(
-        "hydrogen", 2.01588e-3, 1.405, 0.69, 8.411e-6, 273.0, 97.0, coolprop_name="Hydrogen"
+    "helium": GasProperties(
+        "helium", 4.002602e-3, 5.0 / 3.0, 0.67,
+        ViscosityLaw(laws.VISCOSITY_POWER, 3.674e-7, 0.7),
+        ConductivityLaw(laws.CONDUCTIVITY_PETERSEN, 2.682e-3, 1.123e-3, 0.71, 2e-4),
+        coolprop_name="Helium",
     ),
-    "nitrogen": GasProperties(
-        "nitrogen", 28.0134e-3, 1.400, 0.71, 1.663e-5, 273.0, 107.0, coolprop_name="Nitrogen"
-    ),
-    "air": GasProperties(
-        "air", 28.9647e-3, 1.400, 0.71, 1.716e-5, 273.0, 111.0, coolprop_name="Air"
-    ),
+    "hydrogen": GasProperties("hydrogen", 2.01588e-3, 1.405, 0.69,
+                              _sutherland(8.411e-6, 273.0, 97.0), coolprop_name="Hydrogen"),
+    "nitrogen": GasProperties("nitrogen", 28.0134e-3, 1.400, 0.71,
+                              _sutherland(1.663e-5, 273.0, 107.0), coolprop_name="Nitrogen"),
+    "air": GasProperties("air", 28.9647e-3, 1.400, 0.71,
+                         _sutherland(1.716e-5, 273.0, 111.0), coolprop_name="Air"),
 }
 
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..engine.model import AlternatorLoad, DashpotLoad, Load
+from .laws import alternator_impedance as alternator_law
 
 
 def dashpot_force(load: DashpotLoad, y, v):
@@ -35,11 +36,9 @@ def dashpot_force(load: DashpotLoad, y, v):
 
 def alternator_impedance(load: AlternatorLoad, omega):
     """Mechanical impedance ``Z_m(iw)`` of the alternator (N s/m, complex)."""
-    omega = np.asarray(omega, dtype=float)
-    z = load.coil_resistance + load.resistance + 1j * omega * load.coil_inductance
-    if load.tuning_capacitance is not None:
-        z = z + 1.0 / (1j * omega * load.tuning_capacitance)
-    return load.emf_constant**2 * 1j * omega / z
+    inv_c = 0.0 if load.tuning_capacitance is None else 1.0 / load.tuning_capacitance
+    return alternator_law(load.emf_constant, load.coil_resistance, load.resistance,
+                          load.coil_inductance, inv_c, np.asarray(omega, dtype=float))
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from typing import ClassVar, Protocol
 
 from ..engine.model import Engine
 from ..errors import FreepistonError
+from ..values import finite_float
 
 RESULT_KEYS = (
     "status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
@@ -117,14 +118,14 @@ class LinearizedMethod:
 
         if not warm or warm.get("status") != "ok":
             return None
-        values = [finite(warm.get(k)) for k in ("piston_amplitude_m", "stroke_ratio",
+        values = [finite_float(warm.get(k)) for k in ("piston_amplitude_m", "stroke_ratio",
                                                   "phase_deg", "frequency_hz")]
         if any(v is None for v in values) or values[0] <= 0:
             return None
         xp, r, phase, f = values
         u = [math.log(xp / m.x_ref), r, math.radians(phase), 2 * math.pi * f / m.w_ref]
         if m.heat:
-            twh, twk = finite(warm.get("T_wh_k")), finite(warm.get("T_wk_k"))
+            twh, twk = finite_float(warm.get("T_wh_k")), finite_float(warm.get("T_wk_k"))
             if twh is None or twk is None:
                 return None
             u += [twh / m.t_hot, twk / m.t_cold]
@@ -153,7 +154,7 @@ def _nodal_options(physics: str, warm: Mapping[str, object] | None):
             raise MethodUnavailableError("nonlinear",
                                          f"the nodal solver has no physics={physics!r}")
         kwargs["physics"] = physics
-    amplitude = finite(warm.get("displacer_amplitude_m")) if warm and \
+    amplitude = finite_float(warm.get("displacer_amplitude_m")) if warm and \
         warm.get("status") == "ok" else None
     if amplitude:  # start near the previous limit cycle: a shorter transient
         kwargs["initial_displacement"] = amplitude
@@ -276,12 +277,3 @@ def make_method(name: str, elements: str = "all", physics: str = "full") -> Meth
 
         raise EngineInputError("--method", name, "allowed: both, " + ", ".join(_METHODS))
     return _METHODS[name](elements=elements, physics=physics)
-
-
-def finite(value: object) -> float | None:
-    """``value`` as a finite float, else None."""
-    try:
-        x = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        return None
-    return x if math.isfinite(x) else None

@@ -49,7 +49,7 @@ from dataclasses import dataclass
 
 from ..engine import load_engine
 from ..engine.model import circle_area
-from ..physics.correlations import tube_nusselt
+from ..physics.laws import tube_nusselt
 from ..physics.gas import gas_properties
 
 POWER_ELECTRIC = 12.5e3  # W

@@ -217,6 +217,7 @@ def turbulent_power(engine: Engine, result: Mapping[str, object]) -> float | Non
     ``Psi_tr <|V|^3> = Psi_tr (4/(3 pi)) V_max^3``.
     """
     from ..physics.correlations import pressure_drop_coefficients
+    from ..physics.laws import turbulent_dissipation
 
     try:
         f = float(result["frequency_hz"])  # type: ignore[arg-type]
@@ -230,7 +231,7 @@ def turbulent_power(engine: Engine, result: Mapping[str, object]) -> float | Non
     ap, ad, ar = engine.piston.area, engine.displacer.area, engine.displacer.rod_area
     amplitude = math.pi * f * abs(ap * xp * complex(math.cos(phi), -math.sin(phi))
                                   - (2 * ad - ar) * xd)
-    return pressure_drop_coefficients(engine)[1] * 4.0 / (3.0 * math.pi) * amplitude**3
+    return turbulent_dissipation(pressure_drop_coefficients(engine)[1], amplitude)
 
 
 def classify(engine: Engine, result: dict[str, object]) -> dict[str, object]:

@@ -1,0 +1,133 @@
+"""The scalar laws both solvers share, each written once.
+
+Every function here uses arithmetic, NumPy ufuncs and this module's constants only (no
+call of another function: Numba compiles each one alone), so one definition serves
+three callers unchanged: Python floats, NumPy arrays (the linearized model, reports,
+the NumPy transcription of the nodal equations) and the Numba kernels, which compile
+it (``njit(...)(laws.f)``). A law's data (the coefficients of a gas, a passage or a
+load) are arguments; which gas has which coefficients is data on
+:class:`~freepiston.physics.gas.GasProperties`.
+
+Transport laws (``docs/physics.md``, section 1):
+
+* viscosity, kind :data:`VISCOSITY_POWER`: ``mu = a T^b`` (Petersen's helium law),
+  written ``a exp(b ln T)`` so that a caller holding ``ln T`` shares it with the
+  conductivity; kind :data:`VISCOSITY_SUTHERLAND`:
+  ``mu = mu0 (T/T0)^1.5 (T0 + S)/(T + S)``;
+* conductivity, kind :data:`CONDUCTIVITY_PETERSEN`:
+  ``k = k0 (1 + kp p_bar) T^(e (1 - eq p_bar))``; kind :data:`CONDUCTIVITY_PRANDTL`:
+  ``k = mu c_p / Pr``.
+
+Heat transfer and friction (``docs/physics.md``, section 2): the tube Nusselt number
+``max(3.66, 0.023 Re^0.8 Pr^0.4)`` with its laminar kink, the Gedeon-Wood matrix
+Nusselt number and the two-term Darcy friction factor. Gas laws: the cell pressure
+``p = rho R T (1 + b rho)`` and the polytropic spring ``p = p0 (V0/V)^n``. Loads: the
+alternator's mechanical impedance and the turbulent dissipation of seed 000.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+VISCOSITY_POWER = 0
+VISCOSITY_SUTHERLAND = 1
+CONDUCTIVITY_PETERSEN = 0
+CONDUCTIVITY_PRANDTL = 1
+
+TUBE_LAMINAR_NUSSELT = 3.66  # fully developed laminar flow, constant wall temperature
+DITTUS_BOELTER = 0.023
+
+
+# --- transport ----------------------------------------------------------------------
+def viscosity(temperature, log_t, kind, a, b, t0, s):
+    """Dynamic viscosity, Pa s, at ``temperature`` (K) with ``log_t = ln(temperature)``.
+
+    ``kind`` :data:`VISCOSITY_POWER`: ``a T^b``; :data:`VISCOSITY_SUTHERLAND`:
+    ``a (T/t0)^1.5 (t0 + s)/(T + s)`` (``b`` unused).
+    """
+    if kind == VISCOSITY_POWER:
+        return a * np.exp(b * log_t)
+    return a * (temperature / t0) ** 1.5 * (t0 + s) / (temperature + s)
+
+
+def conductivity(log_t, pressure, mu, kind, k0, kp, exponent, exponent_pressure, cp, prandtl):
+    """Thermal conductivity, W/(m K), at ``ln T``, pressure (Pa) and viscosity ``mu``.
+
+    ``kind`` :data:`CONDUCTIVITY_PETERSEN`:
+    ``k0 (1 + kp p_bar) T^(exponent (1 - exponent_pressure p_bar))``;
+    :data:`CONDUCTIVITY_PRANDTL`: ``mu cp / prandtl``.
+    """
+    if kind == CONDUCTIVITY_PETERSEN:
+        p_bar = pressure * 1e-5
+        return (k0 * (1.0 + kp * p_bar)
+                * np.exp(exponent * (1.0 - exponent_pressure * p_bar) * log_t))
+    return mu * cp / prandtl
+
+
+# --- heat transfer and friction ----------------------------------------------------
+def dittus_boelter_prandtl_factor(prandtl):
+    """``Pr^0.4``, the Prandtl factor of Dittus-Boelter (hoisted by callers per gas)."""
+    return prandtl**0.4
+
+
+def tube_nusselt_factored(reynolds, prandtl_factor):
+    """Tube Nusselt number ``max(3.66, 0.023 Re^0.8 F)`` with ``F = Pr^0.4`` given."""
+    return np.maximum(TUBE_LAMINAR_NUSSELT, DITTUS_BOELTER * reynolds**0.8 * prandtl_factor)
+
+
+def tube_nusselt(reynolds, prandtl):
+    """Nusselt number in a tube: laminar 3.66 or Dittus-Boelter, whichever is larger."""
+    return np.maximum(TUBE_LAMINAR_NUSSELT, DITTUS_BOELTER * reynolds**0.8 * prandtl**0.4)
+
+
+def tube_laminar_reynolds(prandtl):
+    """The kink of :func:`tube_nusselt`: the Reynolds number where Dittus-Boelter meets 3.66."""
+    return (TUBE_LAMINAR_NUSSELT / (DITTUS_BOELTER * prandtl**0.4)) ** 1.25
+
+
+def matrix_nusselt(reynolds, prandtl, porosity, a, b):
+    """Gedeon-Wood matrix Nusselt number ``(1 + a (Re Pr)^0.66) phi^b``."""
+    return (1.0 + a * (reynolds * prandtl) ** 0.66) * porosity**b
+
+
+def friction_factor(reynolds, c_lam, c_tr):
+    """Darcy friction factor of the two-term law ``C_lam/Re + C_tr`` (``Re`` floored)."""
+    return c_lam / np.maximum(reynolds, 1e-12) + c_tr
+
+
+# --- gas laws -------------------------------------------------------------------------
+def cell_pressure(density, gas_constant, temperature, covolume):
+    """Pressure of a gas cell, ``rho R T (1 + b rho)`` (``b`` = 0: ideal gas)."""
+    return density * gas_constant * temperature * (1.0 + covolume * density)
+
+
+def polytropic_pressure(p0, v0, volume, exponent):
+    """Pressure of a sealed polytropic spring, ``p0 (V0/V)^n``."""
+    return p0 * (v0 / volume) ** exponent
+
+
+def log_mean(a: float, b: float) -> float:
+    """Logarithmic mean of two positive numbers (their value if equal)."""
+    return a if abs(a - b) < 1e-12 * a else (a - b) / math.log(a / b)
+
+
+# --- loads ----------------------------------------------------------------------------
+def alternator_impedance(emf_constant, coil_resistance, load_resistance, coil_inductance,
+                         inverse_capacitance, omega):
+    """Mechanical impedance ``Z_m = K^2 iw / (R_c + R + iw L_c + 1/(iw C))``, N s/m (complex).
+
+    ``inverse_capacitance`` = 0 means no tuning capacitor.
+    """
+    z = (coil_resistance + load_resistance) + 1j * (omega * coil_inductance
+                                                    - inverse_capacitance / omega)
+    return emf_constant**2 * 1j * omega / z
+
+
+def turbulent_dissipation(psi_tr, volume_flow_amplitude):
+    """Cycle-mean power of ``Psi_tr V|V|`` at ``V = V_max sin wt``: ``Psi_tr 4/(3 pi) V_max^3``.
+
+    The same as ``b_wD Psi_tr V_max^2 / 2`` with seed 000's ``b_wD = 8/(3 pi) V_max``.
+    """
+    return psi_tr * 4.0 / (3.0 * math.pi) * volume_flow_amplitude**3
