@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from freepiston import load_engine
-from freepiston.linearized.kernel import load_coefficients
 from freepiston.linearized.elements import parse_elements
+from freepiston.linearized.kernel import load_coefficients
 from freepiston.linearized.parameters import engine_parameters
 from freepiston.nodal import kernels
 from freepiston.nodal.model import build_model

@@ -49,8 +49,8 @@ from dataclasses import dataclass
 
 from ..engine import load_engine
 from ..engine.model import circle_area
-from ..physics.laws import tube_nusselt
 from ..physics.gas import gas_properties
+from ..physics.laws import tube_nusselt
 
 POWER_ELECTRIC = 12.5e3  # W
 LOAD_RESISTANCE = 1.66  # ohm
