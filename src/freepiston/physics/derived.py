@@ -11,10 +11,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..physics.correlations import engine_passages, pressure_drop_coefficients
-from ..physics.gas import gas_properties
-from ..physics.schmidt import charge_mass, schmidt_cycle
-from .model import Engine, GasVolume
+from ..engine.model import Engine, GasVolume
+from .correlations import engine_passages, pressure_drop_coefficients
+from .gas import gas_properties
+from .schmidt import charge_mass, schmidt_cycle
 
 
 @dataclass(frozen=True)

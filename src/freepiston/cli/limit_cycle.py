@@ -9,8 +9,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from .brute_force import steady_by_integration
-from .shooting import LimitCycle, find_limit_cycle
+from ..limit_cycle.brute_force import steady_by_integration
+from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
@@ -35,7 +35,7 @@ def _report(cycle: LimitCycle, seconds: float, label: str) -> None:
 
 def register(subparsers) -> None:
     """``freepiston limit-cycle``: the nonlinear steady state by shooting."""
-    from ..cli import add_engine_arguments
+    from .common import add_engine_arguments
 
     p = subparsers.add_parser(
         "limit-cycle", help="periodic steady state of the nodal model by shooting, with Floquet "
@@ -51,7 +51,7 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..cli import engine_from_args, print_json
+    from .common import engine_from_args, print_json
 
     engine = engine_from_args(args)
     clock = time.perf_counter()

@@ -59,7 +59,12 @@ def engine_values(engine) -> dict[str, float]:
 
 def derived_equations(system: str, engine=None, lumps: int = 2) -> list[tuple[str, object]]:
     """``(label, expression = 0)`` of the chosen system's equations of motion."""
-    from . import chain_equations, engine_mechanics, lagrange_equations, mass_flow_equation
+    from ..energy_state import (
+        chain_equations,
+        engine_mechanics,
+        lagrange_equations,
+        mass_flow_equation,
+    )
 
     if system == "flow":
         w_dot, sym = mass_flow_equation()

@@ -11,11 +11,11 @@ import argparse
 import math
 import sys
 
-from ..cli import add_engine_arguments, engine_from_args, print_json
 from ..errors import EngineInputError
-from .cycles import CycleSummary
-from .layout import METHODS
-from .model import MODES, PHYSICS, THERMAL_MODELS, NodalOptions
+from ..nodal.cycles import CycleSummary
+from ..nodal.layout import METHODS
+from ..nodal.model import MODES, PHYSICS, THERMAL_MODELS, NodalOptions
+from .common import add_engine_arguments, engine_from_args, print_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -126,7 +126,7 @@ def _print_text(data: dict) -> None:
 
 
 def run_simulate(args: argparse.Namespace) -> int:
-    from .solver import simulate
+    from ..nodal.solver import simulate
 
     engine = engine_from_args(args)
     options = options_from_args(args, engine.gas.mean_pressure)

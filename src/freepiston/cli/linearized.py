@@ -10,12 +10,12 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..cli import add_engine_arguments, engine_from_args, print_json
 from ..errors import EngineInputError
+from ..linearized.elements import ELEMENT_NAMES, parse_elements
+from ..linearized.parameters import METHODS
+from ..linearized.results import LinearizedResult
 from ..units import parse_quantity
-from .elements import ELEMENT_NAMES, parse_elements
-from .parameters import METHODS
-from .results import LinearizedResult
+from .common import add_engine_arguments, engine_from_args, print_json
 
 ELEMENTS_HELP = ("elements: all, seed (seed 000's seven), none (its linear case) or a comma "
                  "list of " + ",".join(ELEMENT_NAMES))
@@ -64,7 +64,7 @@ def _common(p: argparse.ArgumentParser, default_elements: str) -> None:
 
 
 def run_steady(args: argparse.Namespace) -> int:
-    from .solver import steady
+    from ..linearized.solver import steady
 
     engine = engine_from_args(args)
     result = steady(engine, parse_elements(args.elements), args.coefficients, args.order)
@@ -73,7 +73,7 @@ def run_steady(args: argparse.Namespace) -> int:
 
 
 def run_design(args: argparse.Namespace) -> int:
-    from .solver import design
+    from ..linearized.solver import design
 
     engine = engine_from_args(args)
     power = parse_quantity(args.power, "W", "--power")
@@ -96,7 +96,7 @@ def run_design(args: argparse.Namespace) -> int:
 
 
 def run_critical(args: argparse.Namespace) -> int:
-    from .solver import critical
+    from ..linearized.solver import critical
 
     engine = engine_from_args(args)
     c = critical(engine, args.param, parse_elements(args.elements))

@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..cli import add_engine_arguments, engine_from_args, print_json
+from ..engine.loading import bundled_engines, read_engine_file
+from ..engine.model import Engine
+from ..engine.schema import SECTIONS
+from ..engine.writing import engine_to_raw
+from ..physics.derived import OperatingPoint, derived_quantities
 from ..units import format_quantity, parse_quantity
-from .loading import bundled_engines, read_engine_file
-from .model import Engine
-from .schema import SECTIONS
-from .summary import OperatingPoint, derived_quantities
-from .writing import engine_to_raw
+from .common import add_engine_arguments, engine_from_args, print_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -6,8 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..cli import add_engine_arguments, print_json
 from ..engine.loading import parse_overrides
+from .common import add_engine_arguments, print_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -115,7 +115,7 @@ def add_solver_arguments(p: argparse.ArgumentParser) -> None:
 
 def value_range(param: str, start: str, stop: str) -> tuple[str, float, float]:
     """``(unit, start, stop)`` of ``--from``/``--to`` for the field ``param`` (SI values)."""
-    from .sweep import numeric_field, quantity
+    from ..studies.sweep import numeric_field, quantity
 
     unit = numeric_field(param, start).unit or "dimensionless"
     return unit, quantity(start, unit, "--from"), quantity(stop, unit, "--to")
@@ -123,7 +123,7 @@ def value_range(param: str, start: str, stop: str) -> tuple[str, float, float]:
 
 def spec_from_args(args: argparse.Namespace):
     """The :class:`SweepSpec` of ``freepiston sweep`` arguments (input errors raised)."""
-    from .sweep import SweepSpec, linear_values, parse_methods
+    from ..studies.sweep import SweepSpec, linear_values, parse_methods
 
     overrides = parse_overrides(args.overrides)
     _, start, stop = value_range(args.param, args.start, args.stop)
@@ -136,8 +136,8 @@ def spec_from_args(args: argparse.Namespace):
 
 
 def run_sweep_command(args: argparse.Namespace) -> int:
-    from .summary import summarize
-    from .sweep import run_sweep
+    from ..studies.summary import summarize
+    from ..studies.sweep import run_sweep
 
     spec = spec_from_args(args)
     out = Path(args.out or f"out/sweep-{Path(args.engine).stem}-{args.param}")
@@ -159,8 +159,8 @@ def run_sweep_command(args: argparse.Namespace) -> int:
 
 def write_plots(result, out: Path) -> list[Path]:
     """``stroke.png`` and ``power.png`` of a finished sweep in ``out``."""
-    from .plots import plot_sweep
-    from .sweep import engine_at
+    from ..studies.plots import plot_sweep
+    from ..studies.sweep import engine_at
 
     engine = engine_at(result.spec, result.spec.values[0])
     out.mkdir(parents=True, exist_ok=True)
@@ -171,7 +171,7 @@ def write_plots(result, out: Path) -> list[Path]:
 
 
 def run_spre_command(args: argparse.Namespace) -> int:
-    from .spre import run_spre_study
+    from ..studies.spre import run_spre_study
 
     table = run_spre_study(args.engine, args.start, args.stop, args.points, Path(args.out),
                            spacing=args.spacing,
@@ -188,7 +188,7 @@ def run_spre_command(args: argparse.Namespace) -> int:
 
 
 def run_validate_command(args: argparse.Namespace) -> int:
-    from .validation import run_validation
+    from ..studies.validation import run_validation
 
     path = run_validation([e.strip() for e in args.engines.split(",") if e.strip()],
                           args.points, Path(args.report), Path(args.out), workers=args.workers,
@@ -198,11 +198,11 @@ def run_validate_command(args: argparse.Namespace) -> int:
 
 
 def run_onset_command(args: argparse.Namespace) -> int:
-    from ..cli import engine_from_args
     from ..errors import EngineInputError
     from ..linearized.solver import critical
     from ..nodal import NodalOptions
-    from .onset import compare_onset, nodal_critical
+    from ..studies.onset import compare_onset, nodal_critical
+    from .common import engine_from_args
 
     engine = engine_from_args(args)
     opts = NodalOptions(physics=args.physics)

@@ -1,0 +1,7 @@
+"""``python -m freepiston.cli ...`` = ``freepiston ...``."""
+
+import sys
+
+from . import main
+
+sys.exit(main())
