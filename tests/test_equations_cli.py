@@ -5,7 +5,7 @@ from __future__ import annotations
 import sympy as sp
 
 from freepiston.cli import main
-from freepiston.energy_state.commands import derived_equations
+from freepiston.cli.equations import derived_equations
 from freepiston.engine import load_engine
 
 

@@ -115,7 +115,8 @@ def add_solver_arguments(p: argparse.ArgumentParser) -> None:
 
 def value_range(param: str, start: str, stop: str) -> tuple[str, float, float]:
     """``(unit, start, stop)`` of ``--from``/``--to`` for the field ``param`` (SI values)."""
-    from ..studies.sweep import numeric_field, quantity
+    from ..engine.fields import numeric_field
+    from ..studies.sweep import quantity
 
     unit = numeric_field(param, start).unit or "dimensionless"
     return unit, quantity(start, unit, "--from"), quantity(stop, unit, "--to")

@@ -173,6 +173,12 @@ def _check_bounds(f: Field, number: float, raw: object, path: str) -> None:
 
 
 # --- sections -------------------------------------------------------------------------
+# fields of one section of which the file gives exactly one (the others are derived)
+ALTERNATIVES = (("diameter", "area"), ("rod_diameter", "rod_area"),
+                ("hydraulic_diameter", "wetted_area"), ("clearance_volume", "clearance_length"),
+                ("mean_pressure", "charge_mass"))
+
+
 def _area(t: _Table, diameter: str, area: str, default: float | None = None) -> float:
     if default is not None and not (t.has(diameter) or t.has(area)):
         return default

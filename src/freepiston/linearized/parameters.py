@@ -2,13 +2,12 @@
 
 Indices are module constants so the kernel reads them as compile-time numbers.
 :func:`engine_parameters` fills the array from an :class:`~freepiston.engine.model.Engine`
-and the chosen elements; :func:`with_param` changes one dotted field of the engine.
+and the chosen elements; :func:`set_fast` changes a field in the array in place.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import fields, is_dataclass, replace
 
 import numpy as np
 
@@ -150,62 +149,7 @@ def _fill_heat_transfer(p: np.ndarray, engine: Engine) -> None:
     p[CK] = engine.cooler.fluid_heat_capacity_rate or 0.0
 
 
-# --- changing one field ---------------------------------------------------------------
-def model_paths(engine: Engine) -> list[str]:
-    """Every numeric dotted field path of the engine model (``load.resistance``...)."""
-    out = []
-    for section in fields(engine):
-        value = getattr(engine, section.name)
-        if is_dataclass(value):
-            out += [f"{section.name}.{f.name}" for f in fields(value)
-                    if _numeric(getattr(value, f.name)) or getattr(value, f.name) is None]
-    return out
-
-
-def _numeric(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def with_param(engine: Engine, path: str, value: float) -> Engine:
-    """A copy of the engine with the field at dotted ``path`` set to ``value`` (SI).
-
-    Model fields (``load.resistance``, ``piston.area``...) are replaced directly; other
-    fields of the engine file (``piston.diameter``, ``expansion_space.clearance_length``...)
-    go through the file loader, which validates them.
-    """
-    section, _, name = path.partition(".")
-    if path in model_paths(engine):
-        part = getattr(engine, section)
-        return replace(engine, **{section: replace(part, **{name: float(value)})})
-    from ..engine import engine_to_raw, load_engine
-
-    raw = engine_to_raw(engine)
-    if not isinstance(raw.get(section), dict):
-        _unknown(engine, path, value)
-    return load_engine(raw, overrides={path: float(value)})
-
-
-def param_value(engine: Engine, path: str) -> float:
-    """Current SI value of a model field or of a numeric field of the engine file."""
-    section, _, name = path.partition(".")
-    if path in model_paths(engine):
-        value = getattr(getattr(engine, section), name)
-    else:
-        from ..engine import engine_to_raw
-
-        value = engine_to_raw(engine).get(section, {})
-        value = value.get(name) if isinstance(value, dict) else None
-    if not _numeric(value):
-        _unknown(engine, path, value)
-    return float(value)
-
-
-def _unknown(engine: Engine, path: str, value: object) -> None:
-    raise EngineInputError(path, value, "a numeric engine field, one of: "
-                           + ", ".join(model_paths(engine))
-                           + " (or a numeric field of the engine file)")
-
-
+# --- fields the kernel reads directly -------------------------------------------------
 def fast_index(path: str) -> int | None:
     """Array index of a field the kernel reads directly, or None."""
     name = _FAST_PATHS.get(path)

@@ -18,11 +18,11 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.optimize import brentq, root
 
+from ..engine.fields import field_value
 from ..engine.model import Engine
 from ..errors import EngineInputError, SolverError
 from .elements import Elements, parse_elements
 from .kernel import O, scan_residual, steady_residual, track_mode
-from .parameters import param_value
 from .results import CriticalResult, DesignResult, LinearizedResult, SweepResult
 from .system import Machine, characteristic
 
@@ -334,7 +334,7 @@ def critical(engine: Engine, param: str, elements: Elements | str | None = "none
     of the equivalently linearized machine (all a, b -> 1 at vanishing stroke).
     """
     m = machine(engine, elements)
-    start = _param_value(engine, param)
+    start = _nonzero_value(engine, param)
 
     def growth(value: float) -> float:
         m.set_param(param, value)
@@ -352,8 +352,8 @@ def critical(engine: Engine, param: str, elements: Elements | str | None = "none
     return CriticalResult(param, value, lam.imag, r, phi, m.elements.label(), *sides)
 
 
-def _param_value(engine: Engine, path: str) -> float:
-    value = param_value(engine, path)
+def _nonzero_value(engine: Engine, path: str) -> float:
+    value = field_value(engine, path)
     if value == 0.0:
         raise EngineInputError(path, value, "a nonzero starting value (the search is relative)")
     return value
@@ -394,7 +394,7 @@ def design(engine: Engine, power: float, frequency: float,
                if v is not None]
     _check_design_input(power, frequency, power_basis, unknowns, 2 + len(targets))
     m = machine(engine, elements, method, order)
-    starts = [_param_value(engine, p) for p in unknowns]
+    starts = [_nonzero_value(engine, p) for p in unknowns]
     n, omega = len(unknowns), 2 * math.pi * frequency
     key = O.W_u if power_basis == "useful" else O.W_el
 
@@ -485,7 +485,7 @@ def sweep(engine: Engine, param: str, values: Sequence[float],
           order: int = 7) -> SweepResult:
     """Steady states along ``param`` (dotted engine field) for each value, warm-started."""
     m = machine(engine, elements, method, order)
-    _param_value(engine, param)
+    _nonzero_value(engine, param)
     values = np.asarray(values, dtype=float)
     rows = []
     guess = None

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from ..engine.fields import with_field
 from ..engine.model import Engine
 from . import parameters as P  # noqa: N812
 from .elements import Elements
@@ -54,7 +55,7 @@ class Machine:
 
     def set_param(self, path: str, value: float) -> None:
         """Change one engine field (fast in the array when possible)."""
-        self.engine = P.with_param(self.engine, path, value)
+        self.engine = with_field(self.engine, path, value)
         if not P.set_fast(self.par, path, value):
             self.par = P.engine_parameters(self.engine, self.elements, self.method, self.order)
             self.t_hot, self.t_cold = self.par[P.THS], self.par[P.TKS]

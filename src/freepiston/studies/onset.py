@@ -168,10 +168,10 @@ def nodal_critical(engine: Engine, param: str, bracket: tuple[float, float],
     :class:`~freepiston.errors.SolverError` if the growth rate does not change sign."""
     from scipy.optimize import brentq
 
-    from ..linearized.parameters import with_param
+    from ..engine.fields import with_field
 
     def growth(value: float) -> float:
-        return nodal_onset(with_param(engine, param, value), options).growth_rate
+        return nodal_onset(with_field(engine, param, value), options).growth_rate
 
     lo, hi = bracket
     g_lo, g_hi = growth(lo), growth(hi)
@@ -179,4 +179,4 @@ def nodal_critical(engine: Engine, param: str, bracket: tuple[float, float],
         raise SolverError("no_sign_change", f"the nodal growth rate at rest does not change "
                           f"sign over {param} = {lo:g}..{hi:g} ({g_lo:.4g}, {g_hi:.4g} 1/s)")
     value = brentq(growth, lo, hi, xtol=1e-10 * abs(hi), rtol=1e-10)
-    return value, nodal_onset(with_param(engine, param, value), options)
+    return value, nodal_onset(with_field(engine, param, value), options)

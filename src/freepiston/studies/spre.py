@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..engine.fields import numeric_field
 from ..engine.loading import load_engine
 from .methods import PointInput, make_method
 from .plots import draw_limits, plot_curve, pyplot
@@ -28,7 +29,6 @@ from .sweep import (
     classify,
     engine_at,
     linear_values,
-    numeric_field,
     quantity,
     run_sweep,
 )

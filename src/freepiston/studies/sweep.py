@@ -30,9 +30,9 @@ from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
+from ..engine.fields import field_of, numeric_field
 from ..engine.loading import load_engine, read_engine_file
 from ..engine.model import Engine
-from ..engine.schema import SECTIONS, TOP_LEVEL, Field
 from ..errors import EngineInputError, FreepistonError, SolverError
 from ..units import parse_quantity
 from .methods import RESULT_KEYS, PointInput, make_method, method_names
@@ -132,28 +132,6 @@ def parse_methods(text: str | Sequence[str]) -> tuple[str, ...]:
     if not names:
         raise EngineInputError("--method", text, "give at least one method")
     return tuple(names)
-
-
-def field_of(path: str) -> Field | None:
-    """The schema field at a dotted path, or None."""
-    if "." not in path:
-        return next((f for f in TOP_LEVEL if f.name == path), None)
-    section, _, name = path.partition(".")
-    return next((f for f in SECTIONS.get(section, ()) if f.name == name), None)
-
-
-def numeric_field(path: str, value: object) -> Field:
-    """The schema field of a path that can be swept; unknown paths get the loader's
-    message with its did-you-mean, other fields a clear refusal."""
-    f = field_of(path)
-    if f is None:
-        from ..engine.loading import apply_overrides
-
-        apply_overrides({}, {path: value})  # raises: unknown path, with did-you-mean
-    if f is None or f.kind not in ("quantity", "int"):
-        raise EngineInputError(path, value, "not a numeric field of the engine file: "
-                               "cannot be swept")
-    return f
 
 
 @lru_cache(maxsize=16)
