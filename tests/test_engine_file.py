@@ -64,6 +64,14 @@ wall_temperature = "310 K"
 fluid_inlet_temperature = "300 K"
 fluid_heat_capacity_rate = "400 W/K"
 turbulent_friction_factor = 0.02
+[conduction]
+matrix_factor = 0.2
+housing_wall_thickness = "1.5 mm"
+housing_material = "stainless_steel"
+cylinder_wall_thickness = "4 mm"
+displacer_wall_thickness = "0.5 mm"
+wall_length = "70 mm"
+wall_material = "nickel"
 [gas_spring]
 mean_volume = "30 cm^3"
 model = "polytropic"

@@ -14,7 +14,8 @@ from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
-        "power_dissipated_w", "heat_in_w", "efficiency", "floquet_max_abs", "stable")
+        "power_dissipated_w", "heat_in_w", "heat_conduction_w", "efficiency", "floquet_max_abs",
+        "stable")
 
 
 def _report(cycle: LimitCycle, seconds: float, label: str) -> None:

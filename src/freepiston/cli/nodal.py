@@ -120,7 +120,7 @@ def _print_text(data: dict) -> None:
     print(f"status: {data['status']} ({data['message']})")
     for key in ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
                 "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
-                "heat_in_w", "heat_out_w", "efficiency", "energy_closure"):
+                "heat_in_w", "heat_out_w", "heat_conduction_w", "efficiency", "energy_closure"):
         value = data.get(key)
         print(f"  {key:24s} {'-' if value is None else f'{value:.6g}'}")
 

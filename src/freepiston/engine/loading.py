@@ -20,11 +20,13 @@ from . import model as m
 from .schema import ALTERNATOR_FIELDS, DASHPOT_FIELDS, REQUIRED, SECTIONS, TOP_LEVEL, Field
 
 MATERIALS = {
-    # density kg/m^3, specific heat J/(kg K), conductivity W/(m K): Incropera et al.,
-    # Fundamentals of Heat and Mass Transfer, Table A.1 (AISI 304, pure Cu, pure Ni, 300 K)
-    "stainless_steel": m.MatrixMaterial("stainless_steel", 7900.0, 477.0, 14.9),
-    "copper": m.MatrixMaterial("copper", 8933.0, 385.0, 401.0),
-    "nickel": m.MatrixMaterial("nickel", 8900.0, 444.0, 90.7),
+    # density kg/m^3, specific heat J/(kg K), conductivity W/(m K) at 300 K and its slope
+    # W/(m K^2): Incropera et al., Fundamentals of Heat and Mass Transfer, Table A.1 (AISI
+    # 304, pure Cu, pure Ni); the slopes fit the table within 2 % over 300-1000 K (304),
+    # 300-800 K (Cu) and 300-600 K (Ni, whose Curie point bends the curve above)
+    "stainless_steel": m.MatrixMaterial("stainless_steel", 7900.0, 477.0, 14.9, 0.0150),
+    "copper": m.MatrixMaterial("copper", 8933.0, 385.0, 401.0, -0.070),
+    "nickel": m.MatrixMaterial("nickel", 8900.0, 444.0, 90.7, -0.084),
 }
 
 
@@ -325,11 +327,27 @@ def build_engine(raw: Mapping) -> m.Engine:
         load=_load(tables["load"]),
         solver=m.SolverSettings(**{f.name: tables["solver"].get(f.name)
                                    for f in SECTIONS["solver"]}),
+        conduction=_conduction(tables["conduction"]) if "conduction" in raw else m.Conduction(),
     )
     if charge is not None:
         engine = _with_charge(engine, charge)
     check_physics(engine)
     return engine
+
+
+def _conduction(t: _Table) -> m.Conduction:
+    walls = [t.get(n) for n in ("cylinder_wall_thickness", "displacer_wall_thickness")]
+    length = t.get("wall_length")
+    if any(w is not None for w in walls) and length is None:
+        raise EngineInputError(t.path("wall_length"), None, "required with a cylinder or "
+                               "displacer wall thickness; expected a quantity in m > 0")
+    return m.Conduction(
+        matrix_factor=t.get("matrix_factor"),
+        housing_wall_thickness=t.get("housing_wall_thickness"),
+        housing_material=MATERIALS[t.get("housing_material")],
+        cylinder_wall_thickness=walls[0], displacer_wall_thickness=walls[1],
+        wall_length=length, wall_material=MATERIALS[t.get("wall_material")],
+    )
 
 
 def _casing(t: _Table) -> m.Casing:

@@ -120,12 +120,38 @@ class HeatExchanger:
 
 @dataclass(frozen=True)
 class MatrixMaterial:
-    """Solid of the regenerator matrix."""
+    """A solid of the regenerator matrix or of the walls.
+
+    Conductivity ``k(T) = conductivity + conductivity_slope (T - 300 K)`` (the law is
+    :func:`freepiston.physics.laws.linear_conductivity`).
+    """
 
     name: str
     density: float
     specific_heat: float
-    conductivity: float
+    conductivity: float  # W/(m K) at 300 K
+    conductivity_slope: float = 0.0  # W/(m K^2)
+
+
+@dataclass(frozen=True)
+class Conduction:
+    """Static conduction paths from the hot to the cold end (docs/physics.md).
+
+    ``matrix_factor`` scales the parallel-slab conductivity ``(1 - porosity) k_s`` of the
+    regenerator matrix (1: the upper bound; 0: no matrix conduction). A wall is present when
+    its thickness is given: the regenerator housing (its conduction length is the
+    regenerator's), and the cylinder and displacer walls over ``wall_length``. An engine
+    file without a ``[conduction]`` table has no path (the default here); in the table the
+    matrix conducts unless ``matrix_factor = 0``.
+    """
+
+    matrix_factor: float = 0.0
+    housing_wall_thickness: float | None = None
+    housing_material: MatrixMaterial | None = None
+    cylinder_wall_thickness: float | None = None
+    displacer_wall_thickness: float | None = None
+    wall_length: float | None = None
+    wall_material: MatrixMaterial | None = None
 
 
 @dataclass(frozen=True)
@@ -261,6 +287,7 @@ class Engine:
     pressure_drop: PressureDrop
     load: Load
     solver: SolverSettings = field(default_factory=SolverSettings)
+    conduction: Conduction = field(default_factory=Conduction)  # none without the table
     description: str = ""
 
     # --- temperatures -------------------------------------------------------

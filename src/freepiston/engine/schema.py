@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 REQUIRED = object()  # marker: the field has no default
+MATERIAL_NAMES = ("stainless_steel", "copper", "nickel")  # solids of matrices and walls
 
 
 @dataclass(frozen=True)
@@ -156,9 +157,25 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
         _q("porosity", "dimensionless", "void fraction of the matrix", REQUIRED, 0.0, 1.0,
            True, True),
         Field("material", "matrix material", "choice", None, "stainless_steel",
-              choices=("stainless_steel", "copper", "nickel")),
+              choices=MATERIAL_NAMES),
     ),
     "cooler": _exchanger("cooler"),
+    "conduction": (
+        _q("matrix_factor", "dimensionless", "scale of the matrix's parallel-slab axial "
+           "conductivity (1 - porosity) k_s: 1 is the upper bound, 0 no matrix conduction",
+           1.0, 0.0, 1.0),
+        _positive("housing_wall_thickness", "m", "regenerator housing wall (omit: no housing "
+                  "conduction)", None),
+        Field("housing_material", "regenerator housing material", "choice", None,
+              "stainless_steel", choices=MATERIAL_NAMES),
+        _positive("cylinder_wall_thickness", "m", "displacer cylinder wall between the hot "
+                  "and cold ends (omit: none)", None),
+        _positive("displacer_wall_thickness", "m", "displacer shell wall (omit: none)", None),
+        _positive("wall_length", "m", "conduction length of the cylinder and displacer walls "
+                  "between the hot and cold ends", None),
+        Field("wall_material", "cylinder and displacer wall material", "choice", None,
+              "stainless_steel", choices=MATERIAL_NAMES),
+    ),
     "gas_spring": _gas_volume("displacer gas spring"),
     "bounce_space": _gas_volume("bounce space"),
     "pressure_drop": (

@@ -77,6 +77,7 @@ def engine_to_raw(e: m.Engine) -> dict:
         "gas_spring": _gas_volume(e.gas_spring), "bounce_space": _gas_volume(e.bounce_space),
         "pressure_drop": pressure_drop, "load": _load(e.load),
         "solver": dict(vars(e.solver)),
+        **({"conduction": _conduction(e.conduction)} if e.conduction != m.Conduction() else {}),
     }
 
 
@@ -99,3 +100,15 @@ def engine_to_toml(e: m.Engine) -> str:
         if isinstance(table, dict):
             lines += ["", f"[{section}]"] + [f"{k} = {_toml_value(v)}" for k, v in table.items()]
     return "\n".join(lines) + "\n"
+
+
+def _conduction(c) -> dict:
+    out = {"matrix_factor": c.matrix_factor}
+    for name in ("housing_wall_thickness", "cylinder_wall_thickness", "displacer_wall_thickness",
+                 "wall_length"):
+        if getattr(c, name) is not None:
+            out[name] = getattr(c, name)
+    for name in ("housing_material", "wall_material"):
+        if getattr(c, name) is not None:
+            out[name] = getattr(c, name).name
+    return out

@@ -237,7 +237,7 @@ class LimitCycle:
             **{k: get(k) for k in ("piston_amplitude_m", "displacer_amplitude_m",
                                    "stroke_ratio", "phase_deg", "power_indicated_w",
                                    "power_useful_w", "power_dissipated_w", "heat_in_w",
-                                   "efficiency")},
+                                   "heat_out_w", "heat_conduction_w", "efficiency")},
             "floquet_max_abs": self.floquet_max_abs,
             "stable": self.stable,
             "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],

@@ -13,7 +13,7 @@ from ..errors import EngineInputError
 
 ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
-    "gas_inertia", "thermal_lag",
+    "gas_inertia", "thermal_lag", "conduction",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -34,8 +34,13 @@ class Elements:
       frequency of the motion: exchanger gas between isothermal and adiabatic, and gas
       carried along the regenerator's gradient without taking the matrix temperature.
 
-    The last two are not in seed 000 (which neglects them; docs/linearized.md, Section 4b).
-    Both are linear, so they do not limit the stroke, but they move the critical load.
+    * ``conduction``: the static heat leak through the regenerator matrix and housing and
+      the cylinder and displacer walls (``engine.conduction``, docs/physics.md).
+
+    ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
+    docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
+    they move the critical load. ``conduction`` adds to the heat input and the heat rejected
+    and leaves the motion as it is.
     """
 
     gas: bool = True
@@ -47,6 +52,7 @@ class Elements:
     heat_transfer: bool = True
     gas_inertia: bool = True
     thermal_lag: bool = True
+    conduction: bool = True
 
     @classmethod
     def all(cls) -> Elements:

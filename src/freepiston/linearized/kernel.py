@@ -34,6 +34,7 @@ from .parameters import (
     DGS,
     F_ADIABATIC,
     F_BOUNCE,
+    F_CONDUCTION,
     F_GAS,
     F_GAS_INERTIA,
     F_GAS_SPRING,
@@ -42,6 +43,7 @@ from .parameters import (
     F_PRESSURE_DROP,
     F_THERMAL_LAG,
     GAMMA,
+    GCOND,
     IW,
     KAH,
     KAK,
@@ -93,7 +95,7 @@ OUT_NAMES = (
     "T_e", "T_c", "T_r",
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
-    "eps_h", "eps_k", "m_dot_max", "W_dis_tr",
+    "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -634,6 +636,9 @@ def _heat(par, omega, twh, twk, out):
     out[O.eps_h], out[O.eps_k] = eps_h, eps_k
     out[O.Q_h] = out[O.W_e] + loss
     out[O.Q_k] = out[O.W_c] + loss
+    # static conduction, source to sink past the gas (the exchangers' gas side does not see it)
+    on = par[F_CONDUCTION] == 1.0
+    out[O.Q_cond] = par[GCOND] * (par[THS] - par[TKS]) if on else 0.0
 
 
 @njit(cache=True, error_model="numpy")

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
 from ..errors import EngineInputError
+from ..physics.conduction import conduction_paths
 from ..physics.correlations import (
     MATRIX_NUSSELT,
     engine_passages,
@@ -36,6 +37,8 @@ _NAMES = (
     "LKIND", "LS", "LNS", "LD", "LND", "KEMF", "RCOIL", "LCOIL", "RLOAD", "CTUNE",
     # heat transfer: Re per unit mass flow, k A_w / d_h, Pr, fluid capacity rate (0: wall held)
     "REH", "KAH", "CH", "REK", "KAK", "CK", "RER", "KAR", "POR", "NUA", "NUB", "CMAT", "PR",
+    # static conduction from the hot to the cold end (W/K)
+    "GCOND",
     # switches (1.0 on), coefficient method (0 quadrature, 1 series) and series order
     *(f"F_{name.upper()}" for name in ELEMENT_NAMES), "METHOD", "ORDER",
 )
@@ -44,8 +47,8 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
-    NUB, CMAT, PR, F_GAS, F_GAS_SPRING, F_BOUNCE, F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
-    F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, METHOD, ORDER,
+    NUB, CMAT, PR, GCOND, F_GAS, F_GAS_SPRING, F_BOUNCE, F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
+    F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -104,6 +107,7 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[[VB, NB, DBH]] = bs.mean_volume, volume_exponent(bs, gas.gamma), bs.hysteresis_damping
     p[[PSILM, PSITR]] = pressure_drop_coefficients(engine)
     p[IW] = lumped_inertance(engine)
+    p[GCOND] = conduction_paths(engine).total
     _fill_load(p, engine)
     _fill_heat_transfer(p, engine)
     for name in ELEMENT_NAMES:

@@ -43,6 +43,7 @@ class LinearizedResult:
     power_dissipated: float = 0.0
     heat_in: float = 0.0
     heat_out: float = 0.0
+    heat_conduction: float = 0.0  # static conduction, part of heat_in and heat_out
     regenerator_heat: float = 0.0
     growth_rate: float = 0.0
     collision_body: str | None = None
@@ -100,6 +101,7 @@ class LinearizedResult:
             "T_c_k": self.T_c,
             "power_electric_w": self.power_electric,
             "heat_out_w": self.heat_out,
+            "heat_conduction_w": self.heat_conduction,
             "growth_rate_per_s": self.growth_rate,
             "collision_body": self.collision_body,
             "hurwitz_ok": self.hurwitz_ok,

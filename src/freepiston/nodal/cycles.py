@@ -7,8 +7,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..physics.conduction import conduction_paths
 from . import layout as lay
-from .model import NodalModel
+from .model import NodalModel, conduction_on
 
 
 @dataclass(frozen=True)
@@ -17,10 +18,14 @@ class CycleSummary:
     relative to the casing, about the mean positions; ``phase_deg`` > 0 when the displacer
     leads the piston).
 
-    Heats are net heat flows into the gas, averaged over the cycle (W);
-    ``heat_in_w`` is the hot side (expansion space + heater), ``heat_out_w`` the heat
-    rejected on the cold side (cooler + compression space). ``energy_closure`` is
-    ``(heat_in - heat_out + heat_regenerator - power_indicated) / heat_in``.
+    Heats are averaged over the cycle (W). ``heat_expansion_w`` ... ``heat_compression_w``
+    are net heat flows into the gas; ``heat_conduction_w`` is the heat the solid paths
+    conduct from the hot end (into the regenerator's solid there, plus the cylinder and
+    displacer walls: docs/physics.md, "Static conduction"). ``heat_in_w`` is the heat taken from the
+    source: into the gas on the hot side (expansion space + heater) plus the conduction;
+    ``heat_out_w`` the heat rejected on the cold side (cooler + compression space, plus
+    the conduction that arrives there). ``energy_closure`` closes the gas's first law:
+    ``(Q_gas,hot - Q_gas,cold + heat_regenerator + heat_leak - power_indicated) / heat_in``.
     ``mass_*`` hold the minimum, mean and maximum gas mass stored in each space (kg);
     ``mass_total_kg`` is the working gas, ``mass_springs_kg`` gas spring + bounce space.
     ``power_springs_w``: work done by the gas-spring and bounce gas on the bodies
@@ -53,6 +58,7 @@ class CycleSummary:
     heat_compression_w: float
     heat_in_w: float
     heat_out_w: float
+    heat_conduction_w: float
     efficiency: float | None
     energy_closure: float | None
     pressure_mean_pa: float
@@ -95,6 +101,14 @@ def space_masses(model: NodalModel, ys: np.ndarray) -> dict[str, np.ndarray]:
     return {s: m[:, bounds[i]:bounds[i + 1]].sum(axis=1) for i, s in enumerate(spaces)}
 
 
+def wall_leak(model: NodalModel) -> float:
+    """Heat (W) the cylinder and displacer walls conduct past the gas, hot to cold."""
+    if not conduction_on(model.options):
+        return 0.0
+    e = model.engine
+    return conduction_paths(e).walls * (e.hot_temperature - e.cold_temperature)
+
+
 def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.ndarray,
               y_end: np.ndarray, ts: np.ndarray, ys: np.ndarray) -> CycleSummary:
     """Summary of the cycle from ``(t0, y_start)`` to ``(t1, y_end)`` with interior samples."""
@@ -107,10 +121,13 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
                      for k in (lay.M_YP, lay.M_YD, lay.M_XC))
     xp, xd = abs(c_p), abs(c_d)
     phase = math.degrees(np.angle(c_d / c_p)) if xp > 1e-12 * max(xd, 1e-30) else None
-    heat_in = acc[lay.A_QE] + acc[lay.A_QH]
-    heat_out = -(acc[lay.A_QK] + acc[lay.A_QC])
+    gas_in = acc[lay.A_QE] + acc[lay.A_QH]
+    gas_out = -(acc[lay.A_QK] + acc[lay.A_QC])
+    walls = wall_leak(model)
+    heat_in = gas_in + acc[lay.A_QCOND_H] + walls
+    heat_out = gas_out + acc[lay.A_QCOND_K] + walls
     indicated = acc[lay.A_WE] + acc[lay.A_WC]
-    closure = _ratio(heat_in - heat_out + acc[lay.A_QR] + acc[lay.A_HLEAK] - indicated, heat_in)
+    closure = _ratio(gas_in - gas_out + acc[lay.A_QR] + acc[lay.A_HLEAK] - indicated, heat_in)
     masses = space_masses(model, y_all)
     p_c = compression_pressure(model, y_all, t_all)
     p_gs, p_b = spring_pressures(model, y_all, t_all)
@@ -128,6 +145,7 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         heat_expansion_w=acc[lay.A_QE], heat_heater_w=acc[lay.A_QH],
         heat_regenerator_w=acc[lay.A_QR], heat_cooler_w=acc[lay.A_QK],
         heat_compression_w=acc[lay.A_QC], heat_in_w=heat_in, heat_out_w=heat_out,
+        heat_conduction_w=acc[lay.A_QCOND_H] + walls,
         efficiency=_ratio(acc[lay.A_USEFUL], heat_in), energy_closure=closure,
         pressure_mean_pa=float(np.trapezoid(p_c, t_all) / period),
         pressure_amplitude_pa=0.5 * float(p_c.max() - p_c.min()),

@@ -21,6 +21,8 @@ from .layout import (
     A_HLEAK,
     A_LOAD,
     A_MECH,
+    A_QCOND_H,
+    A_QCOND_K,
     A_SPRING,
     A_USEFUL,
     A_WC,
@@ -36,6 +38,7 @@ from .layout import (
     C_FMU,
     C_FRHO,
     C_FTUR,
+    C_GAX,
     C_HALF_I,
     C_HT,
     C_HTMULT,
@@ -55,6 +58,7 @@ from .layout import (
     I_NH,
     I_NK,
     I_NPHYS,
+    I_NR,
     I_NSPR,
     I_NY,
     I_OACC,
@@ -134,6 +138,8 @@ from .layout import (
     S_RHO_GS0,
     S_SUTH_S,
     S_SUTH_T0,
+    S_TCOND_H,
+    S_TCOND_K,
     S_VB0,
     S_VGS0,
     S_VISC_A,
@@ -383,6 +389,35 @@ def energy(scal, cell, ip, wk, dy):
 
 
 @njit(**KERNEL)
+def solid_temperature(y, scal, cell, ip, i, end):
+    """Temperature of the solid of cell ``i``: its matrix node, else the wall at ``end``."""
+    if cell[C_WALL, i] == WALL_MATRIX:
+        return y[ip[I_OT] + int(cell[C_MATIDX, i])]
+    return scal[end]
+
+
+@njit(**KERNEL)
+def axial_conduction(y, scal, cell, ip, dy):
+    """Solid conduction along the regenerator: hot wall - matrix nodes - cold wall
+    (``C_GAX`` of each link, docs/physics.md, "Static conduction"); the end links' heat
+    integrated."""
+    nh, nr, ot, oc = ip[I_NH], ip[I_NR], ip[I_OT], ip[I_OACC]
+    for i in range(nh, nh + nr + 1):
+        g = cell[C_GAX, i]
+        if g == 0.0:
+            continue
+        q = g * (solid_temperature(y, scal, cell, ip, i, S_TCOND_H)
+                 - solid_temperature(y, scal, cell, ip, i + 1, S_TCOND_K))
+        for j in (i, i + 1):  # out of the hot-side node, into the cold-side node
+            if cell[C_WALL, j] == WALL_MATRIX and cell[C_ISO, j] == 0.0:
+                dy[ot + int(cell[C_MATIDX, j])] += (q if j > i else -q) / cell[C_CM, j]
+        if i == nh:
+            dy[oc + A_QCOND_H] += q
+        if i == nh + nr:
+            dy[oc + A_QCOND_K] += q
+
+
+@njit(**KERNEL)
 def port_window(y, width):
     """Open fraction of a centering port at body position ``y``: ``exp(-(y/width)^2)``
     (``width`` > 0), or 1 (a plain leak, ``width`` = 0)."""
@@ -540,6 +575,7 @@ def rhs(t, y, scal, cell, ip, dy, wk):
     film_conductances(y, scal, cell, ip, wk)
     wall_heat(y, scal, cell, ip, wk)
     energy(scal, cell, ip, wk, dy)
+    axial_conduction(y, scal, cell, ip, dy)
     mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add, p_gs, p_b)
 
 

@@ -53,16 +53,18 @@ METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
     S_LIM_P, S_LIM_D, S_RE_LAM,
     S_RHO_GS0, S_RHO_B0, S_G_GS, S_G_B, S_PORT_GS, S_PORT_B,
     S_COND_KIND, S_COND_K0, S_COND_KP, S_COND_E, S_COND_EP,
+    S_TCOND_H, S_TCOND_K,  # end temperatures of the regenerator's axial conduction
     NSCAL,
-) = range(65)
+) = range(67)
 
 # --- per-cell rows ---------------------------------------------------------------
 (
     C_V0, C_DVP, C_DVD, C_AW, C_AFLOW, C_DH, C_FLAM, C_FTUR, C_HALF_I, C_HT, C_NUA, C_NUB,
     C_TWALL, C_WALL, C_MATIDX, C_CM, C_TNOM, C_HTMULT, C_ACC, C_RECON, C_ISO, C_FMU, C_FRHO,
     C_TFACE,  # column j: fixed temperature carried by flow j (> 0), ideal exchangers
+    C_GAX,  # column j: axial solid conductance (W/K) between the nodes of cells j and j + 1
     NCELL_ROWS,
-) = range(25)
+) = range(26)
 
 # --- integer parameters -----------------------------------------------------------
 (
@@ -82,12 +84,12 @@ NSPR = 2
 # --- cycle integrals (offset I_OACC) ------------------------------------------------
 (
     A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH, A_SPRING,
-    A_HLEAK,
+    A_HLEAK, A_QCOND_H, A_QCOND_K,
     NACC,
-) = range(14)
+) = range(16)
 
 ACC_NAMES = (
     "work_expansion", "work_compression", "heat_expansion", "heat_heater", "heat_regenerator",
     "heat_cooler", "heat_compression", "dissipation_flow", "work_load", "work_useful",
-    "dissipation_mechanical", "work_springs", "enthalpy_leak",
+    "dissipation_mechanical", "work_springs", "enthalpy_leak", "conduction_hot", "conduction_cold",
 )

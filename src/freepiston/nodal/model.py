@@ -16,6 +16,7 @@ import numpy as np
 from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
 from ..errors import EngineInputError, FreepistonError
 from ..physics import correlations, laws
+from ..physics.conduction import conduction_paths, kirchhoff_profile
 from ..physics.correlations import (
     Passage,
     engine_passages,
@@ -69,6 +70,10 @@ class NodalOptions:
     ``method``: the integrator, ``dopri5`` (explicit Dormand-Prince, the default) or
     ``rosenbrock`` (the L-stable ROS34PW2 W-method, for loose tolerances; docs/nodal.md
     section 5).
+    ``conduction``: static conduction from the hot to the cold end through the regenerator
+    matrix and housing (along the matrix nodes) and the cylinder and displacer walls
+    (``engine.conduction``; docs/physics.md, "Static conduction"); ``None``: on in full physics, off
+    in matched physics (the linearized model's dynamics have none).
     ``extrapolate``: jump the regenerator matrix temperatures to the end of their slow
     geometric approach once it is established (runs reach the periodic state in far
     fewer cycles; the state itself is not moved; docs/nodal.md section 5). Only in runs
@@ -105,6 +110,7 @@ class NodalOptions:
     method: str = "dopri5"
     centering: str | None = None
     extrapolate: bool = True
+    conduction: bool | None = None
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -385,7 +391,38 @@ def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) ->
         cell[lay.C_RECON, 1:n - 1] = 0.0
     acc = [lay.A_QE] + [lay.A_QH] * nh + [lay.A_QR] * nr + [lay.A_QK] * nk + [lay.A_QC]
     cell[lay.C_ACC] = acc
+    if conduction_on(opt):
+        cell[lay.C_GAX, nh:nh + nr + 1] = axial_conductances(engine, nr)
     return cell
+
+
+def conduction_on(opt: NodalOptions) -> bool:
+    """Whether the static conduction paths are in (default: full physics)."""
+    return opt.physics == "full" if opt.conduction is None else bool(opt.conduction)
+
+
+def axial_conductances(engine: Engine, nr: int) -> np.ndarray:
+    """Solid conductances (W/K) of the ``nr + 1`` links hot wall - matrix nodes - cold wall.
+
+    Half a cell at each end, whole cells between. The links' conductivity is taken at the
+    temperatures of the exact steady profile of a rod of the matrix material between the
+    wall temperatures (Kirchhoff's transform: ``theta = int k dT`` is linear along the
+    rod), so that at steady state the chain conducts exactly ``(A/L) int k dT``.
+    """
+    th, tk = engine.hot_temperature, engine.cold_temperature
+    c, regen = engine.conduction, engine.regenerator
+    x = np.concatenate(([0.0], (np.arange(nr) + 0.5) / nr, [1.0]))  # node positions / L
+    temps = kirchhoff_profile(regen.material, th, tk, x)
+    t_link = 0.5 * (temps[:-1] + temps[1:])
+    paths = conduction_paths(engine)
+    k_matrix = laws.linear_conductivity(regen.material.conductivity,
+                                        regen.material.conductivity_slope, t_link)
+    ka = k_matrix * paths.matrix_area
+    if paths.housing_area > 0.0:
+        mat = c.housing_material
+        ka = ka + laws.linear_conductivity(mat.conductivity, mat.conductivity_slope,
+                                           t_link) * paths.housing_area
+    return ka / (np.diff(x) * regen.length)
 
 
 def frequency_estimate(engine: Engine, gas: GasProperties) -> float:
@@ -463,6 +500,7 @@ def _gas_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties, b: float)
     scal[lay.S_R], scal[lay.S_CV], scal[lay.S_CP] = gas.gas_constant, gas.cv, gas.cp
     scal[lay.S_B] = b
     scal[lay.S_PR] = gas.prandtl
+    scal[lay.S_TCOND_H], scal[lay.S_TCOND_K] = engine.hot_temperature, engine.cold_temperature
     # Reynolds number below which Dittus-Boelter is under the laminar 3.66 (kernel shortcut)
     scal[lay.S_RE_LAM] = 0.999 * laws.tube_laminar_reynolds(gas.prandtl)
     scal[[lay.S_VISC_KIND, lay.S_VISC_A, lay.S_VISC_B, lay.S_SUTH_T0, lay.S_SUTH_S]] = (

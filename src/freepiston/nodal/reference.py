@@ -157,6 +157,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     matrix = (cell[lay.C_WALL] == lay.WALL_MATRIX) & ~iso
     dy[ot + cell[lay.C_MATIDX][matrix].astype(int)] = -q[matrix] / cell[lay.C_CM][matrix]
     np.add.at(dy, oc + cell[lay.C_ACC].astype(int), q)
+    _axial_conduction(y, scal, cell, ip, matrix, dy)
     dy[oc + lay.A_WE], dy[oc + lay.A_WC] = p[0] * dvol[0], p[-1] * dvol[-1]
     dy[oc + lay.A_DISS] = np.sum((dp_a / rho[:-1] + dp_b / rho[1:]) * mdot)
     dy[oc + lay.A_SPRING] = -p_gs * scal[lay.S_AR] * vd - p_b * scal[lay.S_AP] * vp
@@ -170,6 +171,22 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     diag = {"pressure": p, "volume": vol, "temperature": temp, "heat": q, "density": rho,
             "y_p": yp, "y_d": yd, "load_force": f_load, **extra}
     return dy, diag
+
+
+def _axial_conduction(y, scal, cell, ip, matrix, dy) -> None:
+    """Solid conduction hot wall - matrix nodes - cold wall (links ``C_GAX``)."""
+    nh, nr, ot, oc = (int(ip[k]) for k in (lay.I_NH, lay.I_NR, lay.I_OT, lay.I_OACC))
+    cols = np.arange(nh, nh + nr + 2)  # heater end, matrix cells, cooler end
+    is_matrix = cell[lay.C_WALL, cols] == lay.WALL_MATRIX
+    ends = np.where(np.arange(cols.size) == 0, scal[lay.S_TCOND_H], scal[lay.S_TCOND_K])
+    solid = np.where(is_matrix, y[ot + cell[lay.C_MATIDX, cols].astype(int) * is_matrix], ends)
+    q = cell[lay.C_GAX, cols[:-1]] * (solid[:-1] - solid[1:])
+    net = np.concatenate(([0.0], q)) - np.concatenate((q, [0.0]))  # into each node
+    evolving = matrix[cols]
+    idx = ot + cell[lay.C_MATIDX, cols[evolving]].astype(int)
+    dy[idx] += net[evolving] / cell[lay.C_CM, cols[evolving]]
+    dy[oc + lay.A_QCOND_H] += q[0]
+    dy[oc + lay.A_QCOND_K] += q[-1]
 
 
 def _springs(y, scal, ip, yp, yd, p_c, h_c) -> tuple[float, float, np.ndarray, np.ndarray]:

@@ -108,6 +108,15 @@ def polytropic_pressure(p0, v0, volume, exponent):
     return p0 * (v0 / volume) ** exponent
 
 
+def linear_conductivity(k_300, slope, temperature):
+    """Conductivity of a solid, ``k(T) = k_300 + slope (T - 300 K)``, W/(m K).
+
+    Over a segment from ``T1`` to ``T2`` the conducted heat is ``(A/L) int k dT``; for this
+    linear law that is ``k`` at the mean temperature ``(T1 + T2)/2`` times ``T1 - T2``.
+    """
+    return k_300 + slope * (temperature - 300.0)
+
+
 def log_mean(a: float, b: float) -> float:
     """Logarithmic mean of two positive numbers (their value if equal)."""
     return a if abs(a - b) < 1e-12 * a else (a - b) / math.log(a / b)

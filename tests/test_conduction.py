@@ -1,0 +1,138 @@
+"""Static conduction from the hot to the cold end (docs/physics.md, "Static conduction").
+
+Closed forms: a rod of linear conductivity between fixed temperatures conducts
+``k(T_mean) A dT / L`` (Kirchhoff's transform), whatever its cells; the paths add in
+parallel. The nodal chain (matrix and housing along the matrix nodes) is solved for its
+steady state on a motionless engine without gas-to-solid heat transfer; the linearized
+element adds the same static heat to the heat input and leaves the motion alone.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from freepiston import load_engine
+from freepiston.errors import EngineInputError
+from freepiston.linearized.solver import steady
+from freepiston.nodal import NodalOptions, simulate
+from freepiston.nodal import kernels as kern
+from freepiston.nodal import layout as lay
+from freepiston.nodal.model import build_model
+from freepiston.physics.conduction import conduction_paths, conductivity, kirchhoff_profile
+
+WALLS = {"conduction.housing_wall_thickness": "2 mm", "conduction.cylinder_wall_thickness":
+         "3 mm", "conduction.displacer_wall_thickness": "1 mm",
+         "conduction.wall_length": "60 mm"}
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return load_engine("re1000", overrides=WALLS)
+
+
+def rod(material, area, length, th, tk):
+    """``(A/L) int k dT`` by quadrature of the material's conductivity."""
+    t = np.linspace(tk, th, 2001)
+    k = np.array([conductivity(material, x) for x in t])
+    return area / length * float(np.sum(0.5 * (k[1:] + k[:-1]) * np.diff(t)))
+
+
+def test_paths_are_k_a_dt_over_l(engine):
+    """Each conductance times dT is the rod's ``(A/L) int k dT``; the walls' sections."""
+    th, tk = engine.hot_temperature, engine.cold_temperature
+    paths = conduction_paths(engine)
+    c, regen = engine.conduction, engine.regenerator
+    d = math.sqrt(4 * engine.displacer.area / math.pi)
+    cases = ((paths.matrix, regen.material, paths.matrix_area, regen.length),
+             (paths.housing, c.housing_material, paths.housing_area, regen.length),
+             (paths.cylinder, c.wall_material, math.pi * (d + 3e-3) * 3e-3, 0.06),
+             (paths.displacer, c.wall_material, math.pi * (d - 1e-3) * 1e-3, 0.06))
+    for g, material, area, length in cases:
+        assert g * (th - tk) == pytest.approx(rod(material, area, length, th, tk), rel=1e-9)
+    assert paths.matrix_area == pytest.approx((1 - regen.porosity) * regen.housing_area)
+
+
+def test_kirchhoff_profile_is_the_steady_rod():
+    """The profile conducts the same heat through every slice (``k dT/dx`` constant)."""
+    e = load_engine("re1000")
+    x = np.linspace(0.0, 1.0, 4001)
+    t = kirchhoff_profile(e.regenerator.material, 900.0, 300.0, x)
+    k = np.array([conductivity(e.regenerator.material, v) for v in t])
+    flux = -k[1:-1] * np.gradient(t, x)[1:-1]
+    assert t[0] == pytest.approx(900.0) and t[-1] == pytest.approx(300.0)
+    assert np.ptp(flux) < 1e-5 * flux.mean()
+
+
+@pytest.mark.parametrize("cells", [1, 3, 8])
+def test_nodal_chain_at_steady_state_conducts_the_closed_form(engine, cells):
+    """Motionless, no gas-to-solid heat transfer: the matrix nodes settle where the chain
+    conducts ``(matrix + housing) dT`` at both ends, for any number of cells."""
+    opt = NodalOptions(mode="kinematic", piston_amplitude=0.0, displacer_amplitude=0.0,
+                       frequency=30.0, thermal="adiabatic", regenerator_cells=cells)
+    model = build_model(engine, opt)
+    ot, oc = model.offset("matrix"), model.offset("acc")
+    y = model.y0.copy()
+
+    def rates(tm):
+        y[ot:ot + cells] = tm
+        return kern.rhs_into(0.0, y, model.scal, model.cell, model.ip)
+
+    base = rates(np.zeros(cells))[ot:ot + cells]  # the network is linear in the node temps
+    jac = np.column_stack([rates(np.eye(cells)[j])[ot:ot + cells] - base for j in range(cells)])
+    f = rates(np.linalg.solve(jac, -base))
+    dt = engine.hot_temperature - engine.cold_temperature
+    expected = conduction_paths(engine).regenerator * dt
+    assert np.abs(f[ot:ot + cells]).max() < 1e-12 * abs(base).max()
+    assert f[oc + lay.A_QCOND_H] == pytest.approx(expected, rel=1e-10)
+    assert f[oc + lay.A_QCOND_K] == pytest.approx(expected, rel=1e-10)
+
+
+def test_linearized_conduction_is_a_static_leak(engine):
+    on = steady(engine, elements="all")
+    off = steady(engine, elements="gas,gas_spring,bounce,pressure_drop,load,adiabatic,"
+                 "heat_transfer,gas_inertia,thermal_lag")
+    leak = conduction_paths(engine).total * (engine.hot_temperature - engine.cold_temperature)
+    assert on.status == off.status == "ok"
+    assert on.heat_conduction == pytest.approx(leak, rel=1e-12)
+    assert on.heat_in - off.heat_in == pytest.approx(leak, rel=1e-9)
+    assert on.heat_out - off.heat_out == pytest.approx(leak, rel=1e-9)
+    assert on.piston_amplitude == off.piston_amplitude  # the motion does not see it
+    assert on.to_dict()["heat_conduction_w"] == pytest.approx(leak, rel=1e-12)
+
+
+def test_switched_off_reproduces_the_engine_without_paths():
+    """No table, or the paths switched off in the nodal model: the same run to the bit."""
+    short = NodalOptions(max_cycles=3, stop_at_steady=False, regenerator_cells=2)
+    plain = simulate(load_engine("re1000"), short).to_dict()
+    off = simulate(load_engine("re1000", overrides=WALLS),
+                   NodalOptions(max_cycles=3, stop_at_steady=False, regenerator_cells=2,
+                                conduction=False)).to_dict()
+    for key in ("piston_amplitude_m", "power_indicated_w", "heat_in_w", "energy_closure"):
+        assert plain[key] == off[key]
+    assert off["heat_conduction_w"] == 0.0
+
+
+def test_steady_run_with_conduction_closes_its_balances(engine):
+    """At the periodic state the gas's first law closes, and the matrix's own balance holds:
+    what the solid conducts in at the hot end less what it delivers at the cold end is the
+    heat the matrix gives the gas."""
+    opt = NodalOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1,
+                       steady_tolerance=1e-5)
+    result = simulate(engine, opt)
+    s = result.cycles[-1]
+    assert result.status == "steady"
+    assert abs(s.energy_closure) < 1e-4
+    walls = conduction_paths(engine).walls * (engine.hot_temperature - engine.cold_temperature)
+    hot = s.heat_conduction_w - walls
+    assert hot > 0 and s.heat_in_w == pytest.approx(s.heat_expansion_w + s.heat_heater_w
+                                                    + s.heat_conduction_w, rel=1e-12)
+    cold = s.heat_out_w + s.heat_cooler_w + s.heat_compression_w - walls
+    assert hot - cold == pytest.approx(s.heat_regenerator_w, abs=2e-3 * hot)
+
+
+def test_walls_need_a_length():
+    with pytest.raises(EngineInputError, match=r"conduction\.wall_length"):
+        load_engine("re1000", overrides={"conduction.cylinder_wall_thickness": "3 mm"})
