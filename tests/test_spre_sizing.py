@@ -8,8 +8,16 @@ import pytest
 
 from freepiston import load_engine
 from freepiston.engine import engine_to_raw
-from freepiston.physics.loads import alternator_power
-from freepiston.studies.spre_sizing import size_spre
+from freepiston.engine.model import circle_area
+from freepiston.physics.correlations import lumped_inertance
+from freepiston.studies.spre_sizing import (
+    RE1000_TABLE,
+    ROD_RATIO,
+    displacer_inertia,
+    linear_frequency,
+    regenerator_lag_number,
+    size_spre,
+)
 
 
 def _numbers(raw):
@@ -35,17 +43,62 @@ def test_spre_meets_its_published_rows():
     assert e.bounce_space.model == "isothermal"
 
 
-def test_design_load_is_the_critical_load_of_the_linear_machine_at_rated_output():
+@pytest.fixture(scope="module")
+def design_run():
+    from freepiston.linearized import steady
+
+    return steady(load_engine("spre"), "all").to_dict()
+
+
+def test_with_every_element_the_design_load_gives_the_rated_output_at_105_hz(design_run):
+    """Solved from scratch on the bundled (rounded) file, not taken from the design mode."""
+    assert design_run["status"] == "ok"
+    assert design_run["frequency_hz"] == pytest.approx(105.0, rel=2e-3)
+    assert design_run["power_electric_w"] == pytest.approx(12.5e3, rel=5e-3)
+    assert design_run["stroke_ratio"] == pytest.approx(1.2, rel=5e-3)
+    assert design_run["phase_deg"] == pytest.approx(45.0, abs=0.3)
+    # the electric power is the alternator's share of the useful power, R_L/(R_L + R_c)
+    e = load_engine("spre")
+    share = e.load.resistance / (e.load.resistance + e.load.coil_resistance)
+    assert design_run["power_electric_w"] == pytest.approx(design_run["power_useful_w"] * share,
+                                                           rel=1e-9)
+
+
+def test_the_design_load_lies_above_the_onset_so_the_engine_starts():
     from freepiston.linearized import critical
+    from freepiston.linearized.solver import machine
 
     e = load_engine("spre")
-    check = critical(e, "load.resistance").to_dict()
-    assert check["critical_value"] == pytest.approx(1.66, rel=2e-3)
-    assert check["frequency_hz"] == pytest.approx(105.0, rel=2e-3)
-    # at the design amplitude the alternator delivers the rated 12.5 kWe into 1.66 ohm
-    amplitude = next(s.value for s in size_spre()[1] if s.label == "7. design piston amplitude")
-    _, useful = alternator_power(e.load, 2 * math.pi * check["frequency_hz"], amplitude)
-    assert useful == pytest.approx(12.5e3, rel=3e-3)
+    onset = critical(e, "load.resistance", "all").value
+    assert 0.5 * e.load.resistance < onset < e.load.resistance
+    assert machine(e, "all").linear_mode()[0].real > 0.0  # grows from rest at 1.66 ohm
+
+
+def test_regenerator_lag_scales_with_the_wire_diameter_squared():
+    """At rest ``tau_r = m c_p/UA`` with a constant matrix Nusselt number, ``UA ~ V/d^2``."""
+    e = load_engine("spre")
+    half = load_engine("spre", overrides={"regenerator.wire_diameter": "14.36 um"})
+    ratio = regenerator_lag_number(half, 105.0) / regenerator_lag_number(e, 105.0)
+    assert ratio == pytest.approx((14.36 / 28.72) ** 2, rel=1e-9)
+    assert regenerator_lag_number(e, 210.0) == pytest.approx(
+        2 * regenerator_lag_number(e, 105.0), rel=1e-12)
+
+
+def test_exchangers_keep_the_re1000_lag_and_inertia_at_105_hz():
+    ref = load_engine(RE1000_TABLE)
+    e = load_engine("spre")
+    assert regenerator_lag_number(e, 105.0) == pytest.approx(
+        regenerator_lag_number(ref, linear_frequency(ref)), rel=2e-3)
+    # step 6 sets the passages with the rod of step 2 (the design mode moves the rod later)
+    rod = circle_area(ROD_RATIO * math.sqrt(4 * e.displacer.area / math.pi))
+    at_step_6 = lumped_inertance(e) * (2 * e.displacer.area - rod) ** 2 / 4
+    assert at_step_6 / e.displacer.mass == pytest.approx(
+        displacer_inertia(ref) / ref.displacer.mass, rel=2e-3)
+
+
+def test_gas_spring_keeps_gas_at_the_displacer_stroke_limit():
+    e = load_engine("spre")
+    assert e.gas_spring.mean_volume > 1.5 * e.displacer.rod_area * e.displacer.stroke_limit
 
 
 def test_docs_show_the_procedure_output():

@@ -96,7 +96,8 @@ def test_comparison_checks_the_goals_over_points_where_both_are_steady():
 
 def test_spre_study_runs_a_small_figure_2(tmp_path):
     table = spre.run_spre_study("spre", 1.0, 2.0, 3, tmp_path, figures="2", workers=1)
-    assert [len(c.rows) for c in table.fig2] == [3, 3, 3]
+    assert [len(c.rows) for c in table.fig2] == [3] * 6  # three Psi_tr, seed and all
+    assert [c.elements for c in table.fig2] == ["seed"] * 3 + ["all"] * 3
     assert (tmp_path / "spre_fig2.png").stat().st_size > 10_000
     assert "Fig. 2" in (tmp_path / "table.md").read_text()
     values = linear_values(1.0, 2.0, 3)

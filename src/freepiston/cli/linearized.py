@@ -121,6 +121,7 @@ def _print_result(result: LinearizedResult, as_json: bool) -> None:
             ("displacer amplitude", "displacer_amplitude_m", "m"),
             ("stroke ratio", "stroke_ratio", ""), ("phase", "phase_deg", "deg"),
             ("indicated power", "power_indicated_w", "W"), ("useful power", "power_useful_w", "W"),
+            ("electric power", "power_electric_w", "W"),
             ("dissipated power", "power_dissipated_w", "W"), ("heat in", "heat_in_w", "W"),
             ("efficiency", "efficiency", ""), ("T_wh", "T_wh_k", "K"), ("T_wk", "T_wk_k", "K"),
             ("growth rate", "growth_rate_per_s", "1/s")]

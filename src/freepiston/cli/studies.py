@@ -44,7 +44,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("engine", nargs="?", default="spre", metavar="ENGINE",
                    help="engine (default: the bundled spre)")
-    p.add_argument("--from", dest="start", default="1 ohm", help="first load resistance")
+    p.add_argument("--from", dest="start", default="0.5 ohm", help="first load resistance")
     p.add_argument("--to", dest="stop", default="4 ohm", help="last load resistance")
     p.add_argument("--points", type=int, default=121, help="points per curve")
     p.add_argument("--spacing", choices=("linear", "log"), default="linear",

@@ -1,8 +1,9 @@
 """The stability studies of seed 000 on the SPRE: Figs. 1 and 2 and the collision loads.
 
 Fig. 1: piston and displacer strokes against the load resistance with each
-stabilizing element alone, with all of them, and with none (the linear case).
-Fig. 2: all elements for three turbulent coefficients ``Psi_tr``, and the power
+stabilizing element alone, with the seed's seven together (``seed``), with every
+element including the two linear extensions (``all``), and with none (the linear case).
+Fig. 2: ``seed`` and ``all`` for three turbulent coefficients ``Psi_tr``, and the power
 dissipated by the turbulent flow in heater and cooler.
 
 At vanishing stroke every a, b tends to 1, so each curve starts at zero stroke at
@@ -41,8 +42,10 @@ FIG1_CURVES = (
     ("pressure_drop", "turbulent pressure drop"),
     ("adiabatic", "adiabatic spaces"),
     ("heat_transfer", "heat transfer"),
-    ("seed", "all elements"),
+    ("seed", "seed's seven elements"),
+    ("all", "every element"),
 )
+FIG2_ELEMENTS = ("seed", "all")
 PSI_TR = (3.6e7, 4.6e7, 5.6e7)
 
 
@@ -210,7 +213,7 @@ class StudyTable:
             lines += ["Fig. 1 (each element alone, all, none):", "", head, sep]
             lines += [self._row(str(k), c) for k, c in enumerate(self.ranked(), 1)]
         if self.fig2:
-            lines += ["", "Fig. 2 (all elements):", "", head.replace(" note |", "")
+            lines += ["", "Fig. 2 (seed's seven and every element):", "", head.replace(" note |", "")
                       + " W_dis,tr at collision (W) |", sep]
             lines += [self._row("-", c).rsplit("|", 2)[0] + f"| {_watts(c.at_collision())} |"
                       for c in self.fig2]
@@ -293,7 +296,7 @@ def _fig2(curves: Sequence[Curve], limits: tuple[float, float], path: Path, log:
                    color=f"C{k}", end_only=True)
     draw_limits(axes[0], limits)
     axes[0].set(xlabel="load resistance R_l (ohm)", ylabel="stroke (mm)",
-                title="a) strokes, all elements")
+                title="a) strokes, seed and all")
     axes[1].set(xlabel="load resistance R_l (ohm)", ylabel="W_dis,tr (W)",
                 title="b) turbulent dissipation in heater and cooler")
     for ax in axes:
@@ -321,7 +324,7 @@ def calibration(engine: str, path: str | None) -> tuple[tuple[str, float], ...]:
     return ((path, float(critical(load_engine(engine), path).value)),)
 
 
-def run_spre_study(engine: str = "spre", start: str | float = 1.0, stop: str | float = 4.0,
+def run_spre_study(engine: str = "spre", start: str | float = 0.5, stop: str | float = 4.0,
                    points: int = 61, out: Path = Path("out/spre-study"), figures: str = "both",
                    workers: int | None = None, figure_dir: Path | None = None,
                    calibrate: str | None = None, spacing: str = "linear") -> StudyTable:
@@ -341,9 +344,11 @@ def run_spre_study(engine: str = "spre", start: str | float = 1.0, stop: str | f
         table.figures.append(_stroke_panels(table.fig1, "Fig. 1", limits,
                                             figure_dir / "spre_fig1_strokes.png", table.log))
     if figures in ("2", "both"):
-        table.fig2 = [run_curve(Curve(f"psi_tr_{psi:.1e}", f"Psi_tr = {psi:.1e} Pa s^2/m^6",
-                                      "seed", (*fixed, ("pressure_drop.turbulent", psi))),
-                                engine, values, out / "fig2", workers) for psi in PSI_TR]
+        table.fig2 = [run_curve(Curve(f"psi_tr_{psi:.1e}_{elements}",
+                                      f"Psi_tr = {psi:.1e} Pa s^2/m^6, {elements}", elements,
+                                      (*fixed, ("pressure_drop.turbulent", psi))),
+                                engine, values, out / "fig2", workers)
+                      for elements in FIG2_ELEMENTS for psi in PSI_TR]
         table.figures.append(_fig2(table.fig2, limits, figure_dir / "spre_fig2.png", table.log))
     table.critical = linear_critical(engine, fixed, table.fig1)
     (out / "table.md").write_text(table.markdown() + "\n", encoding="utf-8")

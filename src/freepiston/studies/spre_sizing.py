@@ -31,15 +31,30 @@ the rounded results (a test keeps the two in agreement).
    RE-1000's proportion to the piston's (0.069), and the gas-spring volume that
    puts the displacer's natural frequency on its gas spring at 105 Hz
    (the RE-1000's is at its running frequency).
-6. Stroke limits at 90 % of the clearance lengths (as for the bundled RE-1000).
-7. Design mode (seed 000, "Neglected Nonlinearities"): in the linear machine the
-   design load is the critical one, so the linearized design mode, with all
-   stabilizing elements off, solves Eqs. (28)-(31) and (41) for 12.5 kWe into
-   1.66 ohm at 105 Hz, with the stroke ratio 1 and the phase 60 deg as design
-   targets, for the four least-known estimates: the EMF constant, the piston mass,
-   the gas-spring volume and the rod area. The steps above give its starting point.
+6. Exchangers for 105 Hz. The RE-1000's passages, scaled in volume only, are
+   built for 30 Hz and 7 MPa: at 105 Hz and 15 MPa the regenerator gas would relax
+   towards the matrix temperature ten times more slowly relative to the cycle
+   (``w tau_r`` 7.8 instead of 0.8), and the displacer would drag along more gas
+   than its own mass through the long heater tubes. Both are linear effects of the
+   ``thermal_lag`` and ``gas_inertia`` elements, which make the RE-1000-like file
+   stall at every load. So: (a) the regenerator wire is scaled for the RE-1000's
+   ``w tau_r`` (at its linear frequency) at 105 Hz (``tau_r ~ d^2`` at rest), the
+   length with the wire (same laminar friction, ``~ L^2/(d^2 V)``) and the frontal
+   area for the same volume; (b) heater and cooler tubes are shortened by one
+   factor, volumes kept and diameters re-chosen for NTU 3, until the gas inertia on
+   the displacer, ``N_dd = I_w (2 A_d - A_r)^2/4``, is the RE-1000's fraction of the
+   displacer mass.
+7. Stroke limits at 90 % of the clearance lengths (as for the bundled RE-1000).
+8. Design mode with every element on (``all``): 12.5 kWe into 1.66 ohm at 105 Hz,
+   with the stroke ratio 1.2 and the phase 45 deg as design targets, for the four
+   least-known estimates: the EMF constant, the piston mass, the gas-spring volume
+   and the rod area. The steps above give its starting point; the checks solve the
+   result again from scratch and give the onset loads. (The targets 1 and 60 deg
+   of the linear sizing leave, under ``all``, a gas spring no larger than the rod's
+   swept volume at the stroke limit: not a buildable spring.)
 
-These are engineering estimates, not the SPRE's drawings.
+The RE-1000 reference is its tabulated input set (``RE1000_TABLE``), not the bundled
+``re1000`` file. These are engineering estimates, not the SPRE's drawings.
 """
 
 from __future__ import annotations
@@ -47,10 +62,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from scipy.optimize import brentq
+
 from ..engine import load_engine
 from ..engine.model import circle_area
+from ..physics.correlations import MATRIX_NUSSELT, lumped_inertance, regenerator_passage
 from ..physics.gas import gas_properties
-from ..physics.laws import tube_nusselt
+from ..physics.laws import matrix_nusselt, tube_nusselt
 
 POWER_ELECTRIC = 12.5e3  # W
 LOAD_RESISTANCE = 1.66  # ohm
@@ -68,8 +86,33 @@ DISPLACER_MASS_RATIO = 0.069
 TARGET_NTU = 3.0
 DESIGN_UNKNOWNS = ("load.emf_constant", "piston.mass", "gas_spring.mean_volume",
                    "displacer.rod_area")
-DESIGN_STROKE_RATIO = 1.0
-DESIGN_PHASE_DEG = 60.0
+DESIGN_STROKE_RATIO = 1.2
+DESIGN_PHASE_DEG = 45.0
+DESIGN_ELEMENTS = "all"
+
+# The RE-1000 as tabulated in shared/data/engines.md (Majidniya et al. 2019, Table 2),
+# with the stroke limits at 90 % of its clearance lengths: the reference of the
+# similarity rules, kept here so that the SPRE sizing does not move with the bundled
+# re1000 file (which describes a test run, not this table).
+RE1000_TABLE = {
+    "name": "re1000-table", "gas": {"species": "helium", "mean_pressure": "7.1 MPa"},
+    "piston": {"mass": "6.2 kg", "diameter": "57.18 mm", "stroke_limit": "16.5 mm"},
+    "displacer": {"mass": "0.426 kg", "diameter": "56.70 mm", "rod_diameter": "16.63 mm",
+                  "stroke_limit": "16.7 mm"},
+    "casing": {"fixed": True},
+    "expansion_space": {"clearance_length": "18.61 mm"},
+    "compression_space": {"clearance_length": "18.30 mm"},
+    "heater": {"free_flow_area": "1.4898 cm^2", "hydraulic_diameter": "2.362 mm",
+               "length": "183.4 mm", "wall_temperature": "814.3 K"},
+    "regenerator": {"housing_area": "8.745 cm^2", "length": "64.4 mm",
+                    "matrix": "woven_screen", "wire_diameter": "88.9 um", "porosity": 0.759,
+                    "material": "stainless_steel"},
+    "cooler": {"free_flow_area": "2.6163 cm^2", "wetted_area": "115.2 cm^2",
+               "length": "79.2 mm", "wall_temperature": "322.8 K"},
+    "gas_spring": {"mean_volume": "37.97 cm^3", "model": "adiabatic"},
+    "bounce_space": {"mean_volume": "2615 cm^3", "model": "adiabatic"},
+    "load": {"type": "dashpot", "damping": "580 N*s/m"},
+}
 
 
 @dataclass(frozen=True)
@@ -96,7 +139,7 @@ def size_spre() -> tuple[dict, list[Step]]:
     a_p = note("2. piston area", v_sw / (2 * PISTON_AMPLITUDE), "m^2")
     d_p = note("2. piston (= displacer) diameter", math.sqrt(4 * a_p / math.pi), "m")
 
-    ref = load_engine("re1000")
+    ref = load_engine(RE1000_TABLE)
     scale = note("3. volume scale from the RE-1000", v_sw / (2 * ref.piston.area * 0.6
                                                            * ref.piston.stroke_limit), "")
     current = math.sqrt(2 * POWER_ELECTRIC / LOAD_RESISTANCE)
@@ -124,24 +167,115 @@ def size_spre() -> tuple[dict, list[Step]]:
     raw["piston"]["mass"] = m_p
     raw["displacer"]["mass"] = m_d
     raw["gas_spring"]["mean_volume"] = v_gs
+    _regenerator_for_frequency(raw, ref, note)
+    _exchanger_lengths_for_inertia(raw, ref, note)
     return _design_refinement(raw, note), steps
 
 
+def _regenerator_for_frequency(raw: dict, ref, note) -> None:
+    """Step 6a: the RE-1000's regenerator lag ``w tau_r`` at 105 Hz, at the same friction.
+
+    At rest ``tau_r = m_r c_p/UA_r`` grows as the square of the wire diameter (the matrix
+    Nusselt number is constant and ``UA_r ~ V/d^2``), so the wire is scaled by
+    ``sqrt(lag_RE / lag)``. The gas volume is kept (dead-space similarity) and the
+    length scaled with the wire, which keeps the laminar friction ``~ L^2/(d^2 V)``.
+    """
+    target = note("6. regenerator w tau_r, RE-1000 at its frequency",
+                  regenerator_lag_number(ref, linear_frequency(ref)), "")
+    regen = raw["regenerator"]
+    lag = note("6. regenerator w tau_r, RE-1000 matrix at 105 Hz",
+               regenerator_lag_number(load_engine(raw), FREQUENCY), "")
+    scale = math.sqrt(target / lag)
+    gross = regen["housing_area"] * regen["length"]
+    regen["wire_diameter"] = note("6. regenerator wire diameter", scale
+                                  * regen["wire_diameter"], "m")
+    regen["length"] = note("6. regenerator length (friction kept)", scale * regen["length"], "m")
+    regen["housing_area"] = note("6. regenerator frontal area (volume kept)",
+                                 gross / regen["length"], "m^2")
+    note("6. check: regenerator w tau_r at 105 Hz",
+         regenerator_lag_number(load_engine(raw), FREQUENCY), "")
+
+
+def _exchanger_lengths_for_inertia(raw: dict, ref, note) -> None:
+    """Step 6b: heater and cooler tubes shortened by one factor, volumes kept and tube
+    diameters re-chosen for NTU 3, until the gas inertia on the displacer is the same
+    fraction of its mass as in the RE-1000."""
+    target = note("6. gas inertia on the displacer / its mass, RE-1000",
+                  displacer_inertia(ref) / ref.displacer.mass, "")
+    lengths = {name: raw[name]["length"] for name in ("heater", "cooler")}
+    volumes = {name: raw[name]["tube_count"] * raw[name]["length"]
+               * circle_area(raw[name]["inner_diameter"]) for name in lengths}
+    a_p = raw["piston"]["area"]
+
+    def excess(log_factor: float) -> float:
+        for name, length in lengths.items():
+            hx = raw[name]
+            hx["length"] = length * math.exp(log_factor)
+            hx["inner_diameter"] = tube_diameter_for_ntu(volumes[name], hx["length"],
+                                                         hx["wall_temperature"], a_p)
+            hx["tube_count"] = volumes[name] / (hx["length"] * circle_area(hx["inner_diameter"]))
+        return displacer_inertia(load_engine(raw)) / raw["displacer"]["mass"] - target
+
+    note("6. same ratio with the RE-1000-length tubes", excess(0.0) + target, "")
+    factor = math.exp(brentq(excess, math.log(0.02), 0.0, xtol=1e-10))
+    excess(math.log(factor))
+    note("6. heater and cooler length factor", factor, "")
+    for name in lengths:
+        note(f"6. {name} tubes: length", raw[name]["length"], "m")
+        note(f"6. {name} tubes: inner diameter (NTU 3)", raw[name]["inner_diameter"], "m")
+        note(f"6. {name} tubes: count", raw[name]["tube_count"], "")
+
+
+def displacer_inertia(engine) -> float:
+    """``N_dd = I_w (2 A_d - A_r)^2/4`` (kg): the circuit gas the displacer accelerates
+    (docs/linearized.md, Section 4b)."""
+    e = 2 * engine.displacer.area - engine.displacer.rod_area
+    return lumped_inertance(engine) * e**2 / 4
+
+
+def regenerator_lag_number(engine, frequency: float) -> float:
+    """``w tau_r`` of the regenerator gas at rest, ``tau_r = m_r c_p/UA_r`` with the
+    laminar limit of the matrix correlation (the ``thermal_lag`` element's relaxation)."""
+    gas = gas_properties(engine.gas.species)
+    passage = regenerator_passage(engine.regenerator)
+    t, p = engine.regenerator_temperature, engine.gas.mean_pressure
+    a, b = MATRIX_NUSSELT[passage.kind]
+    ua = (matrix_nusselt(0.0, gas.prandtl, passage.porosity, a, b)
+          * float(gas.conductivity(t, p)) * passage.wetted_area / passage.hydraulic_diameter)
+    mass = float(gas.density(p, t)) * passage.volume
+    return 2 * math.pi * frequency * mass * gas.cp / ua
+
+
+def linear_frequency(engine) -> float:
+    """Frequency (Hz) of the growing or decaying mode of the linear machine at rest."""
+    from ..linearized.solver import machine
+
+    return machine(engine, "none").linear_mode()[0].imag / (2 * math.pi)
+
+
 def _design_refinement(raw: dict, note) -> dict:
-    """Step 7: the linear design mode settles the four least-known estimates."""
-    from ..linearized import critical, design
+    """Step 8: the design mode with every element on settles the four least-known
+    estimates at the design load; the checks solve the result again from scratch."""
+    from ..linearized import critical, design, steady
 
     result = design(load_engine(raw), POWER_ELECTRIC, FREQUENCY, DESIGN_UNKNOWNS,
-                    elements="none", power_basis="electric", stroke_ratio=DESIGN_STROKE_RATIO,
-                    phase_deg=DESIGN_PHASE_DEG)
+                    elements=DESIGN_ELEMENTS, power_basis="electric",
+                    stroke_ratio=DESIGN_STROKE_RATIO, phase_deg=DESIGN_PHASE_DEG)
     for path, unit in zip(DESIGN_UNKNOWNS, ("V*s/m", "kg", "m^3", "m^2"), strict=True):
         section, name = path.split(".")
-        raw[section][name] = note(f"7. design mode: {path}", float(result.values[path]), unit)
-    amplitude = result.result.to_dict()["piston_amplitude_m"]
-    note("7. design piston amplitude", amplitude, "m")
-    check = critical(load_engine(raw), "load.resistance").to_dict()
-    note("7. check: critical load of the linear machine", check["critical_value"], "ohm")
-    note("7. check: its frequency", check["frequency_hz"], "Hz")
+        raw[section][name] = note(f"8. design mode: {path}", float(result.values[path]), unit)
+    engine = load_engine(raw)
+    note("8. gas-spring volume / rod volume at stroke limit", engine.gas_spring.mean_volume
+         / (engine.displacer.rod_area * engine.displacer.stroke_limit), "")
+    run = steady(engine, DESIGN_ELEMENTS).to_dict()
+    note("8. check (steady, all): frequency", run["frequency_hz"], "Hz")
+    note("8. check (steady, all): piston amplitude", run["piston_amplitude_m"], "m")
+    note("8. check (steady, all): displacer amplitude", run["displacer_amplitude_m"], "m")
+    note("8. check (steady, all): electric power", run["power_electric_w"], "W")
+    note("8. check (steady, all): efficiency", run["efficiency"], "")
+    for label, elements in (("all", DESIGN_ELEMENTS), ("linear", "none")):
+        check = critical(engine, "load.resistance", elements).to_dict()
+        note(f"8. check: critical load ({label})", check["critical_value"], "ohm")
     return raw
 
 
@@ -224,5 +358,35 @@ def report() -> str:
     return "\n".join(lines)
 
 
+TARGET_GRID = ((1.0, 60.0), (1.0, 45.0), (1.2, 60.0), (1.2, 45.0), (1.2, 35.0), (1.4, 45.0))
+
+
+def target_table() -> str:
+    """The design mode of step 8 for other stroke-ratio and phase targets: what each
+    leaves for the gas spring, and the efficiency (why 1.2 and 45 deg were chosen)."""
+    from ..errors import FreepistonError
+    from ..linearized import design
+
+    raw, _ = size_spre()
+    start = load_engine(raw)
+    lines = ["| stroke ratio | phase (deg) | V_gs / (A_r X_d,lim) | X_p (mm) | efficiency |",
+             "|---|---|---|---|---|"]
+    for ratio, phase in TARGET_GRID:
+        try:
+            d = design(start, POWER_ELECTRIC, FREQUENCY, DESIGN_UNKNOWNS, DESIGN_ELEMENTS,
+                       "electric", stroke_ratio=ratio, phase_deg=phase)
+        except FreepistonError as exc:
+            lines.append(f"| {ratio:g} | {phase:g} | no solution ({exc}) | - | - |")
+            continue
+        spring = d.values["gas_spring.mean_volume"] / (
+            d.values["displacer.rod_area"] * start.displacer.stroke_limit)
+        run = d.result.to_dict()
+        lines.append(f"| {ratio:g} | {phase:g} | {spring:.3g} | "
+                     f"{1e3 * run['piston_amplitude_m']:.3g} | {run['efficiency']:.3g} |")
+    return "\n".join(lines)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    print(report())
+    import sys
+
+    print(target_table() if "--targets" in sys.argv[1:] else report())
