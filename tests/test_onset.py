@@ -9,6 +9,7 @@ keep (x 0.01 here) and the spread of the mass flow along the circuit.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -18,10 +19,14 @@ from freepiston.nodal import NodalOptions
 from freepiston.studies.onset import compare_onset, nodal_critical, nodal_onset
 
 MATCHED = "gas,gas_spring,bounce,pressure_drop,load,adiabatic"
+# the measured gaps below were taken on the first SPRE sizing (linear design mode), kept as
+# a fixture; the bundled spre is now sized with every element on
+SPRE_SEED = str(Path(__file__).parent / "data" / "spre_seed_sizing.toml")
+ENGINES = ["re1000", pytest.param(SPRE_SEED, id="spre_seed_sizing")]
 SEALED = {"physics": "matched", "leak_time_constant": math.inf, "inertance_scale": 0.01}
 
 
-@pytest.mark.parametrize("engine", ["re1000", "spre"])
+@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("thermal", ["ideal", "isothermal"])
 def test_onset_modes_agree_under_matched_physics(engine, thermal):
     elements = MATCHED if thermal == "ideal" else "none"
@@ -34,7 +39,7 @@ def test_onset_modes_agree_under_matched_physics(engine, thermal):
 
 def test_onset_residual_vanishes_with_the_inertance():
     """The gap at rest is the flows' inertance: it shrinks as the inertance goes to zero."""
-    spre = load_engine("spre")
+    spre = load_engine(SPRE_SEED)
     gaps = [compare_onset(spre, MATCHED, NodalOptions(**{**SEALED, "inertance_scale": s}))
             .eigenvalue_difference for s in (0.1, 0.01, 0.001)]
     assert gaps[0] > 2.0 * gaps[1] > 2.0 * gaps[2]
@@ -42,7 +47,7 @@ def test_onset_residual_vanishes_with_the_inertance():
 
 def test_nodal_and_linearized_critical_loads_agree():
     """The load at which the machine at rest starts by itself (Hopf point), both solvers."""
-    spre = load_engine("spre")
+    spre = load_engine(SPRE_SEED)
     opts = NodalOptions(thermal="isothermal", **SEALED)
     value, mode = nodal_critical(spre, "load.resistance", (1.2, 2.5), opts)
     lin = critical(spre, "load.resistance", "none")
@@ -54,13 +59,13 @@ def test_nodal_and_linearized_critical_loads_agree():
 def test_centering_leak_damps_the_onset():
     """A leak open at every position (the centering port at small stroke) is a loss: it
     lowers the growth rate at rest, which is why it is not part of matched physics."""
-    spre = load_engine("spre")
+    spre = load_engine(SPRE_SEED)
     sealed = nodal_onset(spre, NodalOptions(**SEALED))
     leaky = nodal_onset(spre, NodalOptions(**{**SEALED, "leak_time_constant": 0.1}))
     assert leaky.growth_rate < sealed.growth_rate - 5.0
 
 
-@pytest.mark.parametrize("engine", ["re1000", "spre"])
+@pytest.mark.parametrize("engine", ENGINES)
 def test_gas_inertia_element_is_the_nodal_flow_inertia(engine):
     """The nodal flows with their full inertance against the linearized gas_inertia element
     (one lumped I_w on V_w): the onset modes agree; without the element they do not."""
@@ -72,7 +77,7 @@ def test_gas_inertia_element_is_the_nodal_flow_inertia(engine):
     assert without.eigenvalue_difference > 5.0 * with_it.eigenvalue_difference
 
 
-@pytest.mark.parametrize("engine", ["re1000", "spre"])
+@pytest.mark.parametrize("engine", ENGINES)
 def test_thermal_lag_brings_the_full_models_together_at_rest(engine):
     """Full physics at rest: the nodal model's finite gas-to-matrix heat transfer (16
     regenerator cells, converged) shifts frequency, phase and growth; the linearized
@@ -111,7 +116,7 @@ def test_cli_onset_json_and_critical(capsys):
 
     from freepiston.cli import main
 
-    rc = main(["onset", "spre", "--physics", "matched", "--elements", "seed", "--json",
+    rc = main(["onset", SPRE_SEED, "--physics", "matched", "--elements", "seed", "--json",
                "--critical", "load.resistance", "--from", "1 ohm", "--to", "4 ohm"])
     assert rc == 0
     data = json.loads(capsys.readouterr().out)
@@ -119,6 +124,21 @@ def test_cli_onset_json_and_critical(capsys):
     assert data["critical"]["unit"] == "ohm" and 1.0 < data["critical"]["nodal"] < 4.0
     assert main(["onset", "re1000"]) == 0
     assert "starts by itself" in capsys.readouterr().out
+
+
+def test_bundled_spre_starts_at_its_design_load_in_both_solvers(capsys):
+    """Full physics at rest (the README's example): both solvers find the load below which
+    the engine does not start by itself, and the design load 1.66 ohm lies above it."""
+    import json
+
+    from freepiston.cli import main
+
+    assert main(["onset", "spre", "--json", "--critical", "load.resistance", "--from", "1 ohm",
+                 "--to", "4 ohm"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for solver in ("linearized", "nodal"):
+        assert 1.0 < data["critical"][solver] < 1.66, solver
+        assert data[solver]["growth_rate_per_s"] > 0.0  # at 1.66 ohm
 
 
 def test_cli_onset_bad_input_names_the_field(capsys):
