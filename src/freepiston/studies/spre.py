@@ -213,8 +213,8 @@ class StudyTable:
             lines += ["Fig. 1 (each element alone, all, none):", "", head, sep]
             lines += [self._row(str(k), c) for k, c in enumerate(self.ranked(), 1)]
         if self.fig2:
-            lines += ["", "Fig. 2 (seed's seven and every element):", "", head.replace(" note |", "")
-                      + " W_dis,tr at collision (W) |", sep]
+            lines += ["", "Fig. 2 (seed's seven and every element):", "",
+                      head.replace(" note |", "") + " W_dis,tr at collision (W) |", sep]
             lines += [self._row("-", c).rsplit("|", 2)[0] + f"| {_watts(c.at_collision())} |"
                       for c in self.fig2]
         return "\n".join(lines)
