@@ -320,9 +320,10 @@ casing.
   Section 4b) recovers most of it. The remaining few percent are its lumping (one
   relaxation time, a uniform displacement along the regenerator).
 * **Critical loads** compare growth rates where they cross zero. Where the growth rate
-  at rest hardly depends on the load (the SPRE estimate with its gas inertia, within a
-  few 1/s at 85 Hz over the whole range), a growth-rate difference of a few 1/s moves
-  the critical load by tens of percent although the eigenvalues agree to 0.4 %.
+  at rest depends little on the load (the SPRE under full physics: about 31 1/s per
+  ohm near its onset), a growth-rate difference of a few 1/s moves the critical load
+  by tens of percent (1.055 against 1.289 ohm) although the eigenvalues agree to
+  about 1 %.
 * **At finite stroke** the equivalent linearization keeps the fundamental of each
   motion and the describing function of each nonlinear force. The energy check shows
   where it parts from the nodal model: at small stroke the terms agree closely; as the
