@@ -108,3 +108,22 @@ def test_docs_show_the_procedure_output():
 
     docs = Path(__file__).resolve().parents[1] / "docs" / "spre-sizing.md"
     assert report() in docs.read_text(), "regenerate with python -m freepiston.studies.spre_sizing"
+
+
+def test_the_nodal_limit_cycle_exists_at_the_design_load(design_run):
+    """Full physics, the file's own cells: shooting converges to a stable cycle inside the
+    stroke limits, near the linearized `all` result in frequency and phase."""
+    from freepiston.limit_cycle import find_limit_cycle
+
+    e = load_engine("spre")
+    cycle = find_limit_cycle(e)
+    assert cycle.status == "ok", cycle.message
+    d = cycle.to_dict()
+    assert d["stable"] and d["floquet_max_abs"] < 1.0  # measured 0.970
+    assert d["max_abs_piston_m"] < e.piston.stroke_limit
+    assert d["max_abs_displacer_m"] < e.displacer.stroke_limit
+    assert d["frequency_hz"] == pytest.approx(design_run["frequency_hz"], rel=0.01)  # +0.4 %
+    assert abs(d["phase_deg"] - design_run["phase_deg"]) < 3.0  # measured 1.5 deg
+    # the power in the load resistance: measured 9.83 kW, 21 % below the linearized 12.52 kW
+    assert 0.7 * design_run["power_electric_w"] < d["power_useful_w"] < design_run[
+        "power_electric_w"]

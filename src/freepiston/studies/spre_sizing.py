@@ -363,14 +363,15 @@ TARGET_GRID = ((1.0, 60.0), (1.0, 45.0), (1.2, 60.0), (1.2, 45.0), (1.2, 35.0), 
 
 def target_table() -> str:
     """The design mode of step 8 for other stroke-ratio and phase targets: what each
-    leaves for the gas spring, and the efficiency (why 1.2 and 45 deg were chosen)."""
+    leaves for the gas spring, and the efficiency (why 1.2 and 45 deg were chosen). Each
+    design starts from the sized engine."""
     from ..errors import FreepistonError
     from ..linearized import design
 
     raw, _ = size_spre()
     start = load_engine(raw)
-    lines = ["| stroke ratio | phase (deg) | V_gs / (A_r X_d,lim) | X_p (mm) | efficiency |",
-             "|---|---|---|---|---|"]
+    lines = ["| stroke ratio | phase (deg) | V_gs / (A_r X_d,lim) | X_p (mm) "
+             "| efficiency W_u/Q_h |", "|---|---|---|---|---|"]
     for ratio, phase in TARGET_GRID:
         try:
             d = design(start, POWER_ELECTRIC, FREQUENCY, DESIGN_UNKNOWNS, DESIGN_ELEMENTS,
