@@ -65,7 +65,7 @@ from dataclasses import dataclass
 from scipy.optimize import brentq
 
 from ..engine import load_engine
-from ..engine.model import circle_area
+from ..engine.model import Engine, circle_area
 from ..physics.correlations import MATRIX_NUSSELT, lumped_inertance, regenerator_passage
 from ..physics.gas import gas_properties
 from ..physics.laws import matrix_nusselt, tube_nusselt
@@ -226,14 +226,14 @@ def _exchanger_lengths_for_inertia(raw: dict, ref, note) -> None:
         note(f"6. {name} tubes: count", raw[name]["tube_count"], "")
 
 
-def displacer_inertia(engine) -> float:
+def displacer_inertia(engine: Engine) -> float:
     """``N_dd = I_w (2 A_d - A_r)^2/4`` (kg): the circuit gas the displacer accelerates
     (docs/linearized.md, Section 4b)."""
     e = 2 * engine.displacer.area - engine.displacer.rod_area
     return lumped_inertance(engine) * e**2 / 4
 
 
-def regenerator_lag_number(engine, frequency: float) -> float:
+def regenerator_lag_number(engine: Engine, frequency: float) -> float:
     """``w tau_r`` of the regenerator gas at rest, ``tau_r = m_r c_p/UA_r`` with the
     laminar limit of the matrix correlation (the ``thermal_lag`` element's relaxation)."""
     gas = gas_properties(engine.gas.species)
@@ -246,7 +246,7 @@ def regenerator_lag_number(engine, frequency: float) -> float:
     return 2 * math.pi * frequency * mass * gas.cp / ua
 
 
-def linear_frequency(engine) -> float:
+def linear_frequency(engine: Engine) -> float:
     """Frequency (Hz) of the growing or decaying mode of the linear machine at rest."""
     from ..linearized.solver import machine
 
