@@ -18,7 +18,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from ..physics.correlations import matrix_nusselt, tube_nusselt
+from ..physics import laws
 from .parameters import (
     AD,
     AP,
@@ -34,6 +34,7 @@ from .parameters import (
     DGS,
     F_ADIABATIC,
     F_BOUNCE,
+    F_CONDUCTION,
     F_GAS,
     F_GAS_INERTIA,
     F_GAS_SPRING,
@@ -42,6 +43,7 @@ from .parameters import (
     F_PRESSURE_DROP,
     F_THERMAL_LAG,
     GAMMA,
+    GCOND,
     IW,
     KAH,
     KAK,
@@ -93,7 +95,7 @@ OUT_NAMES = (
     "T_e", "T_c", "T_r",
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
-    "eps_h", "eps_k", "m_dot_max", "W_dis_tr",
+    "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -103,8 +105,10 @@ _T = 2.0 * np.pi * np.arange(NQ) / NQ
 SIN = np.sin(_T)
 COS = np.cos(_T)
 
-_tube_nu = njit(cache=True)(tube_nusselt)
-_matrix_nu = njit(cache=True)(matrix_nusselt)
+_tube_nu = njit(cache=True)(laws.tube_nusselt)
+_matrix_nu = njit(cache=True)(laws.matrix_nusselt)
+_alternator_impedance = njit(cache=True)(laws.alternator_impedance)
+_turbulent_dissipation = njit(cache=True)(laws.turbulent_dissipation)
 
 
 # --- nonlinear coefficients (Appendix A) ----------------------------------------------
@@ -313,14 +317,12 @@ def load_coefficients(par, omega: float) -> tuple:
     """``(S_ld, D_ld, useful fraction)`` of the load at ``omega``.
 
     Alternator: ``Z_m = K^2 i w / (R_c + R + i w L_c + 1/(i w C))``,
-    ``S = Re Z_m``, ``D = Im Z_m / w`` (same law as ``physics.loads``).
+    ``S = Re Z_m``, ``D = Im Z_m / w`` (:func:`freepiston.physics.laws.alternator_impedance`).
     """
     if par[LKIND] == 0.0:
         return par[LS], par[LD], 1.0
-    z = complex(par[RCOIL] + par[RLOAD], omega * par[LCOIL])
-    if par[CTUNE] > 0.0:
-        z += 1.0 / complex(0.0, omega * par[CTUNE])
-    zm = par[KEMF] ** 2 * complex(0.0, omega) / z
+    inv_c = 1.0 / par[CTUNE] if par[CTUNE] > 0.0 else 0.0
+    zm = _alternator_impedance(par[KEMF], par[RCOIL], par[RLOAD], par[LCOIL], inv_c, omega)
     return zm.real, zm.imag / omega, par[RLOAD] / (par[RLOAD] + par[RCOIL])
 
 
@@ -603,8 +605,8 @@ def _powers(par, yph, ydh, omega, out):
     diss = (c[0, 0] * abs(yph) ** 2 + (c[0, 1] + c[1, 0]) * (yph.conjugate() * ydh).real
             + c[1, 1] * abs(ydh) ** 2)
     out[O.W_dis] = w2 * diss
-    vmax = out[O.Vdot_max]
-    out[O.W_dis_tr] = 0.5 * out[O.b_wD] * par[PSITR] * vmax * vmax
+    on = par[F_PRESSURE_DROP] == 1.0  # b_wD Psi_tr V_max^2 / 2 with b_wD = 8/(3 pi) V_max
+    out[O.W_dis_tr] = _turbulent_dissipation(par[PSITR], out[O.Vdot_max]) if on else 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -634,6 +636,9 @@ def _heat(par, omega, twh, twk, out):
     out[O.eps_h], out[O.eps_k] = eps_h, eps_k
     out[O.Q_h] = out[O.W_e] + loss
     out[O.Q_k] = out[O.W_c] + loss
+    # static conduction, source to sink past the gas (the exchangers' gas side does not see it)
+    on = par[F_CONDUCTION] == 1.0
+    out[O.Q_cond] = par[GCOND] * (par[THS] - par[TKS]) if on else 0.0
 
 
 @njit(cache=True, error_model="numpy")

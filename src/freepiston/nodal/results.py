@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..values import json_safe
 from . import layout as lay
 from .cycles import CycleSummary
 
@@ -19,24 +19,11 @@ JSON_KEYS = (
     "piston_mean_position_m", "displacer_mean_position_m", "stroke_ratio", "phase_deg",
     "power_expansion_w", "power_compression_w", "power_indicated_w", "power_load_w",
     "power_useful_w", "power_dissipated_w", "power_mechanical_loss_w", "heat_heater_w",
-    "heat_regenerator_w", "heat_cooler_w", "heat_in_w", "heat_out_w", "efficiency",
+    "heat_regenerator_w", "heat_cooler_w", "heat_in_w", "heat_out_w", "heat_conduction_w",
+    "efficiency",
     "energy_closure", "pressure_mean_pa", "pressure_amplitude_pa", "power_springs_w",
     "heat_leak_w", "gas_spring_pressure_mean_pa", "bounce_pressure_mean_pa",
 )
-
-
-def finite_or_none(value):
-    """JSON-safe value: finite floats kept, NaN/inf become ``None``; recurses into containers."""
-    if isinstance(value, dict):
-        return {k: finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [finite_or_none(v) for v in value]
-    if isinstance(value, (bool, str)) or value is None:
-        return value
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    value = float(value)
-    return value if math.isfinite(value) else None
 
 
 @dataclass
@@ -105,7 +92,7 @@ class NodalResult:
         out["extrapolated_after_cycles"] = list(self.extrapolated_cycles)
         out["wall_time_s"] = self.wall_time_s
         out["settings"] = self.settings
-        return finite_or_none(out)
+        return json_safe(out)
 
     def save(self, directory: str | Path, plots: bool = True) -> list[Path]:
         """Write ``summary.json``, ``cycles.csv``, ``timeseries.csv`` (and plots) to a directory."""
@@ -125,7 +112,7 @@ class NodalResult:
 
     def _cycles_csv(self, path: Path) -> None:
         keys = ("index", "time_s", *JSON_KEYS)
-        rows = [[finite_or_none(c.to_dict()[k]) for k in keys] for c in self.cycles]
+        rows = [[json_safe(c.to_dict()[k]) for k in keys] for c in self.cycles]
         lines = [",".join(keys)] + [",".join("" if v is None else f"{v:.10g}" for v in r)
                                     for r in rows]
         path.write_text("\n".join(lines) + "\n")

@@ -20,12 +20,12 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..engine.fields import field_value
 from ..engine.loading import apply_overrides, load_engine, read_engine_file
 from .targets import (
     Target,
     TargetError,
     engine_evaluator,
-    field_value,
     linearized_run,
     parse_unknown,
     shooting_run,
@@ -164,7 +164,7 @@ def predict(solver: str, overrides: Mapping[str, object] | None = None,
         if value is None:
             section, _, name = path.partition(".")
             raw[section].pop(name, None)
-    start = {LOAD: field_value(raw, LOAD)}
+    start = {LOAD: field_value(load_engine(raw), LOAD)}
     try:
         sol = solve_targets(engine_evaluator(raw, {}, runner(solver)),
                             [parse_unknown(LOAD, start[LOAD])],
@@ -470,7 +470,7 @@ def section(out: Path, figures: Path, workers: int | None = None) -> list[str]:
 
     clock = time.perf_counter()
     engine = load_engine(ENGINE)
-    calibrated = field_value(read_engine_file(ENGINE)[0], CALIBRATED)
+    calibrated = field_value(engine, CALIBRATED)
     base = {s: predict(s) for s in SOLVERS}
     bare = [predict(s, {CALIBRATED: 0.0}) for s in SOLVERS]
     lines = ["### 4.1 Run #1011 at its stroke, with the calibrated displacer damping", "",

@@ -132,7 +132,8 @@ def parse_unknown(text: str, current: float) -> Unknown:
     The default range is the file's value ``current`` divided and multiplied by
     :data:`SPAN`, within the field's bounds.
     """
-    from .sweep import numeric_field, quantity
+    from ..engine.fields import numeric_field
+    from .sweep import quantity
 
     path, sep, span = text.partition("=")
     path = path.strip()
@@ -500,29 +501,19 @@ def add_target_arguments(parser, swept: bool = False) -> None:
                         f"(default {DEFAULT_TOLERANCE:g})")
 
 
-def field_value(raw: Mapping, path: str) -> float:
-    """The SI value of a numeric field in a raw engine table (its default if absent)."""
-    from .sweep import numeric_field, quantity
-
-    section, _, name = path.partition(".")
-    value = raw.get(section, {}).get(name) if name else raw.get(path)
-    f = numeric_field(path, value)
-    if value is None:
-        value = f.default
-    if value is None:
-        return 0.0
-    return quantity(value, f.unit or "dimensionless", path)
-
-
 def problem(target_args: Sequence[str], vary_args: Sequence[str], raw: Mapping
             ) -> tuple[list[Target], list[Unknown], dict[str, float]]:
     """Targets, unknowns and the starting field values from the command line."""
+    from ..engine.fields import field_value
+    from ..engine.loading import load_engine
+
     targets = [parse_target(t) for t in target_args]
     pair(targets, list(vary_args))
+    engine = load_engine(raw)
     start, unknowns = {}, []
     for text in vary_args:
         path = text.partition("=")[0].strip()
-        start[path] = field_value(raw, path)
+        start[path] = field_value(engine, path)
         unknowns.append(parse_unknown(text, start[path]))
     return targets, unknowns, start
 
@@ -603,8 +594,8 @@ def swept_output(targets: Sequence[tuple[str, str | None]], param: str | None
 
 def check_sweep(spec) -> str:
     """Check the targets of a sweep (clear input errors); the SI unit of the swept values."""
+    from ..engine.fields import numeric_field
     from .methods import RESULT_KEYS
-    from .sweep import numeric_field
 
     targets = sweep_targets(spec)
     pair(targets, list(spec.vary))

@@ -13,12 +13,13 @@ from __future__ import annotations
 import argparse
 import time
 
-from .brute_force import steady_by_integration
-from .shooting import LimitCycle, find_limit_cycle
+from ..limit_cycle.brute_force import steady_by_integration
+from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
-        "power_dissipated_w", "heat_in_w", "efficiency", "floquet_max_abs", "stable")
+        "power_dissipated_w", "heat_in_w", "heat_conduction_w", "efficiency", "floquet_max_abs",
+        "stable")
 
 
 def _report(cycle: LimitCycle, seconds: float, label: str) -> None:
@@ -39,7 +40,7 @@ def _report(cycle: LimitCycle, seconds: float, label: str) -> None:
 
 def register(subparsers) -> None:
     """``freepiston limit-cycle``: the nonlinear steady state by shooting."""
-    from ..cli import add_engine_arguments
+    from .common import add_engine_arguments
 
     p = subparsers.add_parser(
         "limit-cycle", help="periodic steady state of the nodal model by shooting, with Floquet "
@@ -58,7 +59,7 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..cli import engine_from_args, print_json
+    from .common import engine_from_args, print_json
 
     clock = time.perf_counter()
     solution = None

@@ -6,8 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..cli import add_engine_arguments, print_json
 from ..engine.loading import parse_overrides
+from .common import add_engine_arguments, print_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -29,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--spacing", choices=("linear", "log"), default="linear",
                    help="even or geometric spacing of the values (default: linear)")
     add_solver_arguments(p)
-    from .targets import add_target_arguments
+    from ..studies.targets import add_target_arguments
 
     add_target_arguments(p, swept=True)
     p.add_argument("--out", metavar="DIR", help="output directory (default out/sweep-ENGINE-PATH)")
@@ -48,7 +48,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("engine", nargs="?", default="spre", metavar="ENGINE",
                    help="engine (default: the bundled spre)")
-    p.add_argument("--from", dest="start", default="1 ohm", help="first load resistance")
+    p.add_argument("--from", dest="start", default="0.5 ohm", help="first load resistance")
     p.add_argument("--to", dest="stop", default="4 ohm", help="last load resistance")
     p.add_argument("--points", type=int, default=121, help="points per curve")
     p.add_argument("--spacing", choices=("linear", "log"), default="linear",
@@ -126,7 +126,8 @@ def value_range(param: str, start: str, stop: str, unit: str | None = None
                 ) -> tuple[str, float, float]:
     """``(unit, start, stop)`` of ``--from``/``--to`` for the field ``param`` (SI values;
     ``unit`` given for a quantity that is not a field, e.g. a target output)."""
-    from .sweep import numeric_field, quantity
+    from ..engine.fields import numeric_field
+    from ..studies.sweep import quantity
 
     unit = unit or numeric_field(param, start).unit or "dimensionless"
     return unit, quantity(start, unit, "--from"), quantity(stop, unit, "--to")
@@ -134,8 +135,8 @@ def value_range(param: str, start: str, stop: str, unit: str | None = None
 
 def spec_from_args(args: argparse.Namespace):
     """The :class:`SweepSpec` of ``freepiston sweep`` arguments (input errors raised)."""
-    from .sweep import SweepSpec, linear_values, parse_methods
-    from .targets import swept_output
+    from ..studies.sweep import SweepSpec, linear_values, parse_methods
+    from ..studies.targets import swept_output
 
     overrides = parse_overrides(args.overrides)
     targets = tuple((t.output, t.text) for t in map(_target, args.targets))
@@ -151,14 +152,14 @@ def spec_from_args(args: argparse.Namespace):
 
 
 def _target(text: str):
-    from .targets import parse_target
+    from ..studies.targets import parse_target
 
     return parse_target(text)
 
 
 def run_sweep_command(args: argparse.Namespace) -> int:
-    from .summary import summarize
-    from .sweep import run_sweep
+    from ..studies.summary import summarize
+    from ..studies.sweep import run_sweep
 
     spec = spec_from_args(args)
     out = Path(args.out or f"out/sweep-{Path(args.engine).stem}-{spec.param}")
@@ -180,8 +181,8 @@ def run_sweep_command(args: argparse.Namespace) -> int:
 
 def write_plots(result, out: Path) -> list[Path]:
     """``stroke.png`` and ``power.png`` of a finished sweep in ``out``."""
-    from .plots import plot_sweep
-    from .sweep import engine_at
+    from ..studies.plots import plot_sweep
+    from ..studies.sweep import engine_at
 
     engine = engine_at(result.spec, result.spec.values[0])
     out.mkdir(parents=True, exist_ok=True)
@@ -192,7 +193,7 @@ def write_plots(result, out: Path) -> list[Path]:
 
 
 def run_spre_command(args: argparse.Namespace) -> int:
-    from .spre import run_spre_study
+    from ..studies.spre import run_spre_study
 
     table = run_spre_study(args.engine, args.start, args.stop, args.points, Path(args.out),
                            spacing=args.spacing,
@@ -209,7 +210,7 @@ def run_spre_command(args: argparse.Namespace) -> int:
 
 
 def run_validate_command(args: argparse.Namespace) -> int:
-    from .validation import SECTIONS, run_validation
+    from ..studies.validation import SECTIONS, run_validation
 
     path = run_validation([e.strip() for e in args.engines.split(",") if e.strip()],
                           args.points, Path(args.report), Path(args.out), workers=args.workers,
@@ -219,11 +220,11 @@ def run_validate_command(args: argparse.Namespace) -> int:
 
 
 def run_onset_command(args: argparse.Namespace) -> int:
-    from ..cli import engine_from_args
     from ..errors import EngineInputError
     from ..linearized.solver import critical
     from ..nodal import NodalOptions
-    from .onset import compare_onset, nodal_critical
+    from ..studies.onset import compare_onset, nodal_critical
+    from .common import engine_from_args
 
     engine = engine_from_args(args)
     opts = NodalOptions(physics=args.physics)

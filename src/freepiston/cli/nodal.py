@@ -11,11 +11,11 @@ import argparse
 import math
 import sys
 
-from ..cli import add_engine_arguments, engine_from_args, print_json
 from ..errors import EngineInputError
-from .cycles import CycleSummary
-from .layout import METHODS
-from .model import MODES, PHYSICS, THERMAL_MODELS, NodalOptions
+from ..nodal.cycles import CycleSummary
+from ..nodal.layout import METHODS
+from ..nodal.model import MODES, PHYSICS, THERMAL_MODELS, NodalOptions
+from .common import add_engine_arguments, engine_from_args, print_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -120,13 +120,13 @@ def _print_text(data: dict) -> None:
     print(f"status: {data['status']} ({data['message']})")
     for key in ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
                 "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
-                "heat_in_w", "heat_out_w", "efficiency", "energy_closure"):
+                "heat_in_w", "heat_out_w", "heat_conduction_w", "efficiency", "energy_closure"):
         value = data.get(key)
         print(f"  {key:24s} {'-' if value is None else f'{value:.6g}'}")
 
 
 def run_simulate(args: argparse.Namespace) -> int:
-    from .solver import simulate
+    from ..nodal.solver import simulate
 
     engine = engine_from_args(args)
     options = options_from_args(args, engine.gas.mean_pressure)
