@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.errors import EngineInputError
 from freepiston.linearized.solver import steady
@@ -30,7 +31,7 @@ WALLS = {"conduction.housing_wall_thickness": "2 mm", "conduction.cylinder_wall_
 
 @pytest.fixture(scope="module")
 def engine():
-    return load_engine("re1000", overrides=WALLS)
+    return load_engine(RE1000_2019, overrides=WALLS)
 
 
 def rod(material, area, length, th, tk):
@@ -57,7 +58,7 @@ def test_paths_are_k_a_dt_over_l(engine):
 
 def test_kirchhoff_profile_is_the_steady_rod():
     """The profile conducts the same heat through every slice (``k dT/dx`` constant)."""
-    e = load_engine("re1000")
+    e = load_engine(RE1000_2019)
     x = np.linspace(0.0, 1.0, 4001)
     t = kirchhoff_profile(e.regenerator.material, 900.0, 300.0, x)
     k = np.array([conductivity(e.regenerator.material, v) for v in t])
@@ -106,8 +107,8 @@ def test_linearized_conduction_is_a_static_leak(engine):
 def test_switched_off_reproduces_the_engine_without_paths():
     """No table, or the paths switched off in the nodal model: the same run to the bit."""
     short = NodalOptions(max_cycles=3, stop_at_steady=False, regenerator_cells=2)
-    plain = simulate(load_engine("re1000"), short).to_dict()
-    off = simulate(load_engine("re1000", overrides=WALLS),
+    plain = simulate(load_engine(RE1000_2019), short).to_dict()
+    off = simulate(load_engine(RE1000_2019, overrides=WALLS),
                    NodalOptions(max_cycles=3, stop_at_steady=False, regenerator_cells=2,
                                 conduction=False)).to_dict()
     for key in ("piston_amplitude_m", "power_indicated_w", "heat_in_w", "energy_closure"):
@@ -135,4 +136,4 @@ def test_steady_run_with_conduction_closes_its_balances(engine):
 
 def test_walls_need_a_length():
     with pytest.raises(EngineInputError, match=r"conduction\.wall_length"):
-        load_engine("re1000", overrides={"conduction.cylinder_wall_thickness": "3 mm"})
+        load_engine(RE1000_2019, overrides={"conduction.cylinder_wall_thickness": "3 mm"})

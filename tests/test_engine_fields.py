@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.engine.fields import field_value, model_paths, numeric_field, with_field
 from freepiston.errors import EngineInputError
@@ -13,7 +14,9 @@ from freepiston.errors import EngineInputError
 
 @pytest.fixture(scope="module")
 def re1000():
-    return load_engine("re1000")
+    """The 2019 input set: a 60 mm piston still leaves its compression space a volume at the
+    file's stroke limit (the test engine's limit is at the head)."""
+    return load_engine(RE1000_2019)
 
 
 def test_model_field_round_trip(re1000):

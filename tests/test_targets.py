@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston.cli import main
 from freepiston.errors import EngineInputError
 from freepiston.studies.targets import (
@@ -20,7 +20,7 @@ from freepiston.studies.targets import (
     solve_targets,
 )
 
-OLD = str(Path(__file__).parent / "data" / "re1000_2019.toml")  # converges at 5.3 mm, 580 N s/m
+OLD = RE1000_2019  # converges at 5.3 mm, 580 N s/m
 
 
 def _run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -85,17 +85,21 @@ def test_input_errors():
 
 
 # --- the linearized solver: steady ------------------------------------------------------
-@pytest.fixture(scope="module")
-def steady_target():
+def _json_of(*argv: str) -> dict:
+    """The JSON a command prints (module fixtures cannot use capsys)."""
     from contextlib import redirect_stdout
     from io import StringIO
 
     buf = StringIO()
     with redirect_stdout(buf):
-        code = main(["steady", OLD, "--target", "piston_amplitude=5 mm", "--vary",
-                     "load.damping", "--json"])
-    assert code == 0
+        assert main(list(argv)) == 0
     return json.loads(buf.getvalue())
+
+
+@pytest.fixture(scope="module")
+def steady_target():
+    return _json_of("steady", OLD, "--target", "piston_amplitude=5 mm", "--vary",
+                    "load.damping", "--json")
 
 
 def test_steady_target_met_and_reproduced(steady_target, capsys):
@@ -126,15 +130,8 @@ def test_steady_target_errors_exit_2(capsys, argv, message):
 # --- the nonlinear solver: limit-cycle --------------------------------------------------
 @pytest.fixture(scope="module")
 def cycle_target():
-    from contextlib import redirect_stdout
-    from io import StringIO
-
-    buf = StringIO()
-    with redirect_stdout(buf):
-        code = main(["limit-cycle", OLD, "--target", "piston_amplitude=5 mm", "--vary",
-                     "load.damping", "--json"])
-    assert code == 0
-    return json.loads(buf.getvalue())
+    return _json_of("limit-cycle", OLD, "--target", "piston_amplitude=5 mm", "--vary",
+                    "load.damping", "--json")
 
 
 def test_limit_cycle_target_met_and_reproduced(cycle_target, capsys):

@@ -31,6 +31,7 @@ from .targets import (
     shooting_run,
     solve_targets,
 )
+from .validation import Quantity
 
 ENGINE = "re1000"
 STROKE = 0.0140          # run #1011 piston amplitude (half stroke), m
@@ -45,14 +46,6 @@ MEASURED: dict[str, float] = {
     "swept_volume_m3": 74.90e-6, "T_e_k": 554.7 + 273.15, "T_c_k": 64.3 + 273.15,
     "power_useful_w": 955.0, "heat_in_w": 4040.0, "heat_out_w": 3030.0, "efficiency": 0.237,
 }
-
-
-@dataclass(frozen=True)
-class Quantity:
-    key: str
-    label: str
-    scale: float
-    error: str  # "pct": relative (%), "abs": difference in the unit shown
 
 
 QUANTITIES = (
@@ -104,7 +97,7 @@ class Prediction:
     data: dict = field(default_factory=dict, repr=False)
 
     def error(self, q: Quantity) -> float | None:
-        return error(self.values.get(q.key), MEASURED.get(q.key), q.error)
+        return error(self.values.get(q.key), MEASURED.get(q.key), q.difference)
 
 
 def error(value: object, measured: object, kind: str) -> float | None:
@@ -205,7 +198,7 @@ def comparison_table(predictions: Sequence[Prediction]) -> list[str]:
     for q in QUANTITIES:
         cells = [q.label, _cell(MEASURED.get(q.key), q.key, q.scale)]
         for p in predictions:
-            cells += [_cell(p.values.get(q.key), q.key, q.scale), _err(p.error(q), q.error)]
+            cells += [_cell(p.values.get(q.key), q.key, q.scale), _err(p.error(q), q.difference)]
         for _, errors in OTHER_MODELS:
             e = errors.get(q.key)
             cells.append("-" if e is None else f"{e:+.1f} %")
@@ -326,17 +319,7 @@ def _fmt(value: object, scale: float, ok: bool = True) -> str:
 
 
 # --- the heat balance -------------------------------------------------------------------
-def conduction_estimate(engine) -> float:
-    """Static conduction through the regenerator matrix, ``k A dT / L`` with the screen's
-    effective conductivity bounded by the solid fraction, ``(1 - porosity) k_s``
-    (stainless steel 16.3 W/(m K), the test's value): an upper estimate, not modelled."""
-    r = engine.regenerator
-    k_eff = (1.0 - r.porosity) * 16.3
-    return k_eff * r.housing_area * (engine.heater.wall_temperature
-                                     - engine.cooler.wall_temperature) / r.length
-
-
-def heat_balance(p: Prediction, engine) -> list[tuple[str, float | None, str]]:
+def heat_balance(p: Prediction) -> list[tuple[str, float | None, str]]:
     """Where the heat input goes, in the nodal model at the test's stroke (W)."""
     d = p.data
     def get(k):
@@ -354,8 +337,8 @@ def heat_balance(p: Prediction, engine) -> list[tuple[str, float | None, str]]:
         ("  heat rejected (cooler + compression space)", get("heat_out_w"), "model"),
         ("flow friction (work dissipated in the flow, returned to the gas as heat)",
          dissipated, "model"),
-        ("static conduction, regenerator matrix (k A dT/L, not modelled)",
-         conduction_estimate(engine), "estimate"),
+        ("conduction hot to cold end (matrix, housing, walls; within the heat input)",
+         get("heat_conduction_w"), "model"),
     ]
 
 
@@ -376,6 +359,8 @@ def plot_balance(rows: Sequence[tuple[str, float | None, str]], path: Path) -> P
             color=[colors[s] for _, _, s in shown])
     ax.set_yticks(range(len(shown)), [n for n, _, _ in shown], fontsize=7)
     for source, color in colors.items():
+        if source not in {s for _, _, s in shown}:
+            continue
         ax.barh([0], [0], color=color, label={"test": "measured", "model": "nodal model",
                                               "estimate": "estimate, not modelled"}[source])
     ax.legend(fontsize=8, loc="lower right")
@@ -489,7 +474,7 @@ def section(out: Path, figures: Path, workers: int | None = None) -> list[str]:
               "stroke (`freepiston sweep re1000 --target piston_amplitude --vary "
               "load.damping --from \"10 mm\" --to \"15 mm\" --points 6 --method both`).", "",
               f"![stroke series]({_relative(png, figures)})", "", *series_table(series), ""]
-    balance = heat_balance(base["nodal"], engine)
+    balance = heat_balance(base["nodal"])
     bar = plot_balance(balance, figures / "re1000-test-heat.png")
     lines += ["### 4.3 Where the heat goes (nodal model at run #1011)", "",
               *balance_table(balance), "", f"![heat balance]({_relative(bar, figures)})", "",
@@ -543,9 +528,9 @@ def balance_notes(p: Prediction, engine) -> list[str]:
             f"{100 * (1 - tc / te):.1f} %. The regenerator's imperfection and the "
             "exchangers' drops are inside the model's heat input and rejection: the nodal "
             "model does not split its rejected heat into them. Conduction through the "
-            "matrix, the regenerator housing, cylinder and displacer walls, shuttle and "
-            "appendix-gap losses are not modelled (issue 11); the matrix line is the static "
-            "estimate alone, not added to the model's heat input."]
+            "matrix, the regenerator housing and the cylinder and displacer walls is in the "
+            "model (the file's `[conduction]` table); shuttle and appendix-gap losses, seal "
+            "leakage and the heater's losses to its surroundings are not (issue 11)."]
 
 
 def reading(base: Mapping[str, Prediction]) -> list[str]:
@@ -555,14 +540,21 @@ def reading(base: Mapping[str, Prediction]) -> list[str]:
     if any(errors[k] is None for k in ("frequency_hz", "power_useful_w", "heat_in_w")):
         return ["- The nodal model gives no steady state at the test's stroke."]
     more = "more" if errors["heat_in_w"] > 0 else "less"
+    from .onset import nodal_onset
+
+    rest = nodal_onset(load_engine(ENGINE)).frequency_hz
     lines = [
+        f"- Frequency: at rest (vanishing stroke) the nodal model's mode is at {rest:.1f} Hz, "
+        f"{100 * (rest / MEASURED['frequency_hz'] - 1):+.1f} % from the test's 30.1 Hz; at "
+        f"the test's stroke it runs at {n.values['frequency_hz']:.1f} Hz: part of the "
+        "frequency error is in the small-motion dynamics (the gas springs on the bodies), "
+        "the rest is the model's stiffening with stroke.",
         f"- Heat input {errors['heat_in_w']:+.0f} %, power {errors['power_useful_w']:+.0f} %, "
         f"efficiency {errors['efficiency']:+.0f} %: the model's engine takes {more} heat than "
-        "the test's. The losses the model lacks (conduction through matrix, housing and "
-        "walls, shuttle and appendix-gap losses, the heater's losses to its surroundings: "
-        "issue 11) all add to the heat input and lower the efficiency; they account for "
-        "the efficiency error only in part and cannot account for a heat input or a power "
-        "above the test's.",
+        "the test's. The losses the model lacks (shuttle and appendix-gap losses, seal "
+        "leakage, the heater's losses to its surroundings: issue 11) all add to the heat "
+        "input and lower the efficiency; they account for the efficiency error only in part "
+        "and cannot account for a heat input or a power above the test's.",
         f"- Frequency {errors['frequency_hz']:+.0f} % and phase "
         f"{errors['phase_deg']:+.0f} deg with the swept volume within "
         f"{abs(errors['swept_volume_m3']):.0f} %: in the model the working gas is a stiffer "

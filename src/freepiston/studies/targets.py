@@ -32,6 +32,7 @@ import numpy as np
 
 from ..errors import EngineInputError, FreepistonError
 from ..units import parse_quantity
+from ..values import finite_float
 
 # unit of an output key, from its suffix (the result JSON's naming convention)
 SUFFIX_UNITS = (("_per_s", "1/s"), ("_hz", "Hz"), ("_m", "m"), ("_w", "W"), ("_deg", "deg"),
@@ -236,7 +237,7 @@ class _Search:
         self.states.append(state)
         if state is not None and result.get("status") == "ok":
             self.warm = state
-        outputs = [_finite(result.get(k)) for k in self.keys]
+        outputs = [finite_float(result.get(k)) for k in self.keys]
         if any(o is None for o in outputs):
             return None
         return np.array([_residual(o, v) for o, v in zip(outputs, self.values, strict=True)])
@@ -304,16 +305,8 @@ def _residual(output: float, value: float) -> float:
     return math.log(ratio) if ratio > 1e-300 else ratio - 1.0
 
 
-def _finite(value: object) -> float | None:
-    try:
-        x = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        return None
-    return x if math.isfinite(x) else None
-
-
 def _show(value: object) -> str:
-    x = _finite(value)
+    x = finite_float(value)
     return "-" if x is None else f"{x:.5g}"
 
 
@@ -420,7 +413,7 @@ def _illinois(search: _Search, at: Callable[[float], float | None], ua: float, r
 
 
 def _unreachable(search: _Search, unknown: Unknown) -> str:
-    outputs = [(f[unknown.path], _finite(r.get(search.keys[0]))) for f, r in search.history]
+    outputs = [(f[unknown.path], finite_float(r.get(search.keys[0]))) for f, r in search.history]
     outputs = [(x, y) for x, y in outputs if y is not None]
     lo = min(outputs, key=lambda p: p[1])
     hi = max(outputs, key=lambda p: p[1])
