@@ -196,7 +196,8 @@ def compare(engine: str, physics: str, points: int, out: Path, workers: int | No
     spacing = "linear" if span else "log"
     spec = SweepSpec(engine, param, linear_values(a, b, points, spacing),
                      ("linearized", method), elements, physics, overrides, batch_size=points)
-    folder = out / (f"{engine}-{physics}" + (f"-{variant.replace(' ', '-')}" if variant else ""))
+    suffix = f"-{variant.replace(' ', '-')}" if variant else ""
+    folder = out / f"{Path(engine).stem}-{physics}{suffix}"  # a path as engine: its stem
     if not resume:  # the report is of the solvers as they are now
         shutil.rmtree(folder, ignore_errors=True)
     result = run_sweep(spec, folder, workers=workers, overwrite=True)
