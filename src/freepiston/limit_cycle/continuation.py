@@ -24,7 +24,6 @@ Newton fails the interval is halved (up to ``MAX_HALVINGS`` times). Reports, in
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -32,19 +31,12 @@ import numpy as np
 from ..engine import engine_to_raw, load_engine
 from ..engine.model import Engine
 from ..errors import EngineInputError
+from ..values import finite_float
 from .floquet import crossing_kind
 from .shooting import LimitCycle, LimitCycleOptions, find_limit_cycle
 
 MAX_HALVINGS = 3
 Progress = Callable[[int, object, LimitCycle], None]
-
-
-def _number(value: object) -> float | None:
-    try:
-        number = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        return None
-    return number if math.isfinite(number) else None
 
 
 def _predict(branch: list[tuple[float | None, LimitCycle]], value: float | None
@@ -70,7 +62,7 @@ def _solve(raw: dict, path: str, value: object, branch: list, options: LimitCycl
     """Cycle at ``value`` continued from ``branch``: ``(cycle, continued, local branch)``,
     the local branch including the intermediate cycles of halved steps."""
     engine = load_engine(raw, overrides={path: value})
-    target = _number(value)
+    target = finite_float(value)
     guess = _predict(branch, target)
     if guess is None:
         return find_limit_cycle(engine, None, options), False, branch
@@ -144,7 +136,7 @@ def _lost_branch(branch: list, local: list, path: str, value: object) -> str:
     +1 extrapolates to 1 before (or near) ``value``, the onset of a stall if the amplitude
     extrapolates to zero there, else a plain loss of the branch."""
     p_last = local[-1][0]
-    target = _number(value)
+    target = finite_float(value)
     estimate = fold_estimate(local)
     if _within_reach(estimate, p_last, target):
         return (f"fold: turning point of the branch near {path} = {estimate:.6g} (between "
@@ -207,7 +199,7 @@ def continue_limit_cycles(engine: Engine, path: str, values: Sequence[object],
             cycle = find_limit_cycle(load_engine(raw, overrides={path: value}), None, opt)
             cycle.events.append(event)
             branch = []
-        cycle.parameter = _number(value)
+        cycle.parameter = finite_float(value)
         _note_changes(previous, cycle)
         if on_branch(cycle):
             branch.append((cycle.parameter, cycle))
