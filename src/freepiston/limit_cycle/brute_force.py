@@ -2,12 +2,11 @@
 
 The nodal model is integrated (the nodal package's compiled DOPRI5 loop) cycle by
 cycle from its start state until the state at the section (displacer top position)
-stops changing. With ``d_k`` the largest scaled change of the section state over
-cycle ``k`` and ``r = d_k / d_k-1`` (the slowest multiplier), the remaining drift is
-estimated as the geometric tail ``d_k r / (1 - r)``; the run is steady when this
-stays below ``tolerance`` for three cycles. The slowest thermal mode of re1000 has a
-multiplier near 0.99, so this takes of the order of a thousand cycles: that cost is
-what shooting avoids.
+stops changing: the scaled change of the section state over each cycle goes to the
+steady test of the nodal runs (:class:`freepiston.nodal.steady.SteadyTest`, the decay
+ratio capped at 0.999), which estimates the drift that remains. The slowest thermal
+mode of re1000 has a multiplier near 0.99, so this takes of the order of a thousand
+cycles: that cost is what shooting avoids.
 """
 
 from __future__ import annotations
@@ -18,6 +17,7 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import EngineInputError, SolverError
+from ..nodal.steady import SteadyTest
 from ._nodal import ADV_COLLISION, ADV_CYCLE, ADV_TIMEOUT, FreeRun, build_system
 from ._nodal import summarize_run_cycle as _summarize
 from .shooting import LimitCycle, LimitCycleOptions
@@ -43,8 +43,7 @@ def steady_by_integration(engine: Engine, options: LimitCycleOptions | None = No
     run = FreeRun(system, samples=SAMPLES_PER_CYCLE)
     act, scale = system.active, system.scale[system.active]
     previous = run.cycle()
-    changes: list[float] = []
-    tails: list[float] = []
+    steady = SteadyTest(tolerance, max_ratio=0.999)
     status, message = "not_converged", f"no steady state within {max_cycles} cycles"
     if previous.status == ADV_TIMEOUT:
         status, message = "stall", "no oscillation: the displacer came to rest"
@@ -58,18 +57,16 @@ def steady_by_integration(engine: Engine, options: LimitCycleOptions | None = No
             break
         if cycle.status != ADV_CYCLE:
             raise SolverError("nonfinite", f"the integration failed in cycle {k}")
-        changes.append(float(np.max(np.abs(cycle.state[act] - previous.state[act]) / scale)))
-        if len(changes) >= 2 and changes[-2] > 0.0:
-            r = min(changes[-1] / changes[-2], 0.999)
-            tails.append(changes[-1] * max(r, 0.0) / (1.0 - r) + changes[-1])
+        converged = steady.add((cycle.state[act] - previous.state[act]) / scale)
         if abs(cycle.state[system.i_yd]) < opt.stall_fraction * system.displacer_limit:
             status, message = "stall", f"the oscillation decayed to rest (cycle {k})"
             break
-        if len(tails) >= 3 and max(tails[-3:]) < tolerance:
+        if converged:
             status, message = "ok", f"periodic steady state after {k} cycles"
             break
         if k < max_cycles:
             previous = cycle
+    changes = [float(np.max(np.abs(c))) for c in steady.changes]
     result = LimitCycle(status, message, iterations=len(changes),
                         residual=changes[-1] if changes else float("nan"), engine=engine.name,
                         options=opt)

@@ -207,11 +207,16 @@ def steady_metrics(model: NodalModel, s: CycleSummary) -> np.ndarray:
     return np.array(values)
 
 
-def relative_change(model: NodalModel, prev: CycleSummary, cur: CycleSummary) -> float:
-    """Largest change of the steady metrics between two cycles, relative to their size."""
+def scaled_change(model: NodalModel, prev: CycleSummary, cur: CycleSummary) -> np.ndarray:
+    """Signed change of the steady metrics between two cycles, each relative to its size."""
     a, b = steady_metrics(model, prev), steady_metrics(model, cur)
     size = np.maximum(np.abs(b), 1e-3)
     size[3] = 1.0  # phase: relative to 180 degrees
     if model.centres:
         size[4:6] = 1.0  # mean positions: relative to the stroke limit
-    return float(np.max(np.abs(b - a) / size))
+    return (b - a) / size
+
+
+def relative_change(model: NodalModel, prev: CycleSummary, cur: CycleSummary) -> float:
+    """Largest change of the steady metrics between two cycles, relative to their size."""
+    return float(np.max(np.abs(scaled_change(model, prev, cur))))

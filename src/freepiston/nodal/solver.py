@@ -4,12 +4,10 @@ The compiled loop (:func:`freepiston.nodal.kernels.advance`) integrates one cycl
 per call, without Python per step. This module decides, once per cycle, whether
 the run has reached its periodic steady state, stalled, collided or failed.
 
-Steady-state criterion: with ``d_k`` the largest relative change of the steady
-metrics (:func:`freepiston.nodal.cycles.steady_metrics`: frequency, amplitudes,
-phase, expansion/compression powers, heater/cooler heats, matrix temperatures)
-from cycle ``k-1`` to ``k``, and ``r = d_k / d_{k-1}`` capped at 0.99, the
-remaining drift is estimated as ``d_k / (1 - r)`` (a geometric tail). The run is
-steady when this estimate is below ``steady_tolerance`` for three cycles in a row.
+The periodic steady state is decided by :class:`freepiston.nodal.steady.SteadyTest`
+on the change of the steady metrics over each cycle
+(:func:`freepiston.nodal.cycles.steady_metrics`: frequency, amplitudes, phase,
+expansion/compression powers, heater/cooler heats, matrix temperatures).
 """
 
 from __future__ import annotations
@@ -26,9 +24,10 @@ from ..engine.model import Engine
 from ..errors import SolverError
 from . import kernels as kern
 from . import layout as lay
-from .cycles import CycleSummary, relative_change, summarize
+from .cycles import CycleSummary, scaled_change, summarize
 from .model import NodalModel, NodalOptions, build_model
 from .results import NodalResult, build_series
+from .steady import SteadyTest
 
 Progress = Callable[[CycleSummary, float], None]
 STEADY_MAX_RATIO = 0.99  # largest cycle-to-cycle ratio the steady test extrapolates with
@@ -153,17 +152,11 @@ def _stalled(history: list[CycleSummary], x0: float) -> bool:
     return amp[-1] - d3 * r / (1.0 - r) < 0.1 * amp[-1]
 
 
-def _steady(model: NodalModel, history: list[CycleSummary], changes: list[float],
-            tol: float) -> bool:
-    if len(history) >= 2:
-        changes.append(relative_change(model, history[-2], history[-1]))
-    if len(changes) < max(3, model.options.min_cycles):
+def _steady(model: NodalModel, history: list[CycleSummary], test: SteadyTest) -> bool:
+    """Feed the last cycle's change to the steady test (none before the second cycle)."""
+    if len(history) < 2:
         return False
-    tail = []
-    for k in range(len(changes) - 3, len(changes)):
-        r = min(changes[k] / changes[k - 1], STEADY_MAX_RATIO) if changes[k - 1] > 0.0 else 0.0
-        tail.append(changes[k] / (1.0 - r))
-    return max(tail) < tol
+    return test.add(scaled_change(model, history[-2], history[-1]))
 
 
 def _start(model: NodalModel) -> _Run:
@@ -236,7 +229,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     if not by_crossing:
         run.y_start, run.t_start = run.y.copy(), 0.0
     history: list[CycleSummary] = []
-    changes: list[float] = []
+    steady = SteadyTest(tol, STEADY_MAX_RATIO, model.options.min_cycles)
     clock = time.perf_counter()
     status, message, event = "not_converged", (
         f"no steady state within {max_cycles} cycles (slow thermal states still drifting: "
@@ -272,14 +265,14 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
         if model.recentres:
             recentre(model, summary)
         if extrapolate is not None and extrapolate(run):
-            changes.clear()
+            steady.reset()
             run.jumped.append(summary.index)
             since = len(history)  # the jump is no free decay: stall tests restart after it
         if opt.mode == "free" and _stalled(history[since:], x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
             event = {"type": "stall", "time_s": summary.time_s}
             break
-        if opt.stop_at_steady and _steady(model, history, changes, tol):
+        if opt.stop_at_steady and _steady(model, history, steady):
             status, message = "steady", f"periodic steady state after {summary.index} cycles"
             break
     else:
