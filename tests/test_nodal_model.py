@@ -194,9 +194,7 @@ def test_cli_physics_matched(capsys):
     assert data["physics"] == "matched" and data["settings"]["thermal"] == "ideal"
     assert data["settings"]["centering"] == "ideal"  # sealed springs, re-charged per cycle
     assert set(data["settings"]["spring_charge_pressures_pa"]) == {"gas_spring", "bounce_space"}
-    with pytest.raises(SystemExit) as info:  # argparse: not a choice
-        main(["simulate", "re1000", "--physics", "wobble", "--quiet"])
-    assert info.value.code == 2
+    assert main(["simulate", "re1000", "--physics", "wobble", "--quiet"]) == 2  # not a choice
 
 
 def test_cli_bad_input_exit_status_2(capsys):

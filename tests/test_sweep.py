@@ -144,6 +144,30 @@ def test_a_row_cut_by_the_interruption_is_recomputed(tmp_path):
     assert (tmp_path / "cut" / "sweep.csv").read_text() == text
 
 
+def test_a_corrupted_row_is_reported_by_line_and_recomputed(tmp_path):
+    """A junk line and a row with a number that is no number, in the middle of a resume
+    file: each named with its line number, its point recomputed, the file as if whole."""
+    from freepiston.errors import FreepistonWarning
+
+    spec = toy_spec(points=8)
+    run_sweep(spec, tmp_path / "full", workers=1, progress=False)
+    text = (tmp_path / "full" / "sweep.csv").read_text()
+    lines = text.splitlines(keepends=True)
+    bad = lines[5].split(",")
+    bad[8] = "1.2.3"
+    (tmp_path / "cut").mkdir()
+    (tmp_path / "cut" / "sweep.json").write_text((tmp_path / "full" / "sweep.json").read_text())
+    (tmp_path / "cut" / "sweep.csv").write_text(
+        "".join(lines[:3]) + "junk\n" + lines[4] + ",".join(bad) + "".join(lines[6:]))
+    with pytest.warns(FreepistonWarning) as caught:
+        resumed = run_sweep(spec, tmp_path / "cut", workers=1, progress=False)
+    messages = [str(w.message) for w in caught]
+    assert any("line 4: a corrupted row" in m for m in messages)
+    assert any("line 6: a corrupted row" in m for m in messages)
+    assert resumed.computed == 2
+    assert (tmp_path / "cut" / "sweep.csv").read_text() == text
+
+
 def test_a_different_sweep_in_the_same_directory_is_refused(tmp_path):
     run_sweep(toy_spec(points=5), tmp_path, workers=1, progress=False)
     with pytest.raises(FreepistonError, match="different sweep"):

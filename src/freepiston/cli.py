@@ -2,9 +2,13 @@
 
 Each subcommand lives with the code it drives and registers itself through a
 ``register(subparsers)`` function listed in :data:`COMMAND_MODULES`; a handler
-takes the parsed arguments and returns the exit status. A
-:class:`~freepiston.errors.FreepistonError` becomes one message on stderr and
-exit status 2, never a traceback.
+takes the parsed arguments and returns the exit status: 0 for a result (whatever
+its physical status: steady, collision, stall), 2 for bad input or a failed solve.
+A :class:`~freepiston.errors.FreepistonError` becomes one message on stderr and
+exit status 2, never a traceback; so do the numerical and file-system failures of
+:func:`freepiston.errors.classify` (singular system, arithmetic failure, out of
+memory, a path that cannot be read or written). Any other exception is a defect of
+freepiston and keeps its traceback, which is what a bug report needs.
 """
 
 from __future__ import annotations
@@ -13,9 +17,17 @@ import argparse
 import importlib
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 
-from .errors import FreepistonError
+import numpy as np
+
+from .errors import FreepistonError, FreepistonWarning, classify
+
+# statuses of a result that is no result: the solve failed (exit status 2, the output
+# still printed); every other status (steady, ok, completed, collision, stall) is what
+# the physics did, a result (exit status 0)
+FAILED_STATUSES = frozenset({"not_converged", "error"})
 
 COMMAND_MODULES = (
     "freepiston.engine.commands",
@@ -48,6 +60,25 @@ def print_json(data: object) -> None:
     print(json.dumps(data, indent=2, allow_nan=False, default=float))
 
 
+def result_status(status: str, message: str) -> int:
+    """Exit status of a printed result: 2 (and the reason on stderr) if its solve failed."""
+    if status in FAILED_STATUSES:
+        print(f"freepiston: error: {status}: {message}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Our warnings as one line on stderr; others as Python prints them."""
+    if issubclass(category, FreepistonWarning):
+        print(f"freepiston: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, filename, lineno, file, line)
+
+
+_python_show_warning = warnings.showwarning
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="freepiston", description="Dynamics of free-piston Stirling engines."
@@ -69,14 +100,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse's usage error (2), --help or --version (0)
+        return exc.code if isinstance(exc.code, int) else 2
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return int(args.func(args) or 0)
     except FreepistonError as exc:
         print(f"freepiston: error: {exc}", file=sys.stderr)
+        return 2
+    except (ArithmeticError, MemoryError, OSError, np.linalg.LinAlgError) as exc:
+        print(f"freepiston: error: {classify(exc, args.command)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("freepiston: interrupted", file=sys.stderr)

@@ -17,6 +17,7 @@ from pathlib import Path
 from ..errors import EngineInputError
 from ..units import parse_quantity
 from . import model as m
+from .plausibility import check_plausibility
 from .schema import ALTERNATOR_FIELDS, DASHPOT_FIELDS, REQUIRED, SECTIONS, TOP_LEVEL, Field
 
 MATERIALS = {
@@ -64,8 +65,12 @@ def parse_overrides(items: Sequence[str]) -> dict[str, object]:
     A value that reads as a TOML literal (number, boolean, quoted text) is taken as
     that; anything else as text (so units need no quotes).
     """
+    if isinstance(items, str) or not isinstance(items, Sequence):
+        raise EngineInputError("--set", items, "a list of PATH=VALUE texts")
     out: dict[str, object] = {}
     for item in items:
+        if not isinstance(item, str):
+            raise EngineInputError("--set", item, "expected PATH=VALUE text")
         path, sep, text = item.partition("=")
         if not sep or not path.strip():
             raise EngineInputError("--set", item, "expected PATH=VALUE, e.g. load.resistance=2ohm")
@@ -214,6 +219,11 @@ def _exchanger(t: _Table) -> m.HeatExchanger:
         diameter = t.get(second) if second == "hydraulic_diameter" else (
             4.0 * area * length / t.get("wetted_area"))
         count = area / m.circle_area(diameter)
+        if count < 1.0 - 1e-9:  # no passage of a given area has a larger hydraulic diameter
+            raise EngineInputError(t.path(second), t.data[second],
+                                   f"gives one passage wider than free_flow_area {area:.6g} m^2 "
+                                   f"allows: a hydraulic diameter of at most "
+                                   f"{math.sqrt(4.0 * area / math.pi):.6g} m")
     inlet = t.get("fluid_inlet_temperature")
     wall = t.get("wall_temperature")
     if wall is None:
@@ -323,6 +333,7 @@ def build_engine(raw: Mapping) -> m.Engine:
     if charge is not None:
         engine = _with_charge(engine, charge)
     check_physics(engine)
+    check_plausibility(engine)
     return engine
 
 
@@ -385,6 +396,25 @@ def load_engine(source: str | Path | Mapping, overrides: Mapping[str, object] | 
     """Load a bundled engine by name, a TOML file, or a raw table, with overrides.
 
     >>> engine = load_engine("re1000", overrides={"load.damping": "600 N*s/m"})
+
+    Anything else than these (``None``, overrides as a list or text, a key that is not
+    a dotted field name) raises :class:`EngineInputError`, like a mistake in the file.
     """
-    raw = dict(source) if isinstance(source, Mapping) else read_engine_file(source)[0]
-    return build_engine(apply_overrides(raw, overrides or {}))
+    if isinstance(source, Mapping):
+        raw = dict(source)
+    elif isinstance(source, str | Path):
+        raw = read_engine_file(source)[0]
+    else:
+        raise EngineInputError("source", source, "a bundled engine name, a path to a TOML "
+                               "file, or a table (dict) of the engine file")
+    if overrides is None:
+        overrides = {}
+    if not isinstance(overrides, Mapping):
+        raise EngineInputError("overrides", overrides, 'a mapping of dotted field to value, '
+                               'e.g. {"load.damping": "600 N*s/m"} (parse_overrides reads '
+                               '["PATH=VALUE", ...])')
+    for key in overrides:
+        if not isinstance(key, str):
+            raise EngineInputError("overrides", key, "keys are dotted field names (text), "
+                                   "e.g. 'load.damping'")
+    return build_engine(apply_overrides(raw, overrides))

@@ -83,8 +83,8 @@ def _body(kind: str) -> tuple[Field, ...]:
 
 def _exchanger(kind: str) -> tuple[Field, ...]:
     return (
-        _positive("tube_count", "dimensionless", "number of parallel tubes (with `inner_diameter`)",
-                  None),
+        _q("tube_count", "dimensionless", "number of parallel tubes (with `inner_diameter`)",
+           None, low=1.0),
         _positive("inner_diameter", "m", "tube inner diameter", None),
         _positive("free_flow_area", "m^2",
                   "total free-flow area (instead of tube count and diameter)", None),
@@ -219,7 +219,28 @@ def markdown_reference() -> str:
         lines += ["", f"## `[{section}]`", "", "| field | unit / values | default | meaning |",
                   "|---|---|---|---|"]
         lines += [_row(f) for f in fields]
-    return "\n".join(lines) + "\n"
+    return "\n".join([*lines, "", *plausibility_section()]) + "\n"
+
+
+def plausibility_section() -> list[str]:
+    """The ranges of :mod:`freepiston.engine.plausibility`, as Markdown lines."""
+    from . import plausibility as pl
+
+    return ["## Plausibility", "",
+            "Beyond each field's own bounds, the engine as a whole is checked "
+            "(`freepiston/engine/plausibility.py`, the one place these bounds live; "
+            "`--set` overrides and the Python API pass the same checks). A value outside "
+            "the first range is refused (exit status 2, the field, the value and the range "
+            "named); outside the second it is accepted with a warning on stderr.", "",
+            pl.markdown_table(), "",
+            "Geometry consistent with itself (refused otherwise): the regenerator's wire "
+            f"diameter and its hydraulic diameter below 1/{pl.MATRIX_WIRES_ACROSS:g} of the "
+            f"housing diameter, the matrix at least {pl.MATRIX_LAYERS:g} wire diameters long; "
+            "an exchanger's hydraulic diameter at most that of one circular passage of its "
+            "free-flow area (no shape of that area is wider), at least one tube. Warned: "
+            "exchanger passages shorter than their bore, and a piston natural frequency on "
+            f"its gas springs outside {pl.NATURAL_FREQUENCY_USUAL[0]:g} to "
+            f"{pl.NATURAL_FREQUENCY_USUAL[1]:g} Hz."]
 
 
 def _row(f: Field) -> str:

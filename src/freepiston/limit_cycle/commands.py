@@ -1,14 +1,18 @@
 """``freepiston limit-cycle ENGINE [--set path=value ...] [--compare] [--json]``
 
 Prints the limit cycle found by shooting, its Floquet multipliers and the timing;
-``--compare`` also integrates to steady state by brute force and prints both.
+``--compare`` also integrates to steady state by brute force and prints both. Exit
+status 0 for a result (``ok``, ``collision``, ``stall``), 2 for ``not_converged`` (the
+output still printed) or bad input, as every command (``freepiston.cli``).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+import warnings
 
+from ..errors import EngineWarning
 from .brute_force import steady_by_integration
 from .shooting import LimitCycle, find_limit_cycle
 
@@ -50,10 +54,21 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+# engine-file fields of simulate's steady-state stop, which shooting does not use
+UNUSED_FIELDS = ("solver.max_cycles", "solver.steady_tolerance")
+
+
 def run(args: argparse.Namespace) -> int:
-    from ..cli import engine_from_args, print_json
+    from ..cli import engine_from_args, print_json, result_status
 
     engine = engine_from_args(args)
+    for item in args.overrides:
+        path = item.partition("=")[0].strip()
+        if path in UNUSED_FIELDS:
+            warnings.warn(EngineWarning(
+                f"{path} has no effect on limit-cycle: it sets the steady-state stop of "
+                "simulate; shooting converges Newton's iteration on the one-period map "
+                "instead"), stacklevel=2)
     clock = time.perf_counter()
     cycle = find_limit_cycle(engine)
     t_shoot = time.perf_counter() - clock
@@ -67,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         if reference is not None:
             out.update(brute_force=reference.to_dict(), brute_force_s=t_ref)
         print_json(out)
-        return 0
+        return _status(cycle, reference, result_status)
     _report(cycle, t_shoot, "shooting")
     if reference is not None:
         _report(reference, t_ref, "brute force")
@@ -75,5 +90,13 @@ def run(args: argparse.Namespace) -> int:
             for key in ("piston_amplitude_m", "displacer_amplitude_m"):
                 a, b = getattr(cycle.summary, key), getattr(reference.summary, key)
                 print(f"  relative difference in {key}: {(a - b) / b:.2e}")
-    return 0
+    return _status(cycle, reference, result_status)
+
+
+def _status(cycle: LimitCycle, reference: LimitCycle | None, result_status) -> int:
+    """2 if shooting (or the brute-force comparison) failed to converge, else 0."""
+    code = result_status(cycle.status, f"shooting: {cycle.message}")
+    if reference is not None:
+        code = max(code, result_status(reference.status, f"brute force: {reference.message}"))
+    return code
 

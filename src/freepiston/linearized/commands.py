@@ -1,8 +1,8 @@
 """CLI of the linearized solver: ``steady``, ``design`` and ``critical``.
 
-Exit status 0 whenever a result is printed, whatever its ``status`` (``ok``,
-``collision``, ``stall``, ``not_converged``: read it from the output); 2 for bad
-input or a failed design/critical solve (one message, no traceback).
+Exit status 0 for a result, whatever its physical ``status`` (``ok``, ``collision``,
+``stall``: read it from the output); 2 for bad input, a failed design/critical solve
+or ``not_converged`` (the output still printed), with one message and no traceback.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..cli import add_engine_arguments, engine_from_args, print_json
+from ..cli import add_engine_arguments, engine_from_args, print_json, result_status
 from ..errors import EngineInputError
 from ..units import parse_quantity
 from .elements import ELEMENT_NAMES, parse_elements
@@ -27,7 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                               "equivalent linearization (seed 000); without a steady state "
                               "inside the stroke limits, the status says collision or stall "
                               "with the growth rate. Exit status 0 with the status in the "
-                              "output; 2 on bad input.")
+                              "output; 2 on bad input or a failed solve.")
     _common(p, default_elements="all")
     p.add_argument("--method", choices=["linearized"], default="linearized",
                    help="solution method (default linearized)")
@@ -69,7 +69,7 @@ def run_steady(args: argparse.Namespace) -> int:
     engine = engine_from_args(args)
     result = steady(engine, parse_elements(args.elements), args.coefficients, args.order)
     _print_result(result, args.json)
-    return 0
+    return result_status(result.status, result.message)
 
 
 def run_design(args: argparse.Namespace) -> int:
@@ -92,7 +92,7 @@ def run_design(args: argparse.Namespace) -> int:
             print(f"{path:<28} {value:.6g}")
         print(f"restriction (27): {'holds' if d.result.hurwitz_ok else 'VIOLATED'}")
         _print_result(d.result, False)
-    return 0
+    return result_status(d.result.status, d.result.message)
 
 
 def run_critical(args: argparse.Namespace) -> int:

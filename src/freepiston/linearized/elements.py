@@ -98,6 +98,10 @@ def parse_elements(text: str | Elements | None) -> Elements:
         return Elements.all()
     if word == "seed":
         return Elements.seed()
-    if word in ("none", ""):
+    if word == "none":
         return Elements.none()
-    return Elements.only(*[part.strip() for part in word.split(",") if part.strip()])
+    names = [part.strip() for part in word.split(",")]
+    if not all(names):
+        raise EngineInputError("elements", text, "allowed: all, seed, none or a comma list of "
+                               + ", ".join(ELEMENT_NAMES) + " (none: the linear case)")
+    return Elements.only(*names)

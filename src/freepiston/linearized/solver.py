@@ -62,7 +62,7 @@ def _solve(fun, u0: np.ndarray, args: tuple, settle: bool = False) -> tuple[np.n
     """hybr from ``u0``; returns the root and its largest residual (inf on failure)."""
     try:
         sol = root(fun, u0, args=args, method="hybr", options={"xtol": TOL})
-    except (ValueError, FloatingPointError, ZeroDivisionError):
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError):
         return u0, math.inf
     if settle:
         fun(sol.x, *args)  # leave the machine at the returned point
@@ -341,6 +341,12 @@ def critical(engine: Engine, param: str, elements: Elements | str | None = "none
         return m.linear_mode()[0].real
 
     lo, hi = bracket if bracket else _bracket(growth, start)
+    if bracket:
+        g_lo, g_hi = growth(lo), growth(hi)
+        if not (math.isfinite(g_lo) and math.isfinite(g_hi)) or g_lo * g_hi > 0.0:
+            raise SolverError("no_sign_change", f"the linearized growth rate at rest does not "
+                              f"change sign over {param} = {lo:g}..{hi:g} ({g_lo:.4g}, "
+                              f"{g_hi:.4g} 1/s)")
     value = brentq(growth, lo, hi, xtol=1e-14 * abs(start or 1.0), rtol=1e-13)
     m.set_param(param, value)
     lam, r, phi = m.linear_mode()
@@ -413,16 +419,22 @@ def design(engine: Engine, power: float, frequency: float,
     sol, err = None, math.inf
     guesses = _design_guesses(m, engine, unknowns, starts, omega, power, power_basis,
                               amplitude_guess, targets)
-    for u0 in guesses:
+    tried = 0
+    for tried, u0 in enumerate(guesses, start=1):  # noqa: B007 - the count is reported
         for i, v in targets:
             u0[i] = v
-        sol = root(residual, u0, method="hybr", options={"xtol": TOL})
+        try:
+            sol = root(residual, u0, method="hybr", options={"xtol": TOL})
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+            continue  # a guess that leaves the machine's domain (a singular system)
         err = float(np.max(np.abs(sol.fun))) if np.all(np.isfinite(sol.fun)) else math.inf
         if err < 1e-7:
             break
     if not err < 1e-7:
-        raise SolverError("not_converged", f"design solve failed (residual {err:.3g}): "
-                          "try other unknowns or an amplitude guess")
+        raise SolverError("not_converged", f"design solve failed from {tried} starting "
+                          f"guesses (last residual {err:.3g}; hybr on {len(unknowns)} unknowns "
+                          f"{', '.join(unknowns)} with elements {m.elements.label()}): try "
+                          "other unknowns, other elements or an amplitude guess")
     residual(sol.x)
     values = {p: s * v for p, s, v in zip(unknowns, starts, sol.x[3:3 + n], strict=True)}
     u_state = np.array([sol.x[0], sol.x[1], sol.x[2], omega / m.w_ref, *sol.x[3 + n:]])

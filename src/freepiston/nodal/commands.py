@@ -1,8 +1,9 @@
 """``freepiston simulate``: run the nodal time-domain model from the command line.
 
-Exit status 0 for every completed run, whatever its ``status`` (``steady``,
-``not_converged``, ``completed``, ``collision``, ``stall``: read it from the
-output); 2 for bad input or a numerical failure (a message, no traceback).
+Exit status 0 for a result, whatever its physical ``status`` (``steady``,
+``completed``, ``collision``, ``stall``: read it from the output); 2 for bad input,
+a numerical failure or ``not_converged`` (no steady state within the cycle budget:
+the output is still printed), with a message and no traceback.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import argparse
 import math
 import sys
 
-from ..cli import add_engine_arguments, engine_from_args, print_json
+from ..cli import add_engine_arguments, engine_from_args, print_json, result_status
 from ..errors import EngineInputError
 from .cycles import CycleSummary
 from .layout import METHODS
@@ -24,7 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Integrate the nodal (energy-state, lumped-volume) model until periodic "
         "steady state, a collision with a stroke limit, a stall, or the cycle budget. Values "
         "accept units (\"5 mm\", \"30 Hz\"); plain numbers are SI (phase: degrees). Exit "
-        "status 0 with the run's status in the output; 2 on bad input or numerical failure.",
+        "status 0 with the run's status in the output; 2 on bad input, numerical failure or no "
+        "steady state within the cycles.",
     )
     add_engine_arguments(p)
     p.add_argument("--cycles", type=int, help="maximum number of cycles (default: "
@@ -90,10 +92,29 @@ def _phase(text: str | None) -> float:
         return math.radians(_quantity(text, "deg", "phase"))
 
 
+# the motion options each mode uses (the others would be silently ignored: refused)
+MODE_OPTIONS = {"free": (), "driven": ("frequency", "displacer_amplitude"),
+                "driven_pressure": ("frequency", "drive_pressure"),
+                "kinematic": ("frequency", "piston_amplitude", "displacer_amplitude", "phase")}
+
+
+def _check_mode_options(args: argparse.Namespace) -> None:
+    used = MODE_OPTIONS[args.mode]
+    for name in ("frequency", "piston_amplitude", "displacer_amplitude", "phase",
+                 "drive_pressure"):
+        value = getattr(args, name, None)
+        if value is not None and name not in used:
+            modes = [m for m, names in MODE_OPTIONS.items() if name in names]
+            raise EngineInputError("--" + name.replace("_", "-"), value,
+                                   f"not used by --mode {args.mode}; only by --mode "
+                                   + " or ".join(modes))
+
+
 def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOptions:
     """Nodal options from the command line (units parsed, defaults stated in --help)."""
     if args.cycles is not None and args.cycles < 1:
         raise EngineInputError("--cycles", args.cycles, "allowed: an integer >= 1")
+    _check_mode_options(args)
     drive = _quantity(args.drive_pressure, "Pa", "drive_pressure")
     return NodalOptions(
         mode=args.mode, max_cycles=args.cycles,
@@ -118,9 +139,16 @@ def _progress(summary: CycleSummary, wall: float) -> None:
 
 def _print_text(data: dict) -> None:
     print(f"status: {data['status']} ({data['message']})")
-    for key in ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
-                "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
-                "heat_in_w", "heat_out_w", "efficiency", "energy_closure"):
+    keys = ["frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
+            "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
+            "heat_in_w", "heat_out_w", "efficiency", "energy_closure"]
+    if not data["cycles"]:
+        return
+    if not data["periodic"]:  # a transient's cycle: its ratios are no engine figures
+        print(f"  figures of cycle {data['cycles']}, the last complete one: a transient, "
+              "not the periodic state")
+        keys = keys[:-2]
+    for key in keys:
         value = data.get(key)
         print(f"  {key:24s} {'-' if value is None else f'{value:.6g}'}")
 
@@ -142,4 +170,4 @@ def run_simulate(args: argparse.Namespace) -> int:
         print_json(data)
     else:
         _print_text(data)
-    return 0
+    return result_status(result.status, result.message)

@@ -59,7 +59,10 @@ class NodalResult:
     ``status``: ``steady`` (periodic steady state reached), ``not_converged`` (cycle
     budget spent), ``completed`` (ran the requested cycles without a steady-state
     test), ``collision`` (``event`` names the body, position and time) or ``stall``
-    (the oscillation decayed to rest). ``final`` is the last complete cycle.
+    (the oscillation decayed to rest). ``final`` is the last complete cycle; only a
+    ``steady`` run's is the periodic state (``periodic`` in :meth:`to_dict`), any other's
+    is a cycle of a transient, whose efficiency and energy closure include the energy
+    still being stored.
     """
 
     status: str
@@ -89,7 +92,8 @@ class NodalResult:
         """One JSON-ready object: status, the final cycle's key figures, event and settings."""
         final = self.final.to_dict() if self.final else {}
         out = {"status": self.status, "engine": self.engine, "mode": self.mode,
-               "message": self.message, "cycles": len(self.cycles)}
+               "message": self.message, "cycles": len(self.cycles),
+               "periodic": self.status == "steady"}
         out.update({k: final.get(k) for k in JSON_KEYS})
         out["heat_expansion_w"] = final.get("heat_expansion_w")
         out["heat_compression_w"] = final.get("heat_compression_w")

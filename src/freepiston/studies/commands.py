@@ -154,7 +154,11 @@ def run_sweep_command(args: argparse.Namespace) -> int:
             print(line)
         for path in plots:
             print(path)
-    return 1 if summary["errors"] else 0
+    if summary["errors"]:
+        print(f"freepiston: error: {summary['errors']} points failed (status error in "
+              f"{result.csv_path}); the same command recomputes them", file=sys.stderr)
+        return 2
+    return 0
 
 
 def write_plots(result, out: Path) -> list[Path]:

@@ -3,13 +3,24 @@
 Local processes stream each row back through a queue as soon as it is computed,
 so the results file grows point by point. On Dask a whole chain is the unit
 that comes back (``distributed`` is an optional dependency, imported only here).
+
+Local workers die with the sweep: a worker asks the kernel to kill it when its
+parent dies (``prctl(PR_SET_PDEATHSIG)`` on Linux), and a watchdog thread in every
+worker ends it once its parent is gone (the portable fallback), so a sweep killed
+with SIGKILL leaves no process behind computing for nobody.
 """
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import multiprocessing as mp
 import os
 import queue as queue_module
+import signal
+import sys
+import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 
@@ -17,6 +28,8 @@ from ..errors import FreepistonError
 from .sweep import Chain, Done, SweepSpec, run_chain
 
 _QUEUE = None  # the row queue of a worker process (set by the pool initializer)
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+WATCHDOG_PERIOD_S = 0.5  # how often a worker checks that its parent is alive
 
 
 def default_workers() -> int:
@@ -49,9 +62,30 @@ def run_chains(spec: SweepSpec, unit: str, chains: Sequence[Chain],
 
 
 # --- local processes ----------------------------------------------------------------------
-def _init_worker(q) -> None:
+def _init_worker(q, parent: int) -> None:
     global _QUEUE
     _QUEUE = q
+    tie_to_parent(parent)
+
+
+def tie_to_parent(parent: int) -> None:
+    """End this process when the process ``parent`` ends (module docstring)."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no libc: the watchdog only
+            pass
+    if os.getppid() != parent:  # the parent died before the tie was made
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True,
+                     name="freepiston-parent-watchdog").start()
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(WATCHDOG_PERIOD_S)
+    os._exit(1)  # orphaned: the sweep that wanted these rows is gone
 
 
 def _worker_chain(spec: SweepSpec, unit: str, chain: Chain) -> int:
@@ -64,7 +98,7 @@ def _run_local(spec: SweepSpec, unit: str, chains: Sequence[Chain],
     rows = ctx.Queue()
     expected = sum(c.missing for c in chains)
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
-                               initargs=(rows,))
+                               initargs=(rows, os.getpid()))
     try:
         futures: list[Future] = [pool.submit(_worker_chain, spec, unit, c) for c in chains]
         received = 0

@@ -25,6 +25,7 @@ import math
 import os
 import pickle
 import shutil
+import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
@@ -33,7 +34,7 @@ from pathlib import Path
 from ..engine.loading import load_engine, read_engine_file
 from ..engine.model import Engine
 from ..engine.schema import SECTIONS, TOP_LEVEL, Field
-from ..errors import EngineInputError, FreepistonError, SolverError
+from ..errors import EngineInputError, FreepistonError, FreepistonWarning, SolverError
 from ..units import parse_quantity
 from .methods import RESULT_KEYS, PointInput, make_method, method_names
 from .progress import Progress
@@ -46,6 +47,7 @@ COLUMNS = (
 )
 NUMERIC_COLUMNS = tuple(c for c in COLUMNS[8:] if c != "message")
 CSV_NAME, SPEC_NAME = "sweep.csv", "sweep.json"
+MAX_POINTS = 100_000  # points of one sweep (a row each; more would not fit a plot or memory)
 DEFAULT_CHAINS = 8  # a sweep is cut into this many continuation chains per method
 
 Row = dict[str, str]
@@ -89,8 +91,9 @@ def linear_values(start: float, stop: float, points: int, spacing: str = "linear
                   ) -> tuple[float, ...]:
     """``points`` values from ``start`` to ``stop`` (both included), evenly spaced
     (``linear``) or in geometric progression (``log``, same-signed ends)."""
-    if isinstance(points, bool) or int(points) != points or points < 2:
-        raise EngineInputError("--points", points, "expected a whole number >= 2")
+    if isinstance(points, bool) or int(points) != points or not 2 <= points <= MAX_POINTS:
+        raise EngineInputError("--points", points, f"expected a whole number >= 2 and <= "
+                               f"{MAX_POINTS} (split a larger sweep into ranges)")
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise EngineInputError("--from/--to", (start, stop), "expected finite numbers")
     if start == stop:
@@ -370,6 +373,9 @@ class SweepStore:
 
         A different sweep in the directory is an error, or with ``overwrite`` discarded.
         """
+        if self.dir.exists() and not self.dir.is_dir():
+            raise EngineInputError("--out", str(self.dir), "a directory for the sweep's files; "
+                                   "this is a file")
         self.dir.mkdir(parents=True, exist_ok=True)
         spec_json = json.dumps(self.spec.to_json(), indent=1, sort_keys=True)
         if self.spec_file.exists():
@@ -393,12 +399,28 @@ class SweepStore:
             raise FreepistonError(f"{self.csv}: unexpected columns; use --overwrite")
         rows = {}
         for row in reader:
-            i = int(row["index"])
-            valid = (0 <= i < len(self.spec.values) and row["method"] in self.spec.methods
-                     and row["value"] == format_value(self.spec.values[i]))
-            if valid and row["status"] != "error":
-                rows[(row["method"], i)] = dict(row)
+            problem = self._problem(row)
+            if problem:
+                warnings.warn(FreepistonWarning(
+                    f"{self.csv}, line {reader.line_num}: {problem}; the point is recomputed"),
+                    stacklevel=2)
+            elif row["status"] != "error":
+                rows[(row["method"], int(row["index"]))] = dict(row)
         return rows
+
+    def _problem(self, row: Mapping[str, str | None]) -> str:
+        """Why a row read back cannot be kept ("" if it can): cut, corrupted or foreign."""
+        if None in row or any(row[c] is None for c in COLUMNS):
+            return "a corrupted row (wrong number of cells)"
+        try:
+            i = int(row["index"])
+            parse_row(row)
+        except ValueError as exc:
+            return f"a corrupted row ({exc})"
+        if not (0 <= i < len(self.spec.values) and row["method"] in self.spec.methods
+                and row["value"] == format_value(self.spec.values[i])):
+            return "a row of no point of this sweep"
+        return ""
 
     def _text(self, rows: Iterable[Row]) -> str:
         return _line({c: c for c in COLUMNS}) + "".join(_line(r) for r in rows)
