@@ -96,13 +96,16 @@ def test_extrapolated_run_reaches_the_shooting_limit_cycle(re1000):
 
 def test_cli_no_extrapolate(capsys):
     """60 cycles of the 1/2/1-cell model: the default run jumps (first after cycle 46),
-    ``--no-extrapolate`` does not."""
+    ``--no-extrapolate`` does not. Neither is steady in 60 cycles: exit status 2, the
+    output printed all the same."""
     args = ["simulate", "re1000", "--cycles", "60", "--quiet", "--json",
             "--set", "solver.regenerator_cells=2"]
     counts = []
     for extra in ([], ["--no-extrapolate"]):
-        assert main(args + extra) == 0
-        counts.append(json.loads(capsys.readouterr().out)["extrapolations"])
+        assert main(args + extra) == 2
+        data = json.loads(capsys.readouterr().out)
+        assert data["status"] == "not_converged"
+        counts.append(data["extrapolations"])
     assert counts[0] >= 1 and counts[1] == 0
 
 

@@ -58,8 +58,8 @@ SWEEP = ("sweep", "re1000", "--param", "load.damping", "--from", "100", "--to", 
       "1 ohm", "--to", "4 ohm"), ("no_sign_change", "load.resistance")),
     (("simulate", "re1000", "--frequency", "30 Hz", "--cycles", "2", "--quiet"),
      ("--frequency", "--mode free")),
-    (("simulate", "re1000", "--mode", "kinematic", "--piston-amplitude", "20 mm", "--quiet"),
-     ("piston_amplitude", "piston.stroke_limit", "0.0165")),
+    (("simulate", "re1000", "--mode", "kinematic", "--displacer-amplitude", "30 mm", "--quiet"),
+     ("nonfinite", "compression space through zero volume before a body reaches its stop")),
     ((*SWEEP, "--points", "1000000000"), ("--points", "1000000000", "100000")),
 ])
 def test_hostile_input_is_one_clear_line(capsys, argv, words):

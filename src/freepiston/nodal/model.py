@@ -222,7 +222,6 @@ def _check_options(engine: Engine, opt: NodalOptions) -> None:
             raise EngineInputError(name, value, "allowed: a finite number >= 0")
     if opt.frequency is not None and opt.frequency == 0.0:
         raise EngineInputError("frequency", opt.frequency, "allowed: a number > 0 (Hz)")
-    _check_prescribed_amplitudes(engine, opt)
     for name in ("friction_scale", "heat_transfer_scale"):
         if not getattr(opt, name) >= 0.0:
             raise EngineInputError(name, getattr(opt, name), "allowed: a number >= 0")
@@ -231,18 +230,6 @@ def _check_options(engine: Engine, opt: NodalOptions) -> None:
     if opt.samples_per_cycle < 16 or opt.record_cycles < 1:
         raise EngineInputError("samples_per_cycle", opt.samples_per_cycle,
                                "allowed: >= 16 samples and >= 1 recorded cycle")
-
-
-def _check_prescribed_amplitudes(engine: Engine, opt: NodalOptions) -> None:
-    """A prescribed motion must stay inside the stroke limits (beyond them the gas spaces
-    run out of volume: no integrator step is small enough)."""
-    prescribed = {"kinematic": ("piston", "displacer"), "driven": ("displacer",)}
-    for body in prescribed.get(opt.mode, ()):
-        value = getattr(opt, f"{body}_amplitude")
-        limit = getattr(engine, body).stroke_limit
-        if value is not None and value >= limit:
-            raise EngineInputError(f"{body}_amplitude", value, f"a prescribed amplitude must be "
-                                   f"below {body}.stroke_limit = {limit:.6g} m")
 
 
 def inertance_scale(opt: NodalOptions) -> float:

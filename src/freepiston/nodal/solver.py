@@ -24,7 +24,7 @@ from ..engine.model import Engine
 from ..errors import SolverError
 from . import kernels as kern
 from . import layout as lay
-from .cycles import CycleSummary, scaled_change, summarize
+from .cycles import CycleSummary, positions, scaled_change, summarize
 from .model import NodalModel, NodalOptions, build_model
 from .results import NodalResult, build_series
 from .steady import SteadyTest
@@ -80,11 +80,31 @@ def _advance(run: _Run, by_crossing: bool, t_end: float):
 
 def _fail(run: _Run, status: int, info: np.ndarray) -> None:
     if status == kern.ST_FAIL:
+        reason = _prescribed_volume_limit(run.model) or (
+            "step size underflow; check the engine data or reduce rtol")
         raise SolverError("nonfinite", f"the state became non-finite or unphysical near t = "
-                          f"{info[2]:.6g} s (step size underflow); check the engine data "
-                          f"or reduce rtol")
+                          f"{info[2]:.6g} s ({reason})")
     raise SolverError("max_steps", f"more than {MAX_STEPS_PER_CYCLE} steps in one cycle near "
                       f"t = {run.t:.6g} s")
+
+
+def _prescribed_volume_limit(model: NodalModel) -> str:
+    """Why a prescribed motion cannot be integrated, if it takes a working space through
+    zero volume before a body reaches its stop ("" if it does not)."""
+    if model.scal[lay.S_MODE] not in (lay.MODE_KINEMATIC, lay.MODE_DRIVEN):
+        return ""  # free bodies, or the displacer free under a driven pressure
+    period = 2.0 * math.pi / model.scal[lay.S_OMEGA]
+    ts = np.linspace(0.0, period, 721)
+    yp, yd = positions(model, np.zeros((ts.size, model.offset("mech") + lay.NMECH)), ts)
+    e = model.engine
+    inside = (np.abs(yp) < e.piston.stroke_limit) & (np.abs(yd) < e.displacer.stroke_limit)
+    for k, space in ((0, "expansion"), (model.n_cells - 1, "compression")):
+        c = model.cell[:, k]
+        vol = c[lay.C_V0] + c[lay.C_DVP] * yp + c[lay.C_DVD] * yd
+        if np.any((vol <= 0.0) & inside):
+            return (f"the prescribed motion takes the {space} space through zero volume "
+                    f"before a body reaches its stop: smaller amplitudes or another phase")
+    return ""
 
 
 class SlowModeExtrapolation:
