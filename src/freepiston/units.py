@@ -52,8 +52,6 @@ def parse_quantity(value: object, unit: str, field: str = "value") -> float:
 
 
 def _parse_text(text: str, unit: str, field: str, example: str) -> float:
-    import pint
-
     ureg = registry()
     match = _NUMBER_UNIT.match(text)
     if match and not match.group(2):  # a bare number in quotes is SI, like a plain number
@@ -63,7 +61,7 @@ def _parse_text(text: str, unit: str, field: str, example: str) -> float:
             quantity = ureg.Quantity(float(match.group(1)), match.group(2))
         else:
             quantity = ureg.Quantity(text.strip())
-    except (pint.errors.PintError, ValueError, TypeError, SyntaxError, AttributeError):
+    except Exception:  # Pint's parser raises anything on junk text (TokenError, ...)
         raise EngineInputError(field, text, f"expected {example}") from None
     target = _si_unit(unit)
     if not isinstance(quantity, ureg.Quantity):  # a bare number in quotes
