@@ -178,7 +178,8 @@ def test_a_failed_warm_start_restarts_cold(re1000, cycle):
 
 
 def test_stall_with_a_cool_heater():
-    engine = fp.load_engine("re1000", overrides={"heater.wall_temperature": 330.0})
+    with pytest.warns(fp.errors.EngineWarning, match="heater.wall_temperature"):  # unusual
+        engine = fp.load_engine("re1000", overrides={"heater.wall_temperature": 330.0})
     result = find_limit_cycle(engine, options=SMALL)
     assert result.status == "stall", result.message
 

@@ -65,11 +65,12 @@ def test_no_jump_off_a_single_slow_mode(model, ratios):
 
 def test_extrapolated_run_reaches_the_shooting_limit_cycle(re1000):
     """The fixed point is not moved: the run ends on the orbit that shooting finds, in far
-    fewer cycles than the plain transient (slow multiplier ~0.99). Steady tolerance 1e-5:
-    at the default 1e-4 the error at the stop depends on where the last jump falls (a
-    round-off change moved one by a cycle and the stop from 195 to 179 cycles, 1.9e-4 off
-    in amplitude), too close to the 1e-4 checked here."""
-    run = simulate(re1000, NodalOptions(**CELLS, max_cycles=400, steady_tolerance=1e-5))
+    fewer cycles than the plain transient (slow multiplier ~0.99). At the default steady
+    tolerance 1e-4: after a jump the steady test takes no faster decay than the jump's
+    ratio, so the stop no longer depends on where the last jump falls (before, a round-off
+    change moved one by a cycle and the stop from 195 to 179 cycles, 1.9e-4 off in
+    amplitude; measured now: 224 cycles, 5.6e-6)."""
+    run = simulate(re1000, NodalOptions(**CELLS, max_cycles=400))
     plain = simulate(re1000, NodalOptions(**CELLS, max_cycles=run.final.index,
                                           extrapolate=False))
     shot = find_limit_cycle(re1000, options=LimitCycleOptions(**CELLS))

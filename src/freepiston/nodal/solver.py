@@ -124,6 +124,7 @@ class SlowModeExtrapolation:
         ot, nr = model.offset("matrix"), int(model.ip[lay.I_NR])
         self.span = slice(ot, ot + nr)
         self.starts: deque = deque(maxlen=6)  # refilled after a jump: the settling cycles
+        self.ratio = 0.0  # the decay ratio of the last jump
 
     def __call__(self, run: _Run) -> bool:
         """After a cycle (``run.y_start``: the next cycle's start): jump if the slow
@@ -149,6 +150,7 @@ class SlowModeExtrapolation:
         run.y[self.span] += jump
         run.y_start[self.span] += jump
         self.starts.clear()
+        self.ratio = r
         return True
 
 
@@ -285,7 +287,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
         if model.recentres:
             recentre(model, summary)
         if extrapolate is not None and extrapolate(run):
-            steady.reset()
+            steady.reset(min_ratio=extrapolate.ratio)
             run.jumped.append(summary.index)
             since = len(history)  # the jump is no free decay: stall tests restart after it
         if opt.mode == "free" and _stalled(history[since:], x0):

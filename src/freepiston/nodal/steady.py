@@ -48,11 +48,17 @@ class SteadyTest:
         self.min_changes = max(min_changes, CONFIRM)
         self.changes: list[np.ndarray] = []
         self.estimates: list[float] = []
+        self.min_ratio = 0.0
 
-    def reset(self) -> None:
-        """Forget the history (after a jump of the state: its changes are no free decay)."""
+    def reset(self, min_ratio: float = 0.0) -> None:
+        """Forget the history (after a jump of the state: its changes are no free decay).
+
+        ``min_ratio``: the decay ratio of a mode known to remain (the slow mode a jump
+        removed to within its ratio's error); the estimate uses no faster decay, so that
+        the other modes re-settling fast after the jump do not hide what remains of it."""
         self.changes.clear()
         self.estimates.clear()
+        self.min_ratio = min(min_ratio, self.max_ratio)
 
     @property
     def drift(self) -> float:
@@ -78,4 +84,4 @@ class SteadyTest:
             net = float(np.max(np.abs(np.sum(self.changes[-2 * WINDOW:], axis=0))))
             if net < DIRECTIONLESS * float(d[-2 * WINDOW:].sum()):
                 return max(last, net)  # not decaying, no direction: noise
-        return last / (1.0 - min(r, self.max_ratio))
+        return last / (1.0 - min(max(r, self.min_ratio), self.max_ratio))
