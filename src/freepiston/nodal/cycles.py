@@ -216,7 +216,3 @@ def scaled_change(model: NodalModel, prev: CycleSummary, cur: CycleSummary) -> n
         size[4:6] = 1.0  # mean positions: relative to the stroke limit
     return (b - a) / size
 
-
-def relative_change(model: NodalModel, prev: CycleSummary, cur: CycleSummary) -> float:
-    """Largest change of the steady metrics between two cycles, relative to their size."""
-    return float(np.max(np.abs(scaled_change(model, prev, cur))))

@@ -21,9 +21,12 @@ gross). So where the changes do not decay (``r > NOISE_RATIO``) and the net is l
 than half the gross, they are noise, which does not add up to a drift: the estimate
 is what did add up, the larger of ``d_k`` and the net change over those cycles. (A
 slowly rotating approach, a complex multiplier, also has a small net change over a
-turn, but it decays: ``r`` below ``NOISE_RATIO`` keeps it geometric.) The run is
-steady when the estimate is below the tolerance for ``CONFIRM`` cycles in a row
-(docs/nodal.md, section 5).
+turn, but it decays: ``r`` below ``NOISE_RATIO`` keeps it geometric.) After a jump
+of the state (the slow-mode extrapolation) the history restarts, and the jump's ratio
+is the least ``r`` used until the next one: what the jump left of the slow mode
+decays with it, hidden under the fast modes re-settling. The run is steady when the
+estimate is below the tolerance for ``CONFIRM`` cycles in a row (docs/nodal.md,
+section 5).
 """
 
 from __future__ import annotations
