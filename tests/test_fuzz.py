@@ -33,6 +33,7 @@ from freepiston.cli import main
 from freepiston.engine.loading import bundled_engines
 from freepiston.engine.schema import SECTIONS
 
+PERIODIC_SEEN: list[float] = []  # closures of the periodic results the cases produced
 FUZZ_LONG_CASES = int(os.environ.get("FREEPISTON_FUZZ_CASES", "10000"))
 NONFINITE = re.compile(r"(?<![\w.])-?(nan|inf|infinity)(?![\w.])", re.I)
 ENGINES = ("re1000", "spre")
@@ -73,7 +74,7 @@ def check(argv: list[str]) -> None:
         errors = [line for line in stderr.splitlines() if line.startswith("freepiston")
                   and ": error" in line]
         assert len(errors) <= 1 or "usage:" in stderr, stderr
-    if "--json" in argv and "--help" not in argv and code == 0 and stdout.strip():
+    if "--json" in argv and "--help" not in argv and stdout.strip():  # exit 2 too: not_converged
         data = _strict_json(stdout)
         _periodic_closure(data)
     else:
@@ -81,8 +82,9 @@ def check(argv: list[str]) -> None:
 
 
 def _periodic_closure(data: object) -> None:
-    if isinstance(data, dict) and data.get("periodic") and data.get("energy_closure") is not None:
+    if isinstance(data, dict) and data.get("periodic"):
         assert abs(data["energy_closure"]) < 1e-3, data["energy_closure"]
+        PERIODIC_SEEN.append(data["energy_closure"])
 
 
 def _log(argv: list[str], code: int, seconds: float) -> None:
@@ -193,7 +195,20 @@ def argv_case(command: str, words: list[str]) -> None:
         check(argv)
 
 
+def periodic_case(xp: float, xd: float, phase: float, frequency: float) -> None:
+    """A kinematic run to its periodic state (1/1/1 cells, steady tolerance 1e-3): where it
+    says periodic, its first law must close (the closure property is not vacuous)."""
+    check(["simulate", "re1000", "--mode", "kinematic", "--json", "--quiet", "--cycles", "200",
+           "--piston-amplitude", f"{xp} mm", "--displacer-amplitude", f"{xd} mm",
+           "--phase", f"{phase}", "--frequency", f"{frequency} Hz",
+           "--set", "solver.regenerator_cells=1", "--set", "solver.steady_tolerance=1e-3"])
+
+
 FAST_O, LONG_O = _profile(60, 0.5)
+FAST_P, LONG_P = settings(COMMON, max_examples=3, derandomize=True), settings(
+    COMMON, max_examples=max(1, FUZZ_LONG_CASES // 100))
+periodic_given = given(st.floats(0.5, 10.0), st.floats(0.5, 10.0), st.floats(0.0, 180.0),
+                       st.floats(10.0, 60.0))
 FAST_F, LONG_F = _profile(25, 0.25)
 FAST_A, LONG_A = _profile(40, 0.25)
 overrides_given = given(st.sampled_from(ENGINES), cheap, overrides)
@@ -218,6 +233,19 @@ def test_argument_lists(command, words):
     argv_case(command, words)
 
 
+@FAST_P
+@periodic_given
+def test_periodic_runs_close_the_first_law(xp, xd, phase, frequency):
+    periodic_case(xp, xd, phase, frequency)
+
+
+@pytest.mark.fuzz_long
+@LONG_P
+@periodic_given
+def test_periodic_runs_close_the_first_law_long(xp, xd, phase, frequency):
+    periodic_case(xp, xd, phase, frequency)
+
+
 @pytest.mark.fuzz_long
 @LONG_O
 @overrides_given
@@ -237,6 +265,14 @@ def test_mutated_engine_files_long(m):
 @argv_given
 def test_argument_lists_long(command, words):
     argv_case(command, words)
+
+
+def test_some_cases_reach_a_periodic_state():
+    """The fast profile produced periodic results (their closures checked), when it ran."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        pytest.skip("cases ran in other processes")
+    periodic_case(5.0, 5.0, 60.0, 30.0)
+    assert PERIODIC_SEEN
 
 
 def test_the_checks_can_fail():

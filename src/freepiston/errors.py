@@ -57,6 +57,8 @@ def classify(exc: BaseException, command: str = "") -> FreepistonError:
     if isinstance(exc, MemoryError):
         return SolverError("memory", f"{what} ran out of memory; ask for fewer points or "
                            "cycles")
+    if isinstance(exc, BrokenPipeError):
+        return FreepistonError("the output was closed before the result was written")
     if isinstance(exc, OSError):
         path = exc.filename if exc.filename is not None else "a file"
         return FreepistonError(f"{path}: {exc.strerror or exc}")
