@@ -28,21 +28,12 @@ FENCE = re.compile(r"^```(\w*)\n(.*?)^```\n(?:\s*\n)?(?:```text\n(.*?)^```)?", r
 OUTPUT_OPTIONS = ("--out", "--plots", "--figures", "--report")
 INSTALL = re.compile(r"^.*&& \.venv/bin/(?=freepiston )")
 TIMING = re.compile(r"elapsed|\d s\b|wall")
-# commands whose documented result depends on the bundled spre engine, which is being
-# re-sized to run under full physics (docs/spre-sizing.md): today it has no sign change
-# of the onset growth rate in 1..4 ohm and no design solution with every element
-SPRE_RESIZE = {
-    "onset spre --critical load.resistance --from '1 ohm' --to '4 ohm'":
-        "the bundled spre has no critical load in 1..4 ohm until it is re-sized",
-    "design spre --power '12.5 kW' --frequency '105 Hz'":
-        "the bundled spre has no design point with every element until it is re-sized",
-    "sweep spre --param load.resistance --from '1 ohm' --to '4 ohm' --points 61 --out "
-    "out/sweep-spre --plots docs/figures/sweep-spre":
-        "the counts shown are those of the spre before its re-sizing (today: stall 61)",
-}
 # commands that take minutes: run with ``pytest -m slow`` (the whole SPRE study of 2 x 121
-# points per curve; the brute-force integration of a thousand cycles next to shooting)
-SLOW = ("spre-study --out out/spre-study --figures docs/figures", "limit-cycle re1000 --compare")
+# points per curve; the brute-force integration of a thousand cycles next to shooting;
+# shooting after a free run of some 700 cycles with centering ports)
+SLOW = ("spre-study --out out/spre-study --figures docs/figures", "limit-cycle re1000 --compare",
+        "limit-cycle re1000 --set gas_spring.leak_time_constant=0.1 "
+        "--set bounce_space.leak_time_constant=0.1")
 
 
 @dataclass(frozen=True)
@@ -65,9 +56,9 @@ def _bash_commands(body: str) -> list[str]:
 
 def _dollar_commands(body: str) -> list[tuple[str, tuple[str, ...]]]:
     out: list[tuple[str, list[str]]] = []
-    for line in body.splitlines():
+    for line in re.sub(r"\\\n\s*", " ", body).splitlines():
         if line.startswith("$ freepiston "):
-            out.append((line[len("$ freepiston "):], []))
+            out.append((shlex.join(shlex.split(line[len("$ freepiston "):])), []))
         elif out:
             out[-1][1].append(line)
     return [(cmd, tuple(lines)) for cmd, lines in out]
@@ -110,12 +101,7 @@ def _argv(line: str, tmp_path: Path) -> tuple[list[str], dict[str, str]]:
 
 def _params():
     for c in COMMANDS:
-        marks = []
-        if c.line in SPRE_RESIZE:
-            marks.append(pytest.mark.xfail(reason=SPRE_RESIZE[c.line], strict=False))
-        if c.line in SLOW:
-            marks.append(pytest.mark.slow)
-        yield pytest.param(c, id=c.id, marks=marks)
+        yield pytest.param(c, id=c.id, marks=[pytest.mark.slow] if c.line in SLOW else [])
 
 
 @pytest.mark.parametrize("command", list(_params()))

@@ -99,7 +99,7 @@ def test_a_failed_solve_exits_2_with_its_output_and_a_result_exits_0(capsys, mon
     assert code == 2 and "status: not_converged" in out
     assert err.strip().endswith("--cycles, or `freepiston limit-cycle` finds the steady state "
                                 "by shooting)")
-    import freepiston.limit_cycle.commands as lc
+    import freepiston.cli.limit_cycle as lc
     from freepiston.limit_cycle.shooting import LimitCycle
 
     monkeypatch.setattr(lc, "find_limit_cycle", lambda e: LimitCycle("not_converged", "toy"))

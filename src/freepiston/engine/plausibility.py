@@ -124,7 +124,7 @@ def _geometry(e: Engine) -> None:
 
 
 def _frequency(e: Engine) -> None:
-    from .summary import piston_natural_frequency
+    from ..physics.derived import piston_natural_frequency
 
     f = piston_natural_frequency(e)
     low, high = NATURAL_FREQUENCY_USUAL

@@ -1,7 +1,10 @@
 """The ``freepiston`` command line.
 
-Each subcommand lives with the code it drives and registers itself through a
-``register(subparsers)`` function listed in :data:`COMMAND_MODULES`; a handler
+The command line is the top layer: each module of this package holds the commands of
+one part of the toolkit (``engine``: engines, show; ``nodal``: simulate; ``linearized``:
+steady, design, critical; ``limit_cycle``: limit-cycle; ``studies``: sweep, spre-study,
+validate, onset; ``equations``) and registers them through ``register(subparsers)``;
+``common`` holds what they share. Nothing below imports this package. A handler
 takes the parsed arguments and returns the exit status: 0 for a result (whatever
 its physical status: steady, collision, stall), 2 for bad input or a failed solve.
 A :class:`~freepiston.errors.FreepistonError` becomes one message on stderr and
@@ -15,57 +18,15 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import sys
 import warnings
 from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import FreepistonError, FreepistonWarning, classify
+from ..errors import FreepistonError, FreepistonWarning, classify
 
-# statuses of a result that is no result: the solve failed (exit status 2, the output
-# still printed); every other status (steady, ok, completed, collision, stall) is what
-# the physics did, a result (exit status 0)
-FAILED_STATUSES = frozenset({"not_converged", "error"})
-
-COMMAND_MODULES = (
-    "freepiston.engine.commands",
-    "freepiston.nodal.commands",
-    "freepiston.linearized.commands",
-    "freepiston.studies.commands",
-    "freepiston.limit_cycle.commands",
-)
-
-
-def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
-    """The ENGINE argument and ``--set`` overrides every engine command takes."""
-    parser.add_argument("engine", metavar="ENGINE",
-                        help="bundled engine name or path to a TOML file")
-    parser.add_argument(
-        "--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
-        help='override a field, e.g. --set load.resistance="2 ohm" (repeatable)',
-    )
-
-
-def engine_from_args(args: argparse.Namespace):
-    """Load the engine named on the command line, with its ``--set`` overrides."""
-    from .engine import load_engine, parse_overrides
-
-    return load_engine(args.engine, overrides=parse_overrides(args.overrides))
-
-
-def print_json(data: object) -> None:
-    """Print one JSON object on stdout (NaN is not allowed: it is not JSON)."""
-    print(json.dumps(data, indent=2, allow_nan=False, default=float))
-
-
-def result_status(status: str, message: str) -> int:
-    """Exit status of a printed result: 2 (and the reason on stderr) if its solve failed."""
-    if status in FAILED_STATUSES:
-        print(f"freepiston: error: {status}: {message}", file=sys.stderr)
-        return 2
-    return 0
+COMMAND_MODULES = ("engine", "nodal", "linearized", "studies", "limit_cycle", "equations")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
@@ -83,18 +44,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="freepiston", description="Dynamics of free-piston Stirling engines."
     )
-    from . import __version__
+    from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"freepiston {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if not (exc.name and (name + ".").startswith(exc.name + ".")):
-                raise  # a missing dependency, not a command not installed
-            continue
-        module.register(subparsers)
+        importlib.import_module(f"{__name__}.{name}").register(subparsers)
     return parser
 
 
