@@ -15,6 +15,7 @@ import warnings
 from ..errors import EngineWarning
 from ..limit_cycle.brute_force import steady_by_integration
 from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
+from .common import result_status
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
@@ -60,7 +61,7 @@ UNUSED_FIELDS = ("solver.max_cycles", "solver.steady_tolerance")
 
 
 def run(args: argparse.Namespace) -> int:
-    from .common import engine_from_args, print_json, result_status
+    from .common import engine_from_args, print_json
 
     engine = engine_from_args(args)
     for item in args.overrides:
@@ -83,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         if reference is not None:
             out.update(brute_force=reference.to_dict(), brute_force_s=t_ref)
         print_json(out)
-        return _status(cycle, reference, result_status)
+        return _status(cycle, reference)
     _report(cycle, t_shoot, "shooting")
     if reference is not None:
         _report(reference, t_ref, "brute force")
@@ -91,10 +92,10 @@ def run(args: argparse.Namespace) -> int:
             for key in ("piston_amplitude_m", "displacer_amplitude_m"):
                 a, b = getattr(cycle.summary, key), getattr(reference.summary, key)
                 print(f"  relative difference in {key}: {(a - b) / b:.2e}")
-    return _status(cycle, reference, result_status)
+    return _status(cycle, reference)
 
 
-def _status(cycle: LimitCycle, reference: LimitCycle | None, result_status) -> int:
+def _status(cycle: LimitCycle, reference: LimitCycle | None) -> int:
     """2 if shooting (or the brute-force comparison) failed to converge, else 0."""
     code = result_status(cycle.status, f"shooting: {cycle.message}")
     if reference is not None:
