@@ -35,8 +35,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="free (self-starting), driven (piston locked, displacer sinusoidal), "
                    "driven_pressure (piston locked, gas-spring pressure oscillating), "
                    "kinematic (both motions prescribed); default free")
-    p.add_argument("--frequency", help="drive frequency, Hz (driven/kinematic; default: "
-                   "piston natural-frequency estimate)")
+    p.add_argument("--frequency", help="drive frequency, Hz (driven, driven_pressure, "
+                   "kinematic; default: piston natural-frequency estimate)")
     p.add_argument("--piston-amplitude", help="piston amplitude (half stroke), m "
                    "(kinematic; default half the stroke limit)")
     p.add_argument("--displacer-amplitude", help="displacer amplitude (half stroke), m "
