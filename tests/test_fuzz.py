@@ -26,7 +26,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from freepiston.cli import main
@@ -196,17 +196,20 @@ def argv_case(command: str, words: list[str]) -> None:
 
 
 def periodic_case(xp: float, xd: float, phase: float, frequency: float) -> None:
-    """A kinematic run to its periodic state (1/1/1 cells, steady tolerance 1e-3): where it
-    says periodic, its first law must close (the closure property is not vacuous)."""
-    check(["simulate", "re1000", "--mode", "kinematic", "--json", "--quiet", "--cycles", "200",
+    """A kinematic run to its periodic state (1/1/1 cells, the default steady tolerance
+    1e-4): where it says periodic, its first law must close to 1e-3 (the closure property
+    is not vacuous). The closure of a steady run is the energy still stored per cycle, of
+    the order of the steady tolerance: at 1e-3 a run at 10 Hz and 4 deg, little heat in,
+    closed to 1.2e-3 only."""
+    check(["simulate", "re1000", "--mode", "kinematic", "--json", "--quiet", "--cycles", "400",
            "--piston-amplitude", f"{xp} mm", "--displacer-amplitude", f"{xd} mm",
            "--phase", f"{phase}", "--frequency", f"{frequency} Hz",
-           "--set", "solver.regenerator_cells=1", "--set", "solver.steady_tolerance=1e-3"])
+           "--set", "solver.regenerator_cells=1", "--set", "solver.steady_tolerance=1e-4"])
 
 
 FAST_O, LONG_O = _profile(60, 0.5)
 FAST_P, LONG_P = settings(COMMON, max_examples=3, derandomize=True), settings(
-    COMMON, max_examples=max(1, FUZZ_LONG_CASES // 100))
+    COMMON, max_examples=max(1, FUZZ_LONG_CASES // 200))
 periodic_given = given(st.floats(0.5, 10.0), st.floats(0.5, 10.0), st.floats(0.0, 180.0),
                        st.floats(10.0, 60.0))
 FAST_F, LONG_F = _profile(25, 0.25)
@@ -235,6 +238,7 @@ def test_argument_lists(command, words):
 
 @FAST_P
 @periodic_given
+@example(10.0, 8.0, 4.0, 10.0)  # found by the long profile at steady tolerance 1e-3
 def test_periodic_runs_close_the_first_law(xp, xd, phase, frequency):
     periodic_case(xp, xd, phase, frequency)
 
