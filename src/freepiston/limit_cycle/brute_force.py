@@ -4,9 +4,9 @@ The nodal model is integrated (the nodal package's compiled DOPRI5 loop) cycle b
 cycle from its start state until the state at the section (displacer top position)
 stops changing: the scaled change of the section state over each cycle goes to the
 steady test of the nodal runs (:class:`freepiston.nodal.steady.SteadyTest`, the decay
-ratio capped at 0.999), which estimates the drift that remains. The slowest thermal
-mode of re1000 has a multiplier near 0.99, so this takes of the order of a thousand
-cycles: that cost is what shooting avoids.
+ratio capped at 0.999, no stop on the noise floor: it is the reference), which estimates
+the drift that remains. The slowest thermal mode of re1000 has a multiplier near 0.99,
+so this takes of the order of a thousand cycles: that cost is what shooting avoids.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ def steady_by_integration(engine: Engine, options: LimitCycleOptions | None = No
     run = FreeRun(system, samples=SAMPLES_PER_CYCLE)
     act, scale = system.active, system.scale[system.active]
     previous = run.cycle()
-    steady = SteadyTest(tolerance, max_ratio=0.999)
+    steady = SteadyTest(tolerance, max_ratio=0.999, noise=False)  # a reference: no noise stop
     status, message = "not_converged", f"no steady state within {max_cycles} cycles"
     if previous.status == ADV_TIMEOUT:
         status, message = "stall", "no oscillation: the displacer came to rest"

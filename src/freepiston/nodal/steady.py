@@ -44,10 +44,13 @@ class SteadyTest:
 
     ``tolerance``: the largest remaining drift of a steady run; ``max_ratio``: the
     cap of the decay ratio (the slowest approach the estimate trusts);
-    ``min_changes``: changes needed before any decision."""
+    ``min_changes``: changes needed before any decision; ``noise``: take changes with
+    neither decay nor direction for noise (False: a reference run, which stops on a
+    decay only, however long the noise floor makes it)."""
 
-    def __init__(self, tolerance: float, max_ratio: float = 0.99, min_changes: int = CONFIRM):
-        self.tolerance, self.max_ratio = tolerance, max_ratio
+    def __init__(self, tolerance: float, max_ratio: float = 0.99, min_changes: int = CONFIRM,
+                 noise: bool = True):
+        self.tolerance, self.max_ratio, self.noise = tolerance, max_ratio, noise
         self.min_changes = max(min_changes, CONFIRM)
         self.changes: list[np.ndarray] = []
         self.estimates: list[float] = []
@@ -83,7 +86,7 @@ class SteadyTest:
         w = min(WINDOW, len(d) // 2)
         previous = float(d[-2 * w:-w].sum())
         r = (float(d[-w:].sum()) / previous) ** (1.0 / w) if previous > 0.0 else 0.0
-        if len(d) >= 2 * WINDOW and r > NOISE_RATIO:
+        if self.noise and len(d) >= 2 * WINDOW and r > NOISE_RATIO:
             net = float(np.max(np.abs(np.sum(self.changes[-2 * WINDOW:], axis=0))))
             if net < DIRECTIONLESS * float(d[-2 * WINDOW:].sum()):
                 return max(last, net)  # not decaying, no direction: noise
