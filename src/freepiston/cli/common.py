@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+
+# statuses of a result that is no result: the solve failed (exit status 2, the output
+# still printed); every other status (steady, ok, completed, collision, stall) is what
+# the physics did, a result (exit status 0)
+FAILED_STATUSES = frozenset({"not_converged", "error"})
 
 
 def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
@@ -28,3 +34,11 @@ def engine_from_args(args: argparse.Namespace, solved: dict[str, float] | None =
 def print_json(data: object) -> None:
     """Print one JSON object on stdout (NaN is not allowed: it is not JSON)."""
     print(json.dumps(data, indent=2, allow_nan=False, default=float))
+
+
+def result_status(status: str, message: str) -> int:
+    """Exit status of a printed result: 2 (and the reason on stderr) if its solve failed."""
+    if status in FAILED_STATUSES:
+        print(f"freepiston: error: {status}: {message}", file=sys.stderr)
+        return 2
+    return 0

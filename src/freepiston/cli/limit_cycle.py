@@ -5,16 +5,21 @@ Prints the limit cycle found by shooting, its Floquet multipliers and the timing
 ``--compare`` also integrates to steady state by brute force and prints both. With
 operating targets (:mod:`freepiston.studies.targets`) the fields are solved first,
 each shooting warm-started from the previous cycle, and the cycle printed is the
-one that meets them.
+one that meets them. Exit status 0 for a result (``ok``, ``collision``, ``stall``), 2 for
+``not_converged`` (the output still printed) or bad input, as every command
+(``freepiston.cli``).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+import warnings
 
+from ..errors import EngineWarning
 from ..limit_cycle.brute_force import steady_by_integration
 from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
+from .common import result_status
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
@@ -58,9 +63,20 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+# engine-file fields of simulate's steady-state stop, which shooting does not use
+UNUSED_FIELDS = ("solver.max_cycles", "solver.steady_tolerance")
+
+
 def run(args: argparse.Namespace) -> int:
     from .common import engine_from_args, print_json
 
+    for item in args.overrides:
+        path = item.partition("=")[0].strip()
+        if path in UNUSED_FIELDS:
+            warnings.warn(EngineWarning(
+                f"{path} has no effect on limit-cycle: it sets the steady-state stop of "
+                "simulate; shooting converges Newton's iteration on the one-period map "
+                "instead"), stacklevel=2)
     clock = time.perf_counter()
     solution = None
     if args.targets or args.vary:
@@ -85,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
         if reference is not None:
             out.update(brute_force=reference.to_dict(), brute_force_s=t_ref)
         print_json(out)
-        return 0
+        return _status(cycle, reference)
     if solution is not None:
         print("operating targets met:")
         print("\n".join(solution.lines()))
@@ -96,4 +112,13 @@ def run(args: argparse.Namespace) -> int:
             for key in ("piston_amplitude_m", "displacer_amplitude_m"):
                 a, b = getattr(cycle.summary, key), getattr(reference.summary, key)
                 print(f"  relative difference in {key}: {(a - b) / b:.2e}")
-    return 0
+    return _status(cycle, reference)
+
+
+def _status(cycle: LimitCycle, reference: LimitCycle | None) -> int:
+    """2 if shooting (or the brute-force comparison) failed to converge, else 0."""
+    code = result_status(cycle.status, f"shooting: {cycle.message}")
+    if reference is not None:
+        code = max(code, result_status(reference.status, f"brute force: {reference.message}"))
+    return code
+

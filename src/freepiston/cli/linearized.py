@@ -1,8 +1,8 @@
 """CLI of the linearized solver: ``steady``, ``design`` and ``critical``.
 
-Exit status 0 whenever a result is printed, whatever its ``status`` (``ok``,
-``collision``, ``stall``, ``not_converged``: read it from the output); 2 for bad
-input or a failed design/critical solve (one message, no traceback).
+Exit status 0 for a result, whatever its physical ``status`` (``ok``, ``collision``,
+``stall``: read it from the output); 2 for bad input, a failed design/critical solve
+or ``not_converged`` (the output still printed), with one message and no traceback.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from ..linearized.elements import ELEMENT_NAMES, parse_elements
 from ..linearized.parameters import METHODS
 from ..linearized.results import LinearizedResult
 from ..units import parse_quantity
-from .common import add_engine_arguments, engine_from_args, print_json
+from .common import add_engine_arguments, engine_from_args, print_json, result_status
 
 ELEMENTS_HELP = ("elements: all, seed (seed 000's seven), none (its linear case) or a comma "
                  "list of " + ",".join(ELEMENT_NAMES))
@@ -27,7 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                               "equivalent linearization (seed 000); without a steady state "
                               "inside the stroke limits, the status says collision or stall "
                               "with the growth rate. Exit status 0 with the status in the "
-                              "output; 2 on bad input.")
+                              "output; 2 on bad input or a failed solve.")
     _common(p, default_elements="all")
     p.add_argument("--method", choices=["linearized"], default="linearized",
                    help="solution method (default linearized)")
@@ -70,9 +70,10 @@ def run_steady(args: argparse.Namespace) -> int:
     from ..linearized.solver import steady
 
     if not (args.targets or args.vary):
-        _print_result(steady(engine_from_args(args), parse_elements(args.elements),
-                             args.coefficients, args.order), args.json)
-        return 0
+        result = steady(engine_from_args(args), parse_elements(args.elements),
+                        args.coefficients, args.order)
+        _print_result(result, args.json)
+        return result_status(result.status, result.message)
     from ..studies.targets import linearized_run, solve_from_args
 
     solution = solve_from_args(args, linearized_run(args.elements, args.coefficients,
@@ -106,7 +107,7 @@ def run_design(args: argparse.Namespace) -> int:
             print(f"{path:<28} {value:.6g}")
         print(f"restriction (27): {'holds' if d.result.hurwitz_ok else 'VIOLATED'}")
         _print_result(d.result, False)
-    return 0
+    return result_status(d.result.status, d.result.message)
 
 
 def run_critical(args: argparse.Namespace) -> int:

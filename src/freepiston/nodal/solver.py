@@ -4,12 +4,10 @@ The compiled loop (:func:`freepiston.nodal.kernels.advance`) integrates one cycl
 per call, without Python per step. This module decides, once per cycle, whether
 the run has reached its periodic steady state, stalled, collided or failed.
 
-Steady-state criterion: with ``d_k`` the largest relative change of the steady
-metrics (:func:`freepiston.nodal.cycles.steady_metrics`: frequency, amplitudes,
-phase, expansion/compression powers, heater/cooler heats, matrix temperatures)
-from cycle ``k-1`` to ``k``, and ``r = d_k / d_{k-1}`` capped at 0.99, the
-remaining drift is estimated as ``d_k / (1 - r)`` (a geometric tail). The run is
-steady when this estimate is below ``steady_tolerance`` for three cycles in a row.
+The periodic steady state is decided by :class:`freepiston.nodal.steady.SteadyTest`
+on the change of the steady metrics over each cycle
+(:func:`freepiston.nodal.cycles.steady_metrics`: frequency, amplitudes, phase,
+expansion/compression powers, heater/cooler heats, matrix temperatures).
 """
 
 from __future__ import annotations
@@ -26,9 +24,10 @@ from ..engine.model import Engine
 from ..errors import SolverError
 from . import kernels as kern
 from . import layout as lay
-from .cycles import CycleSummary, relative_change, summarize
+from .cycles import CycleSummary, positions, scaled_change, summarize
 from .model import NodalModel, NodalOptions, build_model
 from .results import NodalResult, build_series
+from .steady import SteadyTest
 
 Progress = Callable[[CycleSummary, float], None]
 STEADY_MAX_RATIO = 0.99  # largest cycle-to-cycle ratio the steady test extrapolates with
@@ -81,11 +80,31 @@ def _advance(run: _Run, by_crossing: bool, t_end: float):
 
 def _fail(run: _Run, status: int, info: np.ndarray) -> None:
     if status == kern.ST_FAIL:
+        reason = _prescribed_volume_limit(run.model) or (
+            "step size underflow; check the engine data or reduce rtol")
         raise SolverError("nonfinite", f"the state became non-finite or unphysical near t = "
-                          f"{info[2]:.6g} s (step size underflow); check the engine data "
-                          f"or reduce rtol")
+                          f"{info[2]:.6g} s ({reason})")
     raise SolverError("max_steps", f"more than {MAX_STEPS_PER_CYCLE} steps in one cycle near "
                       f"t = {run.t:.6g} s")
+
+
+def _prescribed_volume_limit(model: NodalModel) -> str:
+    """Why a prescribed motion cannot be integrated, if it takes a working space through
+    zero volume before a body reaches its stop ("" if it does not)."""
+    if model.scal[lay.S_MODE] not in (lay.MODE_KINEMATIC, lay.MODE_DRIVEN):
+        return ""  # free bodies, or the displacer free under a driven pressure
+    period = 2.0 * math.pi / model.scal[lay.S_OMEGA]
+    ts = np.linspace(0.0, period, 721)
+    yp, yd = positions(model, np.zeros((ts.size, model.offset("mech") + lay.NMECH)), ts)
+    e = model.engine
+    inside = (np.abs(yp) < e.piston.stroke_limit) & (np.abs(yd) < e.displacer.stroke_limit)
+    for k, space in ((0, "expansion"), (model.n_cells - 1, "compression")):
+        c = model.cell[:, k]
+        vol = c[lay.C_V0] + c[lay.C_DVP] * yp + c[lay.C_DVD] * yd
+        if np.any((vol <= 0.0) & inside):
+            return (f"the prescribed motion takes the {space} space through zero volume "
+                    f"before a body reaches its stop: smaller amplitudes or another phase")
+    return ""
 
 
 class SlowModeExtrapolation:
@@ -105,6 +124,7 @@ class SlowModeExtrapolation:
         ot, nr = model.offset("matrix"), int(model.ip[lay.I_NR])
         self.span = slice(ot, ot + nr)
         self.starts: deque = deque(maxlen=6)  # refilled after a jump: the settling cycles
+        self.ratio = 0.0  # the decay ratio of the last jump
 
     def __call__(self, run: _Run) -> bool:
         """After a cycle (``run.y_start``: the next cycle's start): jump if the slow
@@ -130,6 +150,7 @@ class SlowModeExtrapolation:
         run.y[self.span] += jump
         run.y_start[self.span] += jump
         self.starts.clear()
+        self.ratio = r
         return True
 
 
@@ -153,17 +174,11 @@ def _stalled(history: list[CycleSummary], x0: float) -> bool:
     return amp[-1] - d3 * r / (1.0 - r) < 0.1 * amp[-1]
 
 
-def _steady(model: NodalModel, history: list[CycleSummary], changes: list[float],
-            tol: float) -> bool:
-    if len(history) >= 2:
-        changes.append(relative_change(model, history[-2], history[-1]))
-    if len(changes) < max(3, model.options.min_cycles):
+def _steady(model: NodalModel, history: list[CycleSummary], test: SteadyTest) -> bool:
+    """Feed the last cycle's change to the steady test (none before the second cycle)."""
+    if len(history) < 2:
         return False
-    tail = []
-    for k in range(len(changes) - 3, len(changes)):
-        r = min(changes[k] / changes[k - 1], STEADY_MAX_RATIO) if changes[k - 1] > 0.0 else 0.0
-        tail.append(changes[k] / (1.0 - r))
-    return max(tail) < tol
+    return test.add(scaled_change(model, history[-2], history[-1]))
 
 
 def _start(model: NodalModel) -> _Run:
@@ -236,7 +251,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     if not by_crossing:
         run.y_start, run.t_start = run.y.copy(), 0.0
     history: list[CycleSummary] = []
-    changes: list[float] = []
+    steady = SteadyTest(tol, STEADY_MAX_RATIO, model.options.min_cycles)
     clock = time.perf_counter()
     status, message, event = "not_converged", (
         f"no steady state within {max_cycles} cycles (slow thermal states still drifting: "
@@ -272,14 +287,14 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
         if model.recentres:
             recentre(model, summary)
         if extrapolate is not None and extrapolate(run):
-            changes.clear()
+            steady.reset(min_ratio=extrapolate.ratio)
             run.jumped.append(summary.index)
             since = len(history)  # the jump is no free decay: stall tests restart after it
         if opt.mode == "free" and _stalled(history[since:], x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
             event = {"type": "stall", "time_s": summary.time_s}
             break
-        if opt.stop_at_steady and _steady(model, history, changes, tol):
+        if opt.stop_at_steady and _steady(model, history, steady):
             status, message = "steady", f"periodic steady state after {summary.index} cycles"
             break
     else:
