@@ -21,11 +21,18 @@ compiled code is cached), reached through the adapter :mod:`._nodal`.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
-from numba import njit, prange
+from numba import config, njit, prange
 
 from ..physics import laws
+
+# The parallel kernels below must leave the process able to fork (the sweep's worker pool
+# forks): GNU OpenMP, Numba's default layer on Linux, aborts a forked child that runs a
+# parallel kernel. "forksafe" is TBB where installed, else Numba's own workqueue.
+if "NUMBA_THREADING_LAYER" not in os.environ:
+    config.THREADING_LAYER = "forksafe"
 from ._nodal import (
     C_AFLOW,
     C_DH,
