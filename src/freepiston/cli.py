@@ -23,6 +23,7 @@ COMMAND_MODULES = (
     "freepiston.linearized.commands",
     "freepiston.studies.commands",
     "freepiston.limit_cycle.commands",
+    "freepiston.harmonic.commands",
 )
 
 

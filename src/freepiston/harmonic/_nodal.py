@@ -1,0 +1,148 @@
+"""The one adapter between the harmonic-balance solver and the nodal model.
+
+Everything :mod:`freepiston.harmonic` needs from the nodal package (the model and its
+active states, the compiled right-hand side, the adaptive free run of a start-up, the
+cycle summary) is reached through this module, so that a change of the nodal API is
+absorbed here. The right-hand side is the nodal solver's own compiled
+:func:`freepiston.nodal.kernels.rhs`, evaluated here over a batch of samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from numba import njit
+
+from ..engine.model import Engine
+from ..limit_cycle._nodal import (
+    ADV_COLLISION,
+    ADV_CYCLE,
+    Cycle,
+    CycleSummary,
+    FreeRun,
+    NodalSystem,
+    build_system,
+    summarize_cycle,
+)
+from ..nodal import kernels
+from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
+from ..nodal.model import NodalOptions, build_model
+from ..nodal.results import finite_or_none
+
+__all__ = ["ADV_COLLISION", "ADV_CYCLE", "Cycle", "CycleSummary", "FreeRun", "NodalOptions", "NodalProblem", "NodalSystem",
+           "accumulators", "build", "finite_or_none", "prescribed_omega", "signals",
+           "summarize"]
+
+
+@njit(cache=True)
+def rhs_batch(ts, ys, scal, cell, ip, out):  # pragma: no cover (compiled)
+    """``out[j] = dy/dt (ts[j], ys[j])`` of full nodal states."""
+    wk = np.empty((kernels.NWORK, ip[L.I_N]))
+    for j in range(ts.shape[0]):
+        kernels.rhs(ts[j], ys[j], scal, cell, ip, out[j], wk)
+
+
+@njit(cache=True)
+def jacobian_batch(ts, ys, active, steps, scal, cell, ip, out):  # pragma: no cover (compiled)
+    """``out[j, :, l] = d(dy/dt)[active] / dy[active[l]]`` at each sample, by central
+    differences of step ``steps[l]`` (at a kink: the mean of the two one-sided slopes)."""
+    m = active.shape[0]
+    wk = np.empty((kernels.NWORK, ip[L.I_N]))
+    up, down = np.empty(ys.shape[1]), np.empty(ys.shape[1])
+    y = np.empty(ys.shape[1])
+    for j in range(ts.shape[0]):
+        y[:] = ys[j]
+        for col in range(m):
+            k, h = active[col], steps[col]
+            y[k] = ys[j, k] + h
+            kernels.rhs(ts[j], y, scal, cell, ip, up, wk)
+            y[k] = ys[j, k] - h
+            kernels.rhs(ts[j], y, scal, cell, ip, down, wk)
+            y[k] = ys[j, k]
+            for row in range(m):
+                out[j, row, col] = (up[active[row]] - down[active[row]]) / (2.0 * h)
+
+
+class NodalProblem:
+    """The nodal model as a :class:`~freepiston.harmonic.core.PeriodicSystem` in its
+    active states divided by their nominal sizes (``z = y[active] / s``); the other
+    states are held at their initial values (zero for a fixed casing...)."""
+
+    def __init__(self, system: NodalSystem, fd_step: float = 1e-6):
+        self.system = system
+        act = system.active
+        self.size = int(act.size)
+        self.s = system.scale[act]
+        self.base = system.y_initial
+        self.base[system.i_acc:] = 0.0
+        self.steps = fd_step * self.s
+        self.prescribed = system.model.mode_is_prescribed
+
+    def full(self, z: np.ndarray) -> np.ndarray:
+        """Full nodal states (``M x ny``) of scaled active states (``M x n``)."""
+        y = np.repeat(self.base[None, :], z.shape[0], axis=0)
+        y[:, self.system.active] = z * self.s
+        return y
+
+    def derivatives(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Full ``dy/dt`` at every sample (cycle integrals included)."""
+        s = self.system
+        out = np.empty((t.size, self.base.size))
+        rhs_batch(np.ascontiguousarray(t, dtype=float), self.full(z), s.scal, s.cell, s.ip, out)
+        return out
+
+    def rhs(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return self.derivatives(t, z)[:, self.system.active] / self.s
+
+    def jacobian(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        s = self.system
+        out = np.empty((t.size, self.size, self.size))
+        jacobian_batch(np.ascontiguousarray(t, dtype=float), self.full(z), s.active,
+                       self.steps, s.scal, s.cell, s.ip, out)
+        return out * self.s[None, None, :] / self.s[None, :, None]
+
+
+def build(engine: Engine, options: NodalOptions) -> NodalSystem:
+    """The nodal system of ``engine`` with ``options``: in the free mode the limit-cycle
+    package's system; in a prescribed mode (``driven``, ``kinematic``) the same states
+    less the bodies, which follow their sinusoids (their position states would only
+    integrate the given velocities)."""
+    cells = (options.heater_cells, options.regenerator_cells, options.cooler_cells)
+    system = build_system(engine, cells, options.thermal,
+                          face_temperature=options.face_temperature)
+    if options.mode == "free":
+        return system
+    model = build_model(engine, options)
+    ome = int(model.ip[L.I_OMECH])
+    bodies = [ome + L.M_YP, ome + L.M_VP, ome + L.M_YD, ome + L.M_VD]
+    active = system.active[~np.isin(system.active, bodies)]
+    mass = np.flatnonzero(np.isin(active, system.active[system.mass]))
+    return replace(system, model=model, active=active, scale=np.asarray(model.scale, float),
+                   mass=mass, charge_mass=float(np.sum(model.y0[active[mass]])))
+
+
+def signals(system: NodalSystem, ts: np.ndarray, ys: np.ndarray) -> dict[str, np.ndarray]:
+    """Body positions (m, relative to the casing's frame) and the expansion, compression,
+    gas-spring and bounce pressures (Pa) at the samples (prescribed motions included)."""
+    p, _, _, spr, pos = kernels.diagnostics(np.ascontiguousarray(ts),
+                                            np.ascontiguousarray(ys), system.scal,
+                                            system.cell, system.ip)
+    return {"piston_m": pos[:, 0], "displacer_m": pos[:, 1], "pressure_expansion_pa": p[:, 0],
+            "pressure_compression_pa": p[:, -1], "pressure_gas_spring_pa": spr[:, 0],
+            "pressure_bounce_pa": spr[:, 1]}
+
+
+def summarize(system: NodalSystem, times: np.ndarray, traj: np.ndarray) -> CycleSummary:
+    """The nodal package's summary of one period sampled at ``times`` (0 to the period)."""
+    return summarize_cycle(system, times, traj)
+
+
+def prescribed_omega(system: NodalSystem) -> float:
+    """Angular frequency (rad/s) of the prescribed motions."""
+    return float(system.scal[L.S_OMEGA])
+
+
+def accumulators(system: NodalSystem) -> slice:
+    """The cycle integrals within the full state."""
+    return slice(system.i_acc, system.i_acc + L.NACC)

@@ -1,0 +1,88 @@
+"""``freepiston periodic ENGINE [--harmonics N] [--samples M] [--no-stability] [--json]``
+
+Prints the periodic state of the free nodal model found by harmonic balance: the keys
+of ``limit-cycle``, the Floquet multipliers from Hill's matrix and the harmonic content
+of the body motions and working-space pressures. Exit status 0 with the solve's
+status in the output; 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from ..limit_cycle.commands import KEYS
+from .solver import HarmonicOptions, PeriodicState, find_periodic_state
+
+UNITS = {"piston_m": ("mm", 1e3), "displacer_m": ("mm", 1e3),
+         "pressure_expansion_pa": ("kPa", 1e-3), "pressure_compression_pa": ("kPa", 1e-3)}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """``freepiston periodic``: the nonlinear periodic state by harmonic balance."""
+    from ..cli import add_engine_arguments
+
+    p = subparsers.add_parser(
+        "periodic", help="periodic state of the nodal model by harmonic balance, with Floquet "
+        "multipliers (Hill)",
+        description="Solve for the Fourier coefficients of every state of the free nodal model "
+        "(alternating frequency-time harmonic balance on the nodal right-hand side), starting "
+        "from a short free run; prints the cycle, its Floquet multipliers from Hill's matrix, "
+        "the harmonic content of motions and pressures and the time taken. Cells from the "
+        "engine's [solver] table (--set solver.regenerator_cells=8).")
+    add_engine_arguments(p)
+    p.add_argument("--harmonics", type=int, default=HarmonicOptions.harmonics, metavar="N",
+                   help=f"harmonics retained (1: the equivalent linearization of the nodal "
+                   f"model; default {HarmonicOptions.harmonics})")
+    p.add_argument("--samples", type=int, metavar="M",
+                   help="phases per period at which the right-hand side is evaluated "
+                   "(>= 2N + 1; default max(4N, 16))")
+    p.add_argument("--no-stability", action="store_true",
+                   help="skip the Floquet multipliers (Hill's matrix exponential)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run)
+
+
+def report(state: PeriodicState) -> None:
+    """The solution as text: the limit-cycle keys, multipliers and harmonic content."""
+    data = state.to_dict()
+    print(f"harmonic balance (N = {data['harmonics']}, M = {data['samples']}): {state.status} "
+          f"in {state.wall_time_s:.2f} s ({state.message})")
+    for key in KEYS[1:]:
+        value = data.get(key)
+        if value is not None:
+            print(f"  {key:24s} {value}" if isinstance(value, bool) else
+                  f"  {key:24s} {value:.7g}")
+    fl = state.floquet
+    if fl is not None:
+        print(f"  phase multiplier         {fl.phase.real:.6f}  (|mu - 1| = "
+              f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment {fl.phase_alignment:.6f})")
+        print("  largest others           " + ", ".join(
+            f"{m.real:.5f}" + (f"{m.imag:+.5f}j" if m.imag else "") for m in fl.nontrivial[:6]))
+    if state.content:
+        print("  harmonic amplitudes      k = 1, 2, 3, ... (share of the fundamental)")
+    for name, c in state.content.items():
+        unit, factor = UNITS[name]
+        first = c["amplitude"][0]
+        shares = ", ".join(f"{a / first:.2e}" for a in c["amplitude"][1:6]) if first else ""
+        print(f"    {name[:-3] if name.endswith('_pa') else name[:-2]:22s} mean "
+              f"{c['mean'] * factor:9.4g} {unit}, |c_1| {first * factor:9.4g} {unit}; "
+              f"|c_k|/|c_1| {shares}")
+    for line in state.tried:
+        print(f"  tried: {line}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..cli import engine_from_args, print_json
+
+    options = HarmonicOptions(harmonics=args.harmonics, samples=args.samples,
+                              stability=not args.no_stability)
+    engine = engine_from_args(args)
+    clock = time.perf_counter()
+    state = find_periodic_state(engine, options)
+    seconds = time.perf_counter() - clock
+    if args.json:
+        print_json({"harmonic_balance": state.to_dict(), "harmonic_balance_s": seconds})
+        return 0
+    report(state)
+    return 0

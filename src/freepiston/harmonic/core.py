@@ -1,0 +1,323 @@
+"""Alternating frequency-time (AFT) harmonic balance for ``dz/dt = f(t, z)``.
+
+A periodic solution of angular frequency ``w`` is sought as a truncated Fourier series
+in the phase ``theta = w t``::
+
+    z(theta) = c_0 + sum_{k=1..N} (a_k cos k theta + b_k sin k theta).
+
+The coefficients of every state form the ``(2N + 1, n)`` matrix ``C`` (rows ``c_0,
+a_1, b_1, a_2, b_2, ...``). The residual is the Galerkin projection of the ODE's defect
+onto the retained harmonics, with the right-hand side evaluated in the time domain::
+
+    R(C, w) = D C - P f(theta_j / w, E C) / w,
+
+``E`` (``M x (2N + 1)``) the synthesis at ``M`` equally spaced phases ``theta_j``, ``P``
+its exact inverse on the retained harmonics (the truncated discrete Fourier transform),
+``D`` the derivative ``d/dtheta`` on the coefficients. With ``M >= 2N + 1`` samples the
+projection is exact for a right-hand side whose content stops at harmonic ``M - N - 1``;
+sampling more (``M = 4N`` by default) keeps what the kinks of a non-smooth right-hand
+side put into the high harmonics from aliasing onto the retained ones.
+
+The Jacobian is exact in the time-domain Jacobians ``G_j = df/dz(theta_j)``: the block
+of states ``(i, l)`` is ``delta_il D - P diag(G_j[i, l]) E / w``, assembled only for
+the pairs ``(i, l)`` that couple. An autonomous system has ``w`` as an unknown and one
+phase condition (a chosen sine coefficient held at zero); linear constraints (e.g. a
+conserved total) replace the rows they make redundant. Newton with backtracking solves
+the square system. Method and choices: ``docs/harmonic.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
+
+
+class PeriodicSystem(Protocol):
+    """An ODE ``dz/dt = f(t, z)`` of ``size`` states, evaluated at many samples at once."""
+
+    size: int
+
+    def rhs(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``f`` at times ``t`` (``M``) and states ``z`` (``M x n``): ``M x n``."""
+
+    def jacobian(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``df/dz`` at each sample: ``M x n x n``."""
+
+
+@dataclass(frozen=True)
+class FourierBasis:
+    """Synthesis, analysis and derivative matrices of ``N`` harmonics at ``M`` phases."""
+
+    harmonics: int
+    samples: int
+
+    def __post_init__(self) -> None:
+        if self.harmonics < 1 or self.samples < 2 * self.harmonics + 1:
+            raise ValueError(f"need N >= 1 harmonics and M >= 2N + 1 samples, got "
+                             f"N = {self.harmonics}, M = {self.samples}")
+
+    @property
+    def size(self) -> int:
+        """``2N + 1`` coefficients per state."""
+        return 2 * self.harmonics + 1
+
+    @property
+    def theta(self) -> np.ndarray:
+        return 2.0 * math.pi * np.arange(self.samples) / self.samples
+
+    def synthesis(self, theta: np.ndarray | None = None) -> np.ndarray:
+        """``E``: the values at phases ``theta`` (default: the ``M`` samples) of each basis
+        function ``1, cos theta, sin theta, cos 2 theta, ...``."""
+        th = self.theta if theta is None else np.asarray(theta, dtype=float)
+        k = np.arange(1, self.harmonics + 1)
+        e = np.empty((th.size, self.size))
+        e[:, 0] = 1.0
+        e[:, 1::2] = np.cos(np.outer(th, k))
+        e[:, 2::2] = np.sin(np.outer(th, k))
+        return e
+
+    def analysis(self) -> np.ndarray:
+        """``P`` with ``P E = I``: the coefficients of the samples' retained harmonics."""
+        weights = np.full(self.size, 2.0 / self.samples)
+        weights[0] = 1.0 / self.samples
+        return self.synthesis().T * weights[:, None]
+
+    def derivative(self) -> np.ndarray:
+        """``D``: coefficients of ``dz/dtheta`` from those of ``z``."""
+        d = np.zeros((self.size, self.size))
+        for k in range(1, self.harmonics + 1):
+            a, b = 2 * k - 1, 2 * k
+            d[a, b] = k  # d/dtheta (b sin k theta) = k b cos k theta
+            d[b, a] = -k
+        return d
+
+    def fit(self, theta: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """Least-squares coefficients (``2N + 1 x n``) of ``values`` sampled at any phases."""
+        return np.linalg.lstsq(self.synthesis(theta), values, rcond=None)[0]
+
+    def amplitudes(self, coefficients: np.ndarray) -> np.ndarray:
+        """``|c_k|`` of harmonics ``0..N`` (``N + 1`` rows; row 0: the mean, signed)."""
+        c = np.asarray(coefficients)
+        return np.vstack((c[:1], np.hypot(c[1::2], c[2::2])))
+
+    def phases(self, coefficients: np.ndarray) -> np.ndarray:
+        """Phase ``phi_k`` (rad) of each harmonic as ``|c_k| cos(k theta - phi_k)``."""
+        c = np.asarray(coefficients)
+        return np.arctan2(c[2::2], c[1::2])
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """``sum_l weights[l] * c_0[l] = value`` on the mean coefficients; it replaces the
+    mean row of state ``replaces`` (a row that the constraint makes redundant, such as
+    one of the mass balances whose sum is identically zero)."""
+
+    weights: np.ndarray
+    value: float
+    replaces: int
+
+
+@dataclass
+class Solution:
+    """The outcome of :func:`solve`: coefficients ``C`` (``2N + 1 x n``), the angular
+    frequency ``omega`` (rad/s), Newton's ``iterations`` and the final ``residual``
+    (largest coefficient of the defect). ``status``: ``ok`` or ``not_converged``."""
+
+    status: str
+    message: str
+    coefficients: np.ndarray
+    omega: float
+    iterations: int = 0
+    residual: float = math.nan
+    history: list[float] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+class HarmonicBalance:
+    """The harmonic-balance equations of ``system`` on ``basis``.
+
+    ``omega``: the given angular frequency of a forced system, or None for an
+    autonomous one (then ``phase`` names the state whose first sine coefficient is held
+    at zero, and ``omega`` is an unknown). ``constraints``: see :class:`Constraint`.
+    """
+
+    def __init__(self, system: PeriodicSystem, basis: FourierBasis, omega: float | None = None,
+                 phase: int | None = None, constraints: Sequence[Constraint] = ()):
+        if (omega is None) == (phase is None):
+            raise ValueError("give either the frequency (forced) or the phase state "
+                             "(autonomous)")
+        self.system, self.basis = system, basis
+        self.omega_fixed, self.phase = omega, phase
+        self.constraints = tuple(constraints)
+        self.n, self.k = system.size, basis.size
+        self.e, self.p, self.d = basis.synthesis(), basis.analysis(), basis.derivative()
+        self.evaluations = 0
+
+    @property
+    def autonomous(self) -> bool:
+        return self.omega_fixed is None
+
+    @property
+    def unknowns(self) -> int:
+        return self.n * self.k + (1 if self.autonomous else 0)
+
+    # unknown vector <-> (C, omega): state-major, the 2N + 1 coefficients of a state together
+    def pack(self, c: np.ndarray, omega: float) -> np.ndarray:
+        u = c.T.ravel()
+        return np.append(u, omega) if self.autonomous else u
+
+    def unpack(self, u: np.ndarray) -> tuple[np.ndarray, float]:
+        c = u[: self.n * self.k].reshape(self.n, self.k).T
+        return c, (float(u[-1]) if self.autonomous else float(self.omega_fixed))
+
+    def times(self, omega: float) -> np.ndarray:
+        return self.basis.theta / omega
+
+    def samples(self, c: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(z, f)`` at the ``M`` sample phases."""
+        z = self.e @ c
+        self.evaluations += self.basis.samples
+        return z, self.system.rhs(self.times(omega), z)
+
+    def defect(self, c: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(D C - P f / omega, P f)``: the residual of the ODE in every harmonic."""
+        _, f = self.samples(c, omega)
+        pf = self.p @ f
+        return self.d @ c - pf / omega, pf
+
+    def residual(self, u: np.ndarray) -> np.ndarray:
+        c, omega = self.unpack(u)
+        if not (omega > 0.0):
+            return np.full(self.unknowns, np.inf)
+        r, _ = self.defect(c, omega)
+        out = r.T.copy()  # state-major rows, like the unknowns
+        for con in self.constraints:
+            out[con.replaces, 0] = (con.weights @ c[0] - con.value) / max(abs(con.value), 1e-300)
+        out = out.ravel()
+        if self.autonomous:
+            out = np.append(out, c[2, self.phase])
+        return out if np.all(np.isfinite(out)) else np.full(self.unknowns, np.inf)
+
+    def harmonic_jacobian(self, c: np.ndarray, omega: float) -> np.ndarray:
+        """``dR/dC`` (``nK x nK``, state-major) of the defect, before any row is replaced:
+        ``delta_il D - P diag(G[:, i, l]) E / omega``. Its negative is Hill's matrix."""
+        z = self.e @ c
+        g = self.system.jacobian(self.times(omega), z)
+        self.evaluations += self.basis.samples * (2 * self.n + 1)
+        rows, cols = np.nonzero(np.any(g != 0.0, axis=0))
+        blocks = (self.p[None, :, :] * g[:, rows, cols].T[:, None, :]) @ self.e
+        a = np.zeros((self.n, self.k, self.n, self.k))
+        a[rows, :, cols, :] = -blocks / omega
+        idx = np.arange(self.n)
+        a[idx, :, idx, :] += self.d
+        return a.reshape(self.n * self.k, self.n * self.k)
+
+    def jacobian(self, u: np.ndarray) -> np.ndarray:
+        """``dR/du`` of :meth:`residual` (constraint and phase rows, frequency column)."""
+        c, omega = self.unpack(u)
+        a = self.harmonic_jacobian(c, omega)
+        for con in self.constraints:
+            row = np.zeros((self.n, self.k))
+            row[:, 0] = con.weights / max(abs(con.value), 1e-300)
+            a[con.replaces * self.k] = row.ravel()
+        if not self.autonomous:
+            return a
+        _, pf = self.defect(c, omega)
+        col = (pf / omega**2).T.ravel()
+        for con in self.constraints:
+            col[con.replaces * self.k] = 0.0
+        phase_row = np.zeros(self.unknowns)
+        phase_row[self.phase * self.k + 2] = 1.0
+        return np.vstack((np.column_stack((a, col)), phase_row))
+
+
+def factor(a: np.ndarray, dense_above: float = 0.3):
+    """LU factors of ``a`` as a ``solve(b)`` function: sparse (SuperLU) when at most
+    ``dense_above`` of the entries couple (the harmonic Jacobian of a model whose cells
+    couple only to their neighbours), dense otherwise. Raises ``LinAlgError`` if singular."""
+    if np.count_nonzero(a) <= dense_above * a.size:
+        try:
+            return scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(a)).solve
+        except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+            raise np.linalg.LinAlgError(str(exc)) from exc
+    lu = scipy.linalg.lu_factor(a, check_finite=True)
+    if np.any(np.diag(lu[0]) == 0.0):
+        raise np.linalg.LinAlgError("singular matrix")
+    return lambda b: scipy.linalg.lu_solve(lu, b)
+
+
+def _line_search(problem: HarmonicBalance, u: np.ndarray, step: np.ndarray, norm: float,
+                 halvings: int) -> tuple[float, np.ndarray, float] | None:
+    """``(lambda, residual, its norm)`` of the first ``u + lambda step`` (``lambda = 1, 1/2,
+    ...``) that lowers the largest residual (Armijo), or None."""
+    lam = 1.0
+    for _ in range(halvings + 1):
+        r = problem.residual(u + lam * step)
+        norm_new = float(np.max(np.abs(r)))
+        if norm_new < (1.0 - 1e-4 * lam) * norm:
+            return lam, r, norm_new
+        lam *= 0.5
+    return None
+
+
+def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: float = 1e-9,
+          max_iterations: int = 30, stagnation: int = 10, scale_floor: float = 1e-3) -> Solution:
+    """Damped Newton on the harmonic-balance equations from ``(c0, omega0)``.
+
+    The Jacobian's LU factors are kept (chord steps) while each step cuts the residual
+    five-fold, and refreshed otherwise. A step is halved until the largest residual
+    falls (Armijo, at most 10 halvings; none on stale factors, which are refreshed
+    instead). A fresh step that cannot be reduced, or ``stagnation`` steps that together
+    cut the residual by less than half (a start outside Newton's basin), end the
+    iteration as ``not_converged``. The frequency unknown is scaled by its start value.
+    """
+    u = problem.pack(np.asarray(c0, dtype=float), float(omega0))
+    unit = np.ones_like(u)
+    if problem.autonomous:
+        unit[-1] = max(abs(omega0), scale_floor)
+    r = problem.residual(u)
+    norm = float(np.max(np.abs(r)))
+    history, lu, fresh = [norm], None, False
+
+    def stop(status: str, message: str, it: int) -> Solution:
+        c, omega = problem.unpack(u)
+        return Solution(status, message, c, omega, it, norm, history)
+
+    for it in range(max_iterations + 1):
+        if norm < tolerance:
+            return stop("ok", "converged", it)
+        if it == max_iterations or not math.isfinite(norm):
+            break
+        if lu is None:
+            try:
+                lu, fresh = factor(problem.jacobian(u) * unit[None, :]), True
+            except (np.linalg.LinAlgError, ValueError):
+                return stop("not_converged", f"singular Jacobian at iteration {it}", it)
+        step = -lu(r) * unit
+        found = _line_search(problem, u, step, norm, 10 if fresh else 0)
+        if found is None:
+            if fresh:
+                return stop("not_converged", f"no descent step at iteration {it} (residual "
+                            f"{norm:.3g})", it)
+            lu = None
+            continue
+        lam, r_new, norm_new = found
+        if norm_new > 0.2 * norm:
+            lu = None
+        u, r, norm, fresh = u + lam * step, r_new, norm_new, False
+        history.append(norm)
+        if len(history) > stagnation and norm > 0.5 * history[-1 - stagnation]:
+            return stop("not_converged", f"Newton stagnates at residual {norm:.3g} "
+                        f"(iteration {it + 1})", it + 1)
+    return stop("not_converged", f"residual {norm:.3g} after {max_iterations} Newton "
+                "iterations", max_iterations)

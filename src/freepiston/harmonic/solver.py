@@ -1,0 +1,415 @@
+"""The periodic state of the nodal model by harmonic balance (``docs/harmonic.md``).
+
+Unknowns: the Fourier coefficients up to harmonic ``N`` of every active state of the
+nodal model (divided by its nominal size) and, in the free mode, the angular frequency.
+Equations (:mod:`freepiston.harmonic.core`): the defect of the nodal right-hand side in
+every retained harmonic, sampled at ``M`` phases; the mean mass balance of the first
+cell replaced by the charge (the sum of all mass balances is identically zero: the gas
+mass is conserved); in the free mode the phase condition ``b_1(y_d) = 0`` (the
+displacer's fundamental at its top position at ``theta = 0``, the section of shooting).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from ..engine.model import Engine
+from ..errors import EngineInputError
+from ..limit_cycle import FloquetResult, floquet_multipliers
+from . import _nodal
+from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
+from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve
+from .hill import hill_monodromy
+
+STATUSES = ("ok", "not_converged", "collision", "stall")
+MODES = ("free", "driven", "kinematic")
+SIGNALS = ("piston_m", "displacer_m", "pressure_expansion_pa", "pressure_compression_pa")
+
+
+@dataclass(frozen=True)
+class HarmonicOptions:
+    """Settings of the harmonic-balance solver (``None``: from the engine file or automatic).
+
+    ``harmonics``: ``N`` (1: the equivalent linearization of the nodal model);
+    ``samples``: ``M`` phases per period at which the right-hand side is evaluated
+    (default ``max(4N, 16)``, at least ``2N + 1``). ``tolerance``: largest residual
+    accepted (coefficients of the defect, relative to each state's nominal size, per
+    radian of phase). A free-mode cold start runs the engine from rest for
+    ``warmup_cycles`` cycles of the adaptive free run and fits its last cycle; if
+    Newton fails from there, the free run goes on ``retry_cycles`` more and Newton starts
+    again, up to ``max_warmup_cycles``. ``stall_fraction``: a displacer amplitude below
+    this fraction of its stroke limit is the rest state. ``stability``: Floquet
+    multipliers by Hill's method. ``mode``: ``free``, or a prescribed motion
+    (``driven``, ``kinematic``) with ``frequency`` (Hz), ``piston_amplitude``,
+    ``displacer_amplitude`` (m) and ``phase`` (rad) as in
+    :class:`~freepiston.nodal.NodalOptions`.
+    """
+
+    harmonics: int = 10
+    samples: int | None = None
+    heater_cells: int | None = None
+    regenerator_cells: int | None = None
+    cooler_cells: int | None = None
+    tolerance: float = 1e-9
+    max_iterations: int = 30
+    fd_step: float = 1e-6
+    warmup_cycles: int = 6
+    retry_cycles: int = 20
+    max_warmup_cycles: int = 400
+    stall_fraction: float = 1e-3
+    stability: bool = True
+    thermal: str = "normal"
+    face_temperature: str = "limited"
+    mode: str = "free"
+    frequency: float | None = None
+    piston_amplitude: float | None = None
+    displacer_amplitude: float | None = None
+    phase: float = math.radians(60.0)
+
+    def __post_init__(self) -> None:
+        n = self.harmonics
+        if not (isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 200):
+            raise EngineInputError("harmonic.harmonics", n, "an integer from 1 to 200")
+        m = self.samples
+        if m is not None and not (isinstance(m, int) and 2 * n + 1 <= m <= 20000):
+            raise EngineInputError("harmonic.samples", m,
+                                   f"an integer >= 2N + 1 = {2 * n + 1} (N = {n}) or None")
+        for name in ("tolerance", "fd_step", "stall_fraction"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
+                raise EngineInputError(f"harmonic.{name}", value, "a finite number > 0")
+        for name in ("max_iterations", "warmup_cycles", "retry_cycles", "max_warmup_cycles"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise EngineInputError(f"harmonic.{name}", value, "an integer >= 1")
+        if self.mode not in MODES:
+            raise EngineInputError("harmonic.mode", self.mode, "allowed: " + ", ".join(MODES))
+
+    @property
+    def sample_count(self) -> int:
+        return self.samples if self.samples is not None else max(4 * self.harmonics, 16)
+
+    def nodal_options(self) -> NodalOptions:
+        return NodalOptions(mode=self.mode, heater_cells=self.heater_cells,
+                            regenerator_cells=self.regenerator_cells,
+                            cooler_cells=self.cooler_cells, thermal=self.thermal,
+                            face_temperature=self.face_temperature, frequency=self.frequency,
+                            piston_amplitude=self.piston_amplitude,
+                            displacer_amplitude=self.displacer_amplitude, phase=self.phase)
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass
+class PeriodicState:
+    """A periodic solution of the nodal model by harmonic balance (or why none was found).
+
+    ``coefficients``: ``2N + 1`` Fourier coefficients (rows ``c_0, a_1, b_1, ...``) of
+    every active state, scaled by its nominal size; ``period`` in s. ``summary``: the
+    nodal package's cycle summary (powers, heats, amplitudes) of the solution sampled at
+    its ``M`` phases; ``content``: mean, amplitude and phase of each harmonic of the body
+    motions and the working-space pressures. ``floquet``: multipliers by Hill's method.
+    """
+
+    status: str
+    message: str
+    period: float = math.nan
+    coefficients: np.ndarray | None = field(default=None, repr=False)
+    iterations: int = 0
+    residual: float = math.nan
+    summary: CycleSummary | None = None
+    content: dict = field(default_factory=dict)
+    floquet: FloquetResult | None = field(default=None, repr=False)
+    stable: bool | None = None
+    wall_time_s: float = 0.0
+    engine: str = ""
+    max_abs_displacement: tuple[float, float] = (math.nan, math.nan)
+    tried: list[str] = field(default_factory=list)
+    options: HarmonicOptions = field(default_factory=HarmonicOptions, repr=False)
+
+    @property
+    def frequency(self) -> float:
+        return 1.0 / self.period if self.period > 0.0 else math.nan
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        return self.floquet.all if self.floquet is not None else np.empty(0, complex)
+
+    @property
+    def floquet_max_abs(self) -> float:
+        return self.floquet.max_abs if self.floquet is not None else math.nan
+
+    def to_dict(self) -> dict:
+        """JSON-ready figures under the keys of the limit-cycle command, plus ``harmonics``,
+        ``samples`` and the ``harmonic_content`` of motions and pressures."""
+        s = self.summary
+        get = (lambda k: getattr(s, k)) if s is not None else (lambda k: None)
+        data = {
+            "status": self.status,
+            "method": "harmonic_balance",
+            "message": self.message,
+            "frequency_hz": self.frequency if s is not None else None,
+            **{k: get(k) for k in ("piston_amplitude_m", "displacer_amplitude_m",
+                                   "stroke_ratio", "phase_deg", "power_indicated_w",
+                                   "power_useful_w", "power_dissipated_w", "heat_in_w",
+                                   "efficiency")},
+            "floquet_max_abs": self.floquet_max_abs,
+            "stable": self.stable,
+            "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+            "iterations": self.iterations,
+            "residual": self.residual,
+            "period_s": self.period,
+            "harmonics": self.options.harmonics,
+            "samples": self.options.sample_count,
+            "max_abs_piston_m": self.max_abs_displacement[0],
+            "max_abs_displacer_m": self.max_abs_displacement[1],
+            "harmonic_content": self.content,
+            "tried": list(self.tried),
+            "wall_time_s": self.wall_time_s,
+            "settings": self.options.to_dict(),
+        }
+        return _nodal.finite_or_none(data)
+
+
+# --- the harmonic-balance problem of a nodal system ------------------------------------------
+
+
+def equations(system: NodalSystem, opt: HarmonicOptions) -> HarmonicBalance:
+    """The harmonic-balance equations of ``system``: charge constraint, and the phase
+    condition (free mode) or the prescribed frequency."""
+    problem = NodalProblem(system, opt.fd_step)
+    basis = FourierBasis(opt.harmonics, opt.sample_count)
+    charge = Constraint(weights=np.where(np.isin(np.arange(problem.size), system.mass),
+                                         problem.s, 0.0),
+                        value=system.charge_mass, replaces=int(system.mass[0]))
+    if opt.mode == "free":
+        return HarmonicBalance(problem, basis, phase=system.position(system.i_yd),
+                               constraints=[charge])
+    return HarmonicBalance(problem, basis, omega=_nodal.prescribed_omega(system),
+                           constraints=[charge])
+
+
+def trajectory(hb: HarmonicBalance, c: np.ndarray, omega: float
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """``(times, full states)`` at the ``M`` phases and the end of the period, the cycle
+    integrals summed over the samples (exact for the periodic series)."""
+    problem: NodalProblem = hb.system
+    times = np.append(hb.times(omega), 2.0 * math.pi / omega)
+    z = hb.e @ c
+    ys = problem.full(np.vstack((z, z[:1])))
+    acc = _nodal.accumulators(problem.system)
+    rates = problem.derivatives(times[:-1], z)[:, acc]
+    ys[:, acc] = np.vstack((np.zeros(rates.shape[1]),
+                            np.cumsum(rates, axis=0) * (times[-1] / hb.basis.samples)))
+    return times, ys
+
+
+def harmonic_content(system: NodalSystem, basis: FourierBasis, times: np.ndarray,
+                     ys: np.ndarray) -> dict[str, dict[str, object]]:
+    """Mean, amplitudes and phases (deg, of ``|c_k| cos(k theta - phi_k)``, ``theta = 0`` at
+    the section) of harmonics ``1..N`` of the body motions and working-space pressures."""
+    values = _nodal.signals(system, times[:-1], ys[:-1])
+    out = {}
+    for name in SIGNALS:
+        c = basis.analysis() @ values[name]
+        amps = basis.amplitudes(c[:, None])[:, 0]
+        out[name] = {"mean": float(amps[0]), "amplitude": [float(a) for a in amps[1:]],
+                     "phase_deg": [float(math.degrees(p)) for p in basis.phases(c[:, None])[:, 0]]}
+    return out
+
+
+def _reach(system: NodalSystem, basis: FourierBasis, times: np.ndarray, ys: np.ndarray
+           ) -> tuple[float, float]:
+    """Largest excursions of piston and displacer from mid-stroke over the period (the
+    series evaluated at 8 times the sample count, so that a peak between samples counts)."""
+    values = _nodal.signals(system, times[:-1], ys[:-1])
+    fine = basis.synthesis(np.linspace(0.0, 2.0 * math.pi, 8 * basis.samples, endpoint=False))
+    return tuple(float(np.max(np.abs(fine @ (basis.analysis() @ values[k]))))
+                 for k in ("piston_m", "displacer_m"))
+
+
+def _classify(system: NodalSystem, summary: CycleSummary, reach: tuple[float, float],
+              opt: HarmonicOptions) -> tuple[str, str]:
+    if opt.mode == "free" and \
+            summary.displacer_amplitude_m < opt.stall_fraction * system.displacer_limit:
+        return "stall", "the harmonic balance converged to the rest state (no oscillation)"
+    for body, value, limit in (("piston", reach[0], system.piston_limit),
+                               ("displacer", reach[1], system.displacer_limit)):
+        if limit > 0.0 and value >= limit:
+            return "collision", (f"the {body} would travel {value * 1e3:.3f} mm from "
+                                 f"mid-stroke, beyond its stroke limit {limit * 1e3:.3f} mm")
+    return "ok", "converged"
+
+
+# --- starting points ---------------------------------------------------------------------------
+
+
+def _free_run_start(system: NodalSystem, basis: FourierBasis, run: _nodal.FreeRun,
+                    cycles: int) -> tuple[str, str, np.ndarray | None, float]:
+    """``cycles`` more cycles of the adaptive free run; ``(status, message, coefficients of
+    the last cycle, omega)``; ``stall`` or ``collision`` if the run ends so."""
+    start = run.last
+    for k in range(cycles):
+        start, c = run.last, run.cycle()
+        if c.status == _nodal.ADV_COLLISION:
+            return "collision", f"stroke limit reached in the free run (cycle {k + 1})", None, \
+                math.nan
+        if c.status != _nodal.ADV_CYCLE:
+            return "stall", f"the displacer came to rest in the free run (cycle {k + 1})", \
+                None, math.nan
+    if start is None:
+        return "not_converged", "the free run needs two cycles", None, math.nan
+    ts, ys = run.samples()
+    inside = (ts > start.t) & (ts < run.last.t)
+    period = run.last.t - start.t
+    theta = 2.0 * math.pi * np.concatenate(([0.0], ts[inside] - start.t, [period])) / period
+    states = np.vstack((start.state, ys[inside], run.last.state))[:, system.active]
+    return "ok", "", basis.fit(theta, states / system.scale[system.active]), \
+        2.0 * math.pi / period
+
+
+def _guess_start(guess: PeriodicState | None, hb: HarmonicBalance
+                 ) -> tuple[np.ndarray, float] | None:
+    """A previous solution's coefficients, if it has the same states and harmonics."""
+    if isinstance(guess, PeriodicState) and guess.coefficients is not None and \
+            guess.coefficients.shape == (hb.k, hb.n) and math.isfinite(guess.period):
+        return guess.coefficients.copy(), 2.0 * math.pi / guess.period
+    return None
+
+
+def ladder(harmonics: int) -> list[int]:
+    """Harmonic counts of the continuation in ``N``: 1, 2, 4, ... up to ``harmonics``."""
+    counts = [1]
+    while counts[-1] < harmonics:
+        counts.append(min(harmonics, 2 * counts[-1]))
+    return counts
+
+
+def solve_in_steps(system: NodalSystem, opt: HarmonicOptions, hb: HarmonicBalance,
+                   c0: np.ndarray, omega0: float) -> Solution:
+    """Newton at ``N = 1`` from ``(c0, omega0)`` (any number of rows: truncated or padded),
+    then at twice as many harmonics from each solution up to ``hb``'s (the higher
+    harmonics of a rough start are its least accurate part; each step adds harmonics
+    to a solution that already balances the lower ones, and takes 2-3 iterations)."""
+    c, omega, iterations = np.asarray(c0, dtype=float), float(omega0), 0
+    for n in ladder(opt.harmonics):
+        step = hb if n == opt.harmonics else equations(
+            system, replace(opt, harmonics=n, samples=None))
+        start = np.zeros((step.k, step.n))
+        rows = min(c.shape[0], step.k)
+        start[:rows] = c[:rows]
+        sol = solve(step, start, omega, opt.tolerance, opt.max_iterations)
+        iterations += sol.iterations
+        if step is not hb:
+            hb.evaluations += step.evaluations
+        if not sol.ok:
+            sol.message += f" (at N = {n})"
+            break
+        c, omega = sol.coefficients, sol.omega
+    sol.iterations = iterations
+    return sol
+
+
+def _newton_from_free_run(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+                          tried: list[str]) -> tuple[str, str, Solution | None]:
+    """Newton from the last cycle of a free run from rest, the run lengthened after each
+    failure: ``(status, message, solution)``."""
+    run = _nodal.FreeRun(system, samples=4 * hb.basis.samples)
+    cycles, total = opt.warmup_cycles, 0
+    while True:
+        status, message, c0, omega0 = _free_run_start(system, hb.basis, run, cycles)
+        total += cycles
+        if status != "ok":
+            tried.append(f"free run from rest: {message}")
+            return status, message, None
+        sol = solve_in_steps(system, opt, hb, c0, omega0)
+        tried.append(f"Newton from the free run's cycle {total}: {sol.message}")
+        if sol.ok or total + opt.retry_cycles > opt.max_warmup_cycles:
+            return sol.status, sol.message, sol
+        cycles = opt.retry_cycles
+
+
+def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+           guess: PeriodicState | None, tried: list[str]) -> tuple[str, str, Solution | None]:
+    warm = _guess_start(guess, hb)
+    if warm is not None:
+        sol = solve(hb, *warm, opt.tolerance, opt.max_iterations)
+        tried.append(f"Newton from the given solution: {sol.message}")
+        if sol.ok or opt.mode != "free":
+            return sol.status, sol.message, sol
+    if opt.mode != "free":
+        c0 = (system.y_initial[system.active] / system.scale[system.active])[None, :]
+        sol = solve_in_steps(system, opt, hb, c0, _nodal.prescribed_omega(system))
+        tried.append(f"Newton from the gas at rest: {sol.message}")
+        return sol.status, sol.message, sol
+    return _newton_from_free_run(system, hb, opt, tried)
+
+
+def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
+                        guess: PeriodicState | Mapping | None = None) -> PeriodicState:
+    """Periodic state of the nodal model of ``engine`` by harmonic balance.
+
+    ``guess``: a previous :class:`PeriodicState` of the same model and ``N`` (a warm
+    start, e.g. the neighbouring sweep point), or None: a cold start from a short free
+    run from rest (free mode) or from the gas at rest (prescribed motion). Never raises
+    for a failed solve: the status tells (``ok``, ``not_converged``, ``collision``,
+    ``stall``) and ``tried`` lists the starts. Bad input raises
+    :class:`~freepiston.errors.EngineInputError`.
+    """
+    opt = options or HarmonicOptions()
+    if not isinstance(opt, HarmonicOptions):
+        raise EngineInputError("options", type(opt).__name__, "a HarmonicOptions or None")
+    clock = time.perf_counter()
+    system = _nodal.build(engine, opt.nodal_options())
+    hb = equations(system, opt)
+    tried: list[str] = []
+
+    def done(state: PeriodicState) -> PeriodicState:
+        state.wall_time_s = time.perf_counter() - clock
+        state.engine, state.options, state.tried = engine.name, opt, tried
+        return state
+
+    status, message, sol = _solve(system, hb, opt, guess if isinstance(guess, PeriodicState)
+                                  else None, tried)
+    if sol is None or not sol.ok:
+        out = PeriodicState(status, message)
+        if sol is not None:
+            out.iterations, out.residual = sol.iterations, sol.residual
+        return done(out)
+    times, ys = trajectory(hb, sol.coefficients, sol.omega)
+    state = PeriodicState("ok", "converged", period=float(times[-1]),
+                          coefficients=sol.coefficients, iterations=sol.iterations,
+                          residual=sol.residual)
+    state.summary = _nodal.summarize(system, times, ys)
+    state.content = harmonic_content(system, hb.basis, times, ys)
+    state.max_abs_displacement = _reach(system, hb.basis, times, ys)
+    state.status, state.message = _classify(system, state.summary, state.max_abs_displacement,
+                                            opt)
+    if opt.stability and state.status != "stall":
+        state.floquet = stability(hb, sol.coefficients, sol.omega, system)
+        state.stable = state.floquet.stable
+    state.message += f" ({sol.iterations} Newton iterations, {hb.evaluations} right-hand sides)"
+    return done(state)
+
+
+def stability(hb: HarmonicBalance, c: np.ndarray, omega: float,
+              system: NodalSystem) -> FloquetResult:
+    """Floquet multipliers of the solution: the monodromy matrix from Hill's matrix
+    (:func:`~freepiston.harmonic.hill.hill_monodromy`), its phase and mass modes told
+    apart as for shooting (:func:`~freepiston.limit_cycle.floquet_multipliers`)."""
+    monodromy = hill_monodromy(hb.harmonic_jacobian(c, omega), hb.n, hb.basis.harmonics)
+    z0 = (hb.e @ c)[:1]
+    field = hb.system.rhs(hb.times(omega)[:1], z0)[0]
+    weights = np.zeros(hb.n)
+    weights[system.mass] = hb.system.s[system.mass]
+    return floquet_multipliers(monodromy, field, weights)
