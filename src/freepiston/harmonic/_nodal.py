@@ -18,7 +18,6 @@ from ..engine.model import Engine
 from ..limit_cycle._nodal import (
     ADV_COLLISION,
     ADV_CYCLE,
-    Cycle,
     CycleSummary,
     FreeRun,
     NodalSystem,
@@ -30,9 +29,9 @@ from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
 from ..nodal.model import NodalOptions, build_model
 from ..nodal.results import finite_or_none
 
-__all__ = ["ADV_COLLISION", "ADV_CYCLE", "Cycle", "CycleSummary", "FreeRun", "NodalOptions", "NodalProblem", "NodalSystem",
-           "accumulators", "build", "finite_or_none", "prescribed_omega", "signals",
-           "summarize"]
+__all__ = ["ADV_COLLISION", "ADV_CYCLE", "CycleSummary", "FreeRun", "NodalOptions",
+           "NodalProblem", "NodalSystem", "accumulators", "build", "finite_or_none",
+           "prescribed_omega", "signals", "summarize"]
 
 
 @njit(cache=True)
