@@ -9,7 +9,7 @@ core (:mod:`freepiston.harmonic.core`) solves any ODE given as batched functions
 Method: docs/harmonic.md.
 """
 
-from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve
+from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve, solve_in_steps
 from .hill import hill_monodromy
 from .solver import HarmonicOptions, PeriodicState, find_periodic_state
 
@@ -23,4 +23,5 @@ __all__ = [
     "find_periodic_state",
     "hill_monodromy",
     "solve",
+    "solve_in_steps",
 ]

@@ -103,22 +103,23 @@ class NodalProblem:
 
 
 def build(engine: Engine, options: NodalOptions) -> NodalSystem:
-    """The nodal system of ``engine`` with ``options``: in the free mode the limit-cycle
-    package's system; in a prescribed mode (``driven``, ``kinematic``) the same states
-    less the bodies, which follow their sinusoids (their position states would only
-    integrate the given velocities)."""
+    """The nodal system of ``engine`` with ``options``: the limit-cycle package's free-mode
+    system with the model of ``options``; in a prescribed mode (``driven``, ``kinematic``)
+    its states less the bodies, which follow their sinusoids (their position states would
+    only integrate the given velocities)."""
     cells = (options.heater_cells, options.regenerator_cells, options.cooler_cells)
     system = build_system(engine, cells, options.thermal,
                           face_temperature=options.face_temperature)
+    model = build_model(engine, options)
+    system = replace(system, model=model, scale=np.asarray(model.scale, dtype=float))
     if options.mode == "free":
         return system
-    model = build_model(engine, options)
     ome = int(model.ip[L.I_OMECH])
     bodies = [ome + L.M_YP, ome + L.M_VP, ome + L.M_YD, ome + L.M_VD]
     active = system.active[~np.isin(system.active, bodies)]
     mass = np.flatnonzero(np.isin(active, system.active[system.mass]))
-    return replace(system, model=model, active=active, scale=np.asarray(model.scale, float),
-                   mass=mass, charge_mass=float(np.sum(model.y0[active[mass]])))
+    return replace(system, active=active, mass=mass,
+                   charge_mass=float(np.sum(model.y0[active[mass]])))
 
 
 def signals(system: NodalSystem, ts: np.ndarray, ys: np.ndarray) -> dict[str, np.ndarray]:

@@ -29,7 +29,7 @@ the square system. Method and choices: ``docs/harmonic.md``.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -321,3 +321,37 @@ def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: fl
                         f"(iteration {it + 1})", it + 1)
     return stop("not_converged", f"residual {norm:.3g} after {max_iterations} Newton "
                 "iterations", max_iterations)
+
+
+def ladder(harmonics: int) -> list[int]:
+    """Harmonic counts of the continuation in ``N``: 1, 2, 4, ... up to ``harmonics``."""
+    counts = [1]
+    while counts[-1] < harmonics:
+        counts.append(min(harmonics, 2 * counts[-1]))
+    return counts
+
+
+def solve_in_steps(problems: Callable[[int], HarmonicBalance], harmonics: int,
+                   c0: np.ndarray, omega0: float, tolerance: float = 1e-9,
+                   max_iterations: int = 30) -> tuple[Solution, int]:
+    """Newton at ``N = 1`` from ``(c0, omega0)`` (any number of rows: truncated or padded
+    with zeros), then at twice as many harmonics from each solution up to ``harmonics``;
+    ``problems(n)`` gives the equations at ``n`` harmonics. The higher harmonics of a
+    rough start are its least accurate part: each step adds harmonics to a solution
+    that balances the lower ones already, and takes a few iterations. Returns the last
+    solution (its ``iterations``: all steps') and the right-hand-side samples taken."""
+    c, omega, iterations, evaluations = np.asarray(c0, dtype=float), float(omega0), 0, 0
+    for n in ladder(harmonics):
+        problem = problems(n)
+        start = np.zeros((problem.k, problem.n))
+        rows = min(c.shape[0], problem.k)
+        start[:rows] = c[:rows]
+        sol = solve(problem, start, omega, tolerance, max_iterations)
+        iterations += sol.iterations
+        evaluations += problem.evaluations
+        if not sol.ok:
+            sol.message += f" (at N = {n})"
+            break
+        c, omega = sol.coefficients, sol.omega
+    sol.iterations = iterations
+    return sol, evaluations

@@ -23,7 +23,7 @@ from ..errors import EngineInputError
 from ..limit_cycle import FloquetResult, floquet_multipliers
 from . import _nodal
 from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
-from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve
+from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve, solve_in_steps
 from .hill import hill_monodromy
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
@@ -47,7 +47,8 @@ class HarmonicOptions:
     multipliers by Hill's method. ``mode``: ``free``, or a prescribed motion
     (``driven``, ``kinematic``) with ``frequency`` (Hz), ``piston_amplitude``,
     ``displacer_amplitude`` (m) and ``phase`` (rad) as in
-    :class:`~freepiston.nodal.NodalOptions`.
+    :class:`~freepiston.nodal.NodalOptions`, like ``thermal``, ``face_temperature``,
+    ``friction_scale`` and ``inertance_scale``.
     """
 
     harmonics: int = 10
@@ -65,6 +66,8 @@ class HarmonicOptions:
     stability: bool = True
     thermal: str = "normal"
     face_temperature: str = "limited"
+    friction_scale: float = 1.0
+    inertance_scale: float = 1.0
     mode: str = "free"
     frequency: float | None = None
     piston_amplitude: float | None = None
@@ -98,7 +101,9 @@ class HarmonicOptions:
         return NodalOptions(mode=self.mode, heater_cells=self.heater_cells,
                             regenerator_cells=self.regenerator_cells,
                             cooler_cells=self.cooler_cells, thermal=self.thermal,
-                            face_temperature=self.face_temperature, frequency=self.frequency,
+                            face_temperature=self.face_temperature,
+                            friction_scale=self.friction_scale,
+                            inertance_scale=self.inertance_scale, frequency=self.frequency,
                             piston_amplitude=self.piston_amplitude,
                             displacer_amplitude=self.displacer_amplitude, phase=self.phase)
 
@@ -287,36 +292,18 @@ def _guess_start(guess: PeriodicState | None, hb: HarmonicBalance
     return None
 
 
-def ladder(harmonics: int) -> list[int]:
-    """Harmonic counts of the continuation in ``N``: 1, 2, 4, ... up to ``harmonics``."""
-    counts = [1]
-    while counts[-1] < harmonics:
-        counts.append(min(harmonics, 2 * counts[-1]))
-    return counts
+def solve_from(system: NodalSystem, opt: HarmonicOptions, hb: HarmonicBalance,
+               c0: np.ndarray, omega0: float) -> Solution:
+    """Newton by steps in ``N`` (:func:`~freepiston.harmonic.core.solve_in_steps`) up to
+    ``hb``, the equations at ``opt.harmonics``, from ``(c0, omega0)``."""
 
+    def problems(n: int) -> HarmonicBalance:
+        return hb if n == opt.harmonics else equations(system, replace(opt, harmonics=n,
+                                                                       samples=None))
 
-def solve_in_steps(system: NodalSystem, opt: HarmonicOptions, hb: HarmonicBalance,
-                   c0: np.ndarray, omega0: float) -> Solution:
-    """Newton at ``N = 1`` from ``(c0, omega0)`` (any number of rows: truncated or padded),
-    then at twice as many harmonics from each solution up to ``hb``'s (the higher
-    harmonics of a rough start are its least accurate part; each step adds harmonics
-    to a solution that already balances the lower ones, and takes 2-3 iterations)."""
-    c, omega, iterations = np.asarray(c0, dtype=float), float(omega0), 0
-    for n in ladder(opt.harmonics):
-        step = hb if n == opt.harmonics else equations(
-            system, replace(opt, harmonics=n, samples=None))
-        start = np.zeros((step.k, step.n))
-        rows = min(c.shape[0], step.k)
-        start[:rows] = c[:rows]
-        sol = solve(step, start, omega, opt.tolerance, opt.max_iterations)
-        iterations += sol.iterations
-        if step is not hb:
-            hb.evaluations += step.evaluations
-        if not sol.ok:
-            sol.message += f" (at N = {n})"
-            break
-        c, omega = sol.coefficients, sol.omega
-    sol.iterations = iterations
+    sol, evaluations = solve_in_steps(problems, opt.harmonics, c0, omega0, opt.tolerance,
+                                      opt.max_iterations)
+    hb.evaluations = evaluations
     return sol
 
 
@@ -332,7 +319,7 @@ def _newton_from_free_run(system: NodalSystem, hb: HarmonicBalance, opt: Harmoni
         if status != "ok":
             tried.append(f"free run from rest: {message}")
             return status, message, None
-        sol = solve_in_steps(system, opt, hb, c0, omega0)
+        sol = solve_from(system, opt, hb, c0, omega0)
         tried.append(f"Newton from the free run's cycle {total}: {sol.message}")
         if sol.ok or total + opt.retry_cycles > opt.max_warmup_cycles:
             return sol.status, sol.message, sol
@@ -349,7 +336,7 @@ def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
             return sol.status, sol.message, sol
     if opt.mode != "free":
         c0 = (system.y_initial[system.active] / system.scale[system.active])[None, :]
-        sol = solve_in_steps(system, opt, hb, c0, _nodal.prescribed_omega(system))
+        sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system))
         tried.append(f"Newton from the gas at rest: {sol.message}")
         return sol.status, sol.message, sol
     return _newton_from_free_run(system, hb, opt, tried)
