@@ -17,6 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
+from scipy.linalg import null_space
 
 from ..engine.model import Engine
 from ..errors import EngineInputError
@@ -393,10 +394,16 @@ def stability(hb: HarmonicBalance, c: np.ndarray, omega: float,
               system: NodalSystem) -> FloquetResult:
     """Floquet multipliers of the solution: the monodromy matrix from Hill's matrix
     (:func:`~freepiston.harmonic.hill.hill_monodromy`), its phase and mass modes told
-    apart as for shooting (:func:`~freepiston.limit_cycle.floquet_multipliers`)."""
+    apart as for shooting (:func:`~freepiston.limit_cycle.floquet_multipliers`); a
+    prescribed motion has no phase mode (``phase`` NaN)."""
     monodromy = hill_monodromy(hb.harmonic_jacobian(c, omega), hb.n, hb.basis.harmonics)
-    z0 = (hb.e @ c)[:1]
-    field = hb.system.rhs(hb.times(omega)[:1], z0)[0]
     weights = np.zeros(hb.n)
     weights[system.mass] = hb.system.s[system.mass]
-    return floquet_multipliers(monodromy, field, weights)
+    if hb.autonomous:
+        field = hb.system.rhs(hb.times(omega)[:1], (hb.e @ c)[:1])[0]
+        return floquet_multipliers(monodromy, field, weights)
+    w = weights / np.linalg.norm(weights)
+    q = null_space(w[None, :])
+    values = np.linalg.eigvals(q.T @ monodromy @ q)
+    return FloquetResult(values[np.argsort(-np.abs(values), kind="stable")], complex(math.nan),
+                         float(w @ monodromy @ w), 0.0)

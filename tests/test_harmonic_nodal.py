@@ -1,0 +1,202 @@
+"""Harmonic balance on the nodal model: against shooting on the same model (whatever the
+engine file holds: the comparison is made in the test), Hill's multipliers against
+shooting's Floquet multipliers, the balances of the converged cycle, convergence in N
+and M, the kinematic Schmidt limit, and the ``periodic`` command (small models: 1 + 2 +
+1 cells)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import freepiston as fp
+from freepiston.cli import main
+from freepiston.errors import EngineInputError
+from freepiston.harmonic import HarmonicOptions, PeriodicState, find_periodic_state
+from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
+from freepiston.limit_cycle.commands import KEYS
+from freepiston.physics.schmidt import schmidt_cycle
+
+CELLS = dict(heater_cells=1, regenerator_cells=2, cooler_cells=1)
+SMALL = HarmonicOptions(harmonics=8, **CELLS)
+
+
+@pytest.fixture(scope="module")
+def re1000() -> fp.Engine:
+    return fp.load_engine("re1000")
+
+
+@pytest.fixture(scope="module")
+def shooting(re1000):
+    cycle = find_limit_cycle(re1000, options=LimitCycleOptions(**CELLS))
+    assert cycle.status == "ok", cycle.message
+    return cycle
+
+
+@pytest.fixture(scope="module")
+def balance(re1000) -> PeriodicState:
+    state = find_periodic_state(re1000, SMALL)
+    assert state.status == "ok", state.message
+    return state
+
+
+@pytest.fixture(scope="module")
+def by_harmonics(re1000, balance) -> dict[int, PeriodicState]:
+    out = {8: balance}
+    for n in (2, 4, 16):
+        out[n] = find_periodic_state(re1000, HarmonicOptions(harmonics=n, stability=False,
+                                                             **CELLS))
+        assert out[n].status == "ok", out[n].message
+    return out
+
+
+def test_agrees_with_shooting(balance, shooting):
+    """The same right-hand side, the same periodic orbit: to the truncation of N = 8."""
+    a, b = balance.summary, shooting.summary
+    assert balance.frequency == pytest.approx(shooting.frequency, rel=1e-4)
+    for key in ("piston_amplitude_m", "displacer_amplitude_m"):
+        assert getattr(a, key) == pytest.approx(getattr(b, key), rel=1e-3)
+    assert a.phase_deg == pytest.approx(b.phase_deg, abs=0.05)
+    for key in ("power_indicated_w", "heat_in_w", "power_dissipated_w"):
+        assert getattr(a, key) == pytest.approx(getattr(b, key), rel=3e-3)
+    for key in ("piston_mean_position_m", "displacer_mean_position_m"):
+        assert getattr(a, key) == pytest.approx(getattr(b, key), rel=2e-3,
+                                                abs=1e-3 * b.piston_amplitude_m)
+
+
+def test_hill_multipliers_match_shooting_floquet(balance, shooting):
+    hill, floquet = balance.floquet, shooting.floquet
+    assert balance.stable == shooting.stable
+    assert hill.mass == pytest.approx(1.0, abs=1e-9)  # the conserved charge
+    assert hill.phase_alignment > 0.99
+    assert abs(hill.phase - 1.0) < 0.02  # truncation of N = 8 (1e-8 on van der Pol at N = 32)
+    for mu_h, mu_s in zip(hill.nontrivial[:4], floquet.nontrivial[:4], strict=True):
+        assert abs(mu_h - mu_s) < 5e-3
+    assert balance.floquet_max_abs == pytest.approx(shooting.floquet_max_abs, abs=2e-3)
+
+
+def test_converged_cycle_balances_mass_and_energy(balance):
+    s = balance.summary
+    charge = sum(s.mass_mean.values())
+    assert s.mass_total_kg == pytest.approx(charge, rel=1e-9)
+    # heat in - heat out + regenerator + leaks = indicated power: closes on the periodic orbit
+    assert abs(s.energy_closure) < 1e-3
+    assert balance.residual < SMALL.tolerance
+    assert balance.period == pytest.approx(1.0 / s.frequency_hz, rel=1e-12)
+
+
+def test_converges_in_harmonics(by_harmonics):
+    ref = by_harmonics[16].summary
+    errors = {n: max(abs(getattr(by_harmonics[n].summary, k) / getattr(ref, k) - 1.0)
+                     for k in ("power_indicated_w", "heat_in_w", "piston_amplitude_m",
+                               "displacer_amplitude_m", "frequency_hz"))
+              for n in (2, 4, 8)}
+    assert errors[2] > errors[4] > errors[8]
+    assert errors[8] < 2e-3
+
+
+def test_one_harmonic_is_the_equivalent_linearization(re1000, by_harmonics):
+    """N = 1: one harmonic in every state (the describing function of each cell's laws);
+    a few percent from the converged cycle, the power first (its harmonics carry work)."""
+    one = find_periodic_state(re1000, HarmonicOptions(harmonics=1, stability=False, **CELLS))
+    assert one.status == "ok", one.message
+    assert all(len(c["amplitude"]) == 1 for c in one.content.values())
+    ref = by_harmonics[16].summary
+    assert one.summary.piston_amplitude_m == pytest.approx(ref.piston_amplitude_m, rel=0.05)
+    assert one.frequency == pytest.approx(by_harmonics[16].frequency, rel=0.01)
+
+
+def test_approaches_shooting_as_harmonics_and_samples_grow(re1000, balance, shooting):
+    """The kinks of the right-hand side (flow reversals, the tube law) make the convergence
+    algebraic and not monotone, a few 1e-4 at N = 8; at N = 24, M = 8N the two solvers'
+    cycles agree to the accuracy of shooting's map."""
+    fine = find_periodic_state(re1000, HarmonicOptions(harmonics=24, samples=192,
+                                                       stability=False, **CELLS))
+    assert fine.status == "ok", fine.message
+    keys = ("power_indicated_w", "heat_in_w", "piston_amplitude_m", "displacer_amplitude_m")
+
+    def error(state):
+        return max(abs(getattr(state.summary, k) / getattr(shooting.summary, k) - 1.0)
+                   for k in keys)
+
+    assert error(fine) < 2e-4
+    assert error(fine) < error(balance)
+    assert fine.frequency == pytest.approx(shooting.frequency, rel=1e-5)
+
+
+def test_harmonic_content_of_motions_and_pressures(balance):
+    content = balance.content
+    assert set(content) == {"piston_m", "displacer_m", "pressure_expansion_pa",
+                            "pressure_compression_pa"}
+    s = balance.summary
+    assert content["piston_m"]["amplitude"][0] == pytest.approx(s.piston_amplitude_m, rel=1e-9)
+    assert content["displacer_m"]["phase_deg"][0] == pytest.approx(0.0, abs=1e-6)  # section
+    for c in content.values():
+        assert len(c["amplitude"]) == 8
+        assert max(c["amplitude"][1:]) < 0.1 * c["amplitude"][0]
+    assert content["pressure_compression_pa"]["mean"] == pytest.approx(s.pressure_mean_pa,
+                                                                       rel=1e-9)
+
+
+def test_kinematic_isothermal_limit_is_schmidt(re1000):
+    """Prescribed sinusoids, isothermal cells, no friction, inertance / 100: Schmidt's work
+    and pressure swing (as the nodal time-domain test of the same limit)."""
+    xp, xd, phi, freq = 0.008, 0.008, math.radians(60.0), 30.0
+    opt = HarmonicOptions(harmonics=8, mode="kinematic", thermal="isothermal",
+                          friction_scale=0.0, inertance_scale=1e-2, frequency=freq,
+                          piston_amplitude=xp, displacer_amplitude=xd, phase=phi,
+                          stability=False, **CELLS)
+    state = find_periodic_state(re1000, opt)
+    assert state.status == "ok", state.message
+    ref = schmidt_cycle(re1000, xp, xd, phi, freq)
+    s = state.summary
+    assert state.frequency == pytest.approx(freq, rel=1e-12)
+    assert s.power_expansion_w / freq == pytest.approx(ref.expansion_work, rel=1e-4)
+    assert s.power_compression_w / freq == pytest.approx(ref.compression_work, rel=1e-4)
+    assert s.pressure_amplitude_pa == pytest.approx(ref.pressure_amplitude, rel=1e-4)
+    assert s.heat_expansion_w == pytest.approx(s.power_expansion_w, rel=1e-9)
+
+
+def test_warm_start_converges_at_once(re1000, balance):
+    again = find_periodic_state(re1000, SMALL, guess=balance)
+    assert again.status == "ok" and again.iterations <= 1
+    assert again.tried == ["Newton from the given solution: converged"]
+    assert again.summary.power_indicated_w == pytest.approx(balance.summary.power_indicated_w,
+                                                            rel=1e-8)
+
+
+def test_bad_options_name_the_field():
+    with pytest.raises(EngineInputError, match=r"harmonic\.harmonics"):
+        HarmonicOptions(harmonics=0)
+    with pytest.raises(EngineInputError, match=r"harmonic\.samples.*2N \+ 1 = 9"):
+        HarmonicOptions(harmonics=4, samples=8)
+    with pytest.raises(EngineInputError, match=r"harmonic\.mode"):
+        HarmonicOptions(mode="driven_pressure")
+
+
+def test_periodic_command_json(capsys):
+    argv = ["periodic", "re1000", "--harmonics", "4", "--no-stability", "--json"]
+    argv += [f"--set=solver.{k}={v}" for k, v in CELLS.items()]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    data = out["harmonic_balance"]
+    assert set(KEYS) <= set(data)
+    assert data["status"] == "ok" and data["harmonics"] == 4 and data["samples"] == 16
+    assert data["method"] == "harmonic_balance"
+    assert len(data["harmonic_content"]["pressure_compression_pa"]["amplitude"]) == 4
+    assert data["floquet_max_abs"] is None and out["harmonic_balance_s"] > 0.0
+
+
+def test_periodic_command_rejects_bad_input(capsys):
+    assert main(["periodic", "re1000", "--harmonics", "3", "--samples", "6"]) == 2
+    err = capsys.readouterr().err
+    assert "harmonic.samples" in err and "Traceback" not in err
+
+
+def test_multiplier_list_is_consistent(balance):
+    fl = balance.floquet
+    assert np.all(np.diff(np.abs(fl.nontrivial)) <= 0.0)
+    assert balance.multipliers.size == fl.nontrivial.size + 2
