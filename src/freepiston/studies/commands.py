@@ -101,7 +101,8 @@ def add_solver_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--method", default="linearized",
                    help="linearized; nonlinear (the limit cycle by shooting with continuation, "
                    "or with --physics matched the nodal model run to steady state); both (these "
-                   "two); shooting, nodal, integration; or a comma list (default: linearized)")
+                   "two); shooting, nodal, integration; harmonic (harmonic balance with "
+                   "continuation); or a comma list (default: linearized)")
     p.add_argument("--elements", default="all",
                    help="linearized elements: all, seed, none or a comma list")
     p.add_argument("--physics", default="full", choices=("full", "matched"),

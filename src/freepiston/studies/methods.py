@@ -244,6 +244,33 @@ class IntegrationMethod(ShootingMethod):
         return _limit_cycle_data(steady_by_integration(point.engine), state=False)
 
 
+class HarmonicMethod:
+    """Periodic state by harmonic balance (``freepiston.harmonic.find_periodic_state``),
+    continued along the sweep: each point starts Newton from the previous point's Fourier
+    coefficients (kept as the row's state), and starts cold if that fails."""
+
+    name = "harmonic"
+
+    def __init__(self, elements: str = "all", physics: str = "full"):
+        if physics != "full":
+            raise MethodUnavailableError(self.name, f"no physics={physics!r} in the "
+                                         "harmonic-balance solver")
+
+    def check(self) -> None:
+        """Nothing to check: the solver has no optional dependency."""
+
+    def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
+                 ) -> dict[str, object]:
+        from ..harmonic import find_periodic_state
+
+        state = find_periodic_state(point.engine, guess=warm.get("state") if warm else None)
+        data = result_dict(state)
+        data["message"] = state.message
+        if state.coefficients is not None:
+            data["state"] = state  # the next point's warm start (saved with the row)
+        return data
+
+
 def nonlinear_method(elements: str = "all", physics: str = "full") -> Method:
     """The nonlinear solver at its best for ``physics``: the limit cycle by shooting with
     continuation (``full``), or the nodal model run to its periodic steady state
@@ -256,7 +283,7 @@ def nonlinear_method(elements: str = "all", physics: str = "full") -> Method:
 MethodFactory = Callable[..., Method]
 _METHODS: dict[str, MethodFactory] = {
     "linearized": LinearizedMethod, "nonlinear": nonlinear_method, "shooting": ShootingMethod,
-    "nodal": NodalMethod, "integration": IntegrationMethod,
+    "nodal": NodalMethod, "integration": IntegrationMethod, "harmonic": HarmonicMethod,
 }
 
 
