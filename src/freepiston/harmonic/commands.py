@@ -1,9 +1,12 @@
 """``freepiston periodic ENGINE [--harmonics N] [--samples M] [--no-stability] [--json]``
+and ``freepiston convergence ENGINE [--grids H/R/K,...] [--harmonics N,...] [--json]``
 
-Prints the periodic state of the free nodal model found by harmonic balance: the keys
-of ``limit-cycle``, the Floquet multipliers from Hill's matrix and the harmonic content
-of the body motions and working-space pressures. Exit status 0 with the solve's
-status in the output; 2 on bad input.
+``periodic`` prints the periodic state of the free nodal model found by harmonic
+balance: the keys of ``limit-cycle``, the Floquet multipliers from Hill's matrix and the
+harmonic content of the body motions and working-space pressures. ``convergence``
+tabulates power, heat in, amplitudes and frequency against the cell counts (and N) and
+names the coarsest grid within 1 %. Exit status 0 with the solves' statuses in the
+output; 2 on bad input.
 """
 
 from __future__ import annotations
@@ -11,7 +14,9 @@ from __future__ import annotations
 import argparse
 import time
 
+from ..errors import EngineInputError
 from ..limit_cycle.commands import KEYS
+from .convergence import GRIDS, grid_convergence
 from .solver import HarmonicOptions, PeriodicState, find_periodic_state
 
 UNITS = {"piston_m": ("mm", 1e3), "displacer_m": ("mm", 1e3),
@@ -41,6 +46,75 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="skip the Floquet multipliers (Hill's matrix exponential)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
+    register_convergence(subparsers)
+
+
+def register_convergence(subparsers: argparse._SubParsersAction) -> None:
+    """``freepiston convergence``: grid convergence of the periodic state."""
+    from ..cli import add_engine_arguments
+
+    p = subparsers.add_parser(
+        "convergence", help="grid convergence of the nodal periodic state (harmonic balance)",
+        description="Solve the periodic state by harmonic balance on each grid of heater/"
+        "regenerator/cooler cells (and on the finest at each N), tabulate power, heat in, "
+        "amplitudes and frequency with their differences to the finest grid at the largest "
+        "N, and name the coarsest grid from which on power and heat in are within the "
+        "tolerance.")
+    add_engine_arguments(p)
+    p.add_argument("--grids", default=",".join("/".join(map(str, g)) for g in GRIDS),
+                   help="comma list of HEATER/REGENERATOR/COOLER cell counts, coarse to fine "
+                   "(default %(default)s)")
+    p.add_argument("--harmonics", default="10", metavar="N,...",
+                   help="harmonic counts: the first on every grid, the others on the finest "
+                   "(default %(default)s)")
+    p.add_argument("--tolerance", type=float, default=0.01,
+                   help="relative tolerance in power and heat in (default %(default)s)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run_convergence)
+
+
+def _int_list(text: str, name: str, parts: int | None = None, sep: str = ",") -> list:
+    """``"1,2"`` -> ``[1, 2]`` (or ``"1/4/1"`` with ``sep="/"``), positive integers."""
+    try:
+        values = [int(v) for v in text.split(sep)]
+    except ValueError:
+        values = []
+    if not values or min(values) < 1 or (parts is not None and len(values) != parts):
+        what = f"{parts} positive integers separated by {sep!r}" if parts else \
+            f"positive integers separated by {sep!r}"
+        raise EngineInputError(name, text, what)
+    return values
+
+
+def run_convergence(args: argparse.Namespace) -> int:
+    from ..cli import engine_from_args, print_json
+
+    grids = [tuple(_int_list(g, "--grids", 3, "/")) for g in args.grids.split(",")]
+    harmonics = _int_list(args.harmonics, "--harmonics")
+    if not 0.0 < args.tolerance < 1.0:
+        raise EngineInputError("--tolerance", args.tolerance, "a number between 0 and 1")
+    options = HarmonicOptions(harmonics=harmonics[0])  # checks N before any solve
+    study = grid_convergence(engine_from_args(args), grids, harmonics, args.tolerance, options)
+    if args.json:
+        print_json(study.to_dict())
+        return 0
+    print("cells     N  status     s      power W   heat in W  x_p mm  x_d mm  f Hz    "
+          "d power  d heat")
+    for r in study.rows:
+        f, d = r.figures, r.differences
+        grid = "/".join(map(str, r.cells))
+        if not f:
+            print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:5.1f}")
+            continue
+        print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:5.1f} "
+              f"{f['power_indicated_w']:10.2f} {f['heat_in_w']:10.1f} "
+              f"{f['piston_amplitude_m'] * 1e3:7.3f} {f['displacer_amplitude_m'] * 1e3:7.3f} "
+              f"{f['frequency_hz']:7.3f} {d['power_indicated_w']:+8.2%} {d['heat_in_w']:+8.2%}")
+    ref = "/".join(map(str, study.reference.cells))
+    within = "/".join(map(str, study.converged)) if study.converged else "none of the grids"
+    print(f"reference: {ref} cells at N = {study.reference.harmonics}; within "
+          f"{study.tolerance:.0%} in power and heat in from {within} on")
+    return 0
 
 
 def report(state: PeriodicState) -> None:

@@ -247,7 +247,8 @@ def factor(a: np.ndarray, dense_above: float = 0.3):
     couple only to their neighbours), dense otherwise. Raises ``LinAlgError`` if singular."""
     if np.count_nonzero(a) <= dense_above * a.size:
         try:
-            return scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(a)).solve
+            return scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(a),
+                                            permc_spec="MMD_AT_PLUS_A").solve
         except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
             raise np.linalg.LinAlgError(str(exc)) from exc
     lu = scipy.linalg.lu_factor(a, check_finite=True)
@@ -256,16 +257,17 @@ def factor(a: np.ndarray, dense_above: float = 0.3):
     return lambda b: scipy.linalg.lu_solve(lu, b)
 
 
-def _line_search(problem: HarmonicBalance, u: np.ndarray, step: np.ndarray, norm: float,
-                 halvings: int) -> tuple[float, np.ndarray, float] | None:
-    """``(lambda, residual, its norm)`` of the first ``u + lambda step`` (``lambda = 1, 1/2,
-    ...``) that lowers the largest residual (Armijo), or None."""
+def _line_search(problem: HarmonicBalance, u: np.ndarray, step: np.ndarray, merit: float,
+                 halvings: int) -> tuple[float, np.ndarray] | None:
+    """``(lambda, residual)`` of the first ``u + lambda step`` (``lambda = 1, 1/2, ...``)
+    that lowers the Euclidean norm of the residual (Armijo), or None. (The Newton step is
+    a descent direction of that norm; the largest residual, which decides convergence,
+    may rise for a step or two on the way in.)"""
     lam = 1.0
     for _ in range(halvings + 1):
         r = problem.residual(u + lam * step)
-        norm_new = float(np.max(np.abs(r)))
-        if norm_new < (1.0 - 1e-4 * lam) * norm:
-            return lam, r, norm_new
+        if np.linalg.norm(r) < (1.0 - 1e-4 * lam) * merit:
+            return lam, r
         lam *= 0.5
     return None
 
@@ -304,14 +306,15 @@ def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: fl
             except (np.linalg.LinAlgError, ValueError):
                 return stop("not_converged", f"singular Jacobian at iteration {it}", it)
         step = -lu(r) * unit
-        found = _line_search(problem, u, step, norm, 10 if fresh else 0)
+        found = _line_search(problem, u, step, float(np.linalg.norm(r)), 10 if fresh else 0)
         if found is None:
             if fresh:
                 return stop("not_converged", f"no descent step at iteration {it} (residual "
                             f"{norm:.3g})", it)
             lu = None
             continue
-        lam, r_new, norm_new = found
+        lam, r_new = found
+        norm_new = float(np.max(np.abs(r_new)))
         if norm_new > 0.2 * norm:
             lu = None
         u, r, norm, fresh = u + lam * step, r_new, norm_new, False
