@@ -16,6 +16,7 @@ import freepiston as fp
 from freepiston.cli import main
 from freepiston.errors import EngineInputError
 from freepiston.harmonic import HarmonicOptions, PeriodicState, find_periodic_state
+from freepiston.harmonic.convergence import ConvergenceRow, coarsest_within, grid_convergence
 from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
 from freepiston.limit_cycle.commands import KEYS
 from freepiston.physics.schmidt import schmidt_cycle
@@ -200,3 +201,38 @@ def test_multiplier_list_is_consistent(balance):
     fl = balance.floquet
     assert np.all(np.diff(np.abs(fl.nontrivial)) <= 0.0)
     assert balance.multipliers.size == fl.nontrivial.size + 2
+
+
+def test_convergence_study_tabulates_grids_and_harmonics(re1000, balance):
+    study = grid_convergence(re1000, grids=((1, 1, 1), (1, 2, 1)), harmonics=(4, 8))
+    assert [(r.cells, r.harmonics) for r in study.rows] == [((1, 1, 1), 4), ((1, 2, 1), 4),
+                                                            ((1, 2, 1), 8)]
+    assert (study.reference.cells, study.reference.harmonics) == ((1, 2, 1), 8)
+    # the reference row is the solve of the other tests (same model, N and M)
+    assert study.reference.figures["power_indicated_w"] == pytest.approx(
+        balance.summary.power_indicated_w, rel=1e-9)
+    assert all(v == 0.0 for v in study.reference.differences.values())
+    coarse = study.rows[0].differences["power_indicated_w"]
+    assert abs(coarse) > study.tolerance  # one regenerator cell is far from two
+    assert study.converged == ((1, 2, 1) if abs(study.rows[1].differences["heat_in_w"]) <= 0.01
+                               and abs(study.rows[1].differences["power_indicated_w"]) <= 0.01
+                               else None)
+
+
+def test_converged_grid_is_the_coarsest_with_every_finer_one_within():
+    def row(cells, power, heat):
+        return ConvergenceRow(cells, 10, "ok", 0.0, differences={"power_indicated_w": power,
+                                                                 "heat_in_w": heat})
+
+    rows = [row((1, 2, 1), 0.001, 0.0), row((1, 4, 1), 0.05, 0.0), row((2, 8, 2), 0.004, 0.009),
+            row((3, 16, 3), 0.0, 0.0)]
+    assert coarsest_within(rows, 0.01) == (2, 8, 2)  # the first grid is close by chance
+    assert coarsest_within(rows, 0.001) == (3, 16, 3)
+    rows[-1].differences["heat_in_w"] = None  # the finest grid failed: nothing is converged
+    assert coarsest_within(rows, 0.01) is None
+
+
+def test_convergence_command_rejects_bad_grids(capsys):
+    assert main(["convergence", "re1000", "--grids", "1/2,1/4/1"]) == 2
+    err = capsys.readouterr().err
+    assert "--grids" in err and "3 positive integers" in err and "Traceback" not in err

@@ -74,11 +74,11 @@ def grid_convergence(engine: Engine, grids: Sequence[tuple[int, int, int]] = GRI
     for r in rows:
         r.differences = {k: (r.figures[k] / reference.figures[k] - 1.0)
                          if r.figures and reference.figures else None for k in FIGURES}
-    return ConvergenceStudy(rows, reference, tolerance, _coarsest_within(rows[: len(grids)],
+    return ConvergenceStudy(rows, reference, tolerance, coarsest_within(rows[: len(grids)],
                                                                          tolerance))
 
 
-def _coarsest_within(rows: Sequence[ConvergenceRow], tolerance: float
+def coarsest_within(rows: Sequence[ConvergenceRow], tolerance: float
                      ) -> tuple[int, int, int] | None:
     """The coarsest grid from which on every finer grid is within ``tolerance`` in the
     deciding figures (a coarse grid that is close by a cancellation does not count)."""

@@ -308,6 +308,44 @@ def solve_from(system: NodalSystem, opt: HarmonicOptions, hb: HarmonicBalance,
     return sol
 
 
+def onset_start(system: NodalSystem, hb: HarmonicBalance, amplitude: float
+                ) -> tuple[np.ndarray, float] | None:
+    """One harmonic from the onset mode: the equilibrium (gas at rest, bodies centred) as the
+    mean, the dominant oscillatory eigenvector of the right-hand side's Jacobian there (the
+    largest growth rate among frequencies within 0.2..5 times the model's estimate) as the
+    fundamental, scaled to a displacer amplitude ``amplitude`` (m) at the section phase;
+    ``(coefficients, omega)``, or None if there is no such mode."""
+    problem: NodalProblem = hb.system
+    rest = system.y_initial[system.active] / problem.s
+    rest[system.position(system.i_yd)] = 0.0
+    jac = problem.jacobian(np.zeros(1), rest[None, :])[0]
+    if not np.all(np.isfinite(jac)):
+        return None
+    values, vectors = np.linalg.eig(jac)
+    w_est = 2.0 * math.pi * system.frequency_estimate
+    pick = np.flatnonzero((values.imag > 0.2 * w_est) & (values.imag < 5.0 * w_est))
+    if pick.size == 0:
+        return None
+    i = pick[np.argmax(values.real[pick])]
+    k = system.position(system.i_yd)
+    mode = vectors[:, i] / vectors[k, i] * amplitude / problem.s[k]  # y_d = A cos(theta)
+    c = np.zeros((3, hb.n))
+    c[0], c[1], c[2] = rest, mode.real, -mode.imag
+    return c, float(values[i].imag)
+
+
+def _newton_from_onset(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+                       tried: list[str]) -> Solution | None:
+    """Newton by steps in N from the onset mode at half the displacer's stroke limit."""
+    start = onset_start(system, hb, 0.5 * system.displacer_limit)
+    if start is None:
+        tried.append("onset mode: none in the frequency window")
+        return None
+    sol = solve_from(system, opt, hb, *start)
+    tried.append(f"Newton from the onset mode: {sol.message}")
+    return sol
+
+
 def _newton_from_free_run(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
                           tried: list[str]) -> tuple[str, str, Solution | None]:
     """Newton from the last cycle of a free run from rest, the run lengthened after each
@@ -340,7 +378,18 @@ def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
         sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system))
         tried.append(f"Newton from the gas at rest: {sol.message}")
         return sol.status, sol.message, sol
+    sol = _newton_from_onset(system, hb, opt, tried)
+    if sol is not None and sol.ok and _amplitude(hb, sol) >= opt.stall_fraction * \
+            system.displacer_limit:
+        return sol.status, sol.message, sol
     return _newton_from_free_run(system, hb, opt, tried)
+
+
+def _amplitude(hb: HarmonicBalance, sol: Solution) -> float:
+    """Displacer amplitude (m) of the fundamental of a solution."""
+    problem: NodalProblem = hb.system
+    k = problem.system.position(problem.system.i_yd)
+    return float(np.hypot(sol.coefficients[1, k], sol.coefficients[2, k]) * problem.s[k])
 
 
 def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
