@@ -29,6 +29,9 @@ from .hill import hill_monodromy
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
 MODES = ("free", "driven", "kinematic")
+CYCLE_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
+              "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
+              "heat_in_w", "efficiency")
 SIGNALS = ("piston_m", "displacer_m", "pressure_expansion_pa", "pressure_compression_pa")
 
 
@@ -156,34 +159,19 @@ class PeriodicState:
         return self.floquet.max_abs if self.floquet is not None else math.nan
 
     def to_dict(self) -> dict:
-        """JSON-ready figures under the keys of the limit-cycle command, plus ``harmonics``,
-        ``samples`` and the ``harmonic_content`` of motions and pressures."""
-        s = self.summary
-        get = (lambda k: getattr(s, k)) if s is not None else (lambda k: None)
-        data = {
-            "status": self.status,
-            "method": "harmonic_balance",
-            "message": self.message,
-            "frequency_hz": self.frequency if s is not None else None,
-            **{k: get(k) for k in ("piston_amplitude_m", "displacer_amplitude_m",
-                                   "stroke_ratio", "phase_deg", "power_indicated_w",
-                                   "power_useful_w", "power_dissipated_w", "heat_in_w",
-                                   "efficiency")},
-            "floquet_max_abs": self.floquet_max_abs,
-            "stable": self.stable,
-            "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
-            "iterations": self.iterations,
-            "residual": self.residual,
-            "period_s": self.period,
-            "harmonics": self.options.harmonics,
-            "samples": self.options.sample_count,
-            "max_abs_piston_m": self.max_abs_displacement[0],
-            "max_abs_displacer_m": self.max_abs_displacement[1],
-            "harmonic_content": self.content,
-            "tried": list(self.tried),
-            "wall_time_s": self.wall_time_s,
-            "settings": self.options.to_dict(),
-        }
+        """JSON-ready figures under the keys of the limit-cycle command (the cycle's from
+        its summary), plus ``harmonics``, ``samples``, ``harmonic_content`` and ``tried``."""
+        cycle = self.summary.to_dict() if self.summary is not None else {}
+        data = {"status": self.status, "method": "harmonic_balance", "message": self.message}
+        data.update((k, cycle.get(k)) for k in CYCLE_KEYS)
+        data.update(floquet_max_abs=self.floquet_max_abs, stable=self.stable,
+                    multipliers=[[float(m.real), float(m.imag)] for m in self.multipliers],
+                    iterations=self.iterations, residual=self.residual, period_s=self.period,
+                    harmonics=self.options.harmonics, samples=self.options.sample_count,
+                    max_abs_piston_m=self.max_abs_displacement[0],
+                    max_abs_displacer_m=self.max_abs_displacement[1],
+                    harmonic_content=self.content, tried=list(self.tried),
+                    wall_time_s=self.wall_time_s, settings=self.options.to_dict())
         return _nodal.finite_or_none(data)
 
 
