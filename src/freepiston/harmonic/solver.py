@@ -24,7 +24,7 @@ from ..errors import EngineInputError
 from ..limit_cycle import FloquetResult, floquet_multipliers
 from . import _nodal
 from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
-from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve, solve_in_steps
+from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve_in_steps
 from .hill import hill_monodromy
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
@@ -43,11 +43,12 @@ class HarmonicOptions:
     ``samples``: ``M`` phases per period at which the right-hand side is evaluated
     (default ``max(4N, 16)``, at least ``2N + 1``). ``tolerance``: largest residual
     accepted (coefficients of the defect, relative to each state's nominal size, per
-    radian of phase). A free-mode cold start runs the engine from rest for
-    ``warmup_cycles`` cycles of the adaptive free run and fits its last cycle; if
-    Newton fails from there, the free run goes on ``retry_cycles`` more and Newton starts
-    again, up to ``max_warmup_cycles``. ``stall_fraction``: a displacer amplitude below
-    this fraction of its stroke limit is the rest state. ``stability``: Floquet
+    radian of phase). A free-mode cold start begins at the onset mode; if that fails, it
+    runs the engine from rest for ``warmup_cycles`` cycles of the adaptive free run and
+    fits its last cycle; if Newton fails from there, the free run goes on
+    ``retry_cycles`` more and Newton starts again, up to ``max_warmup_cycles``.
+    ``stall_fraction``: a displacer amplitude below this fraction of its stroke limit is
+    the rest state. ``stability``: Floquet
     multipliers by Hill's method. ``mode``: ``free``, or a prescribed motion
     (``driven``, ``kinematic``) with ``frequency`` (Hz), ``piston_amplitude``,
     ``displacer_amplitude`` (m) and ``phase`` (rad) as in
@@ -357,7 +358,7 @@ def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
            guess: PeriodicState | None, tried: list[str]) -> tuple[str, str, Solution | None]:
     warm = _guess_start(guess, hb)
     if warm is not None:
-        sol = solve(hb, *warm, opt.tolerance, opt.max_iterations)
+        sol = solve_from(system, opt, hb, *warm)
         tried.append(f"Newton from the given solution: {sol.message}")
         if sol.ok or opt.mode != "free":
             return sol.status, sol.message, sol
