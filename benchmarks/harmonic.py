@@ -1,7 +1,7 @@
 """Harmonic balance against shooting and brute-force stepping on re1000.
 
-    python benchmarks/harmonic.py [--harmonics 10 --table 1,2,4,8,10,16] [--points 50]
-                                  [--sample 5] [--no-sweep] [--json]
+    python benchmarks/harmonic.py [--harmonics 10 --table 1,2,4,8,10,16] [--cells H/R/K]
+                                  [--points 50] [--sample 5] [--no-sweep] [--json]
 
 In one process, after a warm-up of both solvers (Numba caches loaded):
 
@@ -54,21 +54,23 @@ def differences(a: dict, b: dict) -> dict[str, float]:
     return {k: a[k] / b[k] - 1.0 for k in COMPARED}
 
 
-def periodic_table(harmonics: int, table: list[int]) -> dict[str, object]:
+def periodic_table(harmonics: int, table: list[int], cells: dict[str, int]
+                   ) -> dict[str, object]:
     """Shooting and harmonic balance from cold starts; the table against N."""
     from freepiston import load_engine
     from freepiston.harmonic import HarmonicOptions, find_periodic_state
-    from freepiston.limit_cycle import find_limit_cycle
+    from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
 
     engine = load_engine("re1000")
     clock = time.perf_counter()
-    shot = find_limit_cycle(engine)
+    shot = find_limit_cycle(engine, options=LimitCycleOptions(**cells))
     shooting_s = time.perf_counter() - clock
     ref = shot.to_dict()
     rows = []
     for n in sorted(set(table) | {harmonics}):
         clock = time.perf_counter()
-        state = find_periodic_state(engine, HarmonicOptions(harmonics=n, stability=False))
+        state = find_periodic_state(engine, HarmonicOptions(harmonics=n, stability=False,
+                                                            **cells))
         seconds = time.perf_counter() - clock
         row = {"harmonics": n, "samples": state.options.sample_count, "status": state.status,
                "seconds": seconds}
@@ -76,7 +78,7 @@ def periodic_table(harmonics: int, table: list[int]) -> dict[str, object]:
             row.update(differences(state.to_dict(), ref))
         rows.append(row)
     clock = time.perf_counter()
-    full = find_periodic_state(engine, HarmonicOptions(harmonics=harmonics))
+    full = find_periodic_state(engine, HarmonicOptions(harmonics=harmonics, **cells))
     with_stability_s = time.perf_counter() - clock
     at_n = next(r for r in rows if r["harmonics"] == harmonics)
     return {
@@ -157,12 +159,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--points", type=int, default=50)
     parser.add_argument("--sample", type=int, default=5,
                         help="brute-force points (evenly spaced; 0: all)")
+    parser.add_argument("--cells", metavar="H/R/K",
+                        help="heater/regenerator/cooler cells of the periodic-state table "
+                        "(default: the engine file's; the sweep always uses those)")
     parser.add_argument("--no-sweep", action="store_true")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     warm_up()
-    report: dict[str, object] = {"engine": "re1000", "harmonics": args.harmonics}
-    report.update(periodic_table(args.harmonics, [int(n) for n in args.table.split(",")]))
+    names = ("heater_cells", "regenerator_cells", "cooler_cells")
+    cells = dict(zip(names, map(int, args.cells.split("/")), strict=True)) if args.cells else {}
+    report: dict[str, object] = {"engine": "re1000", "harmonics": args.harmonics,
+                                 "cells": args.cells or "engine file"}
+    report.update(periodic_table(args.harmonics, [int(n) for n in args.table.split(",")],
+                                 cells))
     if not args.no_sweep:
         report.update(sweep(args.points, args.sample))
     if args.json:
