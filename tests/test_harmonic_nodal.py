@@ -20,6 +20,7 @@ from freepiston.harmonic.convergence import ConvergenceRow, coarsest_within, gri
 from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
 from freepiston.limit_cycle.commands import KEYS
 from freepiston.physics.schmidt import schmidt_cycle
+from freepiston.studies.methods import MethodUnavailableError, PointInput, make_method
 
 CELLS = dict(heater_cells=1, regenerator_cells=2, cooler_cells=1)
 SMALL = HarmonicOptions(harmonics=8, **CELLS)
@@ -236,3 +237,19 @@ def test_convergence_command_rejects_bad_grids(capsys):
     assert main(["convergence", "re1000", "--grids", "1/2,1/4/1"]) == 2
     err = capsys.readouterr().err
     assert "--grids" in err and "3 positive integers" in err and "Traceback" not in err
+
+
+def test_sweep_method_continues_from_the_previous_point():
+    method = make_method("harmonic")
+    method.check()
+    small = {f"solver.{k}": v for k, v in CELLS.items()}
+    rows = []
+    for damping in (600.0, 610.0):
+        engine = fp.load_engine("re1000", overrides={**small, "load.damping": damping})
+        rows.append(method.evaluate(PointInput(engine, "re1000"), rows[-1] if rows else None))
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    assert rows[1]["state"].tried == ["Newton from the given solution: converged"]
+    # more load damping, less stroke
+    assert rows[1]["piston_amplitude_m"] < rows[0]["piston_amplitude_m"]
+    with pytest.raises(MethodUnavailableError):
+        make_method("harmonic", physics="matched")
