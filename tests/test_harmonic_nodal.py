@@ -14,11 +14,11 @@ import pytest
 
 import freepiston as fp
 from freepiston.cli import main
+from freepiston.cli.limit_cycle import KEYS
 from freepiston.errors import EngineInputError
 from freepiston.harmonic import HarmonicOptions, PeriodicState, find_periodic_state
 from freepiston.harmonic.convergence import ConvergenceRow, coarsest_within, grid_convergence
 from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
-from freepiston.limit_cycle.commands import KEYS
 from freepiston.physics.schmidt import schmidt_cycle
 from freepiston.studies.methods import MethodUnavailableError, PointInput, make_method
 

@@ -27,10 +27,10 @@ from ..limit_cycle._nodal import (
 from ..nodal import kernels
 from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
 from ..nodal.model import NodalOptions, build_model
-from ..nodal.results import finite_or_none
+from ..values import json_safe
 
 __all__ = ["ADV_COLLISION", "ADV_CYCLE", "CycleSummary", "FreeRun", "NodalOptions",
-           "NodalProblem", "NodalSystem", "accumulators", "build", "finite_or_none",
+           "NodalProblem", "NodalSystem", "accumulators", "build", "json_safe",
            "prescribed_omega", "signals", "summarize"]
 
 

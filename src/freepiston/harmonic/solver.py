@@ -31,7 +31,7 @@ STATUSES = ("ok", "not_converged", "collision", "stall")
 MODES = ("free", "driven", "kinematic")
 CYCLE_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
               "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
-              "heat_in_w", "efficiency")
+              "heat_in_w", "heat_out_w", "heat_conduction_w", "efficiency")
 SIGNALS = ("piston_m", "displacer_m", "pressure_expansion_pa", "pressure_compression_pa")
 
 
@@ -173,7 +173,7 @@ class PeriodicState:
                     max_abs_displacer_m=self.max_abs_displacement[1],
                     harmonic_content=self.content, tried=list(self.tried),
                     wall_time_s=self.wall_time_s, settings=self.options.to_dict())
-        return _nodal.finite_or_none(data)
+        return _nodal.json_safe(data)
 
 
 # --- the harmonic-balance problem of a nodal system ------------------------------------------

@@ -30,9 +30,9 @@ from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
+from ..engine.fields import field_of, numeric_field
 from ..engine.loading import load_engine, read_engine_file
 from ..engine.model import Engine
-from ..engine.schema import SECTIONS, TOP_LEVEL, Field
 from ..errors import EngineInputError, FreepistonError, SolverError
 from ..units import parse_quantity
 from .methods import RESULT_KEYS, PointInput, make_method, method_names
@@ -134,28 +134,6 @@ def parse_methods(text: str | Sequence[str]) -> tuple[str, ...]:
     return tuple(names)
 
 
-def field_of(path: str) -> Field | None:
-    """The schema field at a dotted path, or None."""
-    if "." not in path:
-        return next((f for f in TOP_LEVEL if f.name == path), None)
-    section, _, name = path.partition(".")
-    return next((f for f in SECTIONS.get(section, ()) if f.name == name), None)
-
-
-def numeric_field(path: str, value: object) -> Field:
-    """The schema field of a path that can be swept; unknown paths get the loader's
-    message with its did-you-mean, other fields a clear refusal."""
-    f = field_of(path)
-    if f is None:
-        from ..engine.loading import apply_overrides
-
-        apply_overrides({}, {path: value})  # raises: unknown path, with did-you-mean
-    if f is None or f.kind not in ("quantity", "int"):
-        raise EngineInputError(path, value, "not a numeric field of the engine file: "
-                               "cannot be swept")
-    return f
-
-
 @lru_cache(maxsize=16)
 def _raw(source: str) -> dict:
     return read_engine_file(source)[0]
@@ -217,6 +195,7 @@ def turbulent_power(engine: Engine, result: Mapping[str, object]) -> float | Non
     ``Psi_tr <|V|^3> = Psi_tr (4/(3 pi)) V_max^3``.
     """
     from ..physics.correlations import pressure_drop_coefficients
+    from ..physics.laws import turbulent_dissipation
 
     try:
         f = float(result["frequency_hz"])  # type: ignore[arg-type]
@@ -230,7 +209,7 @@ def turbulent_power(engine: Engine, result: Mapping[str, object]) -> float | Non
     ap, ad, ar = engine.piston.area, engine.displacer.area, engine.displacer.rod_area
     amplitude = math.pi * f * abs(ap * xp * complex(math.cos(phi), -math.sin(phi))
                                   - (2 * ad - ar) * xd)
-    return pressure_drop_coefficients(engine)[1] * 4.0 / (3.0 * math.pi) * amplitude**3
+    return turbulent_dissipation(pressure_drop_coefficients(engine)[1], amplitude)
 
 
 def classify(engine: Engine, result: dict[str, object]) -> dict[str, object]:

@@ -15,9 +15,10 @@ import argparse
 import time
 
 from ..errors import EngineInputError
-from ..limit_cycle.commands import KEYS
-from .convergence import GRIDS, grid_convergence
-from .solver import HarmonicOptions, PeriodicState, find_periodic_state
+from ..harmonic import HarmonicOptions, PeriodicState, find_periodic_state
+from ..harmonic.convergence import GRIDS, grid_convergence
+from .common import add_engine_arguments, engine_from_args, print_json
+from .limit_cycle import KEYS
 
 UNITS = {"piston_m": ("mm", 1e3), "displacer_m": ("mm", 1e3),
          "pressure_expansion_pa": ("kPa", 1e-3), "pressure_compression_pa": ("kPa", 1e-3)}
@@ -25,8 +26,6 @@ UNITS = {"piston_m": ("mm", 1e3), "displacer_m": ("mm", 1e3),
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """``freepiston periodic``: the nonlinear periodic state by harmonic balance."""
-    from ..cli import add_engine_arguments
-
     p = subparsers.add_parser(
         "periodic", help="periodic state of the nodal model by harmonic balance, with Floquet "
         "multipliers (Hill)",
@@ -51,8 +50,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def register_convergence(subparsers: argparse._SubParsersAction) -> None:
     """``freepiston convergence``: grid convergence of the periodic state."""
-    from ..cli import add_engine_arguments
-
     p = subparsers.add_parser(
         "convergence", help="grid convergence of the nodal periodic state (harmonic balance)",
         description="Solve the periodic state by harmonic balance on each grid of heater/"
@@ -87,8 +84,6 @@ def _int_list(text: str, name: str, parts: int | None = None, sep: str = ",") ->
 
 
 def run_convergence(args: argparse.Namespace) -> int:
-    from ..cli import engine_from_args, print_json
-
     grids = [tuple(_int_list(g, "--grids", 3, "/")) for g in args.grids.split(",")]
     harmonics = _int_list(args.harmonics, "--harmonics")
     if not 0.0 < args.tolerance < 1.0:
@@ -147,8 +142,6 @@ def report(state: PeriodicState) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..cli import engine_from_args, print_json
-
     options = HarmonicOptions(harmonics=args.harmonics, samples=args.samples,
                               stability=not args.no_stability)
     engine = engine_from_args(args)
