@@ -13,6 +13,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from freepiston.harmonic import (
+    Constraint,
     FourierBasis,
     HarmonicBalance,
     hill_monodromy,
@@ -204,3 +205,23 @@ def test_rest_state_is_a_solution_of_the_autonomous_equations():
     hb = HarmonicBalance(VanDerPol(1.0), FourierBasis(4, 20), phase=0)
     sol = solve(hb, np.zeros((9, 2)), 1.0)
     assert sol.ok and sol.iterations == 0 and np.all(sol.coefficients == 0.0)
+
+
+@pytest.mark.parametrize("autonomous", [True, False])
+def test_jacobian_is_the_derivative_of_the_residual(autonomous):
+    """The assembled sparse Jacobian (blocks, frequency column, phase and constraint rows)
+    against central differences of the residual, at a point off the solution."""
+    basis = FourierBasis(3, 16)
+    if autonomous:
+        hb = HarmonicBalance(VanDerPol(0.7), basis, phase=0,
+                             constraints=[Constraint(np.array([1.0, 0.5]), 0.3, replaces=1)])
+    else:
+        system = Oscillator(0.2, 1.0, 2.0, 0.8, 0.6)
+        hb = HarmonicBalance(system, basis, omega=system.w)
+    rng = np.random.default_rng(3)
+    u = hb.pack(rng.standard_normal((basis.size, 2)), 1.1)
+    jac = hb.jacobian(u).toarray()
+    h = 1e-6
+    numeric = np.column_stack([(hb.residual(u + h * e) - hb.residual(u - h * e)) / (2 * h)
+                               for e in np.eye(u.size)])
+    assert jac == pytest.approx(numeric, abs=1e-7)

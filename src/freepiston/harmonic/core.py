@@ -34,7 +34,6 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
@@ -208,53 +207,68 @@ class HarmonicBalance:
             out = np.append(out, c[2, self.phase])
         return out if np.all(np.isfinite(out)) else np.full(self.unknowns, np.inf)
 
-    def harmonic_jacobian(self, c: np.ndarray, omega: float) -> np.ndarray:
-        """``dR/dC`` (``nK x nK``, state-major) of the defect, before any row is replaced:
-        ``delta_il D - P diag(G[:, i, l]) E / omega``. Its negative is Hill's matrix."""
-        z = self.e @ c
-        g = self.system.jacobian(self.times(omega), z)
+    def coupling(self, c: np.ndarray, omega: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(i, l, blocks)``: the state pairs that couple anywhere on the orbit and their
+        ``K x K`` blocks ``-P diag(G[:, i, l]) E / omega`` of the harmonic Jacobian."""
+        g = self.system.jacobian(self.times(omega), self.e @ c)
         self.evaluations += self.basis.samples * (2 * self.n + 1)
         rows, cols = np.nonzero(np.any(g != 0.0, axis=0))
         blocks = (self.p[None, :, :] * g[:, rows, cols].T[:, None, :]) @ self.e
+        return rows, cols, -blocks / omega
+
+    def harmonic_jacobian(self, c: np.ndarray, omega: float) -> np.ndarray:
+        """``dR/dC`` (``nK x nK``, state-major, dense) of the defect, before any row is
+        replaced: ``delta_il D - P diag(G[:, i, l]) E / omega``. Its negative is Hill's
+        matrix."""
+        rows, cols, blocks = self.coupling(c, omega)
         a = np.zeros((self.n, self.k, self.n, self.k))
-        a[rows, :, cols, :] = -blocks / omega
+        a[rows, :, cols, :] = blocks
         idx = np.arange(self.n)
         a[idx, :, idx, :] += self.d
         return a.reshape(self.n * self.k, self.n * self.k)
 
-    def jacobian(self, u: np.ndarray) -> np.ndarray:
-        """``dR/du`` of :meth:`residual` (constraint and phase rows, frequency column)."""
+    def jacobian(self, u: np.ndarray) -> scipy.sparse.csc_matrix:
+        """``dR/du`` of :meth:`residual` (constraint and phase rows, frequency column), sparse:
+        only the coupled blocks and the derivative's diagonal blocks are stored."""
         c, omega = self.unpack(u)
-        a = self.harmonic_jacobian(c, omega)
-        for con in self.constraints:
-            row = np.zeros((self.n, self.k))
-            row[:, 0] = con.weights / max(abs(con.value), 1e-300)
-            a[con.replaces * self.k] = row.ravel()
-        if not self.autonomous:
-            return a
-        _, pf = self.defect(c, omega)
-        col = (pf / omega**2).T.ravel()
-        for con in self.constraints:
-            col[con.replaces * self.k] = 0.0
-        phase_row = np.zeros(self.unknowns)
-        phase_row[self.phase * self.k + 2] = 1.0
-        return np.vstack((np.column_stack((a, col)), phase_row))
+        k, size = self.k, self.unknowns
+        rows, cols, blocks = self.coupling(c, omega)
+        kk = np.arange(k)
+        r = [np.broadcast_to(rows[:, None, None] * k + kk[None, :, None], blocks.shape).ravel()]
+        q = [np.broadcast_to(cols[:, None, None] * k + kk[None, None, :], blocks.shape).ravel()]
+        v = [blocks.ravel()]
+        dr, dc = np.nonzero(self.d)
+        states = np.arange(self.n)[:, None] * k
+        r.append((states + dr).ravel())
+        q.append((states + dc).ravel())
+        v.append(np.tile(self.d[dr, dc], self.n))
+        if self.autonomous:
+            _, pf = self.defect(c, omega)
+            r += [np.arange(self.n * k), np.array([size - 1])]
+            q += [np.full(self.n * k, size - 1), np.array([self.phase * k + 2])]
+            v += [(pf / omega**2).T.ravel(), np.array([1.0])]
+        r, q, v = np.concatenate(r), np.concatenate(q), np.concatenate(v)
+        replaced = np.array([con.replaces * k for con in self.constraints], dtype=np.int64)
+        keep = ~np.isin(r, replaced)
+        r, q, v = [r[keep]], [q[keep]], [v[keep]]
+        for con, row in zip(self.constraints, replaced, strict=True):
+            nz = np.flatnonzero(con.weights)
+            r.append(np.full(nz.size, row))
+            q.append(nz * k)
+            v.append(con.weights[nz] / max(abs(con.value), 1e-300))
+        return scipy.sparse.csc_matrix((np.concatenate(v), (np.concatenate(r),
+                                        np.concatenate(q))), shape=(size, size))
 
 
-def factor(a: np.ndarray, dense_above: float = 0.3):
-    """LU factors of ``a`` as a ``solve(b)`` function: sparse (SuperLU) when at most
-    ``dense_above`` of the entries couple (the harmonic Jacobian of a model whose cells
-    couple only to their neighbours), dense otherwise. Raises ``LinAlgError`` if singular."""
-    if np.count_nonzero(a) <= dense_above * a.size:
-        try:
-            return scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(a),
-                                            permc_spec="MMD_AT_PLUS_A").solve
-        except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
-            raise np.linalg.LinAlgError(str(exc)) from exc
-    lu = scipy.linalg.lu_factor(a, check_finite=True)
-    if np.any(np.diag(lu[0]) == 0.0):
-        raise np.linalg.LinAlgError("singular matrix")
-    return lambda b: scipy.linalg.lu_solve(lu, b)
+def factor(a: scipy.sparse.spmatrix):
+    """LU factors (SuperLU, minimum-degree ordering of ``A^T + A``) of the sparse ``a`` as a
+    ``solve(b)`` function. Raises ``LinAlgError`` if ``a`` is singular."""
+    try:
+        return scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(a),
+                                        permc_spec="MMD_AT_PLUS_A").solve
+    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+        raise np.linalg.LinAlgError(str(exc)) from exc
 
 
 def _line_search(problem: HarmonicBalance, u: np.ndarray, step: np.ndarray, merit: float,
@@ -276,12 +290,13 @@ def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: fl
           max_iterations: int = 30, stagnation: int = 10, scale_floor: float = 1e-3) -> Solution:
     """Damped Newton on the harmonic-balance equations from ``(c0, omega0)``.
 
-    The Jacobian's LU factors are kept (chord steps) while each step cuts the residual
-    five-fold, and refreshed otherwise. A step is halved until the largest residual
-    falls (Armijo, at most 10 halvings; none on stale factors, which are refreshed
-    instead). A fresh step that cannot be reduced, or ``stagnation`` steps that together
-    cut the residual by less than half (a start outside Newton's basin), end the
-    iteration as ``not_converged``. The frequency unknown is scaled by its start value.
+    The Jacobian's sparse LU factors are kept (chord steps) while each step halves the
+    largest residual, and refreshed otherwise. A step is halved until the Euclidean norm
+    of the residual falls (Armijo, at most 10 halvings; none on stale factors, which
+    are refreshed instead); convergence is decided on the largest residual. A fresh step
+    that cannot be reduced, or ``stagnation`` steps that together cut the largest
+    residual by less than half (a start outside Newton's basin), end the iteration as
+    ``not_converged``. The frequency unknown is scaled by its start value.
     """
     u = problem.pack(np.asarray(c0, dtype=float), float(omega0))
     unit = np.ones_like(u)
@@ -302,7 +317,7 @@ def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: fl
             break
         if lu is None:
             try:
-                lu, fresh = factor(problem.jacobian(u) * unit[None, :]), True
+                lu, fresh = factor(problem.jacobian(u) @ scipy.sparse.diags(unit)), True
             except (np.linalg.LinAlgError, ValueError):
                 return stop("not_converged", f"singular Jacobian at iteration {it}", it)
         step = -lu(r) * unit
@@ -315,7 +330,7 @@ def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: fl
             continue
         lam, r_new = found
         norm_new = float(np.max(np.abs(r_new)))
-        if norm_new > 0.2 * norm:
+        if norm_new > 0.5 * norm:
             lu = None
         u, r, norm, fresh = u + lam * step, r_new, norm_new, False
         history.append(norm)
