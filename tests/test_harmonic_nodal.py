@@ -215,9 +215,7 @@ def test_convergence_study_tabulates_grids_and_harmonics(re1000, balance):
     assert all(v == 0.0 for v in study.reference.differences.values())
     coarse = study.rows[0].differences["power_indicated_w"]
     assert abs(coarse) > study.tolerance  # one regenerator cell is far from two
-    assert study.converged == ((1, 2, 1) if abs(study.rows[1].differences["heat_in_w"]) <= 0.01
-                               and abs(study.rows[1].differences["power_indicated_w"]) <= 0.01
-                               else None)
+    assert study.converged is None  # the reference is not named; the coarser grid is off
 
 
 def test_converged_grid_is_the_coarsest_with_every_finer_one_within():

@@ -106,9 +106,13 @@ def run_convergence(args: argparse.Namespace) -> int:
               f"{f['piston_amplitude_m'] * 1e3:7.3f} {f['displacer_amplitude_m'] * 1e3:7.3f} "
               f"{f['frequency_hz']:7.3f} {d['power_indicated_w']:+8.2%} {d['heat_in_w']:+8.2%}")
     ref = "/".join(map(str, study.reference.cells))
-    within = "/".join(map(str, study.converged)) if study.converged else "none of the grids"
-    print(f"reference: {ref} cells at N = {study.reference.harmonics}; within "
-          f"{study.tolerance:.0%} in power and heat in from {within} on")
+    print(f"reference: {ref} cells at N = {study.reference.harmonics}")
+    if study.converged:
+        print(f"within {study.tolerance:.0%} in power and heat in from "
+              f"{'/'.join(map(str, study.converged))} on")
+    else:
+        print(f"no grid coarser than the reference is within {study.tolerance:.0%} in power "
+              "and heat in")
     return 0
 
 

@@ -3,7 +3,8 @@
 Each grid (heater, regenerator, cooler cells) and each harmonic count is solved from a
 cold start; the figures of every row are compared with the finest grid at the largest
 ``N`` (the reference). The converged grid is the coarsest whose indicated power and heat
-in are within ``tolerance`` (1 %) of the reference, and those of every finer grid too.
+in are within ``tolerance`` (1 %) of the reference, and those of every finer grid too
+(the reference itself is not named: that it is converged takes a finer grid still).
 """
 
 from __future__ import annotations
@@ -74,8 +75,9 @@ def grid_convergence(engine: Engine, grids: Sequence[tuple[int, int, int]] = GRI
     for r in rows:
         r.differences = {k: (r.figures[k] / reference.figures[k] - 1.0)
                          if r.figures and reference.figures else None for k in FIGURES}
-    return ConvergenceStudy(rows, reference, tolerance, coarsest_within(rows[: len(grids)],
-                                                                         tolerance))
+    # the reference grid is within by definition: only a coarser one can be named
+    return ConvergenceStudy(rows, reference, tolerance,
+                            coarsest_within(rows[: len(grids) - 1], tolerance))
 
 
 def coarsest_within(rows: Sequence[ConvergenceRow], tolerance: float
