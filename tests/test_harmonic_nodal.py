@@ -251,3 +251,14 @@ def test_sweep_method_continues_from_the_previous_point():
     assert rows[1]["piston_amplitude_m"] < rows[0]["piston_amplitude_m"]
     with pytest.raises(MethodUnavailableError):
         make_method("harmonic", physics="matched")
+
+
+def test_engine_that_cannot_run_is_a_stall():
+    """A heater at 450 K: the oscillation dies away. Every start is tried and listed, and
+    the free run ends at rest."""
+    cold = fp.load_engine("re1000", overrides={"heater.wall_temperature": "450 K"})
+    state = find_periodic_state(cold, HarmonicOptions(harmonics=4, **CELLS))
+    assert state.status == "stall" and state.summary is None
+    assert state.tried[0].startswith("Newton from the onset mode")
+    assert state.tried[-1].startswith("free run from rest: the displacer came to rest")
+    assert state.to_dict()["power_indicated_w"] is None

@@ -250,17 +250,18 @@ def _classify(system: NodalSystem, summary: CycleSummary, reach: tuple[float, fl
 
 
 def _free_run_start(system: NodalSystem, basis: FourierBasis, run: _nodal.FreeRun,
-                    cycles: int) -> tuple[str, str, np.ndarray | None, float]:
-    """``cycles`` more cycles of the adaptive free run; ``(status, message, coefficients of
-    the last cycle, omega)``; ``stall`` or ``collision`` if the run ends so."""
+                    cycles: int, done: int = 0) -> tuple[str, str, np.ndarray | None, float]:
+    """``cycles`` more cycles of the adaptive free run (``done`` run before); ``(status,
+    message, coefficients of the last cycle, omega)``; ``stall`` or ``collision`` if the
+    run ends so."""
     start = run.last
-    for k in range(cycles):
+    for k in range(done + 1, done + cycles + 1):
         start, c = run.last, run.cycle()
         if c.status == _nodal.ADV_COLLISION:
-            return "collision", f"stroke limit reached in the free run (cycle {k + 1})", None, \
+            return "collision", f"stroke limit reached in the free run (cycle {k})", None, \
                 math.nan
         if c.status != _nodal.ADV_CYCLE:
-            return "stall", f"the displacer came to rest in the free run (cycle {k + 1})", \
+            return "stall", f"the displacer came to rest in the free run (cycle {k})", \
                 None, math.nan
     if start is None:
         return "not_converged", "the free run needs two cycles", None, math.nan
@@ -342,7 +343,7 @@ def _newton_from_free_run(system: NodalSystem, hb: HarmonicBalance, opt: Harmoni
     run = _nodal.FreeRun(system, samples=4 * hb.basis.samples)
     cycles, total = opt.warmup_cycles, 0
     while True:
-        status, message, c0, omega0 = _free_run_start(system, hb.basis, run, cycles)
+        status, message, c0, omega0 = _free_run_start(system, hb.basis, run, cycles, total)
         total += cycles
         if status != "ok":
             tried.append(f"free run from rest: {message}")
