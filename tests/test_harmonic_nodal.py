@@ -262,3 +262,9 @@ def test_engine_that_cannot_run_is_a_stall():
     assert state.tried[0].startswith("Newton from the onset mode")
     assert state.tried[-1].startswith("free run from rest: the displacer came to rest")
     assert state.to_dict()["power_indicated_w"] is None
+
+
+def test_warm_start_from_fewer_harmonics(re1000, by_harmonics, balance):
+    again = find_periodic_state(re1000, SMALL, guess=by_harmonics[4])
+    assert again.tried == ["Newton from the given solution: converged"]
+    assert again.summary.heat_in_w == pytest.approx(balance.summary.heat_in_w, rel=1e-8)

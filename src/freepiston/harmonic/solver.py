@@ -276,9 +276,10 @@ def _free_run_start(system: NodalSystem, basis: FourierBasis, run: _nodal.FreeRu
 
 def _guess_start(guess: PeriodicState | None, hb: HarmonicBalance
                  ) -> tuple[np.ndarray, float] | None:
-    """A previous solution's coefficients, if it has the same states and harmonics."""
+    """A previous solution's coefficients, if it has the same states (any ``N``: the steps in
+    ``N`` truncate or pad them)."""
     if isinstance(guess, PeriodicState) and guess.coefficients is not None and \
-            guess.coefficients.shape == (hb.k, hb.n) and math.isfinite(guess.period):
+            guess.coefficients.shape[1] == hb.n and math.isfinite(guess.period):
         return guess.coefficients.copy(), 2.0 * math.pi / guess.period
     return None
 
@@ -386,7 +387,7 @@ def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
                         guess: PeriodicState | Mapping | None = None) -> PeriodicState:
     """Periodic state of the nodal model of ``engine`` by harmonic balance.
 
-    ``guess``: a previous :class:`PeriodicState` of the same model and ``N`` (a warm
+    ``guess``: a previous :class:`PeriodicState` of the same model, at any ``N`` (a warm
     start, e.g. the neighbouring sweep point), or None: a cold start from a short free
     run from rest (free mode) or from the gas at rest (prescribed motion). Never raises
     for a failed solve: the status tells (``ok``, ``not_converged``, ``collision``,
