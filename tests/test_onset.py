@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.linearized.solver import critical
 from freepiston.nodal import NodalOptions
@@ -22,7 +23,7 @@ MATCHED = "gas,gas_spring,bounce,pressure_drop,load,adiabatic"
 # the measured gaps below were taken on the first SPRE sizing (linear design mode), kept as
 # a fixture; the bundled spre is now sized with every element on
 SPRE_SEED = str(Path(__file__).parent / "data" / "spre_seed_sizing.toml")
-ENGINES = ["re1000", pytest.param(SPRE_SEED, id="spre_seed_sizing")]
+ENGINES = [RE1000_2019, pytest.param(SPRE_SEED, id="spre_seed_sizing")]
 SEALED = {"physics": "matched", "leak_time_constant": math.inf, "inertance_scale": 0.01}
 
 
@@ -98,7 +99,7 @@ def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
     from freepiston.linearized.kernel import regenerator_lag_terms, relaxing_volume
     from freepiston.linearized.solver import machine
 
-    par = machine(load_engine("re1000"), "all").par
+    par = machine(load_engine(RE1000_2019), "all").par
     v, t, p0, w, gam = 1e-4, 500.0, 7e6, 190.0, par[P.GAMMA]
     assert relaxing_volume(v, t, p0, 1e12, w, par) == pytest.approx(v / t, rel=1e-8)
     assert relaxing_volume(v, t, p0, 1e-12, w, par) == pytest.approx(v / (gam * t), rel=1e-8)
@@ -122,7 +123,7 @@ def test_cli_onset_json_and_critical(capsys):
     data = json.loads(capsys.readouterr().out)
     assert set(data) >= {"linearized", "nodal", "frequency_difference", "critical"}
     assert data["critical"]["unit"] == "ohm" and 1.0 < data["critical"]["nodal"] < 4.0
-    assert main(["onset", "re1000"]) == 0
+    assert main(["onset", RE1000_2019]) == 0
     assert "starts by itself" in capsys.readouterr().out
 
 

@@ -36,8 +36,7 @@ SCAN_POINTS = 41
 # the linearized elements of matched physics: all but heat_transfer and thermal_lag
 MATCHED_ELEMENTS = "gas,gas_spring,bounce,pressure_drop,load,adiabatic,gas_inertia"
 GOALS = {"frequency_pct": 1.0, "piston_pct": 5.0, "phase_deg": 3.0}
-# matched physics, a variant with a stable range: the file's RE-1000 with ideal exchangers
-# collides at every load in both solvers; with its pressure drop doubled both run
+# matched physics, a variant at smaller strokes: the RE-1000 with its pressure drop doubled
 MATCHED_FRICTION_VARIANTS: dict[str, float] = {"re1000": 2.0}
 
 
@@ -197,7 +196,8 @@ def compare(engine: str, physics: str, points: int, out: Path, workers: int | No
     spacing = "linear" if span else "log"
     spec = SweepSpec(engine, param, linear_values(a, b, points, spacing),
                      ("linearized", method), elements, physics, overrides, batch_size=points)
-    folder = out / (f"{engine}-{physics}" + (f"-{variant.replace(' ', '-')}" if variant else ""))
+    suffix = f"-{variant.replace(' ', '-')}" if variant else ""
+    folder = out / f"{Path(engine).stem}-{physics}{suffix}"  # a path as engine: its stem
     if not resume:  # the report is of the solvers as they are now
         shutil.rmtree(folder, ignore_errors=True)
     result = run_sweep(spec, folder, workers=workers, overwrite=True)
@@ -336,9 +336,10 @@ casing.
   changes sign. Frequency and phase are not sensitive in this way and agree closely.
 * **Status differences** near a collision or a critical load follow from the same
   sensitivity: a few percent in the energy balance moves the load at which a stroke
-  limit is reached or the engine stops. The file's RE-1000 with ideal exchangers
-  collides at every load in both solvers; the table "pressure drop x2" doubles its
-  friction, which gives both a stable range.
+  limit is reached or the engine stops. The table "pressure drop x2" repeats the
+  RE-1000's matched comparison with its friction doubled, at smaller strokes (the
+  engine's earlier input set collided at every load with ideal exchangers, and
+  needed it for a stable range).
 * **Full physics** adds, beyond the thermal lag at rest, the finite-stroke heat
   transfer and flow losses each model resolves its own way (per cell in the nodal
   model; lumped, Eqs. 9 and 43-44, in the linearized one): those gaps measure
@@ -346,9 +347,53 @@ casing.
 """
 
 
+SECTIONS = ("solvers", "re1000-test")  # the cross-validation (1-3), the test (4)
+
+
 def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
-                   workers: int | None = None, resume: bool = False) -> Path:
-    """Run every comparison and write the Markdown report; return its path."""
+                   workers: int | None = None, resume: bool = False,
+                   sections: Sequence[str] = SECTIONS) -> Path:
+    """Run every comparison and write the Markdown report; return its path.
+
+    ``sections``: ``solvers`` (sections 1-3), ``re1000-test`` (section 4,
+    :mod:`freepiston.studies.re1000_test`). A report with only some sections keeps the
+    others from the file already there.
+    """
+    from ..errors import EngineInputError
+
+    for name in sections:
+        if name not in SECTIONS:
+            raise EngineInputError("--section", name, "allowed: " + ", ".join(SECTIONS))
+    solvers = solver_lines(engines, points, out, workers, resume) \
+        if "solvers" in sections else None
+    test = None
+    if "re1000-test" in sections:
+        from .re1000_test import section
+
+        test = [TEST_MARK, *section(out, report.parent / "figures", workers)]
+    # the parts not regenerated are read now, after the long runs, as the file is now
+    solvers = kept_part(report, None) if solvers is None else solvers
+    test = kept_part(report, TEST_MARK) if test is None else test
+    report.parent.mkdir(parents=True, exist_ok=True)
+    report.write_text("\n".join([*solvers, "", *test]).rstrip() + "\n", encoding="utf-8")
+    return report
+
+
+TEST_MARK = "<!-- section: re1000-test -->"
+
+
+def kept_part(report: Path, mark: str | None) -> list[str]:
+    """The part of an existing report before the test section (``mark`` None) or from it."""
+    text = report.read_text(encoding="utf-8") if report.exists() else ""
+    before, found, after = text.partition(TEST_MARK)
+    if mark is None:
+        return before.rstrip().split("\n") if before.strip() else []
+    return [TEST_MARK, *after.strip().split("\n")] if found else []
+
+
+def solver_lines(engines: Sequence[str], points: int, out: Path, workers: int | None,
+                 resume: bool) -> list[str]:
+    """Sections 1-3: the two solvers against each other."""
     from ..errors import EngineInputError
 
     for name in engines:
@@ -372,6 +417,4 @@ def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
                 lines += comparison.markdown()
                 if physics == "matched":
                     lines += energy_section(comparison)
-    report.parent.mkdir(parents=True, exist_ok=True)
-    report.write_text("\n".join(lines).rstrip() + "\n", encoding="utf-8")
-    return report
+    return lines
