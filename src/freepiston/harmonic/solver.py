@@ -194,18 +194,21 @@ def equations(system: NodalSystem, opt: HarmonicOptions) -> HarmonicBalance:
                            constraints=[charge])
 
 
-def trajectory(hb: HarmonicBalance, c: np.ndarray, omega: float
+def trajectory(hb: HarmonicBalance, c: np.ndarray, omega: float, refine: int = 1
                ) -> tuple[np.ndarray, np.ndarray]:
-    """``(times, full states)`` at the ``M`` phases and the end of the period, the cycle
-    integrals summed over the samples (exact for the periodic series)."""
+    """``(times, full states)`` of the series at ``refine * M`` equal phases and the end of
+    the period. The cycle integrals grow at their mean rate over the ``M`` samples (what the
+    equations balance), so that their change over the period is exact for the series."""
     problem: NodalProblem = hb.system
-    times = np.append(hb.times(omega), 2.0 * math.pi / omega)
-    z = hb.e @ c
-    ys = problem.full(np.vstack((z, z[:1])))
+    period = 2.0 * math.pi / omega
+    theta = np.linspace(0.0, 2.0 * math.pi, refine * hb.basis.samples + 1)
+    ys = problem.full(hb.basis.synthesis(theta) @ c)
     acc = _nodal.accumulators(problem.system)
-    rates = problem.derivatives(times[:-1], z)[:, acc]
-    ys[:, acc] = np.vstack((np.zeros(rates.shape[1]),
-                            np.cumsum(rates, axis=0) * (times[-1] / hb.basis.samples)))
+    rates = problem.derivatives(hb.times(omega), hb.e @ c)[:, acc].mean(axis=0)
+    times = theta / omega
+    ys[:, acc] = times[:, None] * rates[None, :]
+    ys[-1, : problem.system.n_physical] = ys[0, : problem.system.n_physical]
+    times[-1] = period
     return times, ys
 
 
@@ -418,7 +421,9 @@ def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
     state = PeriodicState("ok", "converged", period=float(times[-1]),
                           coefficients=sol.coefficients, iterations=sol.iterations,
                           residual=sol.residual)
-    state.summary = _nodal.summarize(system, times, ys)
+    # the summary from the series at 8M phases: its extremes (pressure swing, masses) are
+    # the series', not only those of the M samples
+    state.summary = _nodal.summarize(system, *trajectory(hb, sol.coefficients, sol.omega, 8))
     state.content = harmonic_content(system, hb.basis, times, ys)
     state.max_abs_displacement = _reach(system, hb.basis, times, ys)
     state.status, state.message = _classify(system, state.summary, state.max_abs_displacement,
