@@ -98,13 +98,14 @@ def run_convergence(args: argparse.Namespace) -> int:
     for r in study.rows:
         f, d = r.figures, r.differences
         grid = "/".join(map(str, r.cells))
-        if not f:
+        if not f or any(v is None for v in f.values()):
             print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:5.1f}")
             continue
         print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:5.1f} "
               f"{f['power_indicated_w']:10.2f} {f['heat_in_w']:10.1f} "
               f"{f['piston_amplitude_m'] * 1e3:7.3f} {f['displacer_amplitude_m'] * 1e3:7.3f} "
-              f"{f['frequency_hz']:7.3f} {d['power_indicated_w']:+8.2%} {d['heat_in_w']:+8.2%}")
+              f"{f['frequency_hz']:7.3f} {_share(d['power_indicated_w'])} "
+              f"{_share(d['heat_in_w'])}")
     ref = "/".join(map(str, study.reference.cells))
     print(f"reference: {ref} cells at N = {study.reference.harmonics}")
     if study.converged:
@@ -114,6 +115,11 @@ def run_convergence(args: argparse.Namespace) -> int:
         print(f"no grid coarser than the reference is within {study.tolerance:.0%} in power "
               "and heat in")
     return 0
+
+
+def _share(value: float | None) -> str:
+    """A relative difference as a signed percentage, ``-`` where there is none."""
+    return f"{value:+8.2%}" if value is not None else f"{'-':>8s}"
 
 
 def report(state: PeriodicState) -> None:

@@ -58,7 +58,9 @@ def _row(engine: Engine, opt: HarmonicOptions, cells: tuple[int, int, int]) -> C
     state: PeriodicState = find_periodic_state(engine, replace(
         opt, heater_cells=cells[0], regenerator_cells=cells[1], cooler_cells=cells[2]))
     data = state.to_dict()
-    figures = {k: data.get(k) for k in FIGURES} if state.ok else {}
+    # a cycle beyond a stroke limit is still the model's periodic state on that grid
+    figures = {k: data.get(k) for k in FIGURES} if state.summary is not None and \
+        state.status in ("ok", "collision") else {}
     return ConvergenceRow(cells, opt.harmonics, state.status, state.wall_time_s, figures)
 
 
@@ -73,11 +75,15 @@ def grid_convergence(engine: Engine, grids: Sequence[tuple[int, int, int]] = GRI
     reference = max((r for r in rows if r.cells == tuple(grids[-1])),
                     key=lambda r: r.harmonics)
     for r in rows:
-        r.differences = {k: (r.figures[k] / reference.figures[k] - 1.0)
-                         if r.figures and reference.figures else None for k in FIGURES}
+        r.differences = {k: _relative(r.figures.get(k), reference.figures.get(k))
+                         for k in FIGURES}
     # the reference grid is within by definition: only a coarser one can be named
     return ConvergenceStudy(rows, reference, tolerance,
                             coarsest_within(rows[: len(grids) - 1], tolerance))
+
+
+def _relative(value: float | None, reference: float | None) -> float | None:
+    return value / reference - 1.0 if value is not None and reference else None
 
 
 def coarsest_within(rows: Sequence[ConvergenceRow], tolerance: float
