@@ -87,8 +87,8 @@ def periodic_table(harmonics: int, table: list[int], cells: dict[str, int]
         "speedup_vs_shooting": shooting_s / at_n["seconds"],
         "speedup_with_stability": shooting_s / with_stability_s,
         "max_relative_difference": max(abs(at_n[k]) for k in COMPARED) if full.ok else None,
-        "floquet_max_abs_shooting": shot.floquet_max_abs,
-        "floquet_max_abs_hill": full.floquet_max_abs,
+        "floquet_max_abs_shooting": shot.floquet_max_abs if shot.floquet else None,
+        "floquet_max_abs_hill": full.floquet_max_abs if full.floquet else None,
         "multipliers_shooting": [float(abs(m)) for m in shot.floquet.nontrivial[:5]],
         "multipliers_hill": [float(abs(m)) for m in full.floquet.nontrivial[:5]] if full.floquet
         else [],

@@ -341,9 +341,10 @@ def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: fl
                 "iterations", max_iterations)
 
 
-def ladder(harmonics: int) -> list[int]:
-    """Harmonic counts of the continuation in ``N``: 1, 2, 4, ... up to ``harmonics``."""
-    counts = [1]
+def ladder(harmonics: int, first: int = 3) -> list[int]:
+    """Harmonic counts of the continuation in ``N``: ``first`` (or ``harmonics`` if fewer),
+    then doubling up to ``harmonics`` (3, 6, 10 for N = 10)."""
+    counts = [min(first, harmonics)]
     while counts[-1] < harmonics:
         counts.append(min(harmonics, 2 * counts[-1]))
     return counts
@@ -352,8 +353,9 @@ def ladder(harmonics: int) -> list[int]:
 def solve_in_steps(problems: Callable[[int], HarmonicBalance], harmonics: int,
                    c0: np.ndarray, omega0: float, tolerance: float = 1e-9,
                    max_iterations: int = 30) -> tuple[Solution, int]:
-    """Newton at ``N = 1`` from ``(c0, omega0)`` (any number of rows: truncated or padded
-    with zeros), then at twice as many harmonics from each solution up to ``harmonics``;
+    """Newton at a few harmonics (:func:`ladder`) from ``(c0, omega0)`` (any number of rows:
+    truncated or padded with zeros), then at twice as many from each solution up to
+    ``harmonics``;
     ``problems(n)`` gives the equations at ``n`` harmonics. The higher harmonics of a
     rough start are its least accurate part: each step adds harmonics to a solution
     that balances the lower ones already, and takes a few iterations. Returns the last
