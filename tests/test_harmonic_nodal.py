@@ -261,7 +261,7 @@ def test_engine_that_cannot_run_is_a_stall():
     cold = fp.load_engine("re1000", overrides={"heater.wall_temperature": "450 K"})
     state = find_periodic_state(cold, HarmonicOptions(harmonics=4, **CELLS))
     assert state.status == "stall" and state.summary is None
-    assert state.tried[0].startswith("Newton from the onset mode")
+    assert state.tried[0].startswith("Newton from the onset mode from N = 3")
     assert state.tried[-1].startswith("free run from rest: the displacer came to rest")
     assert state.to_dict()["power_indicated_w"] is None
 

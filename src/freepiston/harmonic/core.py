@@ -352,8 +352,8 @@ def ladder(harmonics: int, first: int = 3) -> list[int]:
 
 def solve_in_steps(problems: Callable[[int], HarmonicBalance], harmonics: int,
                    c0: np.ndarray, omega0: float, tolerance: float = 1e-9,
-                   max_iterations: int = 30) -> tuple[Solution, int]:
-    """Newton at a few harmonics (:func:`ladder`) from ``(c0, omega0)`` (any number of rows:
+                   max_iterations: int = 30, first: int = 3) -> tuple[Solution, int]:
+    """Newton at ``first`` harmonics (:func:`ladder`) from ``(c0, omega0)`` (any number of rows:
     truncated or padded with zeros), then at twice as many from each solution up to
     ``harmonics``;
     ``problems(n)`` gives the equations at ``n`` harmonics. The higher harmonics of a
@@ -361,7 +361,7 @@ def solve_in_steps(problems: Callable[[int], HarmonicBalance], harmonics: int,
     that balances the lower ones already, and takes a few iterations. Returns the last
     solution (its ``iterations``: all steps') and the right-hand-side samples taken."""
     c, omega, iterations, evaluations = np.asarray(c0, dtype=float), float(omega0), 0, 0
-    for n in ladder(harmonics):
+    for n in ladder(harmonics, first):
         problem = problems(n)
         start = np.zeros((problem.k, problem.n))
         rows = min(c.shape[0], problem.k)

@@ -288,16 +288,17 @@ def _guess_start(guess: PeriodicState | None, hb: HarmonicBalance
 
 
 def solve_from(system: NodalSystem, opt: HarmonicOptions, hb: HarmonicBalance,
-               c0: np.ndarray, omega0: float) -> Solution:
-    """Newton by steps in ``N`` (:func:`~freepiston.harmonic.core.solve_in_steps`) up to
-    ``hb``, the equations at ``opt.harmonics``, from ``(c0, omega0)``."""
+               c0: np.ndarray, omega0: float, first: int = 3) -> Solution:
+    """Newton by steps in ``N`` from ``first`` harmonics
+    (:func:`~freepiston.harmonic.core.solve_in_steps`) up to ``hb``, the equations at
+    ``opt.harmonics``, from ``(c0, omega0)``."""
 
     def problems(n: int) -> HarmonicBalance:
         return hb if n == opt.harmonics else equations(system, replace(opt, harmonics=n,
                                                                        samples=None))
 
     sol, evaluations = solve_in_steps(problems, opt.harmonics, c0, omega0, opt.tolerance,
-                                      opt.max_iterations)
+                                      opt.max_iterations, first)
     hb.evaluations = evaluations
     return sol
 
@@ -330,13 +331,19 @@ def onset_start(system: NodalSystem, hb: HarmonicBalance, amplitude: float
 
 def _newton_from_onset(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
                        tried: list[str]) -> Solution | None:
-    """Newton by steps in N from the onset mode at half the displacer's stroke limit."""
+    """Newton by steps in N from the onset mode at half the displacer's stroke limit: from
+    three harmonics, and if that fails from one (slower, but it reaches some cycles the
+    first does not)."""
     start = onset_start(system, hb, 0.5 * system.displacer_limit)
     if start is None:
         tried.append("onset mode: none in the frequency window")
         return None
-    sol = solve_from(system, opt, hb, *start)
-    tried.append(f"Newton from the onset mode: {sol.message}")
+    for first in (3, 1):
+        sol = solve_from(system, opt, hb, *start, first=first)
+        tried.append(f"Newton from the onset mode from N = {min(first, opt.harmonics)}: "
+                     f"{sol.message}")
+        if sol.ok and _amplitude(hb, sol) >= opt.stall_fraction * system.displacer_limit:
+            break
     return sol
 
 
