@@ -2,8 +2,9 @@
 
 The command line is the top layer: each module of this package holds the commands of
 one part of the toolkit (``engine``: engines, show; ``nodal``: simulate; ``linearized``:
-steady, design, critical; ``limit_cycle``: limit-cycle; ``studies``: sweep, spre-study,
-validate, onset; ``equations``) and registers them through ``register(subparsers)``;
+steady, design, critical; ``limit_cycle``: limit-cycle; ``harmonic``: periodic,
+convergence; ``studies``: sweep, spre-study, validate, onset; ``equations``) and
+registers them through ``register(subparsers)``;
 ``common`` holds what they share. Nothing below imports this package. A handler
 takes the parsed arguments and returns the exit status: 0 for a result (whatever
 its physical status: steady, collision, stall), 2 for bad input or a failed solve.
@@ -26,7 +27,8 @@ import numpy as np
 
 from ..errors import FreepistonError, FreepistonWarning, classify
 
-COMMAND_MODULES = ("engine", "nodal", "linearized", "studies", "limit_cycle", "equations")
+COMMAND_MODULES = ("engine", "nodal", "linearized", "studies", "limit_cycle", "harmonic",
+                   "equations")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

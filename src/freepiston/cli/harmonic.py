@@ -1,0 +1,165 @@
+"""``freepiston periodic ENGINE [--harmonics N] [--samples M] [--no-stability] [--json]``
+and ``freepiston convergence ENGINE [--grids H/R/K,...] [--harmonics N,...] [--json]``
+
+``periodic`` prints the periodic state of the free nodal model found by harmonic
+balance: the keys of ``limit-cycle``, the Floquet multipliers from Hill's matrix and the
+harmonic content of the body motions and working-space pressures. ``convergence``
+tabulates power, heat in, amplitudes and frequency against the cell counts (and N) and
+names the coarsest grid within 1 %. Exit status 0 with the solves' statuses in the
+output; 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from ..errors import EngineInputError
+from ..harmonic import HarmonicOptions, PeriodicState, find_periodic_state
+from ..harmonic.convergence import GRIDS, grid_convergence
+from .common import add_engine_arguments, engine_from_args, print_json
+from .limit_cycle import KEYS
+
+UNITS = {"piston_m": ("mm", 1e3), "displacer_m": ("mm", 1e3),
+         "pressure_expansion_pa": ("kPa", 1e-3), "pressure_compression_pa": ("kPa", 1e-3)}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """``freepiston periodic``: the nonlinear periodic state by harmonic balance."""
+    p = subparsers.add_parser(
+        "periodic", help="periodic state of the nodal model by harmonic balance, with Floquet "
+        "multipliers (Hill)",
+        description="Solve for the Fourier coefficients of every state of the free nodal model "
+        "(alternating frequency-time harmonic balance on the nodal right-hand side), starting "
+        "from a short free run; prints the cycle, its Floquet multipliers from Hill's matrix, "
+        "the harmonic content of motions and pressures and the time taken. Cells from the "
+        "engine's [solver] table (--set solver.regenerator_cells=8).")
+    add_engine_arguments(p)
+    p.add_argument("--harmonics", type=int, default=HarmonicOptions.harmonics, metavar="N",
+                   help=f"harmonics retained (1: the equivalent linearization of the nodal "
+                   f"model; default {HarmonicOptions.harmonics})")
+    p.add_argument("--samples", type=int, metavar="M",
+                   help="phases per period at which the right-hand side is evaluated "
+                   "(>= 2N + 1; default max(4N, 16))")
+    p.add_argument("--no-stability", action="store_true",
+                   help="skip the Floquet multipliers (Hill's matrix exponential)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run)
+    register_convergence(subparsers)
+
+
+def register_convergence(subparsers: argparse._SubParsersAction) -> None:
+    """``freepiston convergence``: grid convergence of the periodic state."""
+    p = subparsers.add_parser(
+        "convergence", help="grid convergence of the nodal periodic state (harmonic balance)",
+        description="Solve the periodic state by harmonic balance on each grid of heater/"
+        "regenerator/cooler cells (and on the finest at each N), tabulate power, heat in, "
+        "amplitudes and frequency with their differences to the finest grid at the largest "
+        "N, and name the coarsest grid from which on power and heat in are within the "
+        "tolerance.")
+    add_engine_arguments(p)
+    p.add_argument("--grids", default=",".join("/".join(map(str, g)) for g in GRIDS),
+                   help="comma list of HEATER/REGENERATOR/COOLER cell counts, coarse to fine "
+                   "(default %(default)s)")
+    p.add_argument("--harmonics", default="10", metavar="N,...",
+                   help="harmonic counts: the first on every grid, the others on the finest "
+                   "(default %(default)s)")
+    p.add_argument("--tolerance", type=float, default=0.01,
+                   help="relative tolerance in power and heat in (default %(default)s)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run_convergence)
+
+
+def _int_list(text: str, name: str, parts: int | None = None, sep: str = ",") -> list:
+    """``"1,2"`` -> ``[1, 2]`` (or ``"1/4/1"`` with ``sep="/"``), positive integers."""
+    try:
+        values = [int(v) for v in text.split(sep)]
+    except ValueError:
+        values = []
+    if not values or min(values) < 1 or (parts is not None and len(values) != parts):
+        what = f"{parts} positive integers separated by {sep!r}" if parts else \
+            f"positive integers separated by {sep!r}"
+        raise EngineInputError(name, text, what)
+    return values
+
+
+def run_convergence(args: argparse.Namespace) -> int:
+    grids = [tuple(_int_list(g, "--grids", 3, "/")) for g in args.grids.split(",")]
+    harmonics = _int_list(args.harmonics, "--harmonics")
+    if not 0.0 < args.tolerance < 1.0:
+        raise EngineInputError("--tolerance", args.tolerance, "a number between 0 and 1")
+    options = HarmonicOptions(harmonics=harmonics[0])  # checks N before any solve
+    study = grid_convergence(engine_from_args(args), grids, harmonics, args.tolerance, options)
+    if args.json:
+        print_json(study.to_dict())
+        return 0
+    print("cells     N  status     s      power W   heat in W  x_p mm  x_d mm  f Hz    "
+          "d power  d heat")
+    for r in study.rows:
+        f, d = r.figures, r.differences
+        grid = "/".join(map(str, r.cells))
+        if not f or any(v is None for v in f.values()):
+            print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:5.1f}")
+            continue
+        print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:5.1f} "
+              f"{f['power_indicated_w']:10.2f} {f['heat_in_w']:10.1f} "
+              f"{f['piston_amplitude_m'] * 1e3:7.3f} {f['displacer_amplitude_m'] * 1e3:7.3f} "
+              f"{f['frequency_hz']:7.3f} {_share(d['power_indicated_w'])} "
+              f"{_share(d['heat_in_w'])}")
+    ref = "/".join(map(str, study.reference.cells))
+    print(f"reference: {ref} cells at N = {study.reference.harmonics}")
+    if study.converged:
+        print(f"within {study.tolerance:.0%} in power and heat in from "
+              f"{'/'.join(map(str, study.converged))} on")
+    else:
+        print(f"no grid coarser than the reference is within {study.tolerance:.0%} in power "
+              "and heat in")
+    return 0
+
+
+def _share(value: float | None) -> str:
+    """A relative difference as a signed percentage, ``-`` where there is none."""
+    return f"{value:+8.2%}" if value is not None else f"{'-':>8s}"
+
+
+def report(state: PeriodicState) -> None:
+    """The solution as text: the limit-cycle keys, multipliers and harmonic content."""
+    data = state.to_dict()
+    print(f"harmonic balance (N = {data['harmonics']}, M = {data['samples']}): {state.status} "
+          f"in {state.wall_time_s:.2f} s ({state.message})")
+    for key in KEYS[1:]:
+        value = data.get(key)
+        if value is not None:
+            print(f"  {key:24s} {value}" if isinstance(value, bool) else
+                  f"  {key:24s} {value:.7g}")
+    fl = state.floquet
+    if fl is not None:
+        print(f"  phase multiplier         {fl.phase.real:.6f}  (|mu - 1| = "
+              f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment {fl.phase_alignment:.6f})")
+        print("  largest others           " + ", ".join(
+            f"{m.real:.5f}" + (f"{m.imag:+.5f}j" if m.imag else "") for m in fl.nontrivial[:6]))
+    if state.content:
+        print("  harmonic amplitudes      k = 1, 2, 3, ... (share of the fundamental)")
+    for name, c in state.content.items():
+        unit, factor = UNITS[name]
+        first = c["amplitude"][0]
+        shares = ", ".join(f"{a / first:.2e}" for a in c["amplitude"][1:6]) if first else ""
+        print(f"    {name[:-3] if name.endswith('_pa') else name[:-2]:22s} mean "
+              f"{c['mean'] * factor:9.4g} {unit}, |c_1| {first * factor:9.4g} {unit}; "
+              f"|c_k|/|c_1| {shares}")
+    for line in state.tried:
+        print(f"  tried: {line}")
+
+
+def run(args: argparse.Namespace) -> int:
+    options = HarmonicOptions(harmonics=args.harmonics, samples=args.samples,
+                              stability=not args.no_stability)
+    engine = engine_from_args(args)
+    clock = time.perf_counter()
+    state = find_periodic_state(engine, options)
+    seconds = time.perf_counter() - clock
+    if args.json:
+        print_json({"harmonic_balance": state.to_dict(), "harmonic_balance_s": seconds})
+        return 0
+    report(state)
+    return 0

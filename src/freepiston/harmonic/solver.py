@@ -1,0 +1,461 @@
+"""The periodic state of the nodal model by harmonic balance (``docs/harmonic.md``).
+
+Unknowns: the Fourier coefficients up to harmonic ``N`` of every active state of the
+nodal model (divided by its nominal size) and, in the free mode, the angular frequency.
+Equations (:mod:`freepiston.harmonic.core`): the defect of the nodal right-hand side in
+every retained harmonic, sampled at ``M`` phases; the mean mass balance of the first
+cell replaced by the charge (the sum of all mass balances is identically zero: the gas
+mass is conserved); in the free mode the phase condition ``b_1(y_d) = 0`` (the
+displacer's fundamental at its top position at ``theta = 0``, the section of shooting).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+from scipy.linalg import null_space
+
+from ..engine.model import Engine
+from ..errors import EngineInputError
+from ..limit_cycle import FloquetResult, floquet_multipliers
+from . import _nodal
+from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
+from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve_in_steps
+from .hill import hill_monodromy
+
+STATUSES = ("ok", "not_converged", "collision", "stall")
+MODES = ("free", "driven", "kinematic")
+CYCLE_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
+              "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
+              "heat_in_w", "heat_out_w", "heat_conduction_w", "efficiency")
+SIGNALS = ("piston_m", "displacer_m", "pressure_expansion_pa", "pressure_compression_pa")
+
+
+@dataclass(frozen=True)
+class HarmonicOptions:
+    """Settings of the harmonic-balance solver (``None``: from the engine file or automatic).
+
+    ``harmonics``: ``N`` (1: the equivalent linearization of the nodal model);
+    ``samples``: ``M`` phases per period at which the right-hand side is evaluated
+    (default ``max(4N, 16)``, at least ``2N + 1``). ``tolerance``: largest residual
+    accepted (coefficients of the defect, relative to each state's nominal size, per
+    radian of phase). A free-mode cold start begins at the onset mode; if that fails, it
+    runs the engine from rest for ``warmup_cycles`` cycles of the adaptive free run and
+    fits its last cycle; if Newton fails from there, the free run goes on
+    ``retry_cycles`` more and Newton starts again, up to ``max_warmup_cycles``.
+    ``stall_fraction``: a displacer amplitude below this fraction of its stroke limit is
+    the rest state. ``stability``: Floquet
+    multipliers by Hill's method. ``mode``: ``free``, or a prescribed motion
+    (``driven``, ``kinematic``) with ``frequency`` (Hz), ``piston_amplitude``,
+    ``displacer_amplitude`` (m) and ``phase`` (rad) as in
+    :class:`~freepiston.nodal.NodalOptions`, like ``thermal``, ``face_temperature``,
+    ``friction_scale`` and ``inertance_scale``.
+    """
+
+    harmonics: int = 10
+    samples: int | None = None
+    heater_cells: int | None = None
+    regenerator_cells: int | None = None
+    cooler_cells: int | None = None
+    tolerance: float = 1e-9
+    max_iterations: int = 30
+    fd_step: float = 1e-6
+    warmup_cycles: int = 6
+    retry_cycles: int = 20
+    max_warmup_cycles: int = 400
+    stall_fraction: float = 1e-3
+    stability: bool = True
+    thermal: str = "normal"
+    face_temperature: str = "limited"
+    friction_scale: float = 1.0
+    inertance_scale: float = 1.0
+    mode: str = "free"
+    frequency: float | None = None
+    piston_amplitude: float | None = None
+    displacer_amplitude: float | None = None
+    phase: float = math.radians(60.0)
+
+    def __post_init__(self) -> None:
+        n = self.harmonics
+        if not (isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 200):
+            raise EngineInputError("harmonic.harmonics", n, "an integer from 1 to 200")
+        m = self.samples
+        if m is not None and not (isinstance(m, int) and 2 * n + 1 <= m <= 20000):
+            raise EngineInputError("harmonic.samples", m,
+                                   f"an integer >= 2N + 1 = {2 * n + 1} (N = {n}) or None")
+        for name in ("tolerance", "fd_step", "stall_fraction"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
+                raise EngineInputError(f"harmonic.{name}", value, "a finite number > 0")
+        for name in ("max_iterations", "warmup_cycles", "retry_cycles", "max_warmup_cycles"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise EngineInputError(f"harmonic.{name}", value, "an integer >= 1")
+        if self.mode not in MODES:
+            raise EngineInputError("harmonic.mode", self.mode, "allowed: " + ", ".join(MODES))
+
+    @property
+    def sample_count(self) -> int:
+        return self.samples if self.samples is not None else max(4 * self.harmonics, 16)
+
+    def nodal_options(self) -> NodalOptions:
+        return NodalOptions(mode=self.mode, heater_cells=self.heater_cells,
+                            regenerator_cells=self.regenerator_cells,
+                            cooler_cells=self.cooler_cells, thermal=self.thermal,
+                            face_temperature=self.face_temperature,
+                            friction_scale=self.friction_scale,
+                            inertance_scale=self.inertance_scale, frequency=self.frequency,
+                            piston_amplitude=self.piston_amplitude,
+                            displacer_amplitude=self.displacer_amplitude, phase=self.phase)
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass
+class PeriodicState:
+    """A periodic solution of the nodal model by harmonic balance (or why none was found).
+
+    ``coefficients``: ``2N + 1`` Fourier coefficients (rows ``c_0, a_1, b_1, ...``) of
+    every active state, scaled by its nominal size; ``period`` in s. ``summary``: the
+    nodal package's cycle summary (powers, heats, amplitudes) of the solution sampled at
+    its ``M`` phases; ``content``: mean, amplitude and phase of each harmonic of the body
+    motions and the working-space pressures. ``floquet``: multipliers by Hill's method.
+    """
+
+    status: str
+    message: str
+    period: float = math.nan
+    coefficients: np.ndarray | None = field(default=None, repr=False)
+    iterations: int = 0
+    residual: float = math.nan
+    summary: CycleSummary | None = None
+    content: dict = field(default_factory=dict)
+    floquet: FloquetResult | None = field(default=None, repr=False)
+    stable: bool | None = None
+    wall_time_s: float = 0.0
+    engine: str = ""
+    max_abs_displacement: tuple[float, float] = (math.nan, math.nan)
+    tried: list[str] = field(default_factory=list)
+    options: HarmonicOptions = field(default_factory=HarmonicOptions, repr=False)
+
+    @property
+    def frequency(self) -> float:
+        return 1.0 / self.period if self.period > 0.0 else math.nan
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        return self.floquet.all if self.floquet is not None else np.empty(0, complex)
+
+    @property
+    def floquet_max_abs(self) -> float:
+        return self.floquet.max_abs if self.floquet is not None else math.nan
+
+    def to_dict(self) -> dict:
+        """JSON-ready figures under the keys of the limit-cycle command (the cycle's from
+        its summary), plus ``harmonics``, ``samples``, ``harmonic_content`` and ``tried``."""
+        cycle = self.summary.to_dict() if self.summary is not None else {}
+        data = {"status": self.status, "method": "harmonic_balance", "message": self.message}
+        data.update((k, cycle.get(k)) for k in CYCLE_KEYS)
+        data.update(floquet_max_abs=self.floquet_max_abs, stable=self.stable,
+                    multipliers=[[float(m.real), float(m.imag)] for m in self.multipliers],
+                    iterations=self.iterations, residual=self.residual, period_s=self.period,
+                    harmonics=self.options.harmonics, samples=self.options.sample_count,
+                    max_abs_piston_m=self.max_abs_displacement[0],
+                    max_abs_displacer_m=self.max_abs_displacement[1],
+                    harmonic_content=self.content, tried=list(self.tried),
+                    wall_time_s=self.wall_time_s, settings=self.options.to_dict())
+        return _nodal.json_safe(data)
+
+
+# --- the harmonic-balance problem of a nodal system ------------------------------------------
+
+
+def equations(system: NodalSystem, opt: HarmonicOptions) -> HarmonicBalance:
+    """The harmonic-balance equations of ``system``: charge constraint, and the phase
+    condition (free mode) or the prescribed frequency."""
+    problem = NodalProblem(system, opt.fd_step)
+    basis = FourierBasis(opt.harmonics, opt.sample_count)
+    charge = Constraint(weights=np.where(np.isin(np.arange(problem.size), system.mass),
+                                         problem.s, 0.0),
+                        value=system.charge_mass, replaces=int(system.mass[0]))
+    if opt.mode == "free":
+        return HarmonicBalance(problem, basis, phase=system.position(system.i_yd),
+                               constraints=[charge])
+    return HarmonicBalance(problem, basis, omega=_nodal.prescribed_omega(system),
+                           constraints=[charge])
+
+
+def trajectory(hb: HarmonicBalance, c: np.ndarray, omega: float, refine: int = 1
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """``(times, full states)`` of the series at ``refine * M`` equal phases and the end of
+    the period. The cycle integrals grow at their mean rate over the ``M`` samples (what the
+    equations balance), so that their change over the period is exact for the series."""
+    problem: NodalProblem = hb.system
+    period = 2.0 * math.pi / omega
+    theta = np.linspace(0.0, 2.0 * math.pi, refine * hb.basis.samples + 1)
+    ys = problem.full(hb.basis.synthesis(theta) @ c)
+    acc = _nodal.accumulators(problem.system)
+    rates = problem.derivatives(hb.times(omega), hb.e @ c)[:, acc].mean(axis=0)
+    times = theta / omega
+    ys[:, acc] = times[:, None] * rates[None, :]
+    ys[-1, : problem.system.n_physical] = ys[0, : problem.system.n_physical]
+    times[-1] = period
+    return times, ys
+
+
+def harmonic_content(system: NodalSystem, basis: FourierBasis, times: np.ndarray,
+                     ys: np.ndarray) -> dict[str, dict[str, object]]:
+    """Mean, amplitudes and phases (deg, of ``|c_k| cos(k theta - phi_k)``, ``theta = 0`` at
+    the section) of harmonics ``1..N`` of the body motions and working-space pressures."""
+    values = _nodal.signals(system, times[:-1], ys[:-1])
+    out = {}
+    for name in SIGNALS:
+        c = basis.analysis() @ values[name]
+        amps = basis.amplitudes(c[:, None])[:, 0]
+        out[name] = {"mean": float(amps[0]), "amplitude": [float(a) for a in amps[1:]],
+                     "phase_deg": [float(math.degrees(p)) for p in basis.phases(c[:, None])[:, 0]]}
+    return out
+
+
+def _reach(system: NodalSystem, basis: FourierBasis, times: np.ndarray, ys: np.ndarray
+           ) -> tuple[float, float]:
+    """Largest excursions of piston and displacer from mid-stroke over the period (the
+    series evaluated at 8 times the sample count, so that a peak between samples counts)."""
+    values = _nodal.signals(system, times[:-1], ys[:-1])
+    fine = basis.synthesis(np.linspace(0.0, 2.0 * math.pi, 8 * basis.samples, endpoint=False))
+    return tuple(float(np.max(np.abs(fine @ (basis.analysis() @ values[k]))))
+                 for k in ("piston_m", "displacer_m"))
+
+
+def _classify(system: NodalSystem, summary: CycleSummary, reach: tuple[float, float],
+              opt: HarmonicOptions) -> tuple[str, str]:
+    if opt.mode == "free" and \
+            summary.displacer_amplitude_m < opt.stall_fraction * system.displacer_limit:
+        return "stall", "the harmonic balance converged to the rest state (no oscillation)"
+    for body, value, limit in (("piston", reach[0], system.piston_limit),
+                               ("displacer", reach[1], system.displacer_limit)):
+        if limit > 0.0 and value >= limit:
+            return "collision", (f"the {body} would travel {value * 1e3:.3f} mm from "
+                                 f"mid-stroke, beyond its stroke limit {limit * 1e3:.3f} mm")
+    return "ok", "converged"
+
+
+# --- starting points ---------------------------------------------------------------------------
+
+
+def _free_run_start(system: NodalSystem, basis: FourierBasis, run: _nodal.FreeRun,
+                    cycles: int, done: int = 0) -> tuple[str, str, np.ndarray | None, float]:
+    """``cycles`` more cycles of the adaptive free run (``done`` run before); ``(status,
+    message, coefficients of the last cycle, omega)``; ``stall`` or ``collision`` if the
+    run ends so."""
+    start = run.last
+    for k in range(done + 1, done + cycles + 1):
+        start, c = run.last, run.cycle()
+        if c.status == _nodal.ADV_COLLISION:
+            return "collision", f"stroke limit reached in the free run (cycle {k})", None, \
+                math.nan
+        if c.status != _nodal.ADV_CYCLE:
+            return "stall", f"the displacer came to rest in the free run (cycle {k})", \
+                None, math.nan
+    if start is None:
+        return "not_converged", "the free run needs two cycles", None, math.nan
+    ts, ys = run.samples()
+    inside = (ts > start.t) & (ts < run.last.t)
+    period = run.last.t - start.t
+    theta = 2.0 * math.pi * np.concatenate(([0.0], ts[inside] - start.t, [period])) / period
+    states = np.vstack((start.state, ys[inside], run.last.state))[:, system.active]
+    return "ok", "", basis.fit(theta, states / system.scale[system.active]), \
+        2.0 * math.pi / period
+
+
+def _guess_start(guess: PeriodicState | None, hb: HarmonicBalance
+                 ) -> tuple[np.ndarray, float] | None:
+    """A previous solution's coefficients, if it has the same states (any ``N``: the steps in
+    ``N`` truncate or pad them)."""
+    if isinstance(guess, PeriodicState) and guess.coefficients is not None and \
+            guess.coefficients.shape[1] == hb.n and math.isfinite(guess.period):
+        return guess.coefficients.copy(), 2.0 * math.pi / guess.period
+    return None
+
+
+def solve_from(system: NodalSystem, opt: HarmonicOptions, hb: HarmonicBalance,
+               c0: np.ndarray, omega0: float, first: int = 3) -> Solution:
+    """Newton by steps in ``N`` from ``first`` harmonics
+    (:func:`~freepiston.harmonic.core.solve_in_steps`) up to ``hb``, the equations at
+    ``opt.harmonics``, from ``(c0, omega0)``."""
+
+    def problems(n: int) -> HarmonicBalance:
+        return hb if n == opt.harmonics else equations(system, replace(opt, harmonics=n,
+                                                                       samples=None))
+
+    sol, evaluations = solve_in_steps(problems, opt.harmonics, c0, omega0, opt.tolerance,
+                                      opt.max_iterations, first)
+    hb.evaluations = evaluations
+    return sol
+
+
+def onset_start(system: NodalSystem, hb: HarmonicBalance, amplitude: float
+                ) -> tuple[np.ndarray, float] | None:
+    """One harmonic from the onset mode: the equilibrium (gas at rest, bodies centred) as the
+    mean, the dominant oscillatory eigenvector of the right-hand side's Jacobian there (the
+    largest growth rate among frequencies within 0.2..5 times the model's estimate) as the
+    fundamental, scaled to a displacer amplitude ``amplitude`` (m) at the section phase;
+    ``(coefficients, omega)``, or None if there is no such mode."""
+    problem: NodalProblem = hb.system
+    rest = system.y_initial[system.active] / problem.s
+    rest[system.position(system.i_yd)] = 0.0
+    jac = problem.jacobian(np.zeros(1), rest[None, :])[0]
+    if not np.all(np.isfinite(jac)):
+        return None
+    values, vectors = np.linalg.eig(jac)
+    w_est = 2.0 * math.pi * system.frequency_estimate
+    pick = np.flatnonzero((values.imag > 0.2 * w_est) & (values.imag < 5.0 * w_est))
+    if pick.size == 0:
+        return None
+    i = pick[np.argmax(values.real[pick])]
+    k = system.position(system.i_yd)
+    mode = vectors[:, i] / vectors[k, i] * amplitude / problem.s[k]  # y_d = A cos(theta)
+    c = np.zeros((3, hb.n))
+    c[0], c[1], c[2] = rest, mode.real, -mode.imag
+    return c, float(values[i].imag)
+
+
+def _newton_from_onset(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+                       tried: list[str]) -> Solution | None:
+    """Newton by steps in N from the onset mode at half the displacer's stroke limit: from
+    three harmonics, and if that fails from one (slower, but it reaches some cycles the
+    first does not)."""
+    start = onset_start(system, hb, 0.5 * system.displacer_limit)
+    if start is None:
+        tried.append("onset mode: none in the frequency window")
+        return None
+    for first in (3, 1):
+        sol = solve_from(system, opt, hb, *start, first=first)
+        tried.append(f"Newton from the onset mode from N = {min(first, opt.harmonics)}: "
+                     f"{sol.message}")
+        if sol.ok and _amplitude(hb, sol) >= opt.stall_fraction * system.displacer_limit:
+            break
+    return sol
+
+
+def _newton_from_free_run(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+                          tried: list[str]) -> tuple[str, str, Solution | None]:
+    """Newton from the last cycle of a free run from rest, the run lengthened after each
+    failure: ``(status, message, solution)``."""
+    run = _nodal.FreeRun(system, samples=4 * hb.basis.samples)
+    cycles, total = opt.warmup_cycles, 0
+    while True:
+        status, message, c0, omega0 = _free_run_start(system, hb.basis, run, cycles, total)
+        total += cycles
+        if status != "ok":
+            tried.append(f"free run from rest: {message}")
+            return status, message, None
+        sol = solve_from(system, opt, hb, c0, omega0)
+        tried.append(f"Newton from the free run's cycle {total}: {sol.message}")
+        if sol.ok or total + opt.retry_cycles > opt.max_warmup_cycles:
+            return sol.status, sol.message, sol
+        cycles = opt.retry_cycles
+
+
+def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+           guess: PeriodicState | None, tried: list[str]) -> tuple[str, str, Solution | None]:
+    warm = _guess_start(guess, hb)
+    if warm is not None:
+        sol = solve_from(system, opt, hb, *warm)
+        tried.append(f"Newton from the given solution: {sol.message}")
+        if sol.ok or opt.mode != "free":
+            return sol.status, sol.message, sol
+    if opt.mode != "free":
+        c0 = (system.y_initial[system.active] / system.scale[system.active])[None, :]
+        sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system))
+        tried.append(f"Newton from the gas at rest: {sol.message}")
+        return sol.status, sol.message, sol
+    sol = _newton_from_onset(system, hb, opt, tried)
+    if sol is not None and sol.ok and _amplitude(hb, sol) >= opt.stall_fraction * \
+            system.displacer_limit:
+        return sol.status, sol.message, sol
+    return _newton_from_free_run(system, hb, opt, tried)
+
+
+def _amplitude(hb: HarmonicBalance, sol: Solution) -> float:
+    """Displacer amplitude (m) of the fundamental of a solution."""
+    problem: NodalProblem = hb.system
+    k = problem.system.position(problem.system.i_yd)
+    return float(np.hypot(sol.coefficients[1, k], sol.coefficients[2, k]) * problem.s[k])
+
+
+def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
+                        guess: PeriodicState | Mapping | None = None) -> PeriodicState:
+    """Periodic state of the nodal model of ``engine`` by harmonic balance.
+
+    ``guess``: a previous :class:`PeriodicState` of the same model, at any ``N`` (a warm
+    start, e.g. the neighbouring sweep point), or None: a cold start from a short free
+    run from rest (free mode) or from the gas at rest (prescribed motion). Never raises
+    for a failed solve: the status tells (``ok``, ``not_converged``, ``collision``,
+    ``stall``) and ``tried`` lists the starts. Bad input raises
+    :class:`~freepiston.errors.EngineInputError`.
+    """
+    opt = options or HarmonicOptions()
+    if not isinstance(opt, HarmonicOptions):
+        raise EngineInputError("options", type(opt).__name__, "a HarmonicOptions or None")
+    clock = time.perf_counter()
+    system = _nodal.build(engine, opt.nodal_options())
+    hb = equations(system, opt)
+    tried: list[str] = []
+
+    def done(state: PeriodicState) -> PeriodicState:
+        state.wall_time_s = time.perf_counter() - clock
+        state.engine, state.options, state.tried = engine.name, opt, tried
+        return state
+
+    status, message, sol = _solve(system, hb, opt, guess if isinstance(guess, PeriodicState)
+                                  else None, tried)
+    if sol is None or not sol.ok:
+        out = PeriodicState(status, message)
+        if sol is not None:
+            out.iterations, out.residual = sol.iterations, sol.residual
+        return done(out)
+    times, ys = trajectory(hb, sol.coefficients, sol.omega)
+    state = PeriodicState("ok", "converged", period=float(times[-1]),
+                          coefficients=sol.coefficients, iterations=sol.iterations,
+                          residual=sol.residual)
+    # the summary from the series at 8M phases: its extremes (pressure swing, masses) are
+    # the series', not only those of the M samples
+    state.summary = _nodal.summarize(system, *trajectory(hb, sol.coefficients, sol.omega, 8))
+    state.content = harmonic_content(system, hb.basis, times, ys)
+    state.max_abs_displacement = _reach(system, hb.basis, times, ys)
+    state.status, state.message = _classify(system, state.summary, state.max_abs_displacement,
+                                            opt)
+    if opt.stability and state.status != "stall":
+        state.floquet = stability(hb, sol.coefficients, sol.omega, system)
+        state.stable = state.floquet.stable
+    state.message += f" ({sol.iterations} Newton iterations, {hb.evaluations} right-hand sides)"
+    return done(state)
+
+
+def stability(hb: HarmonicBalance, c: np.ndarray, omega: float,
+              system: NodalSystem) -> FloquetResult:
+    """Floquet multipliers of the solution: the monodromy matrix from Hill's matrix
+    (:func:`~freepiston.harmonic.hill.hill_monodromy`), its phase and mass modes told
+    apart as for shooting (:func:`~freepiston.limit_cycle.floquet_multipliers`); a
+    prescribed motion has no phase mode (``phase`` NaN)."""
+    monodromy = hill_monodromy(hb.harmonic_jacobian(c, omega), hb.n, hb.basis.harmonics)
+    weights = np.zeros(hb.n)
+    weights[system.mass] = hb.system.s[system.mass]
+    if hb.autonomous:
+        field = hb.system.rhs(hb.times(omega)[:1], (hb.e @ c)[:1])[0]
+        return floquet_multipliers(monodromy, field, weights)
+    w = weights / np.linalg.norm(weights)
+    q = null_space(w[None, :])
+    values = np.linalg.eigvals(q.T @ monodromy @ q)
+    return FloquetResult(values[np.argsort(-np.abs(values), kind="stable")], complex(math.nan),
+                         float(w @ monodromy @ w), 0.0)
