@@ -93,19 +93,19 @@ def run_convergence(args: argparse.Namespace) -> int:
     if args.json:
         print_json(study.to_dict())
         return 0
-    print("cells     N  status     s      power W   heat in W  x_p mm  x_d mm  f Hz    "
-          "d power  d heat")
+    print("cells     N  status       power W   heat in W  x_p mm  x_d mm  f Hz    "
+          "d power  d heat    time")
     for r in study.rows:
         f, d = r.figures, r.differences
         grid = "/".join(map(str, r.cells))
         if not f or any(v is None for v in f.values()):
-            print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:5.1f}")
+            print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:69.1f} s")
             continue
-        print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:5.1f} "
+        print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} "
               f"{f['power_indicated_w']:10.2f} {f['heat_in_w']:10.1f} "
               f"{f['piston_amplitude_m'] * 1e3:7.3f} {f['displacer_amplitude_m'] * 1e3:7.3f} "
               f"{f['frequency_hz']:7.3f} {_share(d['power_indicated_w'])} "
-              f"{_share(d['heat_in_w'])}")
+              f"{_share(d['heat_in_w'])} {r.seconds:5.1f} s")
     ref = "/".join(map(str, study.reference.cells))
     print(f"reference: {ref} cells at N = {study.reference.harmonics}")
     if study.converged:
