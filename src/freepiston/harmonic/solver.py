@@ -22,6 +22,7 @@ from scipy.linalg import null_space
 from ..engine.model import Engine
 from ..errors import EngineInputError
 from ..limit_cycle import FloquetResult, floquet_multipliers
+from ..limit_cycle.orbit import SUMMARY_KEYS, PeriodicOrbit
 from . import _nodal
 from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
 from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve_in_steps
@@ -29,9 +30,6 @@ from .hill import hill_monodromy
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
 MODES = ("free", "driven", "kinematic")
-CYCLE_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
-              "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
-              "heat_in_w", "heat_out_w", "heat_conduction_w", "efficiency")
 SIGNALS = ("piston_m", "displacer_m", "pressure_expansion_pa", "pressure_compression_pa")
 
 
@@ -117,7 +115,7 @@ class HarmonicOptions:
 
 
 @dataclass
-class PeriodicState:
+class PeriodicState(PeriodicOrbit):
     """A periodic solution of the nodal model by harmonic balance (or why none was found).
 
     ``coefficients``: ``2N + 1`` Fourier coefficients (rows ``c_0, a_1, b_1, ...``) of
@@ -144,27 +142,15 @@ class PeriodicState:
     options: HarmonicOptions = field(default_factory=HarmonicOptions, repr=False)
 
     @property
-    def frequency(self) -> float:
-        return 1.0 / self.period if self.period > 0.0 else math.nan
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
-
-    @property
     def multipliers(self) -> np.ndarray:
         return self.floquet.all if self.floquet is not None else np.empty(0, complex)
-
-    @property
-    def floquet_max_abs(self) -> float:
-        return self.floquet.max_abs if self.floquet is not None else math.nan
 
     def to_dict(self) -> dict:
         """JSON-ready figures under the keys of the limit-cycle command (the cycle's from
         its summary), plus ``harmonics``, ``samples``, ``harmonic_content`` and ``tried``."""
         cycle = self.summary.to_dict() if self.summary is not None else {}
         data = {"status": self.status, "method": "harmonic_balance", "message": self.message}
-        data.update((k, cycle.get(k)) for k in CYCLE_KEYS)
+        data.update((k, cycle.get(k)) for k in ("frequency_hz", *SUMMARY_KEYS))
         data.update(floquet_max_abs=self.floquet_max_abs, stable=self.stable,
                     multipliers=[[float(m.real), float(m.imag)] for m in self.multipliers],
                     iterations=self.iterations, residual=self.residual, period_s=self.period,

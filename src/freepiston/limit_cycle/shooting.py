@@ -42,6 +42,7 @@ from ._nodal import (
 )
 from ._nodal import summarize_cycle as _summarize
 from .floquet import FloquetResult, floquet_multipliers
+from .orbit import SUMMARY_KEYS, PeriodicOrbit
 from .period_map import kink_track, map_jacobian, map_tangent, rk4_period
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
@@ -179,7 +180,7 @@ class LimitCycleOptions:
 
 
 @dataclass
-class LimitCycle:
+class LimitCycle(PeriodicOrbit):
     """A periodic solution of the free-mode nodal model (or why none was found).
 
     ``state``: full physical state at the section (displacer at rest, top position);
@@ -213,18 +214,6 @@ class LimitCycle:
     grid: np.ndarray | None = field(default=None, repr=False)
     options: LimitCycleOptions = field(default_factory=LimitCycleOptions, repr=False)
 
-    @property
-    def frequency(self) -> float:
-        return 1.0 / self.period if self.period > 0.0 else math.nan
-
-    @property
-    def floquet_max_abs(self) -> float:
-        return self.floquet.max_abs if self.floquet is not None else math.nan
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
-
     def to_dict(self) -> dict:
         """JSON-ready figures under the sweep keys (None where undefined)."""
         s = self.summary
@@ -234,11 +223,7 @@ class LimitCycle:
             "method": "nonlinear_shooting",
             "message": self.message,
             "frequency_hz": self.frequency if s is not None else None,
-            **{k: get(k) for k in ("piston_amplitude_m", "displacer_amplitude_m",
-                                   "stroke_ratio", "phase_deg", "power_indicated_w",
-                                   "power_useful_w", "power_dissipated_w", "heat_in_w",
-                                   "heat_out_w", "heat_conduction_w", "efficiency",
-                                   "temperature_expansion_k", "temperature_compression_k")},
+            **{k: get(k) for k in SUMMARY_KEYS},
             "floquet_max_abs": self.floquet_max_abs,
             "stable": self.stable,
             "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
