@@ -3,7 +3,7 @@
 On the benchmark's model (RE-1000, full physics, 2/2/2 cells, 33 states, rtol 1e-6) this
 measures, on a developed cycle:
 
-1. the spectrum of the Jacobian (``studies.onset.state_jacobian``: central differences) at
+1. the spectrum of the Jacobian (``nodal.state_jacobian``: central differences) at
    16 phases of the cycle: the fastest modes, their kind (the largest components of the
    eigenvector), and the real eigenvalue each lightly damped pair would become if its flow
    were quasi-steady (no inertance: ``|lambda|^2 / (2 |Re lambda|)``, i.e. ``1/(R C)``);
@@ -32,10 +32,9 @@ from numba import njit
 
 from freepiston import load_engine
 from freepiston.engine.loading import reference_engine_file
-from freepiston.nodal import NodalOptions, build_model, simulate
+from freepiston.nodal import NodalOptions, build_model, simulate, state_jacobian
 from freepiston.nodal import rhs as kern
 from freepiston.nodal.solver import integrate
-from freepiston.studies.onset import state_jacobian
 
 CELLS = {"heater_cells": 2, "regenerator_cells": 2, "cooler_cells": 2}
 TOLERANCES = (1e-6, 1e-5, 1e-4, 1e-3)

@@ -3,8 +3,8 @@
 Everything :mod:`freepiston.harmonic` needs from the nodal package (the model and its
 active states, the compiled right-hand side, the adaptive free run of a start-up, the
 cycle summary) is reached through this module, so that a change of the nodal API is
-absorbed here. The right-hand side is the nodal solver's own compiled
-:func:`freepiston.nodal.rhs.rhs`, evaluated here over a batch of samples.
+absorbed here. The right-hand side is the nodal solver's own compiled one, evaluated over a batch of
+samples by the nodal driver (:func:`freepiston.nodal.driver.derivatives`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from numba import njit
 
 from ..engine.model import Engine
 from ..limit_cycle._nodal import (
@@ -24,43 +23,13 @@ from ..limit_cycle._nodal import (
     build_system,
     summarize_cycle,
 )
-from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
-from ..nodal import rhs as kernels
+from ..nodal import driver
 from ..nodal.model import NodalOptions, build_model
 from ..values import json_safe
 
 __all__ = ["ADV_COLLISION", "ADV_CYCLE", "CycleSummary", "FreeRun", "NodalOptions",
            "NodalProblem", "NodalSystem", "accumulators", "build", "json_safe",
            "prescribed_omega", "signals", "summarize"]
-
-
-@njit(cache=True)
-def rhs_batch(ts, ys, scal, cell, ip, out):  # pragma: no cover (compiled)
-    """``out[j] = dy/dt (ts[j], ys[j])`` of full nodal states."""
-    wk = np.empty((kernels.NWORK, ip[L.I_N]))
-    for j in range(ts.shape[0]):
-        kernels.rhs(ts[j], ys[j], scal, cell, ip, out[j], wk)
-
-
-@njit(cache=True)
-def jacobian_batch(ts, ys, active, steps, scal, cell, ip, out):  # pragma: no cover (compiled)
-    """``out[j, :, l] = d(dy/dt)[active] / dy[active[l]]`` at each sample, by central
-    differences of step ``steps[l]`` (at a kink: the mean of the two one-sided slopes)."""
-    m = active.shape[0]
-    wk = np.empty((kernels.NWORK, ip[L.I_N]))
-    up, down = np.empty(ys.shape[1]), np.empty(ys.shape[1])
-    y = np.empty(ys.shape[1])
-    for j in range(ts.shape[0]):
-        y[:] = ys[j]
-        for col in range(m):
-            k, h = active[col], steps[col]
-            y[k] = ys[j, k] + h
-            kernels.rhs(ts[j], y, scal, cell, ip, up, wk)
-            y[k] = ys[j, k] - h
-            kernels.rhs(ts[j], y, scal, cell, ip, down, wk)
-            y[k] = ys[j, k]
-            for row in range(m):
-                out[j, row, col] = (up[active[row]] - down[active[row]]) / (2.0 * h)
 
 
 class NodalProblem:
@@ -86,20 +55,15 @@ class NodalProblem:
 
     def derivatives(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
         """Full ``dy/dt`` at every sample (cycle integrals included)."""
-        s = self.system
-        out = np.empty((t.size, self.base.size))
-        rhs_batch(np.ascontiguousarray(t, dtype=float), self.full(z), s.scal, s.cell, s.ip, out)
-        return out
+        return driver.derivatives(self.system.model, t, self.full(z))
 
     def rhs(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
         return self.derivatives(t, z)[:, self.system.active] / self.s
 
     def jacobian(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
-        s = self.system
-        out = np.empty((t.size, self.size, self.size))
-        jacobian_batch(np.ascontiguousarray(t, dtype=float), self.full(z), s.active,
-                       self.steps, s.scal, s.cell, s.ip, out)
-        return out * self.s[None, None, :] / self.s[None, :, None]
+        jac = driver.jacobians(self.system.model, t, self.full(z), self.system.active,
+                               self.steps)
+        return jac * self.s[None, None, :] / self.s[None, :, None]
 
 
 def build(engine: Engine, options: NodalOptions) -> NodalSystem:
@@ -114,8 +78,7 @@ def build(engine: Engine, options: NodalOptions) -> NodalSystem:
     system = replace(system, model=model, scale=np.asarray(model.scale, dtype=float))
     if options.mode == "free":
         return system
-    ome = int(model.ip[L.I_OMECH])
-    bodies = [ome + L.M_YP, ome + L.M_VP, ome + L.M_YD, ome + L.M_VD]
+    bodies = [model.body_index(k) for k in ("y_p", "v_p", "y_d", "v_d")]
     active = system.active[~np.isin(system.active, bodies)]
     mass = np.flatnonzero(np.isin(active, system.active[system.mass]))
     return replace(system, active=active, mass=mass,
@@ -125,12 +88,7 @@ def build(engine: Engine, options: NodalOptions) -> NodalSystem:
 def signals(system: NodalSystem, ts: np.ndarray, ys: np.ndarray) -> dict[str, np.ndarray]:
     """Body positions (m, relative to the casing's frame) and the expansion, compression,
     gas-spring and bounce pressures (Pa) at the samples (prescribed motions included)."""
-    p, _, _, spr, pos = kernels.diagnostics(np.ascontiguousarray(ts),
-                                            np.ascontiguousarray(ys), system.scal,
-                                            system.cell, system.ip)
-    return {"piston_m": pos[:, 0], "displacer_m": pos[:, 1], "pressure_expansion_pa": p[:, 0],
-            "pressure_compression_pa": p[:, -1], "pressure_gas_spring_pa": spr[:, 0],
-            "pressure_bounce_pa": spr[:, 1]}
+    return driver.signals(system.model, ts, ys)
 
 
 def summarize(system: NodalSystem, times: np.ndarray, traj: np.ndarray) -> CycleSummary:
@@ -140,9 +98,9 @@ def summarize(system: NodalSystem, times: np.ndarray, traj: np.ndarray) -> Cycle
 
 def prescribed_omega(system: NodalSystem) -> float:
     """Angular frequency (rad/s) of the prescribed motions."""
-    return float(system.scal[L.S_OMEGA])
+    return system.model.prescribed_omega
 
 
 def accumulators(system: NodalSystem) -> slice:
     """The cycle integrals within the full state."""
-    return slice(system.i_acc, system.i_acc + L.NACC)
+    return system.model.accumulators

@@ -23,6 +23,7 @@ from ..engine.model import Engine
 from ..errors import EngineInputError
 from ..limit_cycle import FloquetResult, floquet_multipliers
 from ..limit_cycle.orbit import SUMMARY_KEYS, PeriodicOrbit
+from ..nodal.onset import dominant_mode
 from . import _nodal
 from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
 from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve_in_steps
@@ -293,7 +294,7 @@ def onset_start(system: NodalSystem, hb: HarmonicBalance, amplitude: float
                 ) -> tuple[np.ndarray, float] | None:
     """One harmonic from the onset mode: the equilibrium (gas at rest, bodies centred) as the
     mean, the dominant oscillatory eigenvector of the right-hand side's Jacobian there (the
-    largest growth rate among frequencies within 0.2..5 times the model's estimate) as the
+    mode :func:`freepiston.nodal.onset.dominant_mode` picks) as the
     fundamental, scaled to a displacer amplitude ``amplitude`` (m) at the section phase;
     ``(coefficients, omega)``, or None if there is no such mode."""
     problem: NodalProblem = hb.system
@@ -303,11 +304,9 @@ def onset_start(system: NodalSystem, hb: HarmonicBalance, amplitude: float
     if not np.all(np.isfinite(jac)):
         return None
     values, vectors = np.linalg.eig(jac)
-    w_est = 2.0 * math.pi * system.frequency_estimate
-    pick = np.flatnonzero((values.imag > 0.2 * w_est) & (values.imag < 5.0 * w_est))
-    if pick.size == 0:
+    i = dominant_mode(values, system.frequency_estimate)
+    if i is None:
         return None
-    i = pick[np.argmax(values.real[pick])]
     k = system.position(system.i_yd)
     mode = vectors[:, i] / vectors[k, i] * amplitude / problem.s[k]  # y_d = A cos(theta)
     c = np.zeros((3, hb.n))

@@ -1,8 +1,10 @@
 """The one adapter between the limit-cycle code and the nodal package.
 
 Everything the shooting, Floquet and continuation modules need from
-:mod:`freepiston.nodal` (model assembly, state layout, the adaptive free run) is
-reached through this module, so that a change of the nodal API is absorbed here.
+:mod:`freepiston.nodal` (the model, its active states, the adaptive free run, the
+one-period map) is reached through this module, and this module reaches it through
+the nodal package's public driver (:mod:`freepiston.nodal.driver`) and the model's
+named accessors, so that a change of the nodal API is absorbed here.
 """
 
 from __future__ import annotations
@@ -14,64 +16,16 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import EngineInputError
-from ..nodal import integrators
-from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
-from ..nodal import rhs as nodal_rhs
 from ..nodal.cycles import CycleSummary, summarize
-from ..nodal.layout import (
-    C_AFLOW,
-    C_DH,
-    C_DVD,
-    C_DVP,
-    C_HT,
-    C_ISO,
-    C_TNOM,
-    C_V0,
-    HT_TUBE,
-    I_N,
-    I_NPHYS,
-    I_NSPR,
-    I_OF,
-    I_OM,
-    I_OMECH,
-    I_OSPR,
-    I_OU,
-    M_YD,
-    M_YP,
-    S_AP,
-    S_AR,
-    S_B,
-    S_CV,
-    S_G_B,
-    S_G_GS,
-    S_NB,
-    S_NGS,
-    S_PB0,
-    S_PGS0,
-    S_PR,
-    S_R,
-    S_RHO_B0,
-    S_RHO_GS0,
-    S_VB0,
-    S_VGS0,
-)
+from ..nodal.driver import PeriodMap, Stepper, derivative, jacobians
 from ..nodal.model import NodalModel, NodalOptions, build_model
-from ..nodal.rhs import NWORK, face_stencil, rhs, viscosity
 from ..values import json_safe
 
-# the compiled period map uses these (module-level names, so Numba's cache works)
-__all__ = ["C_AFLOW", "C_DH", "C_DVD", "C_DVP", "C_HT", "C_ISO", "C_TNOM",
-           "C_V0", "HT_TUBE", "I_N", "I_NPHYS",
-           "I_NSPR", "I_OF", "I_OM", "I_OMECH", "I_OSPR", "I_OU", "M_YD", "M_YP", "NWORK",
-           "S_AP", "S_AR", "S_B", "S_CV", "S_G_B", "S_G_GS", "S_NB", "S_NGS", "S_PB0", "S_PGS0",
-           "S_PR", "S_R", "S_RHO_B0", "S_RHO_GS0", "S_VB0", "S_VGS0", "CycleSummary", "FreeRun",
-           "NodalSystem", "build_system", "face_stencil", "json_safe", "rhs",
-           "summarize_cycle", "summarize_run_cycle", "viscosity"]
+__all__ = ["ADV_COLLISION", "ADV_CYCLE", "ADV_TIMEOUT", "CycleSummary", "FreeRun",
+           "NodalSystem", "build_system", "json_safe", "summarize_cycle", "summarize_run_cycle"]
 
-# status codes of the adaptive loop (integrators.advance)
-ADV_CYCLE, ADV_COLLISION, ADV_TIMEOUT = (integrators.ST_CYCLE, integrators.ST_COLLISION,
-                                         integrators.ST_TIMEOUT)
-ACCUMULATORS = dict(zip(L.ACC_NAMES, range(L.NACC), strict=True))
+# statuses of a cycle of the adaptive free run (nodal.driver.Segment)
+ADV_CYCLE, ADV_COLLISION, ADV_TIMEOUT = "cycle", "collision", "timeout"
 
 
 @dataclass
@@ -101,16 +55,9 @@ class NodalSystem:
     displacer_limit: float
 
     @property
-    def scal(self) -> np.ndarray:
-        return self.model.scal
-
-    @property
-    def cell(self) -> np.ndarray:
-        return self.model.cell
-
-    @property
-    def ip(self) -> np.ndarray:
-        return self.model.ip
+    def period_map(self) -> PeriodMap:
+        """The model's one-period map on a fixed grid, and its derivatives."""
+        return PeriodMap(self.model)
 
     @property
     def y_initial(self) -> np.ndarray:
@@ -129,43 +76,19 @@ class NodalSystem:
 
     def derivative(self, y: np.ndarray) -> np.ndarray:
         """``dy/dt`` of the full state (free mode is autonomous: t = 0)."""
-        return nodal_rhs.rhs_into(0.0, np.ascontiguousarray(y, dtype=float), self.scal, self.cell,
-                                self.ip)
+        return derivative(self.model, 0.0, y)
+
+    def jacobian(self, y: np.ndarray, rel: float) -> np.ndarray:
+        """``d(dy/dt)/dy`` over the active states at the full state ``y`` (t = 0), by central
+        differences of ``rel`` times each state's nominal size."""
+        act = self.active
+        return jacobians(self.model, np.zeros(1), y[None, :], act, rel * self.scale[act])[0]
 
     def tolerances(self) -> tuple[float, np.ndarray]:
         return self.model.tolerances()
 
     def accumulator(self, y_end: np.ndarray, name: str) -> float:
-        return float(y_end[self.i_acc + ACCUMULATORS[name]])
-
-
-def _active_states(model: NodalModel) -> np.ndarray:
-    ip, scal = model.ip, model.scal
-    n, nr = int(ip[L.I_N]), int(ip[L.I_NR])
-    om, ou, of, ot = (int(ip[k]) for k in (L.I_OM, L.I_OU, L.I_OF, L.I_OT))
-    ome, oa = int(ip[L.I_OMECH]), int(ip[L.I_OALT])
-    isothermal = scal[L.S_THERMAL] == L.THERMAL_ISOTHERMAL
-    idx = list(range(om, om + n)) + list(range(of, of + n - 1))
-    if not isothermal:
-        idx += list(range(ou, ou + n)) + list(range(ot, ot + nr))
-    idx += [ome + L.M_YP, ome + L.M_VP, ome + L.M_YD, ome + L.M_VD]
-    if scal[L.S_CASING_FREE] > 0.0:
-        idx += [ome + L.M_XC, ome + L.M_VC]
-    if scal[L.S_LOAD_KIND] == L.LOAD_ALTERNATOR:
-        if scal[L.S_ALT_LC] > 0.0:
-            idx.append(oa)
-        if scal[L.S_ALT_INVC] > 0.0:
-            idx.append(oa + 1)
-    idx += _spring_masses(model)
-    return np.array(sorted(idx), dtype=np.int64)
-
-
-def _spring_masses(model: NodalModel) -> list[int]:
-    """State indices of the gas-spring and bounce-space masses (states only with leaks)."""
-    ip = model.ip
-    if int(ip[L.I_NSPR]) == 0:
-        return []
-    return list(range(int(ip[L.I_OSPR]), int(ip[L.I_OSPR]) + int(ip[L.I_NSPR])))
+        return float(y_end[self.model.accumulator_index(name)])
 
 
 def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None] = (None,) * 3,
@@ -180,16 +103,14 @@ def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None
     model = build_model(engine, NodalOptions(mode="free", heater_cells=nh, regenerator_cells=nr,
                                              cooler_cells=nk, thermal=thermal, rtol=rtol,
                                              face_temperature=face_temperature))
-    ip = model.ip
-    active = _active_states(model)
-    om, n, ome = int(ip[L.I_OM]), int(ip[L.I_N]), int(ip[L.I_OMECH])
-    gas = [om + i for i in range(n)] + _spring_masses(model)  # all conserved gas mass
+    active = model.active_states()
+    gas = model.gas_mass_states()  # all conserved gas mass
     mass = np.array([int(np.flatnonzero(active == k)[0]) for k in gas], dtype=np.int64)
+    i_yp, i_vp, i_yd, i_vd = (model.body_index(k) for k in ("y_p", "v_p", "y_d", "v_d"))
     return NodalSystem(
         model=model, active=active, scale=np.asarray(model.scale, dtype=float), mass=mass,
-        i_yp=ome + L.M_YP, i_vp=ome + L.M_VP, i_yd=ome + L.M_YD, i_vd=ome + L.M_VD,
-        i_acc=int(ip[L.I_OACC]), n_physical=int(ip[L.I_NPHYS]),
-        charge_mass=float(np.sum(model.y0[gas])),
+        i_yp=i_yp, i_vp=i_vp, i_yd=i_yd, i_vd=i_vd, i_acc=model.accumulators.start,
+        n_physical=model.n_physical, charge_mass=float(np.sum(model.y0[gas])),
         piston_limit=float(engine.piston.stroke_limit),
         displacer_limit=float(engine.displacer.stroke_limit),
     )
@@ -199,7 +120,7 @@ def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None
 class Cycle:
     """One cycle of the adaptive free run, section at top dead centre of the displacer."""
 
-    status: int
+    status: str  # a nodal.driver.Segment status
     period: float
     state: np.ndarray  # full state at the section (accumulators: integrals of the cycle)
     t: float
@@ -224,14 +145,9 @@ class FreeRun:
         self.h = 1e-3 / (2.0 * math.pi * system.frequency_estimate)
         self.period = 1.0 / system.frequency_estimate
         self.last: Cycle | None = None
-        self.rtol, self.atol = system.tolerances()
-        ny = self.y.shape[0]
-        self._samples = np.empty((3 * samples + 8 if samples else 0, ny))
-        self._times = np.empty(self._samples.shape[0])
         self.n_samples = samples
-        self.sampled = 0
-        self._ycross = np.empty(ny)
-        self._info = np.zeros(5)
+        self.stepper = Stepper(system.model, 3 * samples + 8 if samples else 0, 10**8)
+        self._sampled = (np.empty(0), np.empty((0, self.y.shape[0])))
 
     def cycle(self, timeout_periods: float = 20.0) -> Cycle:
         s = self.system
@@ -241,20 +157,20 @@ class FreeRun:
         # top position): start-up ringing of the flows must not end a cycle
         y_top = abs(self.last.state[s.i_yd]) if self.last is not None else abs(self.y[s.i_yd])
         arm = 0.05 * 2.0 * math.pi / self.period * y_top
-        status, self.t, self.h, t_cross, self.sampled = integrators.advance(
-            self.y, self.t, self.h, s.scal, s.cell, s.ip, self.rtol, self.atol,
-            self.t + timeout_periods * self.period, 0.05 * self.period, True, arm, t0, dt,
-            self._samples, self._times, 10**8, self._ycross, self._info)
+        seg = self.stepper.advance(self.y, self.t, self.h, self.t + timeout_periods * self.period,
+                                   0.05 * self.period, to_crossing=True, arm_level=arm,
+                                   sample_start=t0, sample_step=dt)
+        self.t, self.h, t_cross = seg.t, seg.h, seg.t_event
+        self._sampled = (seg.times, seg.states)
         period = t_cross - self.last.t if self.last is not None else math.nan
-        if math.isfinite(period) and status == ADV_CYCLE:
+        if math.isfinite(period) and seg.status == ADV_CYCLE:
             self.period = period
-        self.last = Cycle(int(status), period, self._ycross.copy(), t_cross)
+        self.last = Cycle(seg.status, period, seg.y_event, t_cross)
         return self.last
 
     def samples(self) -> tuple[np.ndarray, np.ndarray]:
         """Times and states sampled during the last cycle (inside it)."""
-        n = self.sampled
-        return self._times[:n].copy(), self._samples[:n].copy()
+        return self._sampled[0].copy(), self._sampled[1].copy()
 
 
 def summarize_run_cycle(system: NodalSystem, start: Cycle, end: Cycle, ts: np.ndarray,

@@ -11,7 +11,7 @@ sizes ``s``:
 That is ``m + 2`` equations in ``m + 1`` unknowns, consistent at the solution (the
 mass row of the periodicity block is identically zero), solved by damped
 Gauss-Newton with a least-squares step. The Jacobian is the exact derivative of the
-discrete map (tangent-linear RK4, :mod:`freepiston.limit_cycle.period_map`); at the
+discrete map (tangent-linear RK4, :mod:`freepiston.nodal.period_map`); at the
 converged cycle it is the monodromy matrix used for the Floquet multipliers. The map's
 grid has ``N`` equal steps, those at the cycle's switches (flow reversals, tube law)
 divided further (:func:`switch_grid`).
@@ -43,7 +43,6 @@ from ._nodal import (
 from ._nodal import summarize_cycle as _summarize
 from .floquet import FloquetResult, floquet_multipliers
 from .orbit import SUMMARY_KEYS, PeriodicOrbit
-from .period_map import kink_track, map_jacobian, map_tangent, rk4_period
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
 DERIVATIVES = ("tangent", "differences")
@@ -96,7 +95,7 @@ def switch_phases(system: NodalSystem, grid: np.ndarray, traj: np.ndarray) -> np
     """Phases (fractions of the period) of the flow reversals and of the changes of the tube
     heat-transfer law (Re through Re*) along a recorded map."""
     n = system.model.n_cells
-    g = kink_track(traj, system.scal, system.cell, system.ip)[:, : 2 * n - 1]
+    g = system.period_map.switches(traj)[:, : 2 * n - 1]
     k, j = np.nonzero(np.sign(g[:-1]) != np.sign(g[1:]))
     a, b = g[k, j], g[k + 1, j]
     frac = np.divide(a, a - b, out=np.zeros_like(a), where=a != b)
@@ -259,6 +258,7 @@ class Shooting:
         self.y_base[: system.n_physical] = system.y_initial[: system.n_physical]
         self.y_base[act] = 0.0
         self.grid = uniform_grid(options.steps_per_period or 1)
+        self.map = system.period_map
         self._empty = np.empty((0, self.y_base.shape[0]))
         self.map_calls = 0
         self.jacobians = 0
@@ -277,8 +277,7 @@ class Shooting:
         """``(ok, end state, trajectory or None)`` of one period."""
         y_end = np.empty_like(self.y_base)
         traj = np.empty((self.grid.size, self.y_base.shape[0])) if record else self._empty
-        ok = rk4_period(self.full(x), period, self.grid, self.sys.scal, self.sys.cell,
-                        self.sys.ip, y_end, traj)
+        ok = self.map.end(self.full(x), period, self.grid, y_end, traj)
         self.map_calls += 1
         return bool(ok), y_end, (traj if record else None)
 
@@ -297,13 +296,13 @@ class Shooting:
         """Scaled ``dP/dx`` (m x m) and ``T dP/dT`` (m) of the active states."""
         self.jacobians += 1
         if self.opt.derivatives == "tangent":
-            jac, _, ok = map_tangent(self.y_base, self.sys.active, x, period, self.grid,
-                                     self.sys.scale, self.opt.fd_step, numba.get_num_threads(),
-                                     self.sys.scal, self.sys.cell, self.sys.ip)
+            jac, _, ok = self.map.tangent(self.y_base, self.sys.active, x, period, self.grid,
+                                          self.sys.scale, self.opt.fd_step,
+                                          numba.get_num_threads())
         else:
             steps = np.append(self.opt.fd_step * self.s, self.opt.fd_step * period)
-            jac, ok = map_jacobian(self.y_base, self.sys.active, x, period, self.grid, steps,
-                                   self.sys.scal, self.sys.cell, self.sys.ip)
+            jac, ok = self.map.differences(self.y_base, self.sys.active, x, period, self.grid,
+                                           steps)
             self.map_calls += 2 * (self.m + 1)
         if not ok or not np.all(np.isfinite(jac)):
             raise SolverError("nonfinite", "a perturbed period integration failed")
@@ -322,15 +321,7 @@ class Shooting:
 
     def spectral_radius(self, y: np.ndarray) -> float:
         """Largest |eigenvalue| of the right-hand-side Jacobian at a full state (central FD)."""
-        act = self.sys.active
-        jac = np.empty((self.m, self.m))
-        for j, k in enumerate(act):
-            d = 1e-7 * self.sys.scale[k]
-            yp, ym = y.copy(), y.copy()
-            yp[k] += d
-            ym[k] -= d
-            jac[:, j] = (self.sys.derivative(yp)[act] - self.sys.derivative(ym)[act]) / (2 * d)
-        values = np.linalg.eigvals(jac)
+        values = np.linalg.eigvals(self.sys.jacobian(y, 1e-7))
         return float(np.max(np.abs(values))) if np.all(np.isfinite(values)) else math.inf
 
     def stiffness_steps(self, period: float, states: list[np.ndarray]) -> int:

@@ -4,11 +4,22 @@
 the ROS34PW2 Rosenbrock method with ``method="rosenbrock"``)
 cycle by cycle until periodic steady state, a collision or a stall, and returns a
 :class:`NodalResult`. The equations are listed in ``docs/nodal.md``.
+
+Code above this package runs a built model (:func:`build_model`) through the public
+driver (:mod:`freepiston.nodal.driver`: :class:`Stepper`, :class:`PeriodMap`,
+:func:`derivative`, :func:`derivatives`, :func:`jacobians`, :func:`signals`) and
+addresses its states by the model's named accessors, never by the layout of the
+compiled arrays (docs/nodal.md, section 5). :func:`state_jacobian` and
+:func:`mode_at_rest` linearize the model about its equilibrium (the onset).
 """
 
 from .cycles import CycleSummary
+from .driver import PeriodMap, Segment, Stepper, derivative, derivatives, jacobians, signals
 from .model import NodalModel, NodalOptions, build_model
+from .onset import RestMode, mode_at_rest, state_jacobian
 from .results import NodalResult
 from .solver import simulate
 
-__all__ = ["CycleSummary", "NodalModel", "NodalOptions", "NodalResult", "build_model", "simulate"]
+__all__ = ["CycleSummary", "NodalModel", "NodalOptions", "NodalResult", "PeriodMap",
+           "RestMode", "Segment", "Stepper", "build_model", "derivative", "derivatives",
+           "jacobians", "mode_at_rest", "signals", "simulate", "state_jacobian"]

@@ -8,6 +8,7 @@ the flat arrays of :mod:`freepiston.nodal.layout`.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -473,9 +474,12 @@ def finish_step(method, t, y, k, scal, cell, ip, wk, rstate):
 
 
 @njit(**KERNEL)
-def integrate_loop(method, y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing,
-                   arm_level, t_samp0, dt_samp, samp, ts_out, max_steps, ycross, info, work):
+def integrate_loop(y, t, h, scal, cell, ip, ctl, out, work):
     """The stepping loop of :func:`advance` (its arguments, and the work arrays ``work``)."""
+    method, rtol, atol, hmax, max_steps = ctl.method, ctl.rtol, ctl.atol, ctl.hmax, ctl.max_steps
+    t_end, by_crossing, arm_level = ctl.t_end, ctl.by_crossing, ctl.arm_level
+    t_samp0, dt_samp = ctl.t_sample0, ctl.dt_sample
+    samp, ts_out, ycross, info = out
     k, ytmp, y0, f0, rc, wk, jac, lu, piv, rstate = work
     ivd = ip[I_OMECH] + M_VD
     rhs(t, y, scal, cell, ip, k[0], wk)
@@ -532,23 +536,67 @@ def integrate_loop(method, y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_
     return ST_MAXSTEPS, t, h, t, nsamp
 
 
-@njit(**JIT)
-def advance(y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing, arm_level,
-            t_samp0, dt_samp, samp, ts_out, max_steps, ycross, info, method=METHOD_DOPRI5):
-    """Integrate to the end of one cycle (or an event) with ``method`` (``layout.METHODS``: DOPRI5
-    by default, or the ROS34PW2 Rosenbrock W-method) and its continuous extension.
+class Controls(NamedTuple):
+    """How :func:`advance` steps and when it stops: one tuple, compiled as such (build it
+    with :func:`controls`, which fixes each field's type, so that one compiled loop serves).
 
-    ``by_crossing`` false: the cycle ends at ``t_end`` exactly (prescribed period). True:
-    it ends at the first downward zero crossing of the displacer velocity (top dead
-    centre) after it fell below ``-arm_level``; ``t_end`` is then a timeout. On exit
-    ``y`` holds the state at the last step end (continue from it), ``ycross`` the state
-    at the cycle end or event, ``info = [body, position, t_event, steps, rejected]``.
-    Returns ``(status, t, h_next, t_cross, n_samples)``.
+    ``method``: ``layout.METHODS`` code; ``rtol``, ``atol`` (per state): the error control;
+    ``hmax``: largest step; ``max_steps``: the step budget of one call. ``by_crossing``
+    false: the call ends at ``t_end`` exactly (prescribed period). True: it ends at the
+    first downward zero crossing of the displacer velocity (top dead centre) after it
+    fell below ``-arm_level``; ``t_end`` is then a timeout. Samples are taken at
+    ``t_sample0 + k dt_sample``."""
+
+    method: int
+    rtol: float
+    atol: np.ndarray
+    hmax: float
+    max_steps: int
+    t_end: float
+    by_crossing: bool
+    arm_level: float
+    t_sample0: float
+    dt_sample: float
+
+
+class Outputs(NamedTuple):
+    """Where :func:`advance` writes: ``samples`` (rows: states) at ``sample_times``, the state
+    at the cycle end or event ``y_event``, and ``info = [body, position, t_event, steps,
+    rejected]``."""
+
+    samples: np.ndarray
+    sample_times: np.ndarray
+    y_event: np.ndarray
+    info: np.ndarray
+
+
+def controls(method: int, rtol: float, atol: np.ndarray, hmax: float, max_steps: int,
+             t_end: float, by_crossing: bool = False, arm_level: float = 0.0,
+             t_sample0: float = 0.0, dt_sample: float = 1.0) -> Controls:
+    """:class:`Controls` with every field of its compiled type."""
+    return Controls(int(method), float(rtol), np.ascontiguousarray(atol, dtype=float),
+                    float(hmax), int(max_steps), float(t_end), bool(by_crossing),
+                    float(arm_level), float(t_sample0), float(dt_sample))
+
+
+def outputs(n_samples: int, n_states: int) -> Outputs:
+    """Empty :class:`Outputs` for up to ``n_samples`` samples of ``n_states`` states."""
+    return Outputs(np.empty((n_samples, n_states)), np.empty(n_samples), np.empty(n_states),
+                   np.zeros(5))
+
+
+@njit(**JIT)
+def advance(y, t, h, scal, cell, ip, ctl, out):
+    """Integrate to the end of one cycle (or an event) under the :class:`Controls` ``ctl``
+    with its method (DOPRI5, or the ROS34PW2 Rosenbrock W-method) and its continuous
+    extension, writing into the :class:`Outputs` ``out``.
+
+    On exit ``y`` holds the state at the last step end (continue from it), ``out.y_event``
+    the state at the cycle end or event. Returns ``(status, t, h_next, t_cross, n_samples)``.
     """
     ny, nphys = y.shape[0], ip[I_NPHYS]
-    nj = nphys if method == METHOD_ROSENBROCK else 0  # Jacobian and LU factors
+    nj = nphys if ctl.method == METHOD_ROSENBROCK else 0  # Jacobian and LU factors
     work = (np.empty((7, ny)), np.empty(ny), np.empty(ny), np.empty(ny), np.empty((5, ny)),
             np.empty((NWORK, ip[I_N])), np.zeros((ny, nj)), np.empty((nj, nj)),
             np.zeros(nj, np.int64), np.array([0.0, float(ROS_JAC_STEPS)]))
-    return integrate_loop(method, y, t, h, scal, cell, ip, rtol, atol, t_end, hmax, by_crossing,
-                          arm_level, t_samp0, dt_samp, samp, ts_out, max_steps, ycross, info, work)
+    return integrate_loop(y, t, h, scal, cell, ip, ctl, out, work)

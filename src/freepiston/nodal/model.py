@@ -35,6 +35,7 @@ FACE_TEMPERATURES = ("upwind", "limited")
 PHYSICS = ("full", "matched")
 MATCHED_THERMAL = ("ideal", "isothermal")
 CENTERING = ("none", "ideal")
+BODY_STATES = ("y_p", "v_p", "y_d", "v_d", "x_c", "v_c")  # layout.M_* order
 PORT_WIDTH_FRACTION = 0.1  # default centering-port half-width, fraction of the stroke limit
 
 
@@ -156,6 +157,55 @@ class NodalModel:
         return int(self.ip[{"mass": lay.I_OM, "energy": lay.I_OU, "flow": lay.I_OF,
                             "matrix": lay.I_OT, "mech": lay.I_OMECH, "alt": lay.I_OALT,
                             "springs": lay.I_OSPR, "acc": lay.I_OACC}[name]])
+
+    def body_index(self, name: str) -> int:
+        """Index in the state of ``y_p``, ``v_p`` (piston), ``y_d``, ``v_d`` (displacer),
+        ``x_c`` or ``v_c`` (casing): positions and velocities relative to the casing."""
+        return self.offset("mech") + BODY_STATES.index(name)
+
+    @property
+    def accumulators(self) -> slice:
+        """The cycle integrals (``layout.ACC_NAMES``) within the state, after the physical
+        states."""
+        return slice(self.offset("acc"), self.offset("acc") + lay.NACC)
+
+    def accumulator_index(self, name: str) -> int:
+        """Index in the state of the cycle integral ``name`` (one of ``layout.ACC_NAMES``)."""
+        return self.offset("acc") + lay.ACC_NAMES.index(name)
+
+    @property
+    def prescribed_omega(self) -> float:
+        """Angular frequency (rad/s) of the prescribed motions (driven and kinematic modes)."""
+        return float(self.scal[lay.S_OMEGA])
+
+    def gas_mass_states(self) -> list[int]:
+        """Indices of every gas mass whose sum is conserved: the cells, and gas spring and
+        bounce space when leaks make them states."""
+        om, osp = self.offset("mass"), self.offset("springs")
+        return (list(range(om, om + self.n_cells))
+                + list(range(osp, osp + int(self.ip[lay.I_NSPR]))))
+
+    def active_states(self) -> np.ndarray:
+        """Indices of the physical states that evolve, sorted: states with an identically zero
+        derivative (the energies and matrix temperatures of an isothermal model, the casing
+        of a fixed engine, the circuit of a dashpot load or its absent parts) left out."""
+        ip, scal = self.ip, self.scal
+        n, nr = self.n_cells, int(ip[lay.I_NR])
+        om, ou, of, ot = (self.offset(k) for k in ("mass", "energy", "flow", "matrix"))
+        oa = self.offset("alt")
+        idx = list(range(om, om + n)) + list(range(of, of + n - 1))
+        if scal[lay.S_THERMAL] != lay.THERMAL_ISOTHERMAL:
+            idx += list(range(ou, ou + n)) + list(range(ot, ot + nr))
+        idx += [self.body_index(k) for k in ("y_p", "v_p", "y_d", "v_d")]
+        if scal[lay.S_CASING_FREE] > 0.0:
+            idx += [self.body_index("x_c"), self.body_index("v_c")]
+        if scal[lay.S_LOAD_KIND] == lay.LOAD_ALTERNATOR:
+            if scal[lay.S_ALT_LC] > 0.0:
+                idx.append(oa)
+            if scal[lay.S_ALT_INVC] > 0.0:
+                idx.append(oa + 1)
+        idx += self.gas_mass_states()[n:]
+        return np.array(sorted(idx), dtype=np.int64)
 
     @property
     def recentres(self) -> bool:

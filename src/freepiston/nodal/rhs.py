@@ -599,3 +599,32 @@ def rhs_into(t, y, scal, cell, ip):
     wk = np.empty((NWORK, ip[I_N]))
     rhs(t, y, scal, cell, ip, dy, wk)
     return dy
+
+
+@njit(**JIT)
+def rhs_batch(ts, ys, scal, cell, ip, out):
+    """``out[j] = dy/dt (ts[j], ys[j])`` of full states (a batch of samples)."""
+    wk = np.empty((NWORK, ip[I_N]))
+    for j in range(ts.shape[0]):
+        rhs(ts[j], ys[j], scal, cell, ip, out[j], wk)
+
+
+@njit(**JIT)
+def jacobian_batch(ts, ys, active, steps, scal, cell, ip, out):
+    """``out[j, :, l] = d(dy/dt)[active] / dy[active[l]]`` at each sample, by central
+    differences of step ``steps[l]`` (at a kink: the mean of the two one-sided slopes)."""
+    m = active.shape[0]
+    wk = np.empty((NWORK, ip[I_N]))
+    up, down = np.empty(ys.shape[1]), np.empty(ys.shape[1])
+    y = np.empty(ys.shape[1])
+    for j in range(ts.shape[0]):
+        y[:] = ys[j]
+        for col in range(m):
+            k, h = active[col], steps[col]
+            y[k] = ys[j, k] + h
+            rhs(ts[j], y, scal, cell, ip, up, wk)
+            y[k] = ys[j, k] - h
+            rhs(ts[j], y, scal, cell, ip, down, wk)
+            y[k] = ys[j, k]
+            for row in range(m):
+                out[j, row, col] = (up[active[row]] - down[active[row]]) / (2.0 * h)

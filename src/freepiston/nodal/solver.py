@@ -1,7 +1,8 @@
 """Cycle-by-cycle driver of the compiled integrator: events, stall and periodic steady state.
 
-The compiled loop (:func:`freepiston.nodal.integrators.advance`) integrates one cycle
-per call, without Python per step. This module decides, once per cycle, whether
+The compiled loop (:func:`freepiston.nodal.integrators.advance`, run through
+:class:`freepiston.nodal.driver.Stepper`) integrates one cycle per call, without
+Python per step. This module decides, once per cycle, whether
 the run has reached its periodic steady state, stalled, collided or failed.
 
 The periodic steady state is decided by :class:`freepiston.nodal.steady.SteadyTest`
@@ -22,9 +23,9 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import SolverError
-from . import integrators as kern
 from . import layout as lay
 from .cycles import CycleSummary, positions, scaled_change, summarize
+from .driver import Segment, Stepper
 from .model import NodalModel, NodalOptions, build_model
 from .results import NodalResult, build_series
 from .steady import SteadyTest
@@ -58,32 +59,26 @@ class _Run:
     arm: float = 0.0
     kept: deque = field(default_factory=deque)
     jumped: list = field(default_factory=list)  # cycles after which the matrix was extrapolated
+    stepper: Stepper | None = None
 
 
-def _advance(run: _Run, by_crossing: bool, t_end: float):
-    m = run.model
-    rtol, atol = m.tolerances()
-    n_samp = m.options.samples_per_cycle
-    samp = np.empty((3 * n_samp + 8, len(run.y)))
-    ts = np.empty(samp.shape[0])
-    ycross = np.empty_like(run.y)
-    info = np.zeros(5)
-    status, t, h, t_cross, ns = kern.advance(
-        run.y, run.t, run.h, m.scal, m.cell, m.ip, rtol, atol, t_end, run.period / 20.0,
-        by_crossing, run.arm, run.t, run.period / n_samp, samp, ts, MAX_STEPS_PER_CYCLE,
-        ycross, info, m.method_code)
-    run.t, run.h = t, h
-    run.steps += int(info[3])
-    run.rejected += int(info[4])
-    return status, t_cross, ycross, ts[:ns], samp[:ns], info
+def _advance(run: _Run, by_crossing: bool, t_end: float) -> Segment:
+    n_samp = run.model.options.samples_per_cycle
+    seg = run.stepper.advance(run.y, run.t, run.h, t_end, run.period / 20.0,
+                              to_crossing=by_crossing, arm_level=run.arm, sample_start=run.t,
+                              sample_step=run.period / n_samp)
+    run.t, run.h = seg.t, seg.h
+    run.steps += seg.steps
+    run.rejected += seg.rejected
+    return seg
 
 
-def _fail(run: _Run, status: int, info: np.ndarray) -> None:
-    if status == kern.ST_FAIL:
+def _fail(run: _Run, seg: Segment) -> None:
+    if seg.status == "failed":
         reason = _prescribed_volume_limit(run.model) or (
             "step size underflow; check the engine data or reduce rtol")
         raise SolverError("nonfinite", f"the state became non-finite or unphysical near t = "
-                          f"{info[2]:.6g} s ({reason})")
+                          f"{seg.t_event:.6g} s ({reason})")
     raise SolverError("max_steps", f"more than {MAX_STEPS_PER_CYCLE} steps in one cycle near "
                       f"t = {run.t:.6g} s")
 
@@ -182,7 +177,8 @@ def _steady(model: NodalModel, history: list[CycleSummary], test: SteadyTest) ->
 
 
 def _start(model: NodalModel) -> _Run:
-    run = _Run(model, model.y0.copy())
+    run = _Run(model, model.y0.copy(), stepper=Stepper(
+        model, 3 * model.options.samples_per_cycle + 8, MAX_STEPS_PER_CYCLE))
     run.period = 1.0 / model.frequency_estimate
     run.h = run.period * 1e-4
     mech = model.offset("mech")
@@ -262,24 +258,24 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     since = 0
     while len(history) < max_cycles:
         t_end = run.t + TIMEOUT_PERIODS * run.period if by_crossing else run.t_start + run.period
-        code, t_cross, ycross, ts, ys, info = _advance(run, by_crossing, t_end)
-        if code in (kern.ST_FAIL, kern.ST_MAXSTEPS):
-            _fail(run, code, info)
-        if code == kern.ST_COLLISION:
-            body = "piston" if info[0] == 0.0 else "displacer"
-            event = {"type": "collision", "body": body, "position_m": float(info[1]),
-                     "time_s": float(info[2])}
+        seg = _advance(run, by_crossing, t_end)
+        if seg.status in ("failed", "max_steps"):
+            _fail(run, seg)
+        if seg.status == "collision":
+            event = {"type": "collision", "body": seg.body, "position_m": seg.position,
+                     "time_s": seg.t_event}
             status = "collision"
-            message = f"{body} reached its stroke limit {info[1]:+.4g} m at t = {info[2]:.4g} s"
-            run.kept.append((ts, ys))
+            message = (f"{seg.body} reached its stroke limit {seg.position:+.4g} m at "
+                       f"t = {seg.t_event:.4g} s")
+            run.kept.append((seg.times, seg.states))
             break
-        if code == kern.ST_TIMEOUT:
+        if seg.status == "timeout":
             status = "stall"
             message = f"no oscillation: the displacer came to rest by t = {run.t:.4g} s"
             event = {"type": "stall", "time_s": run.t}
             break
-        summary = _end_of_cycle(run, by_crossing, history, len(history) + 1, t_cross, ycross,
-                                ts, ys)
+        summary = _end_of_cycle(run, by_crossing, history, len(history) + 1, seg.t_event,
+                                seg.y_event, seg.times, seg.states)
         if summary is None:
             continue
         if progress is not None:
@@ -333,20 +329,14 @@ def integrate(model: NodalModel, y0: np.ndarray, t0: float, t1: float,
     samples. With ``t1 - t0`` one period this is the one-period (Poincare) map of
     the physical states ``y[:model.n_physical]`` for shooting methods.
     """
-    run = _Run(model, np.array(y0, dtype=float), t=t0, h=(t1 - t0) * 1e-4,
-               period=t1 - t0)
-    rtol, atol = model.tolerances()
     n = max(samples, 1)
-    samp = np.empty((n + 2, len(run.y)))
-    ts = np.empty(n + 2)
-    ycross = np.empty_like(run.y)
-    info = np.zeros(5)
-    code, _, _, _, ns = kern.advance(run.y, t0, run.h, model.scal, model.cell, model.ip, rtol, atol,
-                                  t1, (t1 - t0) / 20.0, False, 0.0, t0, (t1 - t0) / n, samp, ts,
-                                  MAX_STEPS_PER_CYCLE, ycross, info, model.method_code)
-    if code == kern.ST_COLLISION:
-        raise SolverError("collision", f"stroke limit reached at t = {info[2]:.6g} s")
-    if code != kern.ST_CYCLE:
-        _fail(run, code, info)
-    ns = ns if samples else 0
-    return ycross.copy(), ts[:ns].copy(), samp[:ns].copy()
+    run = _Run(model, np.array(y0, dtype=float), t=t0, h=(t1 - t0) * 1e-4, period=t1 - t0,
+               stepper=Stepper(model, n + 2, MAX_STEPS_PER_CYCLE))
+    seg = run.stepper.advance(run.y, t0, run.h, t1, (t1 - t0) / 20.0, sample_start=t0,
+                              sample_step=(t1 - t0) / n)
+    if seg.status == "collision":
+        raise SolverError("collision", f"stroke limit reached at t = {seg.t_event:.6g} s")
+    if seg.status != "cycle":
+        _fail(run, seg)
+    ns = len(seg.times) if samples else 0
+    return seg.y_event, seg.times[:ns], seg.states[:ns]

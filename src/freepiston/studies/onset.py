@@ -10,29 +10,21 @@ difference of the two models' *linear* physics, not of the method; the compariso
 cheap (one finite-difference Jacobian) and sharp, so it is the first check of the two
 solvers against each other (docs/validation.md, section "Onset").
 
-The nodal Jacobian is taken by central differences of the NumPy right-hand side
-(:mod:`freepiston.nodal.reference`). At rest every flow is zero, where the upwind
-switch of the enthalpy a flow carries has a kink; the central difference takes the
-mean of the two one-sided slopes, which is the describing-function (fundamental)
-linearization of the switched flux for an oscillating flow.
+The nodal mode at rest and the Jacobian it comes from are the nodal package's
+(:mod:`freepiston.nodal.onset`); this module puts the two solvers' modes side by side.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
-
-import numpy as np
 
 from ..engine.model import Engine
 from ..errors import SolverError
 
 if TYPE_CHECKING:
-    from ..nodal import NodalModel, NodalOptions
-
-FD_STEP = 1e-7  # central-difference step, relative to each state's nominal size
-FREQUENCY_WINDOW = (0.2, 5.0)  # engine modes searched within these multiples of the estimate
+    from ..nodal import NodalOptions
 
 
 @dataclass(frozen=True)
@@ -79,51 +71,14 @@ def linearized_onset(engine: Engine, elements: str = "all") -> OnsetMode:
     return OnsetMode("linearized", complex(lam), r * complex(math.cos(phi), math.sin(phi)))
 
 
-def state_jacobian(model: NodalModel, y: np.ndarray | None = None) -> np.ndarray:
-    """Jacobian of the nodal model's physical states at ``y`` (default: its initial state,
-    at rest), by central differences of steps ``FD_STEP`` times each state's nominal size."""
-    from ..nodal.reference import make_rhs
-
-    f = make_rhs(model.scal, model.cell, model.ip)
-    n = model.n_physical
-    y0 = model.y0 if y is None else y
-    jac = np.empty((n, n))
-    for j in range(n):
-        h = FD_STEP * model.scale[j]
-        up, down = y0.copy(), y0.copy()
-        up[j] += h
-        down[j] -= h
-        jac[:, j] = (f(0.0, up)[:n] - f(0.0, down)[:n]) / (2.0 * h)
-    if not np.all(np.isfinite(jac)):
-        where = "at rest" if y is None else "at the given state"
-        raise SolverError("nonfinite", f"the nodal right-hand side is not finite {where}")
-    return jac
-
-
 def nodal_onset(engine: Engine, options: NodalOptions | None = None) -> OnsetMode:
-    """Dominant oscillatory mode of the free nodal model about its equilibrium.
+    """Dominant oscillatory mode of the free nodal model about its equilibrium
+    (:func:`freepiston.nodal.mode_at_rest`; ``options``: its
+    :class:`~freepiston.nodal.NodalOptions`, mode and initial displacement overridden)."""
+    from ..nodal import mode_at_rest
 
-    ``options``: :class:`~freepiston.nodal.NodalOptions` (mode and initial displacement
-    are overridden: free, at rest). Among the eigenvalues whose frequency lies within
-    ``FREQUENCY_WINDOW`` of the model's natural-frequency estimate (which leaves out the
-    fast flow modes and the real thermal ones), the one of largest real part.
-    """
-    from ..nodal import NodalOptions, build_model
-    from ..nodal import layout as lay
-
-    opts = replace(options or NodalOptions(), mode="free", initial_displacement=0.0)
-    model = build_model(engine, opts)
-    lam, vec = np.linalg.eig(state_jacobian(model))
-    w_est = 2.0 * math.pi * model.frequency_estimate
-    lo, hi = (k * w_est for k in FREQUENCY_WINDOW)
-    pick = [i for i in range(lam.size) if lo < lam[i].imag < hi]
-    if not pick:
-        raise SolverError("no_mode", f"the nodal model has no oscillatory mode between "
-                          f"{lo / 2 / math.pi:.3g} and {hi / 2 / math.pi:.3g} Hz at rest")
-    i = max(pick, key=lambda k: lam[k].real)
-    ome = int(model.ip[lay.I_OMECH])
-    ratio = vec[ome + lay.M_YD, i] / vec[ome + lay.M_YP, i]
-    return OnsetMode("nodal", complex(lam[i]), complex(ratio))
+    mode = mode_at_rest(engine, options)
+    return OnsetMode("nodal", mode.eigenvalue, mode.ratio)
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,8 @@ start from zero, so after one map they hold the cycle's work and heat integrals.
 
 Everything here is Numba-compiled and calls the nodal right-hand side
 :func:`freepiston.nodal.rhs.rhs` directly (a module-level function, so the
-compiled code is cached), reached through the adapter :mod:`._nodal`.
+compiled code is cached); code above the nodal package reaches it through
+:class:`freepiston.nodal.driver.PeriodMap`.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from ..physics import laws
 # parallel kernel. "forksafe" is TBB where installed, else Numba's own workqueue.
 if "NUMBA_THREADING_LAYER" not in os.environ:
     config.THREADING_LAYER = "forksafe"
-from ._nodal import (
+from .layout import (
     C_AFLOW,
     C_DH,
     C_DVD,
@@ -53,7 +54,6 @@ from ._nodal import (
     I_OU,
     M_YD,
     M_YP,
-    NWORK,
     S_AP,
     S_AR,
     S_B,
@@ -70,10 +70,8 @@ from ._nodal import (
     S_RHO_GS0,
     S_VB0,
     S_VGS0,
-    face_stencil,
-    rhs,
-    viscosity,
 )
+from .rhs import NWORK, face_stencil, rhs, viscosity
 
 JIT = {"cache": True, "error_model": "numpy"}
 tube_laminar_reynolds = njit(**JIT)(laws.tube_laminar_reynolds)
@@ -142,7 +140,7 @@ def switch_value(kind, j, theta, h, y0, f0, y1, f1, scal, cell, ip):
 @njit(**JIT)
 def port_switch(j, theta, h, y0, f0, y1, f1, scal, cell, ip):
     """``p_c - p`` across centering port ``j`` on the step's interpolant (the leak
-    ``m' = G w(y) (p_c - p)`` reverses at zero; nodal.rhs.springs gives the laws)."""
+    ``m' = G w(y) (p_c - p)`` reverses at zero; rhs.springs gives the laws)."""
     n, om, ou, ome, osp = ip[I_N], ip[I_OM], ip[I_OU], ip[I_OMECH], ip[I_OSPR]
     yp = hermite_value(theta, h, y0[ome + M_YP], f0[ome + M_YP], y1[ome + M_YP], f1[ome + M_YP])
     yd = hermite_value(theta, h, y0[ome + M_YD], f0[ome + M_YD], y1[ome + M_YD], f1[ome + M_YD])
@@ -162,7 +160,7 @@ def port_switch(j, theta, h, y0, f0, y1, f1, scal, cell, ip):
 
 @njit(**JIT)
 def cell_temperature(i, theta, h, y0, f0, y1, f1, scal, cell, ip):
-    """Gas temperature of cell ``i`` on the step's interpolant (as nodal.rhs.gas_state)."""
+    """Gas temperature of cell ``i`` on the step's interpolant (as rhs.gas_state)."""
     if cell[C_ISO, i] != 0.0:
         return cell[C_TNOM, i]
     km, ku = ip[I_OM] + i, ip[I_OU] + i
