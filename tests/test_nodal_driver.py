@@ -17,6 +17,7 @@ from freepiston.nodal import (
     build_model,
     derivative,
     derivatives,
+    integrators,
     jacobians,
     signals,
 )
@@ -142,3 +143,15 @@ def test_dominant_mode_is_the_fastest_growing_in_the_window():
                        0.2 + 0.5 * w * 1j, 9.0 + 0.1 * w * 1j])
     assert dominant_mode(values, f) == 3
     assert dominant_mode(values[:2], f) is None
+
+
+def test_one_compiled_loop_serves_every_caller(model, first_cycle):
+    """Integer or NumPy-scalar arguments do not compile a second loop (each compilation
+    costs seconds; the types are fixed by ``controls``)."""
+    before = len(integrators.advance.signatures)
+    stepper = Stepper(model, capacity=0, max_steps=10**6)
+    y = first_cycle[1].y_event.copy()
+    seg = stepper.advance(y, 0, np.float64(1e-7), 1, np.float32(1e-3), to_crossing=1,
+                          arm_level=0, sample_start=0, sample_step=1)
+    assert seg.status == "cycle" and seg.times.size == 0
+    assert len(integrators.advance.signatures) == before
