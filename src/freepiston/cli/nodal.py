@@ -152,9 +152,26 @@ def _print_text(data: dict) -> None:
     for key in keys:
         value = data.get(key)
         print(f"  {key:24s} {'-' if value is None else f'{value:.6g}'}")
+    _print_balance(data.get("balance"))
+
+
+def _print_balance(balance: dict | None) -> None:
+    """What a free engine needs to run the imposed motion (nodal/balance.py)."""
+    if not balance:
+        return
+    print("balance at the imposed motion (what a free engine needs to run it):")
+    for body, b in balance.items():
+        free = b["free_frequency_hz"]
+        print(f"  {body:9s} gas stiffness {b['gas_stiffness_n_per_m']:.6g} N/m, "
+              f"gas power {b['gas_power_w']:.6g} W")
+        print(f"  {'':9s} mass {b['required_mass_kg']:.4g} kg (file {b['mass_kg']:.4g} kg; "
+              f"the file's body runs at {'-' if free is None else f'{free:.4g}'} Hz), "
+              f"damping {b['required_damping_n_s_per_m']:.4g} N s/m "
+              f"(file {b['damping_n_s_per_m']:.4g} N s/m)")
 
 
 def run_simulate(args: argparse.Namespace) -> int:
+    from ..nodal.balance import body_balance
     from ..nodal.solver import simulate
 
     engine = engine_from_args(args)
@@ -164,6 +181,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     if progress is not None:
         print(file=sys.stderr)
     data = result.to_dict()
+    if result.mode in ("kinematic", "driven") and result.status == "steady" and result.series:
+        data["balance"] = {k: v.to_dict() for k, v in body_balance(engine, result).items()}
     if args.out:
         written = result.save(args.out)
         print(f"wrote {len(written)} files to {args.out}", file=sys.stderr)

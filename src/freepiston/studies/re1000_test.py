@@ -484,7 +484,11 @@ def section(out: Path, figures: Path, workers: int | None = None) -> list[str]:
               "14.0 mm stroke); differences against the first row. Seal gaps and wall "
               "thicknesses are not inputs of the models yet (issue 11), so they move "
               "nothing here.", "", *sensitivity(base, ("nodal", "linearized all")), ""]
-    lines += ["### 4.5 Reading the errors", "", *reading(base), ""]
+    from .re1000_balance import section_lines as imposed_motion
+
+    lines += ["### 4.5 The test's motion imposed: which body's balance fails", "",
+              *imposed_motion(), ""]
+    lines += ["### 4.6 Reading the errors", "", *reading(base), ""]
     minutes = (time.perf_counter() - clock) / 60.0
     date = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     head = INTRO.format(date=date, minutes=minutes, calibrated=CALIBRATED, value=calibrated)
@@ -561,10 +565,10 @@ def reading(base: Mapping[str, Prediction]) -> list[str]:
         "spring on the piston and a stronger engine than in the test, as it would be with "
         "too little dead volume (headers, manifolds and ducts that the tabulated geometry "
         "does not list) or without the blow-by of the piston's clearance seal into the "
-        "bounce space (which lowers the pressure swing, issue 11). Neither is settled here: "
-        "the dead-volume row of section 4.4 gives the direction and size of the first in "
-        "the linearized model (the nodal cycle reaches a stroke limit there), and the "
-        "second is not in the model yet.",
+        "bounce space (which lowers the pressure swing, issue 11). Section 4.5 separates "
+        "the two questions: at the test's own motion the displacer's balance closes and the "
+        "piston's does not (it would need about twice its mass); more unswept volume moves "
+        "it the right way, but not far enough even at half as much again as the file's.",
         "- The calibrated displacer damping stands in for losses of another form: a leak "
         "past the rod into the gas spring also changes the spring's stiffness and mean "
         "pressure, and so the displacer's phase.",

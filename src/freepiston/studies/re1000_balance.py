@@ -1,0 +1,158 @@
+"""Run #1011's measured motion imposed on the model: which body's balance fails, and by how much.
+
+The free predictions of section 4.1 mix two questions: does the model's gas circuit
+produce the test's forces at the test's motion, and do the bodies then settle at that
+motion? Imposing the measured motion (the nodal ``kinematic`` mode) removes the
+second: :func:`freepiston.nodal.balance.body_balance` gives the mass each body would
+need to resonate at the measured frequency and the damping that would absorb the
+power the gas gives it, to set against the engine's masses (docs/nodal.md, "The
+force balance at an imposed motion"). The Schmidt analysis at the same motion, at
+the test's own gas temperatures, is the closed-form reference of the gas circuit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from ..engine.fields import with_field
+from ..engine.loading import load_engine
+from ..nodal import NodalOptions, simulate
+from ..nodal.balance import body_balance
+from ..physics.schmidt import schmidt_cycle
+from .re1000_test import ENGINE, MEASURED, STROKE
+
+PHASE = math.radians(MEASURED["phase_deg"])
+# more unswept volume on the cold side: compression clearance lengths, m (the file: 18.30 mm)
+CLEARANCES = (0.0283, 0.040, 0.055)
+FIELD = "compression_space.clearance_length"
+
+
+def imposed(engine) -> dict:
+    """The nodal model at the measured motion: its cycle and the bodies' balance."""
+    options = NodalOptions(mode="kinematic", frequency=MEASURED["frequency_hz"],
+                           piston_amplitude=STROKE,
+                           displacer_amplitude=MEASURED["displacer_amplitude_m"], phase=PHASE)
+    result = simulate(engine, options)
+    if result.status != "steady":
+        return {"status": result.status, "message": result.message}
+    return {"status": "steady", "cycle": result.final, "balance": body_balance(engine, result)}
+
+
+def _schmidt_at_test_temperatures(engine):
+    """Schmidt cycle at the measured motion, between the measured gas temperatures."""
+    gas = with_field(with_field(engine, "heater.wall_temperature", MEASURED["T_e_k"]),
+                     "cooler.wall_temperature", MEASURED["T_c_k"])
+    return schmidt_cycle(gas, STROKE, MEASURED["displacer_amplitude_m"], PHASE,
+                         MEASURED["frequency_hz"])
+
+
+def balance_table(run: dict, schmidt, engine) -> list[str]:
+    """The imposed motion's figures beside the engine's and the test's."""
+    if run["status"] != "steady":
+        return [f"The kinematic run gives no steady state: {run['message']}"]
+    p, d, c = run["balance"]["piston"], run["balance"]["displacer"], run["cycle"]
+    w = 2.0 * math.pi * MEASURED["frequency_hz"]
+    rows = [
+        ("piston: gas stiffness (N/m)", f"{p.gas_stiffness_n_per_m:.0f}",
+         f"{engine.piston.mass * w**2:.0f} (m w^2 with the file's {engine.piston.mass:g} kg)"),
+        ("piston: mass that resonates at 30.1 Hz (kg)", f"{p.required_mass_kg:.3g}",
+         f"{engine.piston.mass:g} (the file)"),
+        ("piston: frequency of the file's piston on this gas (Hz)",
+         f"{p.free_frequency_hz:.1f}", f"{MEASURED['frequency_hz']:g} (test)"),
+        ("piston: power from the gas (W)", f"{p.gas_power_w:.0f}",
+         f"{MEASURED['power_useful_w']:.0f} to the dashpot (test), plus friction"),
+        ("displacer: mass that resonates at 30.1 Hz (kg)", f"{d.required_mass_kg:.3g}",
+         f"{engine.displacer.mass:g} (the file, test)"),
+        ("displacer: power from the gas (W)", f"{d.gas_power_w:.0f}", "- (not measured)"),
+        ("displacer: damping that absorbs it (N s/m)", f"{d.required_damping_n_s_per_m:.1f}",
+         f"{d.damping_n_s_per_m:.4g} (the file's calibrated value)"),
+        ("working-space pressure amplitude (MPa)", f"{1e-6 * c.pressure_amplitude_pa:.3g}",
+         f"{1e-6 * schmidt.pressure_amplitude:.3g} (Schmidt, test's gas temperatures)"),
+        ("indicated power (W)", f"{c.power_indicated_w:.0f}",
+         f"{schmidt.indicated_power:.0f} (Schmidt, test's gas temperatures)"),
+        ("heat input (W)", f"{c.heat_in_w:.0f}", f"{MEASURED['heat_in_w']:.0f} (test)"),
+    ]
+    return ["| at the test's motion | nodal model | reference |", "|---|---|---|",
+            *[f"| {a} | {b} | {r} |" for a, b, r in rows]]
+
+
+def dead_volume_runs(engine, clearances: Sequence[float] = CLEARANCES) -> list[tuple]:
+    """``(clearance length, imposed run)``: the file's, then more unswept volume cold side."""
+    base = engine.compression_space.clearance_volume / engine.piston.area
+    return [(base, imposed(engine))] + [(length, imposed(with_field(engine, FIELD, length)))
+                                        for length in clearances]
+
+
+def dead_volume_rows(engine, runs: Sequence[tuple]) -> list[str]:
+    """The imposed motion's figures against the compression clearance length."""
+    area, base = engine.piston.area, runs[0][0]
+    lines = ["| compression clearance (mm) | unswept volume added (cm^3) | piston mass needed "
+             "(kg) | displacer damping needed (N s/m) | pressure amplitude (MPa) | indicated "
+             "power (W) | heat input (W) |", "|---|---|---|---|---|---|---|"]
+    for length, run in runs:
+        if run["status"] != "steady":
+            lines.append(f"| {1e3 * length:.1f} | - | {run['status']} | | | | |")
+            continue
+        p, d, c = run["balance"]["piston"], run["balance"]["displacer"], run["cycle"]
+        lines.append(f"| {1e3 * length:.1f} | {1e6 * area * (length - base):.1f} | "
+                     f"{p.required_mass_kg:.3g} | {d.required_damping_n_s_per_m:.1f} | "
+                     f"{1e-6 * c.pressure_amplitude_pa:.3g} | {c.power_indicated_w:.0f} | "
+                     f"{c.heat_in_w:.0f} |")
+    return lines
+
+
+def section_lines() -> list[str]:
+    """Markdown of section 4.6."""
+    engine = load_engine(ENGINE)
+    runs = dead_volume_runs(engine)
+    run = runs[0][1]
+    schmidt = _schmidt_at_test_temperatures(engine)
+    xd = f"{1e3 * MEASURED['displacer_amplitude_m']:.5g} mm"
+    lines = [f"The measured motion (30.1 Hz, piston 14.0 mm, displacer {xd} leading by "
+             "57.5 deg) imposed on the nodal model (`freepiston simulate re1000 --mode "
+             "kinematic --frequency \"30.1 Hz\" --piston-amplitude \"14 mm\" "
+             f"--displacer-amplitude \"{xd}\" --phase 57.5`): the gas forces are then "
+             "outputs, and the balance of each body says what a free engine would need to "
+             "run this motion (docs/nodal.md, \"The force balance at an imposed motion\").", "",
+             *balance_table(run, schmidt, engine), ""]
+    lines += _reading(runs, engine)
+    lines += ["", "The same motion with more unswept volume on the cold side (the compression "
+              "clearance lengthened; a diagnosis, not an input of the file):", "",
+              *dead_volume_rows(engine, runs)]
+    return lines
+
+
+def _reading(runs: Sequence[tuple], engine) -> list[str]:
+    (base, run), (last, most) = runs[0], runs[-1]
+    if run["status"] != "steady" or most["status"] != "steady":
+        return []
+    p, d = run["balance"]["piston"], run["balance"]["displacer"]
+    unswept = 1e6 * unswept_volume(engine)
+    added = 1e6 * engine.piston.area * (last - base)
+    still = most["balance"]["piston"].required_mass_kg / engine.piston.mass
+    stiffer = p.gas_stiffness_n_per_m / (engine.piston.mass * (2 * math.pi * p.frequency_hz) ** 2)
+    return [f"The displacer's balance closes: at the test's motion it needs "
+            f"{d.required_mass_kg:.3g} kg to resonate, against its {engine.displacer.mass:g} "
+            "kg: with the test's motion, the gas spring, the rod and the working-gas forces on "
+            "it give the test's frequency. The piston's does not: it would need "
+            f"{p.required_mass_kg:.3g} kg "
+            f"({p.required_mass_kg / engine.piston.mass:.2f} times its mass), or, the other "
+            f"way round, the file's piston on this gas runs at {p.free_frequency_hz:.1f} Hz. "
+            f"The working gas is a spring on the piston {stiffer:.2f} times as stiff as the "
+            "test's, "
+            "and the same pressure swing drives the displacer and gives the power and heat "
+            "above the test's. A pressure swing that is too large at the test's own "
+            "motion and gas temperatures points at the gas circuit's inputs (the unswept "
+            "volume), not at the solvers (the Schmidt column is the closed form at the same "
+            f"motion; the model's spaces are closer to adiabatic than Schmidt's, hence its "
+            f"larger swing). More unswept volume lowers it, but even {added:.0f} cm^3 more on "
+            f"the cold side (the file's working gas has {unswept:.0f} cm^3 of unswept volume; "
+            f"below) leaves the piston needing {still:.2f} times its mass."]
+
+
+def unswept_volume(engine) -> float:
+    """The working gas's volume at mid-stroke: clearances and exchangers (m^3)."""
+    return (engine.expansion_space.clearance_volume + engine.heater.volume
+            + engine.regenerator.volume + engine.cooler.volume
+            + engine.compression_space.clearance_volume)
