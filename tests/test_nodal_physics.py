@@ -270,3 +270,25 @@ def test_collision_and_stall_are_results(re1000):
     for r in (result, stalled):
         data = r.to_dict()
         assert all(v is None or np.isfinite(v) for v in data.values() if isinstance(v, float))
+
+
+@pytest.fixture(scope="module")
+def steady_kinematic(re1000):
+    return simulate(re1000, kinematic(regenerator_cells=4, stop_at_steady=True)).final
+
+
+def test_regenerator_enthalpy_balances_its_heat_exchange(steady_kinematic):
+    """Over a periodic cycle the regenerator's gas (fixed volume) passes on what it carries in:
+    ``H_hot - H_cold = -Q_regenerator`` (the heat the gas gives the matrix)."""
+    c = steady_kinematic
+    imbalance = c.enthalpy_regenerator_hot_w - c.enthalpy_regenerator_cold_w + c.heat_regenerator_w
+    assert c.enthalpy_regenerator_hot_w > 0.01 * c.heat_in_w  # a real, imperfect regenerator
+    assert abs(imbalance) < 2e-4 * c.heat_in_w
+
+
+def test_ideal_regenerator_carries_no_net_enthalpy(re1000):
+    """Ideal exchangers: the faces carry the profile's fixed temperature, so the net enthalpy
+    through the regenerator is c_p T_face times the (zero) net mass flow of a periodic cycle."""
+    c = simulate(re1000, kinematic(thermal="ideal", max_cycles=40)).final
+    assert abs(c.enthalpy_regenerator_hot_w) < 1e-3 * c.heat_in_w
+    assert abs(c.enthalpy_regenerator_cold_w) < 1e-3 * c.heat_in_w

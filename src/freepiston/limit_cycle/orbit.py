@@ -9,7 +9,7 @@ import math
 SUMMARY_KEYS = ("piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
                 "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
                 "heat_out_w", "heat_conduction_w", "efficiency", "temperature_expansion_k",
-                "temperature_compression_k")
+                "temperature_compression_k", "enthalpy_regenerator_hot_w")
 
 
 class PeriodicOrbit:

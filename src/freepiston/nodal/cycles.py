@@ -32,7 +32,11 @@ class CycleSummary:
     (``oint p_gs dV_gs + p_b dV_b / T``; 0 for sealed lossless springs), ``heat_leak_w``: the
     enthalpy the leaks carry into the working gas (both enter the balances of docs/nodal.md).
     ``temperature_expansion_k``, ``temperature_compression_k``: time means of the gas
-    temperature in the expansion and compression spaces.
+    temperature in the expansion and compression spaces. ``enthalpy_regenerator_hot_w``,
+    ``enthalpy_regenerator_cold_w``: net enthalpy the gas carries into the regenerator at
+    its hot face and out of it at its cold face (the regenerator's imperfection: zero for
+    an ideal regenerator; over a periodic cycle their difference is the heat the gas gives
+    the matrix, ``-heat_regenerator_w``).
     """
 
     index: int
@@ -77,6 +81,8 @@ class CycleSummary:
     mass_springs_kg: float = 0.0
     temperature_expansion_k: float | None = None
     temperature_compression_k: float | None = None
+    enthalpy_regenerator_hot_w: float = 0.0
+    enthalpy_regenerator_cold_w: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -165,6 +171,8 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         temperature_expansion_k=_mean(t_all, gas_temperature(model, y_all, 0), period),
         temperature_compression_k=_mean(t_all, gas_temperature(model, y_all, model.n_cells - 1),
                                         period),
+        enthalpy_regenerator_hot_w=acc[lay.A_HREG_H],
+        enthalpy_regenerator_cold_w=acc[lay.A_HREG_K],
     )
 
 

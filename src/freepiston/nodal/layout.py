@@ -85,11 +85,13 @@ NSPR = 2
 (
     A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH, A_SPRING,
     A_HLEAK, A_QCOND_H, A_QCOND_K,
+    A_HREG_H, A_HREG_K,  # enthalpy carried into the regenerator at its hot and cold faces
     NACC,
-) = range(16)
+) = range(18)
 
 ACC_NAMES = (
     "work_expansion", "work_compression", "heat_expansion", "heat_heater", "heat_regenerator",
     "heat_cooler", "heat_compression", "dissipation_flow", "work_load", "work_useful",
     "dissipation_mechanical", "work_springs", "enthalpy_leak", "conduction_hot", "conduction_cold",
+    "enthalpy_regenerator_hot", "enthalpy_regenerator_cold",
 )

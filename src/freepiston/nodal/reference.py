@@ -142,6 +142,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     h_up = _face_enthalpy(cell, scal, temp, rho, h, mdot)
     dm = np.concatenate((-mdot, [0.0])) + np.concatenate(([0.0], mdot))
     flux = mdot * h_up
+    nh, nr = int(ip[lay.I_NH]), int(ip[lay.I_NR])
     e_in = np.concatenate((-flux, [0.0])) + np.concatenate(([0.0], flux))
     p_gs, p_b, leak, h_leak = _springs(y, scal, ip, yp, yd, p[-1], h[-1])
     dm[-1] -= leak.sum()
@@ -149,6 +150,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     osp = int(ip[lay.I_OSPR])
     dy[osp:osp + int(ip[lay.I_NSPR])] = leak[: int(ip[lay.I_NSPR])]
     dy[oc + lay.A_HLEAK] = -np.sum(leak * h_leak)
+    dy[oc + lay.A_HREG_H], dy[oc + lay.A_HREG_K] = flux[nh], flux[nh + nr]
     ha = _film(cell, scal, mdot, mu_all, k_all)
     q = _wall_heat(cell, scal, ip, y, ha, temp)
     q = np.where(iso, cv * temp * dm - e_in + p * dvol, q)

@@ -18,6 +18,8 @@ from ..physics import laws
 from .layout import (
     A_DISS,
     A_HLEAK,
+    A_HREG_H,
+    A_HREG_K,
     A_LOAD,
     A_MECH,
     A_QCOND_H,
@@ -275,7 +277,8 @@ def flows(y, scal, cell, ip, wk, dy):
 
     Returns the flow-friction dissipation rate (sum of dp_friction times volume flow).
     """
-    n, of = ip[I_N], ip[I_OF]
+    n, of, oc = ip[I_N], ip[I_OF], ip[I_OACC]
+    hot_face, cold_face = ip[I_NH], ip[I_NH] + ip[I_NR]  # heater|regenerator, regenerator|cooler
     diss = 0.0
     for j in range(n - 1):
         md = y[of + j]
@@ -290,6 +293,10 @@ def flows(y, scal, cell, ip, wk, dy):
         wk[W_DM, b] += md
         wk[W_E, a] -= md * h_up
         wk[W_E, b] += md * h_up
+        if j == hot_face:
+            dy[oc + A_HREG_H] = md * h_up
+        if j == cold_face:
+            dy[oc + A_HREG_K] = md * h_up
     return diss
 
 

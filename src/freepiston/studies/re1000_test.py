@@ -327,6 +327,10 @@ def heat_balance(p: Prediction) -> list[tuple[str, float | None, str]]:
     indicated, useful = get("power_indicated_w"), get("power_useful_w")
     dissipated = get("power_dissipated_w")
     other = None if None in (indicated, useful) else indicated - useful
+    return [*_flow_rows(get, dissipated, indicated, useful, other), *_loss_rows(get)]
+
+
+def _flow_rows(get, dissipated, indicated, useful, other) -> list[tuple]:
     return [
         ("heat input (measured, electric)", MEASURED["heat_in_w"], "test"),
         ("heat input (model: heater + expansion space)", get("heat_in_w"), "model"),
@@ -339,6 +343,23 @@ def heat_balance(p: Prediction) -> list[tuple[str, float | None, str]]:
          dissipated, "model"),
         ("conduction hot to cold end (matrix, housing, walls; within the heat input)",
          get("heat_conduction_w"), "model"),
+    ]
+
+
+def _loss_rows(get) -> list[tuple]:
+    """The regenerator's imperfection and the exchangers' temperature drops."""
+    engine = load_engine(ENGINE)
+    te, tc = get("temperature_expansion_k"), get("temperature_compression_k")
+    heat, solid = get("heat_in_w"), get("heat_conduction_w")
+    drops = None if None in (te, tc, heat, solid) else (heat - solid) * (
+        tc / te - engine.cold_temperature / engine.hot_temperature)
+    return [
+        ("regenerator imperfection (net enthalpy the gas carries through the regenerator, "
+         "hot to cold; within the heat input, rejected at the cooler)",
+         get("enthalpy_regenerator_hot_w"), "model"),
+        ("exchanger temperature drops (power lost against a Carnot cycle between the walls: "
+         "heat into the gas x (T_c/T_e - T_k/T_h), gas against wall temperatures)", drops,
+         "model"),
     ]
 
 
