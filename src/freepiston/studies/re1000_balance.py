@@ -28,10 +28,10 @@ CLEARANCES = (0.0283, 0.040, 0.055)
 FIELD = "compression_space.clearance_length"
 
 
-def imposed(engine) -> dict:
+def imposed(engine, thermal: str = "normal") -> dict:
     """The nodal model at the measured motion: its cycle and the bodies' balance."""
     options = NodalOptions(mode="kinematic", frequency=MEASURED["frequency_hz"],
-                           piston_amplitude=STROKE,
+                           piston_amplitude=STROKE, thermal=thermal,
                            displacer_amplitude=MEASURED["displacer_amplitude_m"], phase=PHASE)
     result = simulate(engine, options)
     if result.status != "steady":
@@ -47,17 +47,21 @@ def _schmidt_at_test_temperatures(engine):
                          MEASURED["frequency_hz"])
 
 
-def balance_table(run: dict, schmidt, engine) -> list[str]:
+def balance_table(run: dict, schmidt, engine, isothermal: dict) -> list[str]:
     """The imposed motion's figures beside the engine's and the test's."""
     if run["status"] != "steady":
         return [f"The kinematic run gives no steady state: {run['message']}"]
     p, d, c = run["balance"]["piston"], run["balance"]["displacer"], run["cycle"]
+    iso = (f"{isothermal['balance']['piston'].required_mass_kg:.3g}"
+           if isothermal["status"] == "steady" else isothermal["status"])
     w = 2.0 * math.pi * MEASURED["frequency_hz"]
     rows = [
         ("piston: gas stiffness (N/m)", f"{p.gas_stiffness_n_per_m:.0f}",
          f"{engine.piston.mass * w**2:.0f} (m w^2 with the file's {engine.piston.mass:g} kg)"),
         ("piston: mass that resonates at 30.1 Hz (kg)", f"{p.required_mass_kg:.3g}",
          f"{engine.piston.mass:g} (the file)"),
+        ("piston: the same with every cell isothermal at its wall (kg)", iso,
+         f"{engine.piston.mass:g} (the limit of perfect wall heat transfer)"),
         ("piston: frequency of the file's piston on this gas (Hz)",
          f"{p.free_frequency_hz:.1f}", f"{MEASURED['frequency_hz']:g} (test)"),
         ("piston: power from the gas (W)", f"{p.gas_power_w:.0f}",
@@ -107,6 +111,7 @@ def section_lines() -> list[str]:
     engine = load_engine(ENGINE)
     runs = dead_volume_runs(engine)
     run = runs[0][1]
+    isothermal = imposed(engine, "isothermal")
     schmidt = _schmidt_at_test_temperatures(engine)
     xd = f"{1e3 * MEASURED['displacer_amplitude_m']:.5g} mm"
     lines = [f"The measured motion (30.1 Hz, piston 14.0 mm, displacer {xd} leading by "
@@ -115,18 +120,19 @@ def section_lines() -> list[str]:
              f"--displacer-amplitude \"{xd}\" --phase 57.5`): the gas forces are then "
              "outputs, and the balance of each body says what a free engine would need to "
              "run this motion (docs/nodal.md, \"The force balance at an imposed motion\").", "",
-             *balance_table(run, schmidt, engine), ""]
-    lines += _reading(runs, engine)
+             *balance_table(run, schmidt, engine, isothermal), ""]
+    lines += _reading(runs, engine, isothermal)
     lines += ["", "The same motion with more unswept volume on the cold side (the compression "
               "clearance lengthened; a diagnosis, not an input of the file):", "",
               *dead_volume_rows(engine, runs)]
     return lines
 
 
-def _reading(runs: Sequence[tuple], engine) -> list[str]:
+def _reading(runs: Sequence[tuple], engine, isothermal: dict) -> list[str]:
     (base, run), (last, most) = runs[0], runs[-1]
-    if run["status"] != "steady" or most["status"] != "steady":
+    if any(r["status"] != "steady" for r in (run, most, isothermal)):
         return []
+    iso = isothermal["balance"]["piston"].required_mass_kg / engine.piston.mass
     p, d = run["balance"]["piston"], run["balance"]["displacer"]
     unswept = 1e6 * unswept_volume(engine)
     added = 1e6 * engine.piston.area * (last - base)
@@ -148,7 +154,9 @@ def _reading(runs: Sequence[tuple], engine) -> list[str]:
             f"motion; the model's spaces are closer to adiabatic than Schmidt's, hence its "
             f"larger swing). More unswept volume lowers it, but even {added:.0f} cm^3 more on "
             f"the cold side (the file's working gas has {unswept:.0f} cm^3 of unswept volume; "
-            f"below) leaves the piston needing {still:.2f} times its mass."]
+            f"below) leaves the piston needing {still:.2f} times its mass, and perfect heat "
+            "transfer to the walls (every cell isothermal, the limit of the wall heat "
+            f"transfer the model's working spaces lack, issue 11) {iso:.2f} times."]
 
 
 def unswept_volume(engine) -> float:
