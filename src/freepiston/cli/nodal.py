@@ -164,8 +164,10 @@ def _print_balance(balance: dict | None) -> None:
         free = b["free_frequency_hz"]
         print(f"  {body:9s} gas stiffness {b['gas_stiffness_n_per_m']:.6g} N/m, "
               f"gas power {b['gas_power_w']:.6g} W")
-        print(f"  {'':9s} mass {b['required_mass_kg']:.4g} kg (file {b['mass_kg']:.4g} kg; "
-              f"the file's body runs at {'-' if free is None else f'{free:.4g}'} Hz), "
+        mass = (f"mass {b['required_mass_kg']:.4g} kg" if b["required_mass_kg"] > 0
+                else "no mass resonates (the gas and springs are a negative spring)")
+        print(f"  {'':9s} {mass} (file {b['mass_kg']:.4g} kg; the file's body runs at "
+              f"{'-' if free is None else f'{free:.4g}'} Hz), "
               f"damping {b['required_damping_n_s_per_m']:.4g} N s/m "
               f"(file {b['damping_n_s_per_m']:.4g} N s/m)")
 
