@@ -27,13 +27,9 @@ CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 
 
 @pytest.fixture(scope="module")
-def engine():
-    return load_engine(RE1000_2019)
-
-
-@pytest.fixture(scope="module")
-def model(engine):
-    return build_model(engine, NodalOptions(**CELLS))
+def model():
+    """The free RE-1000 on 1/2/1 cells (its engine: ``model.engine``)."""
+    return build_model(load_engine(RE1000_2019), NodalOptions(**CELLS))
 
 
 @pytest.fixture(scope="module")
@@ -61,9 +57,9 @@ def test_accessors_name_the_states(model):
     assert math.isclose(float(np.sum(model.y0[masses])), model.total_mass(model.y0), rel_tol=1e-15)
 
 
-def test_active_states_leave_out_what_cannot_move(engine):
-    free = build_model(engine, NodalOptions(**CELLS))
-    iso = build_model(engine, NodalOptions(**CELLS, thermal="isothermal"))
+def test_active_states_leave_out_what_cannot_move(model):
+    free = model
+    iso = build_model(model.engine, NodalOptions(**CELLS, thermal="isothermal"))
     for m in (free, iso):
         dy = derivative(m, 0.0, m.y0)
         idle = np.setdiff1d(np.arange(m.n_physical), m.active_states())
@@ -107,7 +103,8 @@ def test_jacobian_conserves_mass(model, first_cycle):
     assert np.all(np.abs(jac[rows].sum(axis=0)) <= 1e-6 * size + 1e-300)
 
 
-def test_signals_at_rest_are_the_uniform_mean_pressure(engine):
+def test_signals_at_rest_are_the_uniform_mean_pressure(model):
+    engine = model.engine
     rest = build_model(engine, NodalOptions(**CELLS, initial_displacement=0.0))
     sig = signals(rest, np.zeros(1), rest.y0[None, :])
     p_mean = engine.gas.mean_pressure
