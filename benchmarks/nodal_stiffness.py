@@ -33,7 +33,7 @@ from numba import njit
 from freepiston import load_engine
 from freepiston.engine.loading import reference_engine_file
 from freepiston.nodal import NodalOptions, build_model, simulate
-from freepiston.nodal import kernels as kern
+from freepiston.nodal import rhs as kern
 from freepiston.nodal.solver import integrate
 from freepiston.studies.onset import state_jacobian
 

@@ -19,8 +19,8 @@ from freepiston import load_engine
 from freepiston.errors import EngineInputError
 from freepiston.linearized.solver import steady
 from freepiston.nodal import NodalOptions, simulate
-from freepiston.nodal import kernels as kern
 from freepiston.nodal import layout as lay
+from freepiston.nodal import rhs as kern
 from freepiston.nodal.model import build_model
 from freepiston.physics.conduction import conduction_paths, conductivity, kirchhoff_profile
 

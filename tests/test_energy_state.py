@@ -20,8 +20,8 @@ from freepiston.energy_state import (
 from freepiston.energy_state.lagrange import t
 from freepiston.engine.model import Casing
 from freepiston.nodal import NodalOptions, build_model
-from freepiston.nodal import kernels as kern
 from freepiston.nodal import layout as lay
+from freepiston.nodal import rhs as kern
 from freepiston.nodal.reference import evaluate
 
 

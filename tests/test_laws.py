@@ -16,7 +16,7 @@ from freepiston import load_engine
 from freepiston.linearized.elements import parse_elements
 from freepiston.linearized.kernel import load_coefficients
 from freepiston.linearized.parameters import engine_parameters
-from freepiston.nodal import kernels
+from freepiston.nodal import rhs as kernels
 from freepiston.nodal.model import build_model
 from freepiston.physics import laws
 from freepiston.physics.gas import GASES

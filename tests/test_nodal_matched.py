@@ -11,8 +11,8 @@ import pytest
 from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.nodal import NodalOptions, build_model, simulate
-from freepiston.nodal import kernels as kern
 from freepiston.nodal import layout as lay
+from freepiston.nodal import rhs as kern
 from freepiston.nodal.reference import evaluate
 from freepiston.physics.correlations import pressure_drop_coefficients
 from freepiston.physics.gas import gas_properties

@@ -15,8 +15,8 @@ from freepiston.cli import main
 from freepiston.engine.model import AlternatorLoad, Casing, Gas
 from freepiston.errors import EngineInputError, FreepistonError, SolverError
 from freepiston.nodal import NodalOptions, build_model, simulate
-from freepiston.nodal import kernels as kern
 from freepiston.nodal import layout as lay
+from freepiston.nodal import rhs as kern
 from freepiston.nodal.reference import evaluate
 from freepiston.physics.schmidt import charge_mass
 

@@ -12,8 +12,8 @@ from engine_files import RE1000_2019
 from freepiston import load_engine
 from freepiston.engine.model import Casing
 from freepiston.nodal import NodalOptions, build_model, simulate
-from freepiston.nodal import kernels as kern
 from freepiston.nodal import layout as lay
+from freepiston.nodal import rhs as kern
 from freepiston.nodal.results import build_series
 from freepiston.nodal.solver import integrate
 from freepiston.physics.schmidt import schmidt_cycle

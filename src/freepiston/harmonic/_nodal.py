@@ -4,7 +4,7 @@ Everything :mod:`freepiston.harmonic` needs from the nodal package (the model an
 active states, the compiled right-hand side, the adaptive free run of a start-up, the
 cycle summary) is reached through this module, so that a change of the nodal API is
 absorbed here. The right-hand side is the nodal solver's own compiled
-:func:`freepiston.nodal.kernels.rhs`, evaluated here over a batch of samples.
+:func:`freepiston.nodal.rhs.rhs`, evaluated here over a batch of samples.
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from ..limit_cycle._nodal import (
     build_system,
     summarize_cycle,
 )
-from ..nodal import kernels
 from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
+from ..nodal import rhs as kernels
 from ..nodal.model import NodalOptions, build_model
 from ..values import json_safe
 

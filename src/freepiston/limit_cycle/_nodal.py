@@ -14,10 +14,10 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import EngineInputError
-from ..nodal import kernels
+from ..nodal import integrators
 from ..nodal import layout as L  # noqa: N812 (the nodal package's own alias)
+from ..nodal import rhs as nodal_rhs
 from ..nodal.cycles import CycleSummary, summarize
-from ..nodal.kernels import NWORK, face_stencil, rhs, viscosity
 from ..nodal.layout import (
     C_AFLOW,
     C_DH,
@@ -56,6 +56,7 @@ from ..nodal.layout import (
     S_VGS0,
 )
 from ..nodal.model import NodalModel, NodalOptions, build_model
+from ..nodal.rhs import NWORK, face_stencil, rhs, viscosity
 from ..values import json_safe
 
 # the compiled period map uses these (module-level names, so Numba's cache works)
@@ -67,8 +68,9 @@ __all__ = ["C_AFLOW", "C_DH", "C_DVD", "C_DVP", "C_HT", "C_ISO", "C_TNOM",
            "NodalSystem", "build_system", "face_stencil", "json_safe", "rhs",
            "summarize_cycle", "summarize_run_cycle", "viscosity"]
 
-# status codes of the adaptive loop (kernels.advance)
-ADV_CYCLE, ADV_COLLISION, ADV_TIMEOUT = kernels.ST_CYCLE, kernels.ST_COLLISION, kernels.ST_TIMEOUT
+# status codes of the adaptive loop (integrators.advance)
+ADV_CYCLE, ADV_COLLISION, ADV_TIMEOUT = (integrators.ST_CYCLE, integrators.ST_COLLISION,
+                                         integrators.ST_TIMEOUT)
 ACCUMULATORS = dict(zip(L.ACC_NAMES, range(L.NACC), strict=True))
 
 
@@ -127,7 +129,7 @@ class NodalSystem:
 
     def derivative(self, y: np.ndarray) -> np.ndarray:
         """``dy/dt`` of the full state (free mode is autonomous: t = 0)."""
-        return kernels.rhs_into(0.0, np.ascontiguousarray(y, dtype=float), self.scal, self.cell,
+        return nodal_rhs.rhs_into(0.0, np.ascontiguousarray(y, dtype=float), self.scal, self.cell,
                                 self.ip)
 
     def tolerances(self) -> tuple[float, np.ndarray]:
@@ -239,7 +241,7 @@ class FreeRun:
         # top position): start-up ringing of the flows must not end a cycle
         y_top = abs(self.last.state[s.i_yd]) if self.last is not None else abs(self.y[s.i_yd])
         arm = 0.05 * 2.0 * math.pi / self.period * y_top
-        status, self.t, self.h, t_cross, self.sampled = kernels.advance(
+        status, self.t, self.h, t_cross, self.sampled = integrators.advance(
             self.y, self.t, self.h, s.scal, s.cell, s.ip, self.rtol, self.atol,
             self.t + timeout_periods * self.period, 0.05 * self.period, True, arm, t0, dt,
             self._samples, self._times, 10**8, self._ycross, self._info)

@@ -14,7 +14,7 @@ the right-hand side on the branch of each kink the stage state is on
 start from zero, so after one map they hold the cycle's work and heat integrals.
 
 Everything here is Numba-compiled and calls the nodal right-hand side
-:func:`freepiston.nodal.kernels.rhs` directly (a module-level function, so the
+:func:`freepiston.nodal.rhs.rhs` directly (a module-level function, so the
 compiled code is cached), reached through the adapter :mod:`._nodal`.
 """
 
@@ -142,7 +142,7 @@ def switch_value(kind, j, theta, h, y0, f0, y1, f1, scal, cell, ip):
 @njit(**JIT)
 def port_switch(j, theta, h, y0, f0, y1, f1, scal, cell, ip):
     """``p_c - p`` across centering port ``j`` on the step's interpolant (the leak
-    ``m' = G w(y) (p_c - p)`` reverses at zero; kernels.springs gives the laws)."""
+    ``m' = G w(y) (p_c - p)`` reverses at zero; nodal.rhs.springs gives the laws)."""
     n, om, ou, ome, osp = ip[I_N], ip[I_OM], ip[I_OU], ip[I_OMECH], ip[I_OSPR]
     yp = hermite_value(theta, h, y0[ome + M_YP], f0[ome + M_YP], y1[ome + M_YP], f1[ome + M_YP])
     yd = hermite_value(theta, h, y0[ome + M_YD], f0[ome + M_YD], y1[ome + M_YD], f1[ome + M_YD])
@@ -162,7 +162,7 @@ def port_switch(j, theta, h, y0, f0, y1, f1, scal, cell, ip):
 
 @njit(**JIT)
 def cell_temperature(i, theta, h, y0, f0, y1, f1, scal, cell, ip):
-    """Gas temperature of cell ``i`` on the step's interpolant (as kernels.gas_state)."""
+    """Gas temperature of cell ``i`` on the step's interpolant (as nodal.rhs.gas_state)."""
     if cell[C_ISO, i] != 0.0:
         return cell[C_TNOM, i]
     km, ku = ip[I_OM] + i, ip[I_OU] + i

@@ -192,7 +192,7 @@ def positions(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.nda
 
 def spring_pressures(model: NodalModel, ys: np.ndarray,
                      ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Gas-spring and bounce pressures of each sample (the laws of ``kernels.springs``)."""
+    """Gas-spring and bounce pressures of each sample (the laws of ``rhs.springs``)."""
     scal = model.scal
     yp, yd = positions(model, ys, ts)
     out = []

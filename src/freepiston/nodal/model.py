@@ -149,7 +149,7 @@ class NodalModel:
 
     @property
     def method_code(self) -> int:
-        """The integrator's code for :func:`freepiston.nodal.kernels.advance`."""
+        """The integrator's code for :func:`freepiston.nodal.integrators.advance`."""
         return lay.METHODS[self.options.method]
 
     def offset(self, name: str) -> int:

@@ -124,7 +124,7 @@ class NodalResult:
 
 def build_series(model, ts: np.ndarray, ys: np.ndarray) -> TimeSeries:
     """Time series of states and derived pressures, volumes and temperatures of each cell."""
-    from .kernels import diagnostics
+    from .rhs import diagnostics
 
     p, vol, temp, springs, pos = diagnostics(np.ascontiguousarray(ts, dtype=float),
                                              np.ascontiguousarray(ys, dtype=float),

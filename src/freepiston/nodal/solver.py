@@ -1,6 +1,6 @@
 """Cycle-by-cycle driver of the compiled integrator: events, stall and periodic steady state.
 
-The compiled loop (:func:`freepiston.nodal.kernels.advance`) integrates one cycle
+The compiled loop (:func:`freepiston.nodal.integrators.advance`) integrates one cycle
 per call, without Python per step. This module decides, once per cycle, whether
 the run has reached its periodic steady state, stalled, collided or failed.
 
@@ -22,7 +22,7 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import SolverError
-from . import kernels as kern
+from . import integrators as kern
 from . import layout as lay
 from .cycles import CycleSummary, positions, scaled_change, summarize
 from .model import NodalModel, NodalOptions, build_model
