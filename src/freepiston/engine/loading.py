@@ -347,12 +347,27 @@ def build_engine(raw: Mapping) -> m.Engine:
         solver=m.SolverSettings(**{f.name: tables["solver"].get(f.name)
                                    for f in SECTIONS["solver"]}),
         conduction=_conduction(tables["conduction"]) if "conduction" in raw else m.Conduction(),
+        seals=_seals(tables["seals"]) if "seals" in raw else m.Seals(),
     )
     if charge is not None:
         engine = _with_charge(engine, charge)
     check_physics(engine)
     check_plausibility(engine)
     return engine
+
+
+def _seals(t: _Table) -> m.Seals:
+    """Each seal needs its gap and its length together."""
+    values = {}
+    for seal in ("piston", "rod"):
+        gap, length = t.get(f"{seal}_gap"), t.get(f"{seal}_length")
+        if (gap is None) != (length is None):
+            missing = f"{seal}_length" if length is None else f"{seal}_gap"
+            raise EngineInputError(t.path(missing), None, f"required with seals.{seal}_"
+                                   f"{'gap' if length is None else 'length'}; expected a "
+                                   "quantity in m > 0")
+        values[f"{seal}_gap"], values[f"{seal}_length"] = gap, length
+    return m.Seals(**values, eccentricity=t.get("eccentricity"))
 
 
 def _conduction(t: _Table) -> m.Conduction:

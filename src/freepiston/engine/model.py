@@ -196,6 +196,28 @@ class Regenerator:
 
 
 @dataclass(frozen=True)
+class Seals:
+    """Clearance seals of the bodies: radial gap and axial length of each (docs/physics.md).
+
+    A seal is present when its gap is given: ``piston`` (compression space - bounce space,
+    at the piston diameter), ``rod`` (compression space - gas spring, at the displacer rod
+    diameter). ``eccentricity`` is the bodies' offset over the gap, ``e = 0`` (concentric) to
+    ``< 1``: it scales the leakage by ``1 + 1.5 e^2`` and the drag by ``1/sqrt(1 - e^2)``.
+    An engine file without a ``[seals]`` table has no seal (the default here).
+    """
+
+    piston_gap: float | None = None
+    piston_length: float | None = None
+    rod_gap: float | None = None
+    rod_length: float | None = None
+    eccentricity: float = 0.0
+
+    @property
+    def present(self) -> bool:
+        return self.piston_gap is not None or self.rod_gap is not None
+
+
+@dataclass(frozen=True)
 class GasVolume:
     """Gas spring or bounce space.
 
@@ -288,6 +310,7 @@ class Engine:
     load: Load
     solver: SolverSettings = field(default_factory=SolverSettings)
     conduction: Conduction = field(default_factory=Conduction)  # none without the table
+    seals: Seals = field(default_factory=Seals)  # none without the table
     description: str = ""
 
     # --- temperatures -------------------------------------------------------

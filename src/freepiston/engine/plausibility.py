@@ -64,6 +64,8 @@ RANGES = (
     Range("piston.stroke_limit", "m", lambda e: e.piston.stroke_limit, (1e-5, 1.0), (1e-3, 0.2)),
     Range("displacer.stroke_limit", "m", lambda e: e.displacer.stroke_limit, (1e-5, 1.0),
           (1e-3, 0.2)),
+    Range("seals.piston_gap", "m", lambda e: e.seals.piston_gap, (1e-7, 1e-3), (2e-6, 1e-4)),
+    Range("seals.rod_gap", "m", lambda e: e.seals.rod_gap, (1e-7, 1e-3), (2e-6, 1e-4)),
 )
 
 # geometry consistent with itself (checked by _geometry; the exchangers' passages
@@ -71,6 +73,8 @@ RANGES = (
 MATRIX_WIRES_ACROSS = 10.0  # least housing diameter in wire diameters (else no matrix)
 MATRIX_LAYERS = 2.0  # least matrix length in wire diameters (one screen: two wires thick)
 NATURAL_FREQUENCY_USUAL = (1.0, 2000.0)  # Hz, the piston on its gas springs
+SEAL_GAP_FRACTION = 0.01  # largest seal gap over its diameter (a clearance seal, not a duct)
+SEAL_LENGTH_GAPS = 100.0  # least seal length in gaps (the developed laminar gap flow)
 
 
 def _diameter(area: float) -> float:
@@ -97,6 +101,7 @@ def check_plausibility(e: Engine) -> None:
                 f"{r.field} = {_shown(value, r.unit)} is unusual for a Stirling engine "
                 f"(usually {low:g} to {high:g} {r.unit})"), stacklevel=3)
     _geometry(e)
+    _seals(e)
     _frequency(e)
 
 
@@ -121,6 +126,27 @@ def _geometry(e: Engine) -> None:
                 f"{name}: passages of bore {hx.inner_diameter:.6g} m longer than their length "
                 f"{hx.length:.6g} m are unusual (the friction and heat-transfer correlations "
                 "assume long passages)"), stacklevel=4)
+
+
+def _seals(e: Engine) -> None:
+    """A seal's gap small against its diameter (refused), its length long against the gap
+    (warned: the Poiseuille law assumes the developed flow of a long gap)."""
+    s = e.seals
+    for name, gap, length, diameter in (
+            ("piston", s.piston_gap, s.piston_length, _diameter(e.piston.area)),
+            ("rod", s.rod_gap, s.rod_length, _diameter(e.displacer.rod_area))):
+        if gap is None:
+            continue
+        if not gap < SEAL_GAP_FRACTION * diameter:
+            raise EngineInputError(f"seals.{name}_gap", _shown(gap, "m"),
+                                   f"a clearance seal of diameter {diameter:.6g} m needs a gap "
+                                   f"below {SEAL_GAP_FRACTION * diameter:.6g} m "
+                                   f"({SEAL_GAP_FRACTION:g} of the diameter)")
+        if length < SEAL_LENGTH_GAPS * gap:
+            warnings.warn(EngineWarning(
+                f"seals.{name}_length = {_shown(length, 'm')} is short for its gap "
+                f"{_shown(gap, 'm')} (usually over {SEAL_LENGTH_GAPS:g} gaps: the leakage "
+                "law assumes the developed flow of a long gap)"), stacklevel=4)
 
 
 def _frequency(e: Engine) -> None:

@@ -176,6 +176,16 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
         Field("wall_material", "cylinder and displacer wall material", "choice", None,
               "stainless_steel", choices=MATERIAL_NAMES),
     ),
+    "seals": (
+        _positive("piston_gap", "m", "radial clearance of the piston's seal between the "
+                  "compression space and the bounce space (omit: sealed)", None),
+        _positive("piston_length", "m", "axial length of the piston's seal", None),
+        _positive("rod_gap", "m", "radial clearance of the displacer rod's seal between the "
+                  "compression space and the gas spring (omit: sealed)", None),
+        _positive("rod_length", "m", "axial length of the rod's seal", None),
+        _q("eccentricity", "dimensionless", "offset of the bodies in their bores over the gap: "
+           "leakage x (1 + 1.5 e^2), drag x 1/sqrt(1 - e^2)", 0.0, 0.0, 1.0, False, True),
+    ),
     "gas_spring": _gas_volume("displacer gas spring"),
     "bounce_space": _gas_volume("bounce space"),
     "pressure_drop": (
@@ -254,8 +264,10 @@ def plausibility_section() -> list[str]:
             f"diameter and its hydraulic diameter below 1/{pl.MATRIX_WIRES_ACROSS:g} of the "
             f"housing diameter, the matrix at least {pl.MATRIX_LAYERS:g} wire diameters long; "
             "an exchanger's hydraulic diameter at most that of one circular passage of its "
-            "free-flow area (no shape of that area is wider), at least one tube. Warned: "
-            "exchanger passages shorter than their bore, and a piston natural frequency on "
+            "free-flow area (no shape of that area is wider), at least one tube; a seal's gap "
+            f"below {pl.SEAL_GAP_FRACTION:g} of its diameter. Warned: "
+            "exchanger passages shorter than their bore, a seal shorter than "
+            f"{pl.SEAL_LENGTH_GAPS:g} gaps, and a piston natural frequency on "
             f"its gas springs outside {pl.NATURAL_FREQUENCY_USUAL[0]:g} to "
             f"{pl.NATURAL_FREQUENCY_USUAL[1]:g} Hz."]
 

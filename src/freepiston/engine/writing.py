@@ -78,6 +78,8 @@ def engine_to_raw(e: m.Engine) -> dict:
         "pressure_drop": pressure_drop, "load": _load(e.load),
         "solver": dict(vars(e.solver)),
         **({"conduction": _conduction(e.conduction)} if e.conduction != m.Conduction() else {}),
+        **({"seals": {k: v for k, v in vars(e.seals).items() if v is not None}}
+           if e.seals != m.Seals() else {}),
     }
 
 

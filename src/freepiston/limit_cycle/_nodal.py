@@ -52,6 +52,8 @@ from ..nodal.layout import (
     S_R,
     S_RHO_B0,
     S_RHO_GS0,
+    S_SEAL_B,
+    S_SEAL_GS,
     S_VB0,
     S_VGS0,
 )
@@ -64,7 +66,8 @@ __all__ = ["C_AFLOW", "C_DH", "C_DVD", "C_DVP", "C_HT", "C_ISO", "C_TNOM",
            "C_V0", "HT_TUBE", "I_N", "I_NPHYS",
            "I_NSPR", "I_OF", "I_OM", "I_OMECH", "I_OSPR", "I_OU", "M_YD", "M_YP", "NWORK",
            "S_AP", "S_AR", "S_B", "S_CV", "S_G_B", "S_G_GS", "S_NB", "S_NGS", "S_PB0", "S_PGS0",
-           "S_PR", "S_R", "S_RHO_B0", "S_RHO_GS0", "S_VB0", "S_VGS0", "CycleSummary", "FreeRun",
+           "S_PR", "S_R", "S_RHO_B0", "S_RHO_GS0", "S_SEAL_B",
+           "S_SEAL_GS", "S_VB0", "S_VGS0", "CycleSummary", "FreeRun",
            "NodalSystem", "build_system", "face_stencil", "json_safe", "rhs",
            "summarize_cycle", "summarize_run_cycle", "viscosity"]
 

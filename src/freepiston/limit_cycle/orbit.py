@@ -8,8 +8,9 @@ import math
 # the figures of the orbit's cycle summary that every periodic-state result reports
 SUMMARY_KEYS = ("piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
                 "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
-                "heat_out_w", "heat_conduction_w", "efficiency", "temperature_expansion_k",
-                "temperature_compression_k")
+                "heat_out_w", "heat_conduction_w", "power_seal_leakage_w", "power_seal_drag_w",
+                "efficiency", "temperature_expansion_k", "temperature_compression_k",
+                "piston_mean_position_m", "displacer_mean_position_m")
 
 
 class PeriodicOrbit:

@@ -68,6 +68,8 @@ from ._nodal import (
     S_R,
     S_RHO_B0,
     S_RHO_GS0,
+    S_SEAL_B,
+    S_SEAL_GS,
     S_VB0,
     S_VGS0,
     face_stencil,
@@ -343,8 +345,9 @@ def kink_active(kind, j, scal, cell):
     """True if switching function ``(kind, j)`` marks a kink of this model."""
     if kind == 1:
         return cell[C_HT, j] == HT_TUBE
-    if kind == 2:
-        return scal[S_G_GS if j == 0 else S_G_B] > 0.0
+    if kind == 2:  # a centering port or a clearance seal
+        return (scal[S_G_GS if j == 0 else S_G_B] > 0.0
+                or scal[S_SEAL_GS if j == 0 else S_SEAL_B] > 0.0)
     return True
 
 

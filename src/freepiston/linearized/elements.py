@@ -13,7 +13,7 @@ from ..errors import EngineInputError
 
 ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
-    "gas_inertia", "thermal_lag", "conduction",
+    "gas_inertia", "thermal_lag", "conduction", "seal_leakage", "seal_drag",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -37,6 +37,11 @@ class Elements:
     * ``conduction``: the static heat leak through the regenerator matrix and housing and
       the cylinder and displacer walls (``engine.conduction``, docs/physics.md).
 
+    * ``seal_leakage``: laminar blow-by through the piston and rod clearance seals
+      (``engine.seals``), a flow conductance between the compression space and the bounce
+      space or gas spring: a damping of the motion (docs/linearized.md, "Seal leakage");
+    * ``seal_drag``: the Couette drag of the same seals, added to the bodies' damping.
+
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
     they move the critical load. ``conduction`` adds to the heat input and the heat rejected
@@ -53,6 +58,8 @@ class Elements:
     gas_inertia: bool = True
     thermal_lag: bool = True
     conduction: bool = True
+    seal_leakage: bool = True
+    seal_drag: bool = True
 
     @classmethod
     def all(cls) -> Elements:

@@ -29,6 +29,8 @@ from .parameters import (
     CMAT,
     CP,
     CPM,
+    CSP,
+    CSR,
     CTUNE,
     DBH,
     DGS,
@@ -41,12 +43,18 @@ from .parameters import (
     F_HEAT_TRANSFER,
     F_LOAD,
     F_PRESSURE_DROP,
+    F_SEAL_DRAG,
+    F_SEAL_LEAKAGE,
     F_THERMAL_LAG,
     GAMMA,
     GCOND,
+    GSB,
+    GSGS,
     IW,
     KAH,
     KAK,
+    KAPB,
+    KAPGS,
     KAR,
     KDM,
     KEMF,
@@ -72,10 +80,13 @@ from .parameters import (
     PR,
     PSILM,
     PSITR,
+    QSB,
+    QSGS,
     RCOIL,
     REH,
     REK,
     RER,
+    RGAS,
     RLOAD,
     THS,
     TKS,
@@ -95,7 +106,7 @@ OUT_NAMES = (
     "T_e", "T_c", "T_r",
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
-    "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond",
+    "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond", "dpdm_w", "W_seal", "W_drag",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -461,6 +472,7 @@ def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, o
     out[O.T_e], out[O.T_c], out[O.T_r], out[O.p_w0] = te, tc, tr, p0
     pp, pd = dpdu * (kp + dkp), dpdu * (kd + dkd)
     out[O.P_p], out[O.P_d], out[O.P_p_im], out[O.P_d_im] = pp.real, pd.real, pp.imag, pd.imag
+    out[O.dpdm_w] = -par[RGAS] * dpdu.real / p0  # pressure per unit mass added, R / S
     out[O.b_w], out[O.a_w] = b_w, a_w
 
 
@@ -532,6 +544,9 @@ def relative_stiffness_damping(par, out) -> tuple:
     c[0, 1] = -0.25 * psi * ap * e
     c[1, 0] = -0.25 * psi * ap * e
     c[1, 1] = 0.25 * psi * e * e + par[DGS] + par[CDM]
+    if par[F_SEAL_DRAG] == 1.0:
+        c[0, 0] += par[CSP]
+        c[1, 1] += par[CSR]
     load_damping = out[O.b_ldD] * out[O.D_ld]
     return k, c, load_damping
 
@@ -568,12 +583,62 @@ def gas_hysteresis_damping(par, omega: float, out) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
+def seal_leakage_damping(par, omega: float, out) -> np.ndarray:
+    """Damping (N s/m) of the seal leaks on the relative motions (docs/linearized.md,
+    "Seal leakage"), first order in ``G/(w m)`` (the leak moves a small part of a volume's
+    gas per cycle).
+
+    Seal ``x`` (bounce space ``b``, gas spring ``gs``) carries ``m_x' = G_x (p_w - p_x)``;
+    over a cycle ``m_x = G_x Delta_x/(i w)`` with the sealed ``Delta_x = sum_j a_xj y_j``
+    (``a_b = (b_w P_p - b_b B_b, b_w P_d)``, ``a_gs = (b_w P_p, b_w P_d - b_gs G_gs)``). It lowers
+    the working-gas pressure by ``kappa_w m_x`` and raises ``p_x`` by ``kappa_x m_x``, so the
+    forces ``A_p (p_w - p_b)``, ``A_r (p_w - p_gs)`` get ``-C y'`` with
+    ``C_ij = -A_i sum_x c_ix G_x a_xj / w^2``, ``c_ix = kappa_w + kappa_x [x acts on i]``."""
+    c = np.zeros((2, 2))
+    if par[F_SEAL_LEAKAGE] != 1.0 or omega <= 0.0:
+        return c
+    bw, kw = out[O.b_w], out[O.dpdm_w]
+    pp, pd = bw * out[O.P_p], bw * out[O.P_d]
+    a = np.array([[pp - out[O.b_b] * out[O.B_b], pd], [pp, pd - out[O.b_gs] * out[O.G_gs]]])
+    g = np.array([par[GSB], par[GSGS]])
+    kap = np.array([[kw + par[KAPB], kw], [kw, kw + par[KAPGS]]])  # [body i, seal x]
+    for i, area in enumerate((par[AP], par[AR])):
+        for j in range(2):
+            for x in range(2):
+                c[i, j] -= area * kap[i, x] * g[x] * a[x, j] / (omega * omega)
+    return c
+
+
+@njit(cache=True, error_model="numpy")
+def _quadratic_power(c, yph: complex, ydh: complex, omega: float) -> float:
+    """Mean power ``w^2/2 Re(y^H C y)`` (W) a damping ``C`` absorbs from the motions."""
+    q = (c[0, 0] * abs(yph) ** 2 + c[0, 1] * (yph.conjugate() * ydh).real
+         + c[1, 0] * (ydh.conjugate() * yph).real + c[1, 1] * abs(ydh) ** 2)
+    return 0.5 * omega * omega * q
+
+
+@njit(cache=True, error_model="numpy")
+def _seal_throttling(par, yph: complex, ydh: complex, out) -> float:
+    """Mean power (W) the seals dissipate, ``sum_x (K/mu)_x |Delta_x|^2 / 2``: the flow work
+    ``m' dp / rho`` of the laminar gap flow (the reported seal loss; zero with the element
+    off)."""
+    if par[F_SEAL_LEAKAGE] != 1.0:
+        return 0.0
+    bw = out[O.b_w]
+    pw = bw * (out[O.P_p] * yph + out[O.P_d] * ydh)
+    d_b = pw - out[O.b_b] * out[O.B_b] * yph
+    d_gs = pw - out[O.b_gs] * out[O.G_gs] * ydh
+    return 0.5 * (par[QSB] * abs(d_b) ** 2 + par[QSGS] * abs(d_gs) ** 2)
+
+
+@njit(cache=True, error_model="numpy")
 def _matrices(par, omega, out):
     """``S' = (M + N T)^-1 K T``, ``D' = (M + N T)^-1 C T`` with ``y = T x`` (Appendix B,
     casing Eq. 4; ``N`` the gas inertia, :func:`gas_inertia_matrix`; ``M`` diagonal;
     ``C`` with the gas hysteresis, :func:`gas_hysteresis_damping`)."""
     k, c, dl = relative_stiffness_damping(par, out)
     c += gas_hysteresis_damping(par, omega, out)
+    c += seal_leakage_damping(par, omega, out)
     c[0, 0] += dl
     mup, mud = par[MUP], par[MUD]
     t = np.array([[1.0 + mup, mud], [mup, 1.0 + mud]])
@@ -602,9 +667,11 @@ def _powers(par, yph, ydh, omega, out):
     w2 = 0.5 * omega * omega
     out[O.W_u] = w2 * dl * abs(yph) ** 2
     out[O.W_el] = out[O.W_u] * load_coefficients(par, omega)[2]
-    diss = (c[0, 0] * abs(yph) ** 2 + (c[0, 1] + c[1, 0]) * (yph.conjugate() * ydh).real
-            + c[1, 1] * abs(ydh) ** 2)
-    out[O.W_dis] = w2 * diss
+    on = par[F_SEAL_DRAG] == 1.0
+    out[O.W_drag] = w2 * (par[CSP] * abs(yph) ** 2 + par[CSR] * abs(ydh) ** 2) if on else 0.0
+    out[O.W_seal] = _seal_throttling(par, yph, ydh, out)
+    leak = _quadratic_power(seal_leakage_damping(par, omega, out), yph, ydh, omega)
+    out[O.W_dis] = _quadratic_power(c, yph, ydh, omega) + leak
     on = par[F_PRESSURE_DROP] == 1.0  # b_wD Psi_tr V_max^2 / 2 with b_wD = 8/(3 pi) V_max
     out[O.W_dis_tr] = _turbulent_dissipation(par[PSITR], out[O.Vdot_max]) if on else 0.0
 

@@ -21,7 +21,9 @@ from ..physics.correlations import (
     pressure_drop_coefficients,
 )
 from ..physics.gas import gas_properties
+from ..physics.laws import seal_mass_flow
 from ..physics.schmidt import charge_mass
+from ..physics.seals import seal_paths
 from .elements import ELEMENT_NAMES, Elements
 
 _NAMES = (
@@ -39,6 +41,9 @@ _NAMES = (
     "REH", "KAH", "CH", "REK", "KAK", "CK", "RER", "KAR", "POR", "NUA", "NUB", "CMAT", "PR",
     # static conduction from the hot to the cold end (W/K)
     "GCOND",
+    # clearance seals: leak conductances kg/(s Pa) and m^3/(s Pa) to bounce space and gas
+    # spring, their volumes' dp/dm (Pa/kg), Couette drags of piston and rod (N s/m)
+    "GSB", "GSGS", "QSB", "QSGS", "KAPB", "KAPGS", "CSP", "CSR",
     # switches (1.0 on), coefficient method (0 quadrature, 1 series) and series order
     *(f"F_{name.upper()}" for name in ELEMENT_NAMES), "METHOD", "ORDER",
 )
@@ -47,8 +52,11 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
-    NUB, CMAT, PR, GCOND, F_GAS, F_GAS_SPRING, F_BOUNCE, F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
-    F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, METHOD, ORDER,
+    NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, F_GAS, F_GAS_SPRING,
+    F_BOUNCE,
+    F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
+    F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
+    METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -108,6 +116,7 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[[PSILM, PSITR]] = pressure_drop_coefficients(engine)
     p[IW] = lumped_inertance(engine)
     p[GCOND] = conduction_paths(engine).total
+    _fill_seals(p, engine)
     _fill_load(p, engine)
     _fill_heat_transfer(p, engine)
     for name in ELEMENT_NAMES:
@@ -129,6 +138,23 @@ def _fill_load(p: np.ndarray, engine: Engine) -> None:
         p[LKIND] = 0.0
         p[[LS, LNS, LD, LND]] = (load.stiffness, load.stiffness_exponent, load.damping,
                                  load.damping_exponent)
+
+
+def _fill_seals(p: np.ndarray, engine: Engine) -> None:
+    """Seal leak conductances ``K rho/mu`` (mass) and ``K/mu`` (volume) at the mean pressure
+    (the mean density of the compression space at ``T_k`` and of the volume at its
+    temperature, the viscosity at their mean temperature), ``dp/dm = n R T/V`` of the
+    volumes, Couette drags."""
+    gas = gas_properties(engine.gas.species)
+    paths = seal_paths(engine)
+    tk, r, pm = engine.cold_temperature, gas.gas_constant, engine.gas.mean_pressure
+    for k, vol, i_g, i_q, i_kap in ((paths.piston, engine.bounce_space, GSB, QSB, KAPB),
+                                    (paths.rod, engine.gas_spring, GSGS, QSGS, KAPGS)):
+        mu = float(gas.viscosity(0.5 * (tk + vol.temperature)))
+        p[i_g] = seal_mass_flow(k, pm / (r * tk), pm / (r * vol.temperature), mu, 1.0)
+        p[i_q] = k / mu
+        p[i_kap] = volume_exponent(vol, gas.gamma) * r * vol.temperature / vol.mean_volume
+    p[CSP], p[CSR] = paths.piston_drag, paths.rod_drag
 
 
 def _fill_heat_transfer(p: np.ndarray, engine: Engine) -> None:

@@ -44,6 +44,8 @@ class LinearizedResult:
     heat_in: float = 0.0
     heat_out: float = 0.0
     heat_conduction: float = 0.0  # static conduction, part of heat_in and heat_out
+    power_seal_leakage: float = 0.0  # blow-by loss, part of power_dissipated
+    power_seal_drag: float = 0.0  # Couette drag of the seals, part of power_dissipated
     regenerator_heat: float = 0.0
     growth_rate: float = 0.0
     collision_body: str | None = None
@@ -102,6 +104,8 @@ class LinearizedResult:
             "power_electric_w": self.power_electric,
             "heat_out_w": self.heat_out,
             "heat_conduction_w": self.heat_conduction,
+            "power_seal_leakage_w": self.power_seal_leakage,
+            "power_seal_drag_w": self.power_seal_drag,
             "growth_rate_per_s": self.growth_rate,
             "collision_body": self.collision_body,
             "hurwitz_ok": self.hurwitz_ok,

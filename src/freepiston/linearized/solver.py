@@ -267,7 +267,8 @@ def _rest_result(m: Machine, lam: complex, r: float, phi: float) -> LinearizedRe
 def _zero_motion(res: LinearizedResult) -> None:
     for name in ("piston_amplitude_abs", "piston_amplitude", "displacer_amplitude",
                  "power_expansion", "power_compression", "power_useful", "power_electric",
-                 "power_dissipated", "heat_in", "heat_out", "regenerator_heat"):
+                 "power_dissipated", "heat_in", "heat_out", "regenerator_heat",
+                 "power_seal_leakage", "power_seal_drag"):
         setattr(res, name, 0.0)
 
 
@@ -290,6 +291,7 @@ def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
         power_expansion=o[O.W_e], power_compression=o[O.W_c], power_useful=o[O.W_u],
         power_electric=o[O.W_el], power_dissipated=o[O.W_dis], heat_in=o[O.Q_h] + o[O.Q_cond],
         heat_out=o[O.Q_k] + o[O.Q_cond], heat_conduction=o[O.Q_cond],
+        power_seal_leakage=o[O.W_seal], power_seal_drag=o[O.W_drag],
         regenerator_heat=o[O.Q_rg], growth_rate=growth,
         hurwitz=characteristic(sp, dp), eigenvalues=list(m.eigen()[0]),
         coefficients={k: float(o[getattr(O, k)]) for k in COEFFICIENT_KEYS}, residual=err,

@@ -8,8 +8,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..physics.conduction import conduction_paths
+from ..physics.seals import seal_paths
 from . import layout as lay
-from .model import NodalModel, conduction_on
+from .model import NodalModel, conduction_on, seals_on
 
 
 @dataclass(frozen=True)
@@ -32,7 +33,9 @@ class CycleSummary:
     (``oint p_gs dV_gs + p_b dV_b / T``; 0 for sealed lossless springs), ``heat_leak_w``: the
     enthalpy the leaks carry into the working gas (both enter the balances of docs/nodal.md).
     ``temperature_expansion_k``, ``temperature_compression_k``: time means of the gas
-    temperature in the expansion and compression spaces.
+    temperature in the expansion and compression spaces. ``power_seal_leakage_w``: the flow
+    work ``m' dp / rho`` the clearance seals dissipate; ``power_seal_drag_w``: their Couette
+    drag (part of ``power_mechanical_loss_w``); docs/physics.md, "Clearance seals".
     """
 
     index: int
@@ -77,6 +80,8 @@ class CycleSummary:
     mass_springs_kg: float = 0.0
     temperature_expansion_k: float | None = None
     temperature_compression_k: float | None = None
+    power_seal_leakage_w: float = 0.0
+    power_seal_drag_w: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -165,7 +170,19 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         temperature_expansion_k=_mean(t_all, gas_temperature(model, y_all, 0), period),
         temperature_compression_k=_mean(t_all, gas_temperature(model, y_all, model.n_cells - 1),
                                         period),
+        power_seal_leakage_w=acc[lay.A_SEAL], power_seal_drag_w=seal_drag(model, y_all, t_all),
     )
+
+
+def seal_drag(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> float:
+    """Mean power (W) of the seals' Couette drag, ``c_p mean(v_p^2) + c_d mean(v_d^2)``."""
+    if not seals_on(model.engine, model.options, "seal_drag"):
+        return 0.0
+    paths = seal_paths(model.engine)
+    vp, vd = velocities(model, ys, ts)
+    period = ts[-1] - ts[0]
+    return (paths.piston_drag * _mean(ts, vp * vp, period)
+            + paths.rod_drag * _mean(ts, vd * vd, period))
 
 
 def gas_temperature(model: NodalModel, ys: np.ndarray, cell: int) -> np.ndarray:
@@ -188,6 +205,19 @@ def positions(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.nda
         yp = (scal[lay.S_XP] * np.sin(w * ts - scal[lay.S_PHI])
               if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * yp)
     return yp, yd
+
+
+def velocities(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(v_p, v_d)`` of each sample (prescribed motions exact, from the time)."""
+    scal = model.scal
+    ome = model.offset("mech")
+    vp, vd = ys[:, ome + lay.M_VP], ys[:, ome + lay.M_VD]
+    if scal[lay.S_MODE] != lay.MODE_FREE:
+        w = scal[lay.S_OMEGA]
+        vd = scal[lay.S_XD] * w * np.cos(w * ts) if scal[lay.S_XD] else vd
+        vp = (scal[lay.S_XP] * w * np.cos(w * ts - scal[lay.S_PHI])
+              if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * vp)
+    return vp, vd
 
 
 def spring_pressures(model: NodalModel, ys: np.ndarray,

@@ -54,8 +54,9 @@ METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
     S_RHO_GS0, S_RHO_B0, S_G_GS, S_G_B, S_PORT_GS, S_PORT_B,
     S_COND_KIND, S_COND_K0, S_COND_KP, S_COND_E, S_COND_EP,
     S_TCOND_H, S_TCOND_K,  # end temperatures of the regenerator's axial conduction
+    S_SEAL_GS, S_SEAL_B,  # geometric conductances (m^3) of the rod and piston clearance seals
     NSCAL,
-) = range(67)
+) = range(69)
 
 # --- per-cell rows ---------------------------------------------------------------
 (
@@ -84,12 +85,13 @@ NSPR = 2
 # --- cycle integrals (offset I_OACC) ------------------------------------------------
 (
     A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH, A_SPRING,
-    A_HLEAK, A_QCOND_H, A_QCOND_K,
+    A_HLEAK, A_QCOND_H, A_QCOND_K, A_SEAL,
     NACC,
-) = range(16)
+) = range(17)
 
 ACC_NAMES = (
     "work_expansion", "work_compression", "heat_expansion", "heat_heater", "heat_regenerator",
     "heat_cooler", "heat_compression", "dissipation_flow", "work_load", "work_useful",
     "dissipation_mechanical", "work_springs", "enthalpy_leak", "conduction_hot", "conduction_cold",
+    "dissipation_seals",
 )

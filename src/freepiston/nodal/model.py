@@ -26,6 +26,7 @@ from ..physics.correlations import (
 from ..physics.gas import GasProperties, gas_properties
 from ..physics.laws import log_mean
 from ..physics.schmidt import charge_mass
+from ..physics.seals import seal_paths
 from . import layout as lay
 
 MODES = {"free": lay.MODE_FREE, "driven": lay.MODE_DRIVEN,
@@ -74,6 +75,12 @@ class NodalOptions:
     matrix and housing (along the matrix nodes) and the cylinder and displacer walls
     (``engine.conduction``; docs/physics.md, "Static conduction"); ``None``: on in full physics, off
     in matched physics (the linearized model's dynamics have none).
+    ``seals``: laminar leakage through the piston and rod clearance seals of
+    ``engine.seals`` (docs/physics.md, "Clearance seals"): the gas spring and bounce
+    space exchange gas with the compression space (their masses become states) and the
+    seal flows centre the bodies where a mechanical spring holds them (docs/nodal.md);
+    ``seal_drag``: the seals' Couette drag, added to the bodies' damping. ``None``: on in
+    full physics where the file gives seals, off in matched physics.
     ``extrapolate``: jump the regenerator matrix temperatures to the end of their slow
     geometric approach once it is established (runs reach the periodic state in far
     fewer cycles; the state itself is not moved; docs/nodal.md section 5). Only in runs
@@ -111,6 +118,8 @@ class NodalOptions:
     centering: str | None = None
     extrapolate: bool = True
     conduction: bool | None = None
+    seals: bool | None = None
+    seal_drag: bool | None = None
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -251,7 +260,8 @@ def effective_centering(engine: Engine, opt: NodalOptions, leaks: bool) -> str:
         return "ideal" if opt.physics == "matched" and free_body and not leaks else "none"
     if opt.centering == "ideal" and (leaks or not free_body):
         raise EngineInputError("centering", opt.centering, "allowed only in the free and "
-                               "driven_pressure modes with sealed springs (no leak_time_constant)")
+                               "driven_pressure modes with sealed springs (no "
+                               "leak_time_constant, no seals: their flows centre the bodies)")
     return opt.centering
 
 
@@ -401,6 +411,13 @@ def conduction_on(opt: NodalOptions) -> bool:
     return opt.physics == "full" if opt.conduction is None else bool(opt.conduction)
 
 
+def seals_on(engine: Engine, opt: NodalOptions, name: str = "seals") -> bool:
+    """Whether the seals' leakage (``name = "seals"``) or drag (``"seal_drag"``) is in: the
+    option, else full physics; never without seals in the engine file."""
+    value = getattr(opt, name)
+    return engine.seals.present and (opt.physics == "full" if value is None else bool(value))
+
+
 def axial_conductances(engine: Engine, nr: int) -> np.ndarray:
     """Solid conductances (W/K) of the ``nr + 1`` links hot wall - matrix nodes - cold wall.
 
@@ -434,13 +451,18 @@ def frequency_estimate(engine: Engine, gas: GasProperties) -> float:
     return math.sqrt(k / engine.piston.mass) / (2.0 * math.pi)
 
 
-def _mechanics_scalars(scal: np.ndarray, engine: Engine, gas: GasProperties) -> None:
+def _mechanics_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions,
+                       gas: GasProperties) -> None:
     pis, dis, cas = engine.piston, engine.displacer, engine.casing
     scal[lay.S_AP], scal[lay.S_AD], scal[lay.S_AR] = pis.area, dis.area, dis.rod_area
     scal[lay.S_MP], scal[lay.S_MD] = pis.mass, dis.mass
     scal[lay.S_KP], scal[lay.S_KD] = pis.spring_stiffness, dis.spring_stiffness
     scal[lay.S_CPD] = pis.damping + engine.bounce_space.hysteresis_damping
     scal[lay.S_CDD] = dis.damping + engine.gas_spring.hysteresis_damping
+    if seals_on(engine, opt, "seal_drag"):
+        paths = seal_paths(engine)
+        scal[lay.S_CPD] += paths.piston_drag
+        scal[lay.S_CDD] += paths.rod_drag
     scal[lay.S_CASING_FREE] = 0.0 if cas.fixed else 1.0
     scal[lay.S_MC] = 1.0 if cas.fixed else cas.mass
     scal[lay.S_KM], scal[lay.S_CMD] = (0.0, 0.0) if cas.fixed else (cas.mount_stiffness,
@@ -466,7 +488,8 @@ def leak_time_constants(engine: Engine, opt: NodalOptions) -> tuple[float | None
 
 def _spring_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, b: float) -> bool:
     """Charge densities, leak conductances ``G = m_0/(p_m tau)`` and port widths of gas spring
-    and bounce space; True if either leaks (their masses become states)."""
+    and bounce space, the seals' geometric conductances; True if either leaks (their masses
+    become states)."""
     r = scal[lay.S_R]
     taus = leak_time_constants(engine, opt)
     rows = ((engine.gas_spring, engine.displacer, lay.S_RHO_GS0, lay.S_G_GS, lay.S_PORT_GS),
@@ -477,7 +500,11 @@ def _spring_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, b: floa
         scal[i_g] = 0.0 if tau is None else scal[i_rho] * vol.mean_volume / (p_m * tau)
         width = opt.port_width
         scal[i_port] = PORT_WIDTH_FRACTION * body.stroke_limit if width is None else width
-    return any(t is not None for t in taus)
+    seals = seals_on(engine, opt)
+    if seals:
+        paths = seal_paths(engine)
+        scal[lay.S_SEAL_GS], scal[lay.S_SEAL_B] = paths.rod, paths.piston
+    return seals or any(t is not None for t in taus)
 
 
 def _load_scalars(scal: np.ndarray, engine: Engine) -> None:
@@ -649,7 +676,7 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
     scal = np.zeros(lay.NSCAL)
     f_est = frequency_estimate(engine, gas)
     _gas_scalars(scal, engine, gas, b)
-    _mechanics_scalars(scal, engine, gas)
+    _mechanics_scalars(scal, engine, opt, gas)
     _load_scalars(scal, engine)
     _drive_scalars(scal, engine, opt, f_est)
     freq = f_est if opt.mode == "free" else scal[lay.S_OMEGA] / (2.0 * math.pi)
@@ -680,5 +707,7 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
                           ("gas_spring", "bounce_space"),
                           leak_time_constants(engine, opt), strict=True)),
                       "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])],
-                      "centering": effective_centering(engine, opt, leaks)}
+                      "centering": effective_centering(engine, opt, leaks),
+                      "seals": seals_on(engine, opt),
+                      "seal_drag": seals_on(engine, opt, "seal_drag")}
     return model

@@ -143,7 +143,9 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     dm = np.concatenate((-mdot, [0.0])) + np.concatenate(([0.0], mdot))
     flux = mdot * h_up
     e_in = np.concatenate((-flux, [0.0])) + np.concatenate(([0.0], flux))
-    p_gs, p_b, leak, h_leak = _springs(y, scal, ip, yp, yd, p[-1], h[-1])
+    p_gs, p_b, leak, h_leak, seal_work = _springs(y, scal, ip, yp, yd, p[-1], h[-1], rho[-1],
+                                                  temp[-1])
+    dy[oc + lay.A_SEAL] = seal_work
     dm[-1] -= leak.sum()
     e_in[-1] -= np.sum(leak * h_leak)
     osp = int(ip[lay.I_OSPR])
@@ -189,15 +191,16 @@ def _axial_conduction(y, scal, cell, ip, matrix, dy) -> None:
     dy[oc + lay.A_QCOND_K] += q[-1]
 
 
-def _springs(y, scal, ip, yp, yd, p_c, h_c) -> tuple[float, float, np.ndarray, np.ndarray]:
-    """``(p_gs, p_b, leak mass flows into the volumes, enthalpies they carry)``."""
+def _springs(y, scal, ip, yp, yd, p_c, h_c, rho_c, t_c) -> tuple:
+    """``(p_gs, p_b, leak mass flows into the volumes, enthalpies they carry, flow work of
+    the clearance seals)``."""
     vol = np.array([scal[lay.S_VGS0] - scal[lay.S_AR] * yd, scal[lay.S_VB0] - scal[lay.S_AP] * yp])
     v0 = np.array([scal[lay.S_VGS0], scal[lay.S_VB0]])
     p0 = np.array([scal[lay.S_PGS0], scal[lay.S_PB0]])
     nx = np.array([scal[lay.S_NGS], scal[lay.S_NB]])
     if int(ip[lay.I_NSPR]) == 0:
         p = laws.polytropic_pressure(p0, v0, vol, nx)
-        return p[0], p[1], np.zeros(2), np.zeros(2)
+        return p[0], p[1], np.zeros(2), np.zeros(2), 0.0
     osp = int(ip[lay.I_OSPR])
     rho = y[osp:osp + lay.NSPR] / vol
     p = p0 * (rho / np.array([scal[lay.S_RHO_GS0], scal[lay.S_RHO_B0]])) ** nx
@@ -205,10 +208,16 @@ def _springs(y, scal, ip, yp, yd, p_c, h_c) -> tuple[float, float, np.ndarray, n
     pos = np.array([yd, yp])
     with np.errstate(divide="ignore", invalid="ignore"):
         window = np.where(width > 0.0, np.exp(-(pos / np.where(width > 0.0, width, 1.0)) ** 2), 1.0)
-    leak = np.array([scal[lay.S_G_GS], scal[lay.S_G_B]]) * window * (p_c - p)
     r, cv, b = scal[lay.S_R], scal[lay.S_CV], scal[lay.S_B]
+    t = p / (rho * r * (1.0 + b * rho))
+    t_m = 0.5 * (t_c + t)
+    mu = _transport(t_m, p, scal)[0]
+    seal = laws.seal_mass_flow(np.array([scal[lay.S_SEAL_GS], scal[lay.S_SEAL_B]]), rho_c, rho,
+                               mu, p_c - p)
+    leak = np.array([scal[lay.S_G_GS], scal[lay.S_G_B]]) * window * (p_c - p) + seal
     h_own = cv * p / (rho * r * (1.0 + b * rho)) + p / rho
-    return p[0], p[1], leak, np.where(leak >= 0.0, h_c, h_own)
+    work = float(np.sum(seal * (p_c - p) / (0.5 * (rho_c + rho))))
+    return p[0], p[1], leak, np.where(leak >= 0.0, h_c, h_own), work
 
 
 def _mechanics(t, y, scal, ip, p, motion, p_gs, p_b) -> tuple[np.ndarray, dict]:

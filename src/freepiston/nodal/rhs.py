@@ -22,6 +22,7 @@ from .layout import (
     A_MECH,
     A_QCOND_H,
     A_QCOND_K,
+    A_SEAL,
     A_SPRING,
     A_USEFUL,
     A_WC,
@@ -130,6 +131,8 @@ from .layout import (
     S_RE_LAM,
     S_RHO_B0,
     S_RHO_GS0,
+    S_SEAL_B,
+    S_SEAL_GS,
     S_SUTH_S,
     S_SUTH_T0,
     S_TCOND_H,
@@ -141,6 +144,7 @@ from .layout import (
     S_VISC_KIND,
     S_XD,
     S_XP,
+    SP_GS,
     WALL_FIXED,
     WALL_FLUID,
     WALL_MATRIX,
@@ -165,6 +169,7 @@ _prandtl_factor = njit(**KERNEL)(laws.dittus_boelter_prandtl_factor)
 TUBE_LAMINAR_NUSSELT = laws.TUBE_LAMINAR_NUSSELT
 _cell_pressure = njit(**KERNEL)(laws.cell_pressure)
 _polytropic_pressure = njit(**KERNEL)(laws.polytropic_pressure)
+_seal_mass_flow = njit(**KERNEL)(laws.seal_mass_flow)
 
 
 @njit(**KERNEL)
@@ -418,13 +423,26 @@ def port_window(y, width):
 
 
 @njit(**KERNEL)
+def seal_flow(scal, k, rho_c, t_c, p_c, rho, t, p):
+    """Laminar flow (kg/s) from the compression space into volume ``k`` (``SP_GS``: through
+    the rod's seal, ``SP_B``: the piston's) at the viscosity of the two sides' mean
+    temperature (:func:`freepiston.physics.laws.seal_mass_flow`); 0 without the seal."""
+    kk = scal[S_SEAL_GS] if k == SP_GS else scal[S_SEAL_B]
+    if kk == 0.0:
+        return 0.0
+    t_m = 0.5 * (t_c + t)
+    return _seal_mass_flow(kk, rho_c, rho, viscosity(t_m, math.log(t_m), scal), p_c - p)
+
+
+@njit(**KERNEL)
 def springs(y, scal, ip, wk, dy, yp, yd):
     """Gas-spring and bounce pressures ``(p_gs, p_b)`` and the leaks (centering ports) to the
     compression space; NaN pressures if a volume or mass is not positive.
 
     Sealed: ``p = p_0 (V_0/V)^n``. With a leak the volume's mass ``m`` is a state and
-    ``p = p_0 (rho/rho_0)^n``, ``rho = m/V``; the leak ``m' = G w(y) (p_c - p)`` carries the
-    enthalpy of the cell it leaves (docs/nodal.md)."""
+    ``p = p_0 (rho/rho_0)^n``, ``rho = m/V``; the leak ``m' = G w(y) (p_c - p)``, plus the
+    clearance seal's laminar flow (:func:`seal_flow`), carries the enthalpy of the cell it
+    leaves (docs/nodal.md); the seal's flow work ``m' dp / rho`` is integrated."""
     n, oc = ip[I_N], ip[I_OACC]
     ar, ap_ = scal[S_AR], scal[S_AP]
     v_gs = scal[S_VGS0] - ar * yd
@@ -454,7 +472,10 @@ def springs(y, scal, ip, wk, dy, yp, yd):
             p_gs = p
         else:
             p_b = p
-        md = g * (p_c - p)  # into the volume
+        t = p / (rho * r * (1.0 + b * rho))
+        seal = seal_flow(scal, k, wk[W_RHO, n - 1], wk[W_T, n - 1], p_c, rho, t, p)
+        dy[oc + A_SEAL] += seal * (p_c - p) / (0.5 * (wk[W_RHO, n - 1] + rho))
+        md = g * (p_c - p) + seal  # into the volume
         h = h_c if md >= 0.0 else cv * p / (rho * r * (1.0 + b * rho)) + p / rho
         dy[osp + k] = md
         wk[W_DM, n - 1] -= md

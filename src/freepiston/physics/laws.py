@@ -117,6 +117,14 @@ def linear_conductivity(k_300, slope, temperature):
     return k_300 + slope * (temperature - 300.0)
 
 
+def seal_mass_flow(conductance, density_a, density_b, viscosity, pressure_difference):
+    """Laminar mass flow (kg/s) through a clearance seal of geometric conductance ``K`` (m^3)
+    from side ``a`` to side ``b``: ``K rho dp / mu`` at the mean density of the two sides,
+    which for an ideal gas at one temperature is the isothermal compressible gap flow
+    ``K (p_a^2 - p_b^2)/(2 R T mu)`` exactly (docs/physics.md, "Clearance seals")."""
+    return conductance * 0.5 * (density_a + density_b) * pressure_difference / viscosity
+
+
 def log_mean(a: float, b: float) -> float:
     """Logarithmic mean of two positive numbers (their value if equal)."""
     return a if abs(a - b) < 1e-12 * a else (a - b) / math.log(a / b)
