@@ -21,9 +21,12 @@ import pytest
 
 from freepiston import load_engine
 from freepiston.engine.loading import build_engine
+from freepiston.engine.model import Seals
 from freepiston.engine.writing import engine_to_toml
 from freepiston.errors import EngineInputError, EngineWarning
-from freepiston.linearized.solver import steady
+from freepiston.limit_cycle.shooting import LimitCycleOptions, find_limit_cycle
+from freepiston.linearized.kernel import O, seal_leakage_damping
+from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, simulate
 from freepiston.nodal import layout as lay
 from freepiston.nodal.model import build_model
@@ -170,3 +173,75 @@ def test_seals_switched_off_reproduce_the_engine_without_seals(sealed_re1000):
     assert lin_plain.power_useful == lin_off.power_useful
     lin_on = steady(sealed_re1000)
     assert lin_on.power_seal_leakage > 0 and lin_on.power_useful < lin_plain.power_useful
+
+
+@pytest.fixture(scope="module")
+def kinematic_runs(sealed_re1000):
+    """Small stroke (1 mm both bodies, 60 deg, 40 Hz), the linearized model's physics
+    (adiabatic spaces, ideal exchangers), 6 cycles, with the seals on and off."""
+    runs = {}
+    for on in (True, False):
+        opt = NodalOptions(mode="kinematic", piston_amplitude=1e-3, displacer_amplitude=1e-3,
+                           phase=math.radians(60.0), frequency=40.0, physics="matched",
+                           thermal="ideal", seals=on, seal_drag=on, max_cycles=6,
+                           stop_at_steady=False, **CELLS)
+        runs[on] = simulate(sealed_re1000, opt).cycles[-1]
+    return runs
+
+
+def test_linearized_seal_terms_match_the_nodal_ones_at_small_stroke(sealed_re1000,
+                                                                    kinematic_runs):
+    """The same motion in both solvers: the seals' flow work (the reported loss) and the
+    power the leak takes from the bodies through the pressures (the linearized damping;
+    nodal: the change of indicated plus spring power), within 3 % and 5 %."""
+    w = 2 * math.pi * 40.0
+    m = machine(sealed_re1000, "gas,gas_spring,bounce,adiabatic,seal_leakage", "quadrature", 7)
+    out = m.evaluate(1e-3, 1.0, math.radians(60.0), w, sealed_re1000.hot_temperature,
+                     sealed_re1000.cold_temperature)
+    c = seal_leakage_damping(m.par, w, out)
+    y = np.array([1e-3 * np.exp(-1j * math.radians(60.0)), 1e-3])
+    damping_power = 0.5 * w * w * float(np.real(y.conj() @ c @ y))
+    on, off = kinematic_runs[True], kinematic_runs[False]
+    nodal_power = (off.power_indicated_w + off.power_springs_w
+                   - on.power_indicated_w - on.power_springs_w)
+    assert on.power_seal_leakage_w == pytest.approx(out[O.W_seal], rel=0.03)
+    assert nodal_power == pytest.approx(damping_power, rel=0.05)
+    assert damping_power > out[O.W_seal] > 0  # more than the flow work: the mass in phase
+
+
+def test_seal_drag_is_couette_and_small(sealed_re1000, kinematic_runs):
+    """Sinusoidal motion: ``c w^2 X^2 / 2`` per body in the nodal run, the same in the
+    linearized one, against a useful power ~1e6 times larger on the bundled engine."""
+    paths = seal_paths(sealed_re1000)
+    w, x = 2 * math.pi * 40.0, 1e-3
+    expected = 0.5 * w * w * x * x * (paths.piston_drag + paths.rod_drag)
+    assert kinematic_runs[True].power_seal_drag_w == pytest.approx(expected, rel=1e-6)
+    m = machine(sealed_re1000, "seal_drag", "quadrature", 7)
+    assert m.evaluate(x, 1.0, 1.0, w)[O.W_drag] == pytest.approx(expected, rel=1e-12)
+    lin = steady(sealed_re1000)
+    assert 0 < lin.power_seal_drag < 1e-4 * lin.power_useful
+
+
+@pytest.fixture(scope="module")
+def flexure_cycles():
+    """Limit cycles of the flexure engine with its seals and with the springs sealed."""
+    e = load_engine(FLEXURE)
+    opt = LimitCycleOptions(**CELLS)
+    return find_limit_cycle(e, options=opt), find_limit_cycle(e.with_changes(seals=Seals()),
+                                                              options=opt)
+
+
+def test_seals_set_the_mean_positions_without_ideal_centering(flexure_cycles):
+    """Sealed, the heated working gas holds the piston ~5 mm out on its flexure; with the
+    seals the spring charges follow the working gas and the bodies oscillate within
+    ~1.5 mm of their centres (the residue is the seals' pumping: docs/nodal.md), the
+    periodic state closes its energy balance and is stable."""
+    seals, sealed = flexure_cycles
+    assert seals.status == sealed.status == "ok"
+    s, t = seals.summary, sealed.summary
+    assert t.piston_mean_position_m > 4e-3
+    assert abs(s.piston_mean_position_m) < 0.3 * t.piston_mean_position_m
+    assert abs(s.displacer_mean_position_m) < 1e-3
+    assert s.bounce_pressure_mean_pa == pytest.approx(s.pressure_mean_pa, rel=3e-3)
+    assert abs(s.energy_closure) < 1e-4
+    assert seals.stable and s.power_seal_leakage_w > 0
