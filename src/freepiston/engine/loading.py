@@ -348,6 +348,9 @@ def build_engine(raw: Mapping) -> m.Engine:
                                    for f in SECTIONS["solver"]}),
         conduction=_conduction(tables["conduction"]) if "conduction" in raw else m.Conduction(),
         seals=_seals(tables["seals"]) if "seals" in raw else m.Seals(),
+        displacer_gap=(m.DisplacerGap(tables["displacer_gap"].get("width"),
+                                      tables["displacer_gap"].get("length"))
+                       if "displacer_gap" in raw else m.DisplacerGap()),
     )
     if charge is not None:
         engine = _with_charge(engine, charge)

@@ -218,6 +218,17 @@ class Seals:
 
 
 @dataclass(frozen=True)
+class DisplacerGap:
+    """The annular gap between the displacer and its cylinder over the hot-to-cold length
+    (docs/physics.md, "The displacer gap"): radial ``width`` and ``length``; present when the
+    width is given (shuttle and appendix-gap losses). None without a ``[displacer_gap]``
+    table (the default here)."""
+
+    width: float | None = None
+    length: float | None = None
+
+
+@dataclass(frozen=True)
 class GasVolume:
     """Gas spring or bounce space.
 
@@ -311,6 +322,7 @@ class Engine:
     solver: SolverSettings = field(default_factory=SolverSettings)
     conduction: Conduction = field(default_factory=Conduction)  # none without the table
     seals: Seals = field(default_factory=Seals)  # none without the table
+    displacer_gap: DisplacerGap = field(default_factory=DisplacerGap)  # none without the table
     description: str = ""
 
     # --- temperatures -------------------------------------------------------

@@ -66,6 +66,8 @@ RANGES = (
           (1e-3, 0.2)),
     Range("seals.piston_gap", "m", lambda e: e.seals.piston_gap, (1e-7, 1e-3), (2e-6, 1e-4)),
     Range("seals.rod_gap", "m", lambda e: e.seals.rod_gap, (1e-7, 1e-3), (2e-6, 1e-4)),
+    Range("displacer_gap.width", "m", lambda e: e.displacer_gap.width, (1e-6, 0.02),
+          (5e-5, 3e-3)),
 )
 
 # geometry consistent with itself (checked by _geometry; the exchangers' passages
@@ -75,6 +77,7 @@ MATRIX_LAYERS = 2.0  # least matrix length in wire diameters (one screen: two wi
 NATURAL_FREQUENCY_USUAL = (1.0, 2000.0)  # Hz, the piston on its gas springs
 SEAL_GAP_FRACTION = 0.01  # largest seal gap over its diameter (a clearance seal, not a duct)
 SEAL_LENGTH_GAPS = 100.0  # least seal length in gaps (the developed laminar gap flow)
+GAP_WIDTH_FRACTION = 0.1  # largest displacer gap over the displacer diameter (an annulus)
 
 
 def _diameter(area: float) -> float:
@@ -102,6 +105,7 @@ def check_plausibility(e: Engine) -> None:
                 f"(usually {low:g} to {high:g} {r.unit})"), stacklevel=3)
     _geometry(e)
     _seals(e)
+    _displacer_gap(e)
     _frequency(e)
 
 
@@ -147,6 +151,16 @@ def _seals(e: Engine) -> None:
                 f"seals.{name}_length = {_shown(length, 'm')} is short for its gap "
                 f"{_shown(gap, 'm')} (usually over {SEAL_LENGTH_GAPS:g} gaps: the leakage "
                 "law assumes the developed flow of a long gap)"), stacklevel=4)
+
+
+def _displacer_gap(e: Engine) -> None:
+    """The displacer gap narrow against the displacer (refused otherwise)."""
+    width, d = e.displacer_gap.width, _diameter(e.displacer.area)
+    if width is not None and not width < GAP_WIDTH_FRACTION * d:
+        raise EngineInputError("displacer_gap.width", _shown(width, "m"),
+                               f"an annular gap around a displacer of diameter {d:.6g} m needs "
+                               f"a width below {GAP_WIDTH_FRACTION * d:.6g} m "
+                               f"({GAP_WIDTH_FRACTION:g} of the diameter)")
 
 
 def _frequency(e: Engine) -> None:

@@ -186,6 +186,12 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
         _q("eccentricity", "dimensionless", "offset of the bodies in their bores over the gap: "
            "leakage x (1 + 1.5 e^2), drag x 1/sqrt(1 - e^2)", 0.0, 0.0, 1.0, False, True),
     ),
+    "displacer_gap": (
+        _positive("width", "m", "radial width of the annular gap between the displacer and its "
+                  "cylinder (shuttle and appendix-gap losses)", REQUIRED),
+        _positive("length", "m", "length of the gap along the hot-to-cold temperature "
+                  "gradient (the displacer's length between the hot and cold ends)", REQUIRED),
+    ),
     "gas_spring": _gas_volume("displacer gas spring"),
     "bounce_space": _gas_volume("bounce space"),
     "pressure_drop": (
@@ -265,7 +271,8 @@ def plausibility_section() -> list[str]:
             f"housing diameter, the matrix at least {pl.MATRIX_LAYERS:g} wire diameters long; "
             "an exchanger's hydraulic diameter at most that of one circular passage of its "
             "free-flow area (no shape of that area is wider), at least one tube; a seal's gap "
-            f"below {pl.SEAL_GAP_FRACTION:g} of its diameter. Warned: "
+            f"below {pl.SEAL_GAP_FRACTION:g} of its diameter, the displacer gap below "
+            f"{pl.GAP_WIDTH_FRACTION:g} of the displacer's. Warned: "
             "exchanger passages shorter than their bore, a seal shorter than "
             f"{pl.SEAL_LENGTH_GAPS:g} gaps, and a piston natural frequency on "
             f"its gas springs outside {pl.NATURAL_FREQUENCY_USUAL[0]:g} to "

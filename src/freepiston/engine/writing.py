@@ -80,6 +80,8 @@ def engine_to_raw(e: m.Engine) -> dict:
         **({"conduction": _conduction(e.conduction)} if e.conduction != m.Conduction() else {}),
         **({"seals": {k: v for k, v in vars(e.seals).items() if v is not None}}
            if e.seals != m.Seals() else {}),
+        **({"displacer_gap": dict(vars(e.displacer_gap))}
+           if e.displacer_gap != m.DisplacerGap() else {}),
     }
 
 

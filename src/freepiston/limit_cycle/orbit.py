@@ -9,7 +9,8 @@ import math
 SUMMARY_KEYS = ("piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
                 "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
                 "heat_out_w", "heat_conduction_w", "power_seal_leakage_w", "power_seal_drag_w",
-                "efficiency", "temperature_expansion_k", "temperature_compression_k",
+                "heat_shuttle_w", "heat_appendix_gap_w", "efficiency", "temperature_expansion_k",
+                "temperature_compression_k",
                 "piston_mean_position_m", "displacer_mean_position_m")
 
 

@@ -14,6 +14,7 @@ from ..errors import EngineInputError
 ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
     "gas_inertia", "thermal_lag", "conduction", "seal_leakage", "seal_drag",
+    "shuttle", "appendix_gap",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -40,7 +41,11 @@ class Elements:
     * ``seal_leakage``: laminar blow-by through the piston and rod clearance seals
       (``engine.seals``), a flow conductance between the compression space and the bounce
       space or gas spring: a damping of the motion (docs/linearized.md, "Seal leakage");
-    * ``seal_drag``: the Couette drag of the same seals, added to the bodies' damping.
+    * ``seal_drag``: the Couette drag of the same seals, added to the bodies' damping;
+    * ``shuttle`` and ``appendix_gap``: the heat the displacer gap (``engine.displacer_gap``)
+      carries from the hot to the cold end, by the displacer's motion along the gradient
+      (``~ X_d^2``) and by the gas the pressure swing pumps into it (``~ p_a^2``):
+      amplitude-dependent heat leaks (docs/physics.md, "The displacer gap").
 
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
@@ -60,6 +65,8 @@ class Elements:
     conduction: bool = True
     seal_leakage: bool = True
     seal_drag: bool = True
+    shuttle: bool = True
+    appendix_gap: bool = True
 
     @classmethod
     def all(cls) -> Elements:

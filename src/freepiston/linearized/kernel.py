@@ -29,12 +29,14 @@ from .parameters import (
     CMAT,
     CP,
     CPM,
+    CSHU,
     CSP,
     CSR,
     CTUNE,
     DBH,
     DGS,
     F_ADIABATIC,
+    F_APPENDIX_GAP,
     F_BOUNCE,
     F_CONDUCTION,
     F_GAS,
@@ -45,6 +47,7 @@ from .parameters import (
     F_PRESSURE_DROP,
     F_SEAL_DRAG,
     F_SEAL_LEAKAGE,
+    F_SHUTTLE,
     F_THERMAL_LAG,
     GAMMA,
     GCOND,
@@ -55,6 +58,7 @@ from .parameters import (
     KAK,
     KAPB,
     KAPGS,
+    KAPP,
     KAR,
     KDM,
     KEMF,
@@ -107,6 +111,7 @@ OUT_NAMES = (
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
     "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond", "dpdm_w", "W_seal", "W_drag",
+    "Q_shu", "Q_app",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -359,6 +364,7 @@ def evaluate(par, xp, r, phi, omega, twh, twk, out):
     _matrices(par, omega, out)
     _powers(par, yph, ydh, omega, out)
     _heat(par, omega, twh, twk, out)
+    _gap_heats(par, yph, ydh, omega, out)
 
 
 @njit(cache=True, error_model="numpy")
@@ -615,6 +621,18 @@ def _quadratic_power(c, yph: complex, ydh: complex, omega: float) -> float:
     q = (c[0, 0] * abs(yph) ** 2 + c[0, 1] * (yph.conjugate() * ydh).real
          + c[1, 0] * (ydh.conjugate() * yph).real + c[1, 1] * abs(ydh) ** 2)
     return 0.5 * omega * omega * q
+
+
+@njit(cache=True, error_model="numpy")
+def _gap_heats(par, yph: complex, ydh: complex, omega: float, out):
+    """Heat leaks of the displacer gap (docs/physics.md, "The displacer gap"), the means of
+    ``C y_d^2`` (shuttle) and ``K p'^2`` (appendix gap) for the sinusoidal motion:
+    ``C |y_d|^2/2`` and ``K w^2 |p_w|^2/2``, ``p_w = b_w (P_p y_p + P_d y_d)``."""
+    on_shu, on_app = par[F_SHUTTLE] == 1.0, par[F_APPENDIX_GAP] == 1.0
+    out[O.Q_shu] = 0.5 * par[CSHU] * abs(ydh) ** 2 if on_shu else 0.0
+    pw = out[O.b_w] * (complex(out[O.P_p], out[O.P_p_im]) * yph
+                       + complex(out[O.P_d], out[O.P_d_im]) * ydh)
+    out[O.Q_app] = 0.5 * par[KAPP] * (omega * abs(pw)) ** 2 if on_app else 0.0
 
 
 @njit(cache=True, error_model="numpy")

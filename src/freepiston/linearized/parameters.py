@@ -20,6 +20,7 @@ from ..physics.correlations import (
     lumped_inertance,
     pressure_drop_coefficients,
 )
+from ..physics.gaps import gap_coefficients
 from ..physics.gas import gas_properties
 from ..physics.laws import seal_mass_flow
 from ..physics.schmidt import charge_mass
@@ -44,6 +45,8 @@ _NAMES = (
     # clearance seals: leak conductances kg/(s Pa) and m^3/(s Pa) to bounce space and gas
     # spring, their volumes' dp/dm (Pa/kg), Couette drags of piston and rod (N s/m)
     "GSB", "GSGS", "QSB", "QSGS", "KAPB", "KAPGS", "CSP", "CSR",
+    # displacer gap: shuttle C (W/m^2) of C x_d^2, appendix-gap K (W s^2/Pa^2) of K p'^2
+    "CSHU", "KAPP",
     # switches (1.0 on), coefficient method (0 quadrature, 1 series) and series order
     *(f"F_{name.upper()}" for name in ELEMENT_NAMES), "METHOD", "ORDER",
 )
@@ -52,11 +55,11 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
-    NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, F_GAS, F_GAS_SPRING,
-    F_BOUNCE,
+    NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, F_GAS,
+    F_GAS_SPRING, F_BOUNCE,
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
-    METHOD, ORDER,
+    F_SHUTTLE, F_APPENDIX_GAP, METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -117,6 +120,8 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[IW] = lumped_inertance(engine)
     p[GCOND] = conduction_paths(engine).total
     _fill_seals(p, engine)
+    gaps = gap_coefficients(engine)
+    p[[CSHU, KAPP]] = gaps.shuttle, gaps.appendix
     _fill_load(p, engine)
     _fill_heat_transfer(p, engine)
     for name in ELEMENT_NAMES:

@@ -46,6 +46,8 @@ class LinearizedResult:
     heat_conduction: float = 0.0  # static conduction, part of heat_in and heat_out
     power_seal_leakage: float = 0.0  # blow-by loss, part of power_dissipated
     power_seal_drag: float = 0.0  # Couette drag of the seals, part of power_dissipated
+    heat_shuttle: float = 0.0  # displacer-gap shuttle heat, part of heat_in and heat_out
+    heat_appendix_gap: float = 0.0  # appendix-gap enthalpy pumping, the same
     regenerator_heat: float = 0.0
     growth_rate: float = 0.0
     collision_body: str | None = None
@@ -106,6 +108,8 @@ class LinearizedResult:
             "heat_conduction_w": self.heat_conduction,
             "power_seal_leakage_w": self.power_seal_leakage,
             "power_seal_drag_w": self.power_seal_drag,
+            "heat_shuttle_w": self.heat_shuttle,
+            "heat_appendix_gap_w": self.heat_appendix_gap,
             "growth_rate_per_s": self.growth_rate,
             "collision_body": self.collision_body,
             "hurwitz_ok": self.hurwitz_ok,

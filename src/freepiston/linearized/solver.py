@@ -268,7 +268,8 @@ def _zero_motion(res: LinearizedResult) -> None:
     for name in ("piston_amplitude_abs", "piston_amplitude", "displacer_amplitude",
                  "power_expansion", "power_compression", "power_useful", "power_electric",
                  "power_dissipated", "heat_in", "heat_out", "regenerator_heat",
-                 "power_seal_leakage", "power_seal_drag"):
+                 "power_seal_leakage", "power_seal_drag", "heat_shuttle",
+                 "heat_appendix_gap"):
         setattr(res, name, 0.0)
 
 
@@ -283,14 +284,16 @@ def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
     o = m.out
     xp, r, phi, omega, twh, twk = state
     sp, dp = m.matrices()
+    leaks = o[O.Q_cond] + o[O.Q_shu] + o[O.Q_app]  # past the gas, source to sink
     return LinearizedResult(
         status, message, m.elements.label(), m.method,
         piston_amplitude_abs=xp, amplitude_ratio_abs=r, phase_abs=phi, omega=omega,
         piston_amplitude=o[O.Yp], displacer_amplitude=o[O.Yd], phase=o[O.theta],
         T_wh=twh, T_wk=twk, T_e=o[O.T_e], T_c=o[O.T_c],
         power_expansion=o[O.W_e], power_compression=o[O.W_c], power_useful=o[O.W_u],
-        power_electric=o[O.W_el], power_dissipated=o[O.W_dis], heat_in=o[O.Q_h] + o[O.Q_cond],
-        heat_out=o[O.Q_k] + o[O.Q_cond], heat_conduction=o[O.Q_cond],
+        power_electric=o[O.W_el], power_dissipated=o[O.W_dis], heat_in=o[O.Q_h] + leaks,
+        heat_out=o[O.Q_k] + leaks, heat_conduction=o[O.Q_cond],
+        heat_shuttle=o[O.Q_shu], heat_appendix_gap=o[O.Q_app],
         power_seal_leakage=o[O.W_seal], power_seal_drag=o[O.W_drag],
         regenerator_heat=o[O.Q_rg], growth_rate=growth,
         hurwitz=characteristic(sp, dp), eigenvalues=list(m.eigen()[0]),

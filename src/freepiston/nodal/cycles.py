@@ -36,6 +36,9 @@ class CycleSummary:
     temperature in the expansion and compression spaces. ``power_seal_leakage_w``: the flow
     work ``m' dp / rho`` the clearance seals dissipate; ``power_seal_drag_w``: their Couette
     drag (part of ``power_mechanical_loss_w``); docs/physics.md, "Clearance seals".
+    ``heat_shuttle_w``, ``heat_appendix_gap_w``: the heat the displacer gap carries from the
+    hot to the cold end past the gas (in ``heat_in_w`` and ``heat_out_w``; docs/physics.md,
+    "The displacer gap").
     """
 
     index: int
@@ -82,6 +85,8 @@ class CycleSummary:
     temperature_compression_k: float | None = None
     power_seal_leakage_w: float = 0.0
     power_seal_drag_w: float = 0.0
+    heat_shuttle_w: float = 0.0
+    heat_appendix_gap_w: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -132,7 +137,7 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
     phase = math.degrees(np.angle(c_d / c_p)) if xp > 1e-12 * max(xd, 1e-30) else None
     gas_in = acc[lay.A_QE] + acc[lay.A_QH]
     gas_out = -(acc[lay.A_QK] + acc[lay.A_QC])
-    walls = wall_leak(model)
+    walls = wall_leak(model) + acc[lay.A_SHUTTLE] + acc[lay.A_APPENDIX]  # past the gas
     heat_in = gas_in + acc[lay.A_QCOND_H] + walls
     heat_out = gas_out + acc[lay.A_QCOND_K] + walls
     indicated = acc[lay.A_WE] + acc[lay.A_WC]
@@ -154,7 +159,7 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         heat_expansion_w=acc[lay.A_QE], heat_heater_w=acc[lay.A_QH],
         heat_regenerator_w=acc[lay.A_QR], heat_cooler_w=acc[lay.A_QK],
         heat_compression_w=acc[lay.A_QC], heat_in_w=heat_in, heat_out_w=heat_out,
-        heat_conduction_w=acc[lay.A_QCOND_H] + walls,
+        heat_conduction_w=acc[lay.A_QCOND_H] + wall_leak(model),
         efficiency=_ratio(acc[lay.A_USEFUL], heat_in), energy_closure=closure,
         pressure_mean_pa=float(np.trapezoid(p_c, t_all) / period),
         pressure_amplitude_pa=0.5 * float(p_c.max() - p_c.min()),
@@ -171,6 +176,7 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         temperature_compression_k=_mean(t_all, gas_temperature(model, y_all, model.n_cells - 1),
                                         period),
         power_seal_leakage_w=acc[lay.A_SEAL], power_seal_drag_w=seal_drag(model, y_all, t_all),
+        heat_shuttle_w=acc[lay.A_SHUTTLE], heat_appendix_gap_w=acc[lay.A_APPENDIX],
     )
 
 

@@ -55,8 +55,9 @@ METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
     S_COND_KIND, S_COND_K0, S_COND_KP, S_COND_E, S_COND_EP,
     S_TCOND_H, S_TCOND_K,  # end temperatures of the regenerator's axial conduction
     S_SEAL_GS, S_SEAL_B,  # geometric conductances (m^3) of the rod and piston clearance seals
+    S_SHUTTLE, S_APPENDIX,  # displacer gap: C of C y_d^2 (W/m^2), K of K p_e'^2 (W s^2/Pa^2)
     NSCAL,
-) = range(69)
+) = range(71)
 
 # --- per-cell rows ---------------------------------------------------------------
 (
@@ -85,13 +86,13 @@ NSPR = 2
 # --- cycle integrals (offset I_OACC) ------------------------------------------------
 (
     A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH, A_SPRING,
-    A_HLEAK, A_QCOND_H, A_QCOND_K, A_SEAL,
+    A_HLEAK, A_QCOND_H, A_QCOND_K, A_SEAL, A_SHUTTLE, A_APPENDIX,
     NACC,
-) = range(17)
+) = range(19)
 
 ACC_NAMES = (
     "work_expansion", "work_compression", "heat_expansion", "heat_heater", "heat_regenerator",
     "heat_cooler", "heat_compression", "dissipation_flow", "work_load", "work_useful",
     "dissipation_mechanical", "work_springs", "enthalpy_leak", "conduction_hot", "conduction_cold",
-    "dissipation_seals",
+    "dissipation_seals", "heat_shuttle", "heat_appendix_gap",
 )

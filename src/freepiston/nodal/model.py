@@ -23,6 +23,7 @@ from ..physics.correlations import (
     lumped_pressure_drop,
     passage_temperatures,
 )
+from ..physics.gaps import gap_coefficients
 from ..physics.gas import GasProperties, gas_properties
 from ..physics.laws import log_mean
 from ..physics.schmidt import charge_mass
@@ -79,8 +80,11 @@ class NodalOptions:
     ``engine.seals`` (docs/physics.md, "Clearance seals"): the gas spring and bounce
     space exchange gas with the compression space (their masses become states) and the
     seal flows centre the bodies where a mechanical spring holds them (docs/nodal.md);
-    ``seal_drag``: the seals' Couette drag, added to the bodies' damping. ``None``: on in
-    full physics where the file gives seals, off in matched physics.
+    ``seal_drag``: the seals' Couette drag, added to the bodies' damping. ``shuttle``,
+    ``appendix_gap``: the heat the displacer gap of ``engine.displacer_gap`` carries from the
+    hot to the cold end (docs/physics.md, "The displacer gap"), integrated beside the gas.
+    ``None`` (each): on in full physics where the file gives the geometry, off in matched
+    physics.
     ``extrapolate``: jump the regenerator matrix temperatures to the end of their slow
     geometric approach once it is established (runs reach the periodic state in far
     fewer cycles; the state itself is not moved; docs/nodal.md section 5). Only in runs
@@ -120,6 +124,8 @@ class NodalOptions:
     conduction: bool | None = None
     seals: bool | None = None
     seal_drag: bool | None = None
+    shuttle: bool | None = None
+    appendix_gap: bool | None = None
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -412,10 +418,13 @@ def conduction_on(opt: NodalOptions) -> bool:
 
 
 def seals_on(engine: Engine, opt: NodalOptions, name: str = "seals") -> bool:
-    """Whether the seals' leakage (``name = "seals"``) or drag (``"seal_drag"``) is in: the
-    option, else full physics; never without seals in the engine file."""
+    """Whether a loss of the seals (``name``: ``seals``, ``seal_drag``) or of the displacer
+    gap (``shuttle``, ``appendix_gap``) is in: the option, else full physics; never without
+    its geometry in the engine file."""
     value = getattr(opt, name)
-    return engine.seals.present and (opt.physics == "full" if value is None else bool(value))
+    present = (engine.seals.present if name.startswith("seal")
+               else engine.displacer_gap.width is not None)
+    return present and (opt.physics == "full" if value is None else bool(value))
 
 
 def axial_conductances(engine: Engine, nr: int) -> np.ndarray:
@@ -500,6 +509,9 @@ def _spring_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, b: floa
         scal[i_g] = 0.0 if tau is None else scal[i_rho] * vol.mean_volume / (p_m * tau)
         width = opt.port_width
         scal[i_port] = PORT_WIDTH_FRACTION * body.stroke_limit if width is None else width
+    gaps = gap_coefficients(engine)
+    scal[lay.S_SHUTTLE] = gaps.shuttle if seals_on(engine, opt, "shuttle") else 0.0
+    scal[lay.S_APPENDIX] = gaps.appendix if seals_on(engine, opt, "appendix_gap") else 0.0
     seals = seals_on(engine, opt)
     if seals:
         paths = seal_paths(engine)
@@ -709,5 +721,6 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
                       "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])],
                       "centering": effective_centering(engine, opt, leaks),
                       "seals": seals_on(engine, opt),
-                      "seal_drag": seals_on(engine, opt, "seal_drag")}
+                      **{name: seals_on(engine, opt, name)
+                         for name in ("seal_drag", "shuttle", "appendix_gap")}}
     return model

@@ -160,6 +160,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     dy[ot + cell[lay.C_MATIDX][matrix].astype(int)] = -q[matrix] / cell[lay.C_CM][matrix]
     np.add.at(dy, oc + cell[lay.C_ACC].astype(int), q)
     _axial_conduction(y, scal, cell, ip, matrix, dy)
+    _gap_heat(scal, cell, dy, oc, rho[0], temp[0], vol[0], dvol[0], yd, iso[0])
     dy[oc + lay.A_WE], dy[oc + lay.A_WC] = p[0] * dvol[0], p[-1] * dvol[-1]
     dy[oc + lay.A_DISS] = np.sum((dp_a / rho[:-1] + dp_b / rho[1:]) * mdot)
     dy[oc + lay.A_SPRING] = -p_gs * scal[lay.S_AR] * vd - p_b * scal[lay.S_AP] * vp
@@ -189,6 +190,17 @@ def _axial_conduction(y, scal, cell, ip, matrix, dy) -> None:
     dy[idx] += net[evolving] / cell[lay.C_CM, cols[evolving]]
     dy[oc + lay.A_QCOND_H] += q[0]
     dy[oc + lay.A_QCOND_K] += q[-1]
+
+
+def _gap_heat(scal, cell, dy, oc, rho, temp, vol, dvol, yd, iso) -> None:
+    """Shuttle ``C y_d^2`` and appendix gap ``K p_e'^2`` (``rhs.gap_heat``)."""
+    r, b, cv = scal[lay.S_R], scal[lay.S_B], scal[lay.S_CV]
+    dm, du = dy[0], dy[cell.shape[1]]
+    rho_dot = (dm - rho * dvol) / vol
+    t_dot = 0.0 if iso else (du - cv * temp * dm) / (rho * vol * cv)
+    p_dot = r * temp * (1.0 + 2.0 * b * rho) * rho_dot + rho * r * (1.0 + b * rho) * t_dot
+    dy[oc + lay.A_SHUTTLE] = scal[lay.S_SHUTTLE] * yd * yd
+    dy[oc + lay.A_APPENDIX] = scal[lay.S_APPENDIX] * p_dot * p_dot
 
 
 def _springs(y, scal, ip, yp, yd, p_c, h_c, rho_c, t_c) -> tuple:

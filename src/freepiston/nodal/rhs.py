@@ -16,6 +16,7 @@ from numba import njit
 
 from ..physics import laws
 from .layout import (
+    A_APPENDIX,
     A_DISS,
     A_HLEAK,
     A_LOAD,
@@ -23,6 +24,7 @@ from .layout import (
     A_QCOND_H,
     A_QCOND_K,
     A_SEAL,
+    A_SHUTTLE,
     A_SPRING,
     A_USEFUL,
     A_WC,
@@ -86,6 +88,7 @@ from .layout import (
     S_ALT_R,
     S_ALT_RC,
     S_AP,
+    S_APPENDIX,
     S_AR,
     S_B,
     S_CASING_FREE,
@@ -133,6 +136,7 @@ from .layout import (
     S_RHO_GS0,
     S_SEAL_B,
     S_SEAL_GS,
+    S_SHUTTLE,
     S_SUTH_S,
     S_SUTH_T0,
     S_TCOND_H,
@@ -413,6 +417,26 @@ def axial_conduction(y, scal, cell, ip, dy):
 
 
 @njit(**KERNEL)
+def gap_heat(scal, cell, ip, wk, dy, yd):
+    """Heat the displacer gap carries from the hot to the cold end past the gas (integrated
+    only; docs/physics.md, "The displacer gap"): shuttle ``C y_d^2`` and appendix gap
+    ``K p_e'^2``, ``p_e'`` from the expansion space's mass and energy rates (after
+    :func:`energy`)."""
+    c_shu, k_app = scal[S_SHUTTLE], scal[S_APPENDIX]
+    if c_shu == 0.0 and k_app == 0.0:
+        return
+    oc, om, ou = ip[I_OACC], ip[I_OM], ip[I_OU]
+    dy[oc + A_SHUTTLE] = c_shu * yd * yd
+    rho, temp, r, b, cv = wk[W_RHO, 0], wk[W_T, 0], scal[S_R], scal[S_B], scal[S_CV]
+    vol = cell[C_V0, 0] + cell[C_DVD, 0] * yd
+    m = rho * vol
+    rho_dot = (dy[om] - rho * wk[W_DV, 0]) / vol
+    t_dot = 0.0 if cell[C_ISO, 0] != 0.0 else (dy[ou] - cv * temp * dy[om]) / (m * cv)
+    p_dot = r * temp * (1.0 + 2.0 * b * rho) * rho_dot + rho * r * (1.0 + b * rho) * t_dot
+    dy[oc + A_APPENDIX] = k_app * p_dot * p_dot
+
+
+@njit(**KERNEL)
 def port_window(y, width):
     """Open fraction of a centering port at body position ``y``: ``exp(-(y/width)^2)``
     (``width`` > 0), or 1 (a plain leak, ``width`` = 0)."""
@@ -587,6 +611,7 @@ def rhs(t, y, scal, cell, ip, dy, wk):
     wall_heat(y, scal, cell, ip, wk)
     energy(scal, cell, ip, wk, dy)
     axial_conduction(y, scal, cell, ip, dy)
+    gap_heat(scal, cell, ip, wk, dy, yd)
     mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add, p_gs, p_b)
 
 
