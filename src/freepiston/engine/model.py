@@ -196,6 +196,39 @@ class Regenerator:
 
 
 @dataclass(frozen=True)
+class Seals:
+    """Clearance seals of the bodies: radial gap and axial length of each (docs/physics.md).
+
+    A seal is present when its gap is given: ``piston`` (compression space - bounce space,
+    at the piston diameter), ``rod`` (compression space - gas spring, at the displacer rod
+    diameter). ``eccentricity`` is the bodies' offset over the gap, ``e = 0`` (concentric) to
+    ``< 1``: it scales the leakage by ``1 + 1.5 e^2`` and the drag by ``1/sqrt(1 - e^2)``.
+    An engine file without a ``[seals]`` table has no seal (the default here).
+    """
+
+    piston_gap: float | None = None
+    piston_length: float | None = None
+    rod_gap: float | None = None
+    rod_length: float | None = None
+    eccentricity: float = 0.0
+
+    @property
+    def present(self) -> bool:
+        return self.piston_gap is not None or self.rod_gap is not None
+
+
+@dataclass(frozen=True)
+class DisplacerGap:
+    """The annular gap between the displacer and its cylinder over the hot-to-cold length
+    (docs/physics.md, "The displacer gap"): radial ``width`` and ``length``; present when the
+    width is given (shuttle and appendix-gap losses). None without a ``[displacer_gap]``
+    table (the default here)."""
+
+    width: float | None = None
+    length: float | None = None
+
+
+@dataclass(frozen=True)
 class GasVolume:
     """Gas spring or bounce space.
 
@@ -288,6 +321,8 @@ class Engine:
     load: Load
     solver: SolverSettings = field(default_factory=SolverSettings)
     conduction: Conduction = field(default_factory=Conduction)  # none without the table
+    seals: Seals = field(default_factory=Seals)  # none without the table
+    displacer_gap: DisplacerGap = field(default_factory=DisplacerGap)  # none without the table
     description: str = ""
 
     # --- temperatures -------------------------------------------------------

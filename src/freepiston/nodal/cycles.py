@@ -8,8 +8,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..physics.conduction import conduction_paths
+from ..physics.seals import seal_paths
 from . import layout as lay
-from .model import NodalModel, conduction_on
+from .model import NodalModel, conduction_on, seals_on
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,12 @@ class CycleSummary:
     its hot face and out of it at its cold face (the regenerator's imperfection: zero for
     an ideal regenerator; over a periodic cycle their difference is the heat the gas gives
     the matrix, ``-heat_regenerator_w``).
+    ``power_seal_leakage_w``: the flow
+    work ``m' dp / rho`` the clearance seals dissipate; ``power_seal_drag_w``: their Couette
+    drag (part of ``power_mechanical_loss_w``); docs/physics.md, "Clearance seals".
+    ``heat_shuttle_w``, ``heat_appendix_gap_w``: the heat the displacer gap carries from the
+    hot to the cold end past the gas (in ``heat_in_w`` and ``heat_out_w``; docs/physics.md,
+    "The displacer gap").
     """
 
     index: int
@@ -83,6 +90,10 @@ class CycleSummary:
     temperature_compression_k: float | None = None
     enthalpy_regenerator_hot_w: float = 0.0
     enthalpy_regenerator_cold_w: float = 0.0
+    power_seal_leakage_w: float = 0.0
+    power_seal_drag_w: float = 0.0
+    heat_shuttle_w: float = 0.0
+    heat_appendix_gap_w: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -133,7 +144,7 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
     phase = math.degrees(np.angle(c_d / c_p)) if xp > 1e-12 * max(xd, 1e-30) else None
     gas_in = acc[lay.A_QE] + acc[lay.A_QH]
     gas_out = -(acc[lay.A_QK] + acc[lay.A_QC])
-    walls = wall_leak(model)
+    walls = wall_leak(model) + acc[lay.A_SHUTTLE] + acc[lay.A_APPENDIX]  # past the gas
     heat_in = gas_in + acc[lay.A_QCOND_H] + walls
     heat_out = gas_out + acc[lay.A_QCOND_K] + walls
     indicated = acc[lay.A_WE] + acc[lay.A_WC]
@@ -155,7 +166,7 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         heat_expansion_w=acc[lay.A_QE], heat_heater_w=acc[lay.A_QH],
         heat_regenerator_w=acc[lay.A_QR], heat_cooler_w=acc[lay.A_QK],
         heat_compression_w=acc[lay.A_QC], heat_in_w=heat_in, heat_out_w=heat_out,
-        heat_conduction_w=acc[lay.A_QCOND_H] + walls,
+        heat_conduction_w=acc[lay.A_QCOND_H] + wall_leak(model),
         efficiency=_ratio(acc[lay.A_USEFUL], heat_in), energy_closure=closure,
         pressure_mean_pa=float(np.trapezoid(p_c, t_all) / period),
         pressure_amplitude_pa=0.5 * float(p_c.max() - p_c.min()),
@@ -173,7 +184,20 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
                                         period),
         enthalpy_regenerator_hot_w=acc[lay.A_HREG_H],
         enthalpy_regenerator_cold_w=acc[lay.A_HREG_K],
+        power_seal_leakage_w=acc[lay.A_SEAL], power_seal_drag_w=seal_drag(model, y_all, t_all),
+        heat_shuttle_w=acc[lay.A_SHUTTLE], heat_appendix_gap_w=acc[lay.A_APPENDIX],
     )
+
+
+def seal_drag(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> float:
+    """Mean power (W) of the seals' Couette drag, ``c_p mean(v_p^2) + c_d mean(v_d^2)``."""
+    if not seals_on(model.engine, model.options, "seal_drag"):
+        return 0.0
+    paths = seal_paths(model.engine)
+    vp, vd = velocities(model, ys, ts)
+    period = ts[-1] - ts[0]
+    return (paths.piston_drag * _mean(ts, vp * vp, period)
+            + paths.rod_drag * _mean(ts, vd * vd, period))
 
 
 def gas_temperature(model: NodalModel, ys: np.ndarray, cell: int) -> np.ndarray:
@@ -196,6 +220,19 @@ def positions(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.nda
         yp = (scal[lay.S_XP] * np.sin(w * ts - scal[lay.S_PHI])
               if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * yp)
     return yp, yd
+
+
+def velocities(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(v_p, v_d)`` of each sample (prescribed motions exact, from the time)."""
+    scal = model.scal
+    ome = model.offset("mech")
+    vp, vd = ys[:, ome + lay.M_VP], ys[:, ome + lay.M_VD]
+    if scal[lay.S_MODE] != lay.MODE_FREE:
+        w = scal[lay.S_OMEGA]
+        vd = scal[lay.S_XD] * w * np.cos(w * ts) if scal[lay.S_XD] else vd
+        vp = (scal[lay.S_XP] * w * np.cos(w * ts - scal[lay.S_PHI])
+              if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * vp)
+    return vp, vd
 
 
 def spring_pressures(model: NodalModel, ys: np.ndarray,

@@ -16,6 +16,7 @@ from numba import njit
 
 from ..physics import laws
 from .layout import (
+    A_APPENDIX,
     A_DISS,
     A_HLEAK,
     A_HREG_H,
@@ -24,6 +25,8 @@ from .layout import (
     A_MECH,
     A_QCOND_H,
     A_QCOND_K,
+    A_SEAL,
+    A_SHUTTLE,
     A_SPRING,
     A_USEFUL,
     A_WC,
@@ -87,6 +90,7 @@ from .layout import (
     S_ALT_R,
     S_ALT_RC,
     S_AP,
+    S_APPENDIX,
     S_AR,
     S_B,
     S_CASING_FREE,
@@ -132,6 +136,9 @@ from .layout import (
     S_RE_LAM,
     S_RHO_B0,
     S_RHO_GS0,
+    S_SEAL_B,
+    S_SEAL_GS,
+    S_SHUTTLE,
     S_SUTH_S,
     S_SUTH_T0,
     S_TCOND_H,
@@ -143,6 +150,7 @@ from .layout import (
     S_VISC_KIND,
     S_XD,
     S_XP,
+    SP_GS,
     WALL_FIXED,
     WALL_FLUID,
     WALL_MATRIX,
@@ -167,6 +175,7 @@ _prandtl_factor = njit(**KERNEL)(laws.dittus_boelter_prandtl_factor)
 TUBE_LAMINAR_NUSSELT = laws.TUBE_LAMINAR_NUSSELT
 _cell_pressure = njit(**KERNEL)(laws.cell_pressure)
 _polytropic_pressure = njit(**KERNEL)(laws.polytropic_pressure)
+_seal_mass_flow = njit(**KERNEL)(laws.seal_mass_flow)
 
 
 @njit(**KERNEL)
@@ -415,6 +424,26 @@ def axial_conduction(y, scal, cell, ip, dy):
 
 
 @njit(**KERNEL)
+def gap_heat(scal, cell, ip, wk, dy, yd):
+    """Heat the displacer gap carries from the hot to the cold end past the gas (integrated
+    only; docs/physics.md, "The displacer gap"): shuttle ``C y_d^2`` and appendix gap
+    ``K p_e'^2``, ``p_e'`` from the expansion space's mass and energy rates (after
+    :func:`energy`)."""
+    c_shu, k_app = scal[S_SHUTTLE], scal[S_APPENDIX]
+    if c_shu == 0.0 and k_app == 0.0:
+        return
+    oc, om, ou = ip[I_OACC], ip[I_OM], ip[I_OU]
+    dy[oc + A_SHUTTLE] = c_shu * yd * yd
+    rho, temp, r, b, cv = wk[W_RHO, 0], wk[W_T, 0], scal[S_R], scal[S_B], scal[S_CV]
+    vol = cell[C_V0, 0] + cell[C_DVD, 0] * yd
+    m = rho * vol
+    rho_dot = (dy[om] - rho * wk[W_DV, 0]) / vol
+    t_dot = 0.0 if cell[C_ISO, 0] != 0.0 else (dy[ou] - cv * temp * dy[om]) / (m * cv)
+    p_dot = r * temp * (1.0 + 2.0 * b * rho) * rho_dot + rho * r * (1.0 + b * rho) * t_dot
+    dy[oc + A_APPENDIX] = k_app * p_dot * p_dot
+
+
+@njit(**KERNEL)
 def port_window(y, width):
     """Open fraction of a centering port at body position ``y``: ``exp(-(y/width)^2)``
     (``width`` > 0), or 1 (a plain leak, ``width`` = 0)."""
@@ -425,13 +454,26 @@ def port_window(y, width):
 
 
 @njit(**KERNEL)
+def seal_flow(scal, k, rho_c, t_c, p_c, rho, t, p):
+    """Laminar flow (kg/s) from the compression space into volume ``k`` (``SP_GS``: through
+    the rod's seal, ``SP_B``: the piston's) at the viscosity of the two sides' mean
+    temperature (:func:`freepiston.physics.laws.seal_mass_flow`); 0 without the seal."""
+    kk = scal[S_SEAL_GS] if k == SP_GS else scal[S_SEAL_B]
+    if kk == 0.0:
+        return 0.0
+    t_m = 0.5 * (t_c + t)
+    return _seal_mass_flow(kk, rho_c, rho, viscosity(t_m, math.log(t_m), scal), p_c - p)
+
+
+@njit(**KERNEL)
 def springs(y, scal, ip, wk, dy, yp, yd):
     """Gas-spring and bounce pressures ``(p_gs, p_b)`` and the leaks (centering ports) to the
     compression space; NaN pressures if a volume or mass is not positive.
 
     Sealed: ``p = p_0 (V_0/V)^n``. With a leak the volume's mass ``m`` is a state and
-    ``p = p_0 (rho/rho_0)^n``, ``rho = m/V``; the leak ``m' = G w(y) (p_c - p)`` carries the
-    enthalpy of the cell it leaves (docs/nodal.md)."""
+    ``p = p_0 (rho/rho_0)^n``, ``rho = m/V``; the leak ``m' = G w(y) (p_c - p)``, plus the
+    clearance seal's laminar flow (:func:`seal_flow`), carries the enthalpy of the cell it
+    leaves (docs/nodal.md); the seal's flow work ``m' dp / rho`` is integrated."""
     n, oc = ip[I_N], ip[I_OACC]
     ar, ap_ = scal[S_AR], scal[S_AP]
     v_gs = scal[S_VGS0] - ar * yd
@@ -461,7 +503,10 @@ def springs(y, scal, ip, wk, dy, yp, yd):
             p_gs = p
         else:
             p_b = p
-        md = g * (p_c - p)  # into the volume
+        t = p / (rho * r * (1.0 + b * rho))
+        seal = seal_flow(scal, k, wk[W_RHO, n - 1], wk[W_T, n - 1], p_c, rho, t, p)
+        dy[oc + A_SEAL] += seal * (p_c - p) / (0.5 * (wk[W_RHO, n - 1] + rho))
+        md = g * (p_c - p) + seal  # into the volume
         h = h_c if md >= 0.0 else cv * p / (rho * r * (1.0 + b * rho)) + p / rho
         dy[osp + k] = md
         wk[W_DM, n - 1] -= md
@@ -573,6 +618,7 @@ def rhs(t, y, scal, cell, ip, dy, wk):
     wall_heat(y, scal, cell, ip, wk)
     energy(scal, cell, ip, wk, dy)
     axial_conduction(y, scal, cell, ip, dy)
+    gap_heat(scal, cell, ip, wk, dy, yd)
     mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add, p_gs, p_b)
 
 
