@@ -39,9 +39,9 @@ mass = "40 kg"
 mount_stiffness = "1e5 N/m"
 mount_damping = "50 N*s/m"
 [expansion_space]
-clearance_volume = "40 cm^3"
+mid_stroke_volume = "40 cm^3"
 [compression_space]
-clearance_length = "20 mm"
+mid_stroke_length = "20 mm"
 [heater]
 tube_count = 40
 inner_diameter = "2 mm"
@@ -113,8 +113,8 @@ def full_raw() -> dict:
 def test_every_field_of_the_schema_is_set_in_the_full_example_or_an_alternative():
     raw = full_raw()
     alternatives = {"piston": {"diameter"}, "displacer": {"area", "rod_area"},
-                    "expansion_space": {"clearance_length"},
-                    "compression_space": {"clearance_volume"},
+                    "expansion_space": {"mid_stroke_length"},
+                    "compression_space": {"mid_stroke_volume"},
                     "heater": {"free_flow_area", "hydraulic_diameter", "wetted_area"},
                     "cooler": {"tube_count", "inner_diameter", "wetted_area"},
                     "regenerator": {"housing_area"}, "gas": {"charge_mass"},
@@ -136,8 +136,8 @@ def test_full_example_converts_every_field_to_si():
     assert e.displacer.rod_area == pytest.approx(math.pi * 0.015**2 / 4)
     assert not e.casing.fixed and e.casing.mass == 40.0
     assert e.mu_pc == pytest.approx(5 / 40) and e.mu_dc == pytest.approx(0.4 / 40)
-    assert e.expansion_space.clearance_volume == pytest.approx(40e-6)
-    assert e.compression_space.clearance_volume == pytest.approx(30e-4 * 0.02)
+    assert e.expansion_space.mid_stroke_volume == pytest.approx(40e-6)
+    assert e.compression_space.mid_stroke_volume == pytest.approx(30e-4 * 0.02)
     assert e.heater.free_flow_area == pytest.approx(40 * math.pi * 0.002**2 / 4)
     assert e.heater.fluid_heat_capacity_rate == 50.0
     assert e.cooler.tube_count == pytest.approx(2e-4 / (math.pi * 0.0015**2 / 4))

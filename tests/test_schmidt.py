@@ -17,8 +17,8 @@ def quadrature_cycle(engine, xp, xd, phase, n=4096):
     """Isothermal cycle by brute force: p = M R / sum(V_i/T_i), works by the trapezoid rule."""
     x = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
     yd, yp = xd * np.sin(x), xp * np.sin(x - phase)
-    ve = engine.expansion_space.clearance_volume + engine.displacer.area * yd
-    vc = (engine.compression_space.clearance_volume + engine.piston.area * yp
+    ve = engine.expansion_space.mid_stroke_volume + engine.displacer.area * yd
+    vc = (engine.compression_space.mid_stroke_volume + engine.piston.area * yp
           - (engine.displacer.area - engine.displacer.rod_area) * yd)
     dead = (engine.heater.volume / engine.hot_temperature
             + engine.regenerator.volume / engine.regenerator_temperature

@@ -52,8 +52,8 @@ def engine_values(engine) -> dict[str, float]:
             "A_r": d.rod_area, "k_p": p.spring_stiffness, "k_d": d.spring_stiffness,
             "k_m": c.mount_stiffness, "c_p": p.damping, "c_d": d.damping,
             "c_m": c.mount_damping,
-            "V_e0": engine.expansion_space.clearance_volume,
-            "V_c0": engine.compression_space.clearance_volume,
+            "V_e0": engine.expansion_space.mid_stroke_volume,
+            "V_c0": engine.compression_space.mid_stroke_volume,
             "V_gs0": engine.gas_spring.mean_volume, "V_b0": engine.bounce_space.mean_volume}
 
 

@@ -6,7 +6,7 @@ The one home of path editing, for sweeps, critical values, design, onset and tar
 * :func:`model_paths` lists the numeric fields of the SI model;
 * :func:`field_value` reads a field, :func:`with_field` returns a changed copy. Model
   fields (``load.resistance``, ``piston.area``...) are replaced directly; other fields
-  of the engine file (``piston.diameter``, ``expansion_space.clearance_length``...) go
+  of the engine file (``piston.diameter``, ``expansion_space.mid_stroke_length``...) go
   through the file loader, which validates them and derives the model again.
 """
 

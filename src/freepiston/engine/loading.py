@@ -18,7 +18,15 @@ from ..errors import EngineInputError
 from ..units import parse_quantity
 from . import model as m
 from .plausibility import check_plausibility
-from .schema import ALTERNATOR_FIELDS, DASHPOT_FIELDS, REQUIRED, SECTIONS, TOP_LEVEL, Field
+from .schema import (
+    ALTERNATOR_FIELDS,
+    DASHPOT_FIELDS,
+    RENAMED,
+    REQUIRED,
+    SECTIONS,
+    TOP_LEVEL,
+    Field,
+)
 
 MATERIALS = {
     # density kg/m^3, specific heat J/(kg K), conductivity W/(m K) at 300 K and its slope
@@ -108,9 +116,17 @@ def apply_overrides(raw: dict, overrides: Mapping[str, object]) -> dict:
         elif section in SECTIONS and name in {f.name for f in SECTIONS[section]}:
             out.setdefault(section, {})[name] = value
         else:
-            raise EngineInputError(path, value, "not a field of the engine file",
-                                   _did_you_mean(path, known))
+            _unknown_field(path, value, known, "not a field of the engine file")
     return out
+
+
+def _unknown_field(path: str, value: object, known: Sequence[str],
+                   reason: str = "unknown field") -> None:
+    """Refuse a field the file format does not have: a renamed one says what to write."""
+    if path in RENAMED:
+        raise EngineInputError(path, value, RENAMED[path])
+    name = path.rpartition(".")[2] if reason == "unknown field" else path
+    raise EngineInputError(path, value, reason, _did_you_mean(name, known))
 
 
 # --- field conversion ---------------------------------------------------------------
@@ -124,8 +140,7 @@ class _Table:
         self.fields = {f.name: f for f in SECTIONS[section]}
         for key in data:
             if key not in self.fields:
-                raise EngineInputError(f"{section}.{key}", data[key], "unknown field",
-                                       _did_you_mean(key, self.fields))
+                _unknown_field(f"{section}.{key}", data[key], list(self.fields))
 
     def path(self, name: str) -> str:
         return f"{self.section}.{name}"
@@ -191,7 +206,7 @@ def _check_bounds(f: Field, number: float, raw: object, path: str) -> None:
 # --- sections -------------------------------------------------------------------------
 # fields of one section of which the file gives exactly one (the others are derived)
 ALTERNATIVES = (("diameter", "area"), ("rod_diameter", "rod_area"),
-                ("hydraulic_diameter", "wetted_area"), ("clearance_volume", "clearance_length"),
+                ("hydraulic_diameter", "wetted_area"), ("mid_stroke_volume", "mid_stroke_length"),
                 ("mean_pressure", "charge_mass"))
 
 
@@ -303,9 +318,9 @@ def _load(t: _Table) -> m.Load:
 
 
 def _space(t: _Table, face_area: float) -> m.WorkingSpace:
-    name = t.one_of("clearance_volume", "clearance_length")
+    name = t.one_of("mid_stroke_volume", "mid_stroke_length")
     value = t.get(name)
-    return m.WorkingSpace(value if name == "clearance_volume" else value * face_area)
+    return m.WorkingSpace(value if name == "mid_stroke_volume" else value * face_area)
 
 
 def _gas(t: _Table) -> tuple[str, float | None, float | None, bool]:
@@ -403,9 +418,9 @@ def check_physics(e: m.Engine) -> None:
                                f"must be above cooler.fluid_inlet_temperature ({k_in:g} K)")
     swings = (
         ("displacer.stroke_limit", e.displacer.stroke_limit, e.displacer.area,
-         e.expansion_space.clearance_volume, "expansion space"),
+         e.expansion_space.mid_stroke_volume, "expansion space"),
         ("piston.stroke_limit", e.piston.stroke_limit, e.piston.area,
-         e.compression_space.clearance_volume, "compression space"),
+         e.compression_space.mid_stroke_volume, "compression space"),
         ("displacer.stroke_limit", e.displacer.stroke_limit, e.displacer.rod_area,
          e.gas_spring.mean_volume, "gas spring"),
         ("piston.stroke_limit", e.piston.stroke_limit, e.piston.area,

@@ -76,7 +76,7 @@ class Casing:
 class WorkingSpace:
     """Expansion or compression space: its volume at mid-stroke (clearance)."""
 
-    clearance_volume: float
+    mid_stroke_volume: float
 
 
 @dataclass(frozen=True)
@@ -331,19 +331,19 @@ class Engine:
     def working_gas_volume(self) -> float:
         """Total working-gas volume with both pistons at mid-stroke."""
         return (
-            self.expansion_space.clearance_volume
-            + self.compression_space.clearance_volume
+            self.expansion_space.mid_stroke_volume
+            + self.compression_space.mid_stroke_volume
             + self.dead_volume
         )
 
     def reduced_volume(self) -> float:
         """``sum V_i / T_i`` of the working gas at mid-stroke (m^3/K)."""
         return (
-            self.expansion_space.clearance_volume / self.hot_temperature
+            self.expansion_space.mid_stroke_volume / self.hot_temperature
             + self.heater.volume / self.hot_temperature
             + self.regenerator.volume / self.regenerator_temperature
             + self.cooler.volume / self.cold_temperature
-            + self.compression_space.clearance_volume / self.cold_temperature
+            + self.compression_space.mid_stroke_volume / self.cold_temperature
         )
 
     # --- mass ratios (seed 000 Eq. 4) -----------------------------------------

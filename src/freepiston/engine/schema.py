@@ -120,6 +120,14 @@ def _gas_volume(kind: str) -> tuple[Field, ...]:
     )
 
 
+def _working_space(face: str) -> tuple[Field, ...]:
+    return (
+        _positive("mid_stroke_volume", "m^3", "volume with both bodies at mid-stroke (not the "
+                  "clearance, the smallest volume; or give `mid_stroke_length`)", None),
+        _positive("mid_stroke_length", "m", f"volume at mid-stroke / {face} area", None),
+    )
+
+
 SECTIONS: dict[str, tuple[Field, ...]] = {
     "gas": (
         Field("species", "working gas", "choice", None, REQUIRED,
@@ -137,14 +145,8 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
         _nonneg("mount_stiffness", "N/m", "stiffness of the casing mount"),
         _nonneg("mount_damping", "N*s/m", "damping of the casing mount"),
     ),
-    "expansion_space": (
-        _positive("clearance_volume", "m^3", "volume at mid-stroke (or `clearance_length`)", None),
-        _positive("clearance_length", "m", "volume at mid-stroke / displacer area", None),
-    ),
-    "compression_space": (
-        _positive("clearance_volume", "m^3", "volume at mid-stroke (or `clearance_length`)", None),
-        _positive("clearance_length", "m", "volume at mid-stroke / piston area", None),
-    ),
+    "expansion_space": _working_space("displacer"),
+    "compression_space": _working_space("piston"),
     "heater": _exchanger("heater"),
     "regenerator": (
         _positive("housing_area", "m^2", "frontal area of the housing (or `housing_diameter`)",
@@ -214,6 +216,16 @@ TOP_LEVEL = (
     Field("name", "engine name", "text", None, REQUIRED),
     Field("description", "one-line description", "text", None, ""),
 )
+
+# fields that changed meaning or name: the file is refused with what to write instead
+RENAMED = {
+    f"{space}.{old}": (f"renamed: this field held the volume at mid-stroke, not the clearance "
+                       f"(smallest) volume; write {space}.{new} for that meaning (a crank-driven "
+                       f"engine gives its clearance volumes in [kinematic])")
+    for space in ("expansion_space", "compression_space")
+    for old, new in (("clearance_volume", "mid_stroke_volume"),
+                     ("clearance_length", "mid_stroke_length"))
+}
 
 DASHPOT_FIELDS = {"type", "damping", "damping_exponent", "stiffness", "stiffness_exponent"}
 ALTERNATOR_FIELDS = {"type", "emf_constant", "coil_resistance", "coil_inductance",

@@ -32,7 +32,7 @@ def ideal_adiabatic_cycle(engine: Engine, piston_amplitude: float, displacer_amp
     th, tk = engine.hot_temperature, engine.cold_temperature
     tr = engine.regenerator_temperature
     ap, ad, ar = engine.piston.area, engine.displacer.area, engine.displacer.rod_area
-    ve0, vc0 = engine.expansion_space.clearance_volume, engine.compression_space.clearance_volume
+    ve0, vc0 = engine.expansion_space.mid_stroke_volume, engine.compression_space.mid_stroke_volume
     s_dead = engine.heater.volume / th + engine.regenerator.volume / tr + engine.cooler.volume / tk
 
     def volumes(t):

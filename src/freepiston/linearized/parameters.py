@@ -96,8 +96,8 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[[KPM, KDM, CPM, CDM]] = pis.spring_stiffness, dis.spring_stiffness, pis.damping, dis.damping
     p[[LIMP, LIMD]] = pis.stroke_limit, dis.stroke_limit
     p[MR] = charge_mass(engine) * gas.gas_constant
-    p[[VE0, VC0]] = (engine.expansion_space.clearance_volume,
-                    engine.compression_space.clearance_volume)
+    p[[VE0, VC0]] = (engine.expansion_space.mid_stroke_volume,
+                    engine.compression_space.mid_stroke_volume)
     p[[VH, VR, VK]] = engine.heater.volume, engine.regenerator.volume, engine.cooler.volume
     p[[GAMMA, RGAS, CP]] = gas.gamma, gas.gas_constant, gas.cp
     p[[THS, TKS]] = source_temperature(engine.heater), source_temperature(engine.cooler)

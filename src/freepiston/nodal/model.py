@@ -375,8 +375,8 @@ def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) ->
         cell[lay.C_MATIDX, i] = k
         cell[lay.C_CM, i] = engine.regenerator.matrix_heat_capacity / nr
     ap, ad, ar = engine.piston.area, engine.displacer.area, engine.displacer.rod_area
-    cell[lay.C_V0, 0], cell[lay.C_DVD, 0] = engine.expansion_space.clearance_volume, ad
-    cell[lay.C_V0, n - 1] = engine.compression_space.clearance_volume
+    cell[lay.C_V0, 0], cell[lay.C_DVD, 0] = engine.expansion_space.mid_stroke_volume, ad
+    cell[lay.C_V0, n - 1] = engine.compression_space.mid_stroke_volume
     cell[lay.C_DVP, n - 1], cell[lay.C_DVD, n - 1] = ap, -(ad - ar)
     cell[lay.C_TNOM] = cell_temperatures(engine, nh, nr, nk)
     cell[lay.C_RECON, 1:n - 1] = 1.0 if opt.face_temperature == "limited" else 0.0

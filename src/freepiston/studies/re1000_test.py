@@ -387,7 +387,7 @@ SENSITIVITY: tuple[tuple[str, dict[str, object]], ...] = (
     ("heater wall 20 K below the source", {"heater.wall_temperature": "853.15 K"}),
     ("cooler wall 10 K above the sink", {"cooler.wall_temperature": "308.15 K"}),
     ("25.7 cm^3 more dead volume on the cold side (compression clearance 28.3 mm)",
-     {"compression_space.clearance_length": "28.3 mm"}),
+     {"compression_space.mid_stroke_length": "28.3 mm"}),
 )
 
 

@@ -100,8 +100,8 @@ RE1000_TABLE = {
     "displacer": {"mass": "0.426 kg", "diameter": "56.70 mm", "rod_diameter": "16.63 mm",
                   "stroke_limit": "16.7 mm"},
     "casing": {"fixed": True},
-    "expansion_space": {"clearance_length": "18.61 mm"},
-    "compression_space": {"clearance_length": "18.30 mm"},
+    "expansion_space": {"mid_stroke_length": "18.61 mm"},
+    "compression_space": {"mid_stroke_length": "18.30 mm"},
     "heater": {"free_flow_area": "1.4898 cm^2", "hydraulic_diameter": "2.362 mm",
                "length": "183.4 mm", "wall_temperature": "814.3 K"},
     "regenerator": {"housing_area": "8.745 cm^2", "length": "64.4 mm",
@@ -282,8 +282,8 @@ def _design_refinement(raw: dict, note) -> dict:
 def _similar_engine(ref, scale, a_p, d_p, r_coil, l_coil, k_emf) -> dict:
     """RE-1000 volumes scaled by ``scale``, SPRE bore, temperatures, pressure and load."""
     a_r = circle_area(ROD_RATIO * d_p)
-    v_e = scale * ref.expansion_space.clearance_volume
-    v_c = scale * ref.compression_space.clearance_volume
+    v_e = scale * ref.expansion_space.mid_stroke_volume
+    v_c = scale * ref.compression_space.mid_stroke_volume
 
     def exchanger(hx, wall):
         volume = scale * hx.volume
@@ -300,8 +300,8 @@ def _similar_engine(ref, scale, a_p, d_p, r_coil, l_coil, k_emf) -> dict:
         "displacer": {"mass": 1.0, "area": a_p, "rod_area": a_r,
                       "stroke_limit": 0.9 * v_e / a_p},
         "casing": {"fixed": True},
-        "expansion_space": {"clearance_volume": v_e},
-        "compression_space": {"clearance_volume": v_c},
+        "expansion_space": {"mid_stroke_volume": v_e},
+        "compression_space": {"mid_stroke_volume": v_c},
         "heater": exchanger(ref.heater, HOT),
         "regenerator": {"housing_area": scale * regen.housing_area, "length": regen.length,
                         "matrix": regen.matrix, "wire_diameter": regen.wire_diameter,
