@@ -117,11 +117,14 @@ def test_every_field_of_the_schema_is_set_in_the_full_example_or_an_alternative(
                     "compression_space": {"mid_stroke_volume"},
                     "heater": {"free_flow_area", "hydraulic_diameter", "wetted_area"},
                     "cooler": {"tube_count", "inner_diameter", "wetted_area"},
-                    "regenerator": {"housing_area"}, "gas": {"charge_mass"},
+                    "regenerator": {"housing_area"},
+                    "gas": {"charge_mass", "cycle_mean_pressure"},  # the crank engines' own
                     "gas_spring": set(),
                     "bounce_space": {"polytropic_index", "temperature", "leak_time_constant"},
                     "load": {"damping", "damping_exponent", "stiffness", "stiffness_exponent"}}
     for section, fields in SECTIONS.items():
+        if section == "kinematic":  # a crank-driven engine: tests/test_kinematic_engine.py
+            continue
         missing = {f.name for f in fields} - set(raw[section]) - alternatives.get(section, set())
         assert not missing, (section, missing)
 

@@ -9,7 +9,7 @@ from ..engine.loading import bundled_engines, read_engine_file
 from ..engine.model import Engine
 from ..engine.schema import SECTIONS
 from ..engine.writing import engine_to_raw
-from ..physics.derived import OperatingPoint, derived_quantities
+from ..physics.derived import OperatingPoint, Quantity, derived_quantities
 from ..units import format_quantity, parse_quantity
 from .common import add_engine_arguments, engine_from_args, print_json
 
@@ -23,8 +23,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "show", help="print an engine with derived quantities and a Schmidt estimate",
         description="Print the engine (SI values shown with units), derived volumes, "
         "hydraulic diameters, charge mass and a Schmidt-analysis estimate of indicated power "
-        "at a stated stroke (default: 60%% of each stroke limit, 60 deg, the piston's natural "
-        "frequency).",
+        "at a stated stroke (default: a crank-driven engine's own motion, else 60%% of each "
+        "stroke limit, 60 deg, the piston's natural frequency); for a crank-driven engine "
+        "the ideal adiabatic analysis too.",
     )
     add_engine_arguments(p)
     p.add_argument("--piston-amplitude", help="piston amplitude for the Schmidt estimate (m)")
@@ -64,9 +65,38 @@ def operating_point(args: argparse.Namespace, engine: Engine) -> OperatingPoint:
     )
 
 
+# what a field of the file means where its name alone could mislead
+NOTES = {("gas", "mean_pressure"): "at mid-stroke, nominal temperatures; not the cycle mean"}
+
+
+def ideal_adiabatic_quantities(engine: Engine, point: OperatingPoint) -> list[Quantity]:
+    """The ideal adiabatic cycle (Urieli & Berchowitz) at the stated motion."""
+    from ..linearized.adiabatic import ideal_adiabatic_cycle
+
+    r = ideal_adiabatic_cycle(engine, point.piston_amplitude, point.displacer_amplitude,
+                              point.phase)
+    q = Quantity
+    return [
+        q("adiabatic_net_work", "ideal adiabatic: net work per cycle", r["work"], "J"),
+        q("adiabatic_heat_in", "ideal adiabatic: heat in per cycle (= expansion work)",
+          r["work_expansion"], "J"),
+        q("adiabatic_indicated_power", "ideal adiabatic: indicated power",
+          r["work"] * point.frequency, "W"),
+        q("adiabatic_efficiency", "ideal adiabatic: efficiency", r["work"] / r["work_expansion"],
+          ""),
+        q("adiabatic_expansion_temperature", "ideal adiabatic: mean expansion gas temperature",
+          r["T_e"], "K"),
+        q("adiabatic_compression_temperature",
+          "ideal adiabatic: mean compression gas temperature", r["T_c"], "K"),
+    ]
+
+
 def run_show(args: argparse.Namespace) -> int:
     engine = engine_from_args(args)
-    derived = derived_quantities(engine, operating_point(args, engine))
+    point = operating_point(args, engine)
+    derived = derived_quantities(engine, point)
+    if engine.drive is not None:
+        derived += ideal_adiabatic_quantities(engine, point)
     raw = engine_to_raw(engine)
     if args.json:
         print_json({"engine": raw,
@@ -78,10 +108,13 @@ def run_show(args: argparse.Namespace) -> int:
             print(f"\n[{section}]")
             units = {f.name: f.unit for f in SECTIONS[section]}
             for key, value in table.items():
-                print(f"  {key:<28} {_shown(value, units.get(key))}")
+                note = NOTES.get((section, key))
+                print(f"  {key:<28} {_shown(value, units.get(key))}"
+                      + (f"  ({note})" if note else ""))
     print("\nderived")
+    width = max(len(q.label) for q in derived)
     for q in derived:
-        print(f"  {q.label:<48} {_shown(q.value, q.unit)}")
+        print(f"  {q.label:<{width}} {_shown(q.value, q.unit)}")
     return 0
 
 

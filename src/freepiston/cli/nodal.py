@@ -12,6 +12,7 @@ import argparse
 import math
 import sys
 
+from ..engine.model import Engine
 from ..errors import EngineInputError
 from ..nodal.cycles import CycleSummary
 from ..nodal.layout import METHODS
@@ -31,18 +32,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_engine_arguments(p)
     p.add_argument("--cycles", type=int, help="maximum number of cycles (default: "
                    "engine solver.max_cycles)")
-    p.add_argument("--mode", default="free", choices=list(MODES),
+    p.add_argument("--mode", choices=list(MODES),
                    help="free (self-starting), driven (piston locked, displacer sinusoidal), "
                    "driven_pressure (piston locked, gas-spring pressure oscillating), "
-                   "kinematic (both motions prescribed); default free")
+                   "kinematic (both motions prescribed); default free, kinematic for a "
+                   "crank-driven engine ([kinematic] table)")
     p.add_argument("--frequency", help="drive frequency, Hz (driven, driven_pressure, "
-                   "kinematic; default: piston natural-frequency estimate)")
+                   "kinematic; default: the crank's, else the piston natural-frequency "
+                   "estimate)")
     p.add_argument("--piston-amplitude", help="piston amplitude (half stroke), m "
-                   "(kinematic; default half the stroke limit)")
+                   "(kinematic; default the crank's, else half the stroke limit)")
     p.add_argument("--displacer-amplitude", help="displacer amplitude (half stroke), m "
-                   "(driven/kinematic; default half the stroke limit)")
+                   "(driven/kinematic; default the crank's, else half the stroke limit)")
     p.add_argument("--phase", help="phase of the displacer ahead of the piston, degrees "
-                   "(kinematic; default 60)")
+                   "(kinematic; default the crank's, else 60)")
     p.add_argument("--drive-pressure", help="gas-spring pressure amplitude, Pa "
                    "(driven_pressure; default 0.1%% of the mean pressure)")
     p.add_argument("--thermal", default="normal", choices=THERMAL_MODELS,
@@ -83,9 +86,9 @@ def _quantity(text: str | None, unit: str, name: str) -> float | None:
     return parse_quantity(text, unit, name)
 
 
-def _phase(text: str | None) -> float:
+def _phase(text: str | None) -> float | None:
     if text is None:
-        return math.radians(60.0)
+        return None  # the engine's crank phase, else 60 degrees
     try:
         return math.radians(float(text))
     except ValueError:
@@ -98,26 +101,28 @@ MODE_OPTIONS = {"free": (), "driven": ("frequency", "displacer_amplitude"),
                 "kinematic": ("frequency", "piston_amplitude", "displacer_amplitude", "phase")}
 
 
-def _check_mode_options(args: argparse.Namespace) -> None:
-    used = MODE_OPTIONS[args.mode]
+def _check_mode_options(args: argparse.Namespace, mode: str) -> None:
+    used = MODE_OPTIONS[mode]
     for name in ("frequency", "piston_amplitude", "displacer_amplitude", "phase",
                  "drive_pressure"):
         value = getattr(args, name, None)
         if value is not None and name not in used:
             modes = [m for m, names in MODE_OPTIONS.items() if name in names]
             raise EngineInputError("--" + name.replace("_", "-"), value,
-                                   f"not used by --mode {args.mode}; only by --mode "
+                                   f"not used by --mode {mode}; only by --mode "
                                    + " or ".join(modes))
 
 
-def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOptions:
+def options_from_args(args: argparse.Namespace, engine: Engine) -> NodalOptions:
     """Nodal options from the command line (units parsed, defaults stated in --help)."""
     if args.cycles is not None and args.cycles < 1:
         raise EngineInputError("--cycles", args.cycles, "allowed: an integer >= 1")
-    _check_mode_options(args)
+    mode = args.mode or ("kinematic" if engine.drive is not None else "free")
+    _check_mode_options(args, mode)
+    mean_pressure = engine.gas.mean_pressure
     drive = _quantity(args.drive_pressure, "Pa", "drive_pressure")
     return NodalOptions(
-        mode=args.mode, max_cycles=args.cycles,
+        mode=mode, max_cycles=args.cycles,
         frequency=_quantity(args.frequency, "Hz", "frequency"),
         piston_amplitude=_quantity(args.piston_amplitude, "m", "piston_amplitude"),
         displacer_amplitude=_quantity(args.displacer_amplitude, "m", "displacer_amplitude"),
@@ -158,7 +163,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     from ..nodal.solver import simulate
 
     engine = engine_from_args(args)
-    options = options_from_args(args, engine.gas.mean_pressure)
+    options = options_from_args(args, engine)
     progress = None if args.quiet else _progress
     result = simulate(engine, options, progress=progress)
     if progress is not None:

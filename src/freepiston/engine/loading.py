@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..errors import EngineInputError
 from ..units import parse_quantity
+from . import kinematic as kin
 from . import model as m
 from .plausibility import check_plausibility
 from .schema import (
@@ -207,7 +208,7 @@ def _check_bounds(f: Field, number: float, raw: object, path: str) -> None:
 # fields of one section of which the file gives exactly one (the others are derived)
 ALTERNATIVES = (("diameter", "area"), ("rod_diameter", "rod_area"),
                 ("hydraulic_diameter", "wetted_area"), ("mid_stroke_volume", "mid_stroke_length"),
-                ("mean_pressure", "charge_mass"))
+                ("mean_pressure", "charge_mass", "cycle_mean_pressure"))
 
 
 def _area(t: _Table, diameter: str, area: str, default: float | None = None) -> float:
@@ -323,9 +324,14 @@ def _space(t: _Table, face_area: float) -> m.WorkingSpace:
     return m.WorkingSpace(value if name == "mid_stroke_volume" else value * face_area)
 
 
-def _gas(t: _Table) -> tuple[str, float | None, float | None, bool]:
-    t.one_of("mean_pressure", "charge_mass")
-    return t.get("species"), t.get("mean_pressure"), t.get("charge_mass"), t.get("real_gas")
+def _gas(t: _Table, crank: bool) -> tuple[str, float | None, float | None, float | None, bool]:
+    t.one_of("mean_pressure", "charge_mass", "cycle_mean_pressure")
+    if not crank:
+        t.reject(("cycle_mean_pressure",), "without [kinematic]: the cycle mean depends on "
+                 "the motion, which only a crank-driven engine states; give mean_pressure "
+                 "(at mid-stroke) or charge_mass")
+    return (t.get("species"), t.get("mean_pressure"), t.get("charge_mass"),
+            t.get("cycle_mean_pressure"), t.get("real_gas"))
 
 
 # --- assembly -------------------------------------------------------------------------
@@ -336,38 +342,76 @@ def build_engine(raw: Mapping) -> m.Engine:
             raise EngineInputError(key, raw[key], "unknown table or field",
                                    _did_you_mean(key, [*SECTIONS, "name", "description"]))
     tables = {s: _Table(s, raw.get(s, {})) for s in SECTIONS}
-    for section in ("gas", "piston", "displacer", "expansion_space", "compression_space",
-                    "heater", "regenerator", "cooler", "gas_spring", "bounce_space", "load"):
+    crank = "kinematic" in raw
+    for section in ("gas", "heater", "regenerator", "cooler",
+                    *(() if crank else FREE_BODY_TABLES[:-1])):
         if section not in raw:
             raise EngineInputError(section, None, f"missing required table [{section}]")
     top = {f.name: convert(f, raw[f.name], f.name) if f.name in raw else f.default
            for f in TOP_LEVEL}
     if top["name"] is REQUIRED:
         raise EngineInputError("name", None, "missing required field; expected text")
-    piston, displacer = _body(tables["piston"]), _body(tables["displacer"])
     heater, cooler = _exchanger(tables["heater"]), _exchanger(tables["cooler"])
-    species, pressure, charge, real_gas = _gas(tables["gas"])
+    species, pressure, charge, cycle_mean, real_gas = _gas(tables["gas"], crank)
+    parts = (_crank_parts(raw, tables["kinematic"], cooler.wall_temperature) if crank
+             else _free_body_parts(tables, cooler.wall_temperature))
     engine = m.Engine(
         name=top["name"], description=top["description"],
         gas=m.Gas(species, pressure if pressure is not None else 1.0, real_gas),
-        piston=piston, displacer=displacer, casing=_casing(tables["casing"]),
-        expansion_space=_space(tables["expansion_space"], displacer.area),
-        compression_space=_space(tables["compression_space"], piston.area),
         heater=heater, regenerator=_regenerator(tables["regenerator"]), cooler=cooler,
-        gas_spring=_gas_volume(tables["gas_spring"], cooler.wall_temperature),
-        bounce_space=_gas_volume(tables["bounce_space"], cooler.wall_temperature),
         pressure_drop=m.PressureDrop(tables["pressure_drop"].get("laminar"),
                                      tables["pressure_drop"].get("turbulent")),
-        load=_load(tables["load"]),
         solver=m.SolverSettings(**{f.name: tables["solver"].get(f.name)
                                    for f in SECTIONS["solver"]}),
         conduction=_conduction(tables["conduction"]) if "conduction" in raw else m.Conduction(),
+        **parts,
     )
     if charge is not None:
         engine = _with_charge(engine, charge)
+    if cycle_mean is not None:
+        engine = _with_pressure(engine, cycle_mean / kin.cycle_mean_factor(engine))
     check_physics(engine)
     check_plausibility(engine)
     return engine
+
+
+# tables of the bodies' own dynamics: a crank-driven engine has none of them
+FREE_BODY_TABLES = ("piston", "displacer", "expansion_space", "compression_space",
+                    "gas_spring", "bounce_space", "load", "casing")
+
+
+def _free_body_parts(tables: Mapping[str, _Table], cold_temperature: float) -> dict:
+    piston, displacer = _body(tables["piston"]), _body(tables["displacer"])
+    return {
+        "piston": piston, "displacer": displacer, "casing": _casing(tables["casing"]),
+        "expansion_space": _space(tables["expansion_space"], displacer.area),
+        "compression_space": _space(tables["compression_space"], piston.area),
+        "gas_spring": _gas_volume(tables["gas_spring"], cold_temperature),
+        "bounce_space": _gas_volume(tables["bounce_space"], cold_temperature),
+        "load": _load(tables["load"]),
+    }
+
+
+def _crank_parts(raw: Mapping, t: _Table, cold_temperature: float) -> dict:
+    for section in FREE_BODY_TABLES:
+        if section in raw:
+            raise EngineInputError(section, raw[section], "not allowed with [kinematic]: a "
+                                   "crank-driven engine is entered by its volumes and its "
+                                   "motion is prescribed (docs/kinematic-engines.md)")
+    kind = t.get("type")
+    swept = kin.SWEPT_FIELDS[kind]
+    t.reject({n for names in kin.SWEPT_FIELDS.values() for n in names} - set(swept),
+             f"for type = {kind!r} (give {' and '.join(swept)})")
+    for name in swept:
+        if not t.has(name):
+            raise EngineInputError(t.path(name), None, f"required for type = {kind!r}; "
+                                   f"{t.fields[name].allowed()}")
+    drive = m.CrankDrive(
+        kind=kind, frequency=t.get("frequency"), phase_deg=t.get("phase"),
+        displacer_swept_volume=t.get(swept[0]), piston_swept_volume=t.get(swept[1]),
+        expansion_clearance_volume=t.get("expansion_clearance_volume"),
+        compression_clearance_volume=t.get("compression_clearance_volume"))
+    return kin.crank_parts(drive, cold_temperature)
 
 
 def _conduction(t: _Table) -> m.Conduction:
@@ -398,13 +442,16 @@ def _with_charge(engine: m.Engine, charge: float) -> m.Engine:
     from ..physics.gas import gas_properties
 
     r = gas_properties(engine.gas.species).gas_constant
-    pressure = charge * r / engine.reduced_volume()
+    return _with_pressure(engine, charge * r / engine.reduced_volume())
+
+
+def _with_pressure(engine: m.Engine, pressure: float) -> m.Engine:
     return engine.with_changes(gas=m.Gas(engine.gas.species, pressure, engine.gas.real_gas))
 
 
 def check_physics(e: m.Engine) -> None:
     """Refuse engines that cannot exist, naming the field that makes it so."""
-    if e.displacer.rod_area >= e.displacer.area:
+    if e.displacer.rod_area >= e.displacer.area and e.drive is None:
         raise EngineInputError("displacer.rod_diameter", _diameter(e.displacer.rod_area),
                                f"must be smaller than the displacer diameter "
                                f"{_diameter(e.displacer.area):.6g} m")

@@ -74,9 +74,38 @@ class Casing:
 
 @dataclass(frozen=True)
 class WorkingSpace:
-    """Expansion or compression space: its volume at mid-stroke (clearance)."""
+    """Expansion or compression space: its volume with both bodies at mid-stroke (not the
+    clearance volume, the smallest, which depends on the motion)."""
 
     mid_stroke_volume: float
+
+
+DriveKind = Literal["alpha", "beta", "gamma"]
+
+
+@dataclass(frozen=True)
+class CrankDrive:
+    """The prescribed motion of a crank-driven engine, as its ``[kinematic]`` table gives it.
+
+    ``displacer_swept_volume`` is swept in the expansion space (by the displacer of a beta
+    or gamma engine, by the expansion piston of an alpha), ``piston_swept_volume`` by the
+    power (alpha: compression) piston; the clearance volumes are the smallest volumes of
+    the spaces. The expansion side leads the piston by ``phase_deg`` (degrees, as entered).
+    ``freepiston.engine.kinematic`` derives areas, amplitudes and mid-stroke volumes.
+    """
+
+    kind: DriveKind
+    frequency: float
+    phase_deg: float
+    displacer_swept_volume: float
+    piston_swept_volume: float
+    expansion_clearance_volume: float
+    compression_clearance_volume: float
+
+    @property
+    def phase(self) -> float:
+        """Phase of the expansion side ahead of the piston, rad."""
+        return math.radians(self.phase_deg)
 
 
 @dataclass(frozen=True)
@@ -270,7 +299,9 @@ class SolverSettings:
 
 @dataclass(frozen=True)
 class Engine:
-    """A single-cylinder beta free-piston Stirling engine, in SI units."""
+    """A single-cylinder beta free-piston Stirling engine, in SI units; with ``drive``, a
+    crank-driven alpha, beta or gamma engine in the same geometry (its bodies' masses, buffer
+    spaces and load are nominal, see ``freepiston.engine.kinematic``)."""
 
     name: str
     gas: Gas
@@ -289,6 +320,7 @@ class Engine:
     solver: SolverSettings = field(default_factory=SolverSettings)
     conduction: Conduction = field(default_factory=Conduction)  # none without the table
     description: str = ""
+    drive: CrankDrive | None = None  # a crank-driven engine: its motion is prescribed
 
     # --- temperatures -------------------------------------------------------
     @property

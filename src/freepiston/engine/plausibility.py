@@ -97,7 +97,8 @@ def check_plausibility(e: Engine) -> None:
                 f"{r.field} = {_shown(value, r.unit)} is unusual for a Stirling engine "
                 f"(usually {low:g} to {high:g} {r.unit})"), stacklevel=3)
     _geometry(e)
-    _frequency(e)
+    if e.drive is None:  # a crank-driven engine's bodies are nominal
+        _frequency(e)
 
 
 def _geometry(e: Engine) -> None:

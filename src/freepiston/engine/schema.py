@@ -133,8 +133,13 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
         Field("species", "working gas", "choice", None, REQUIRED,
               choices=("helium", "hydrogen", "nitrogen", "air")),
         _positive("mean_pressure", "Pa",
-                  "pressure at mid-stroke with nominal temperatures (or give `charge_mass`)", None),
+                  "pressure with both bodies at mid-stroke and every space at its nominal "
+                  "temperature (not the cycle mean; or give `charge_mass` or "
+                  "`cycle_mean_pressure`)", None),
         _positive("charge_mass", "kg", "working-gas mass (instead of `mean_pressure`)", None),
+        _positive("cycle_mean_pressure", "Pa",
+                  "time-mean pressure of the Schmidt cycle at the crank's motion, as classical "
+                  "analyses quote it (instead of `mean_pressure`; with [kinematic] only)", None),
         Field("real_gas", "real-gas density (needs CoolProp)", "bool", None, False),
     ),
     "piston": _body("power piston"),
@@ -147,6 +152,25 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
     ),
     "expansion_space": _working_space("displacer"),
     "compression_space": _working_space("piston"),
+    "kinematic": (
+        Field("type", "crank-driven engine: alpha (two pistons), beta (piston and displacer in "
+              "one cylinder), gamma (in two cylinders); docs/kinematic-engines.md", "choice",
+              None, REQUIRED, choices=("alpha", "beta", "gamma")),
+        _positive("frequency", "Hz", "crank speed"),
+        _q("phase", "deg", "phase angle by which the expansion side (displacer, or an alpha's "
+           "expansion piston) leads the piston", REQUIRED, -180.0, 180.0),
+        _positive("expansion_swept_volume", "m^3", "swept volume of the expansion piston "
+                  "(alpha)", None),
+        _positive("compression_swept_volume", "m^3", "swept volume of the compression piston "
+                  "(alpha)", None),
+        _positive("displacer_swept_volume", "m^3", "volume the displacer sweeps (beta, gamma)",
+                  None),
+        _positive("piston_swept_volume", "m^3", "volume the power piston sweeps (beta, gamma)",
+                  None),
+        _positive("expansion_clearance_volume", "m^3", "smallest volume of the expansion space"),
+        _positive("compression_clearance_volume", "m^3", "smallest volume of the compression "
+                  "space (beta: with the piston's and displacer's overlap)"),
+    ),
     "heater": _exchanger("heater"),
     "regenerator": (
         _positive("housing_area", "m^2", "frontal area of the housing (or `housing_diameter`)",
@@ -248,6 +272,9 @@ def markdown_reference() -> str:
         lines += ["", f"## `[{section}]`", "", "| field | unit / values | default | meaning |",
                   "|---|---|---|---|"]
         lines += [_row(f) for f in fields]
+    lines += ["", "## Renamed fields", "", "A file that still uses one of these names is refused "
+              "with this message:", "", "| field | message |", "|---|---|"]
+    lines += [f"| `{path}` | {message} |" for path, message in RENAMED.items()]
     return "\n".join([*lines, "", *plausibility_section()]) + "\n"
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 from . import model as m
+from .kinematic import SWEPT_FIELDS
 
 
 def _body(b: m.Body, with_rod: bool) -> dict:
@@ -61,24 +62,36 @@ def engine_to_raw(e: m.Engine) -> dict:
     pressure_drop = {k: v for k, v in (("laminar", e.pressure_drop.laminar),
                                        ("turbulent", e.pressure_drop.turbulent)) if v is not None}
     r = e.regenerator
-    return {
-        "name": e.name, "description": e.description,
-        "gas": {"species": e.gas.species, "mean_pressure": e.gas.mean_pressure,
-                "real_gas": e.gas.real_gas},
+    bodies = {
         "piston": _body(e.piston, False), "displacer": _body(e.displacer, True),
         "casing": casing,
         "expansion_space": {"mid_stroke_volume": e.expansion_space.mid_stroke_volume},
         "compression_space": {"mid_stroke_volume": e.compression_space.mid_stroke_volume},
+    } if e.drive is None else {"kinematic": _drive(e.drive)}
+    free = {"gas_spring": _gas_volume(e.gas_spring), "bounce_space": _gas_volume(e.bounce_space),
+            "load": _load(e.load)} if e.drive is None else {}
+    return {
+        "name": e.name, "description": e.description,
+        "gas": {"species": e.gas.species, "mean_pressure": e.gas.mean_pressure,
+                "real_gas": e.gas.real_gas},
+        **bodies,
         "heater": _exchanger(e.heater),
         "regenerator": {"housing_area": r.housing_area, "length": r.length, "matrix": r.matrix,
                         "wire_diameter": r.wire_diameter, "porosity": r.porosity,
                         "material": r.material.name},
         "cooler": _exchanger(e.cooler),
-        "gas_spring": _gas_volume(e.gas_spring), "bounce_space": _gas_volume(e.bounce_space),
-        "pressure_drop": pressure_drop, "load": _load(e.load),
+        **free, "pressure_drop": pressure_drop,
         "solver": dict(vars(e.solver)),
         **({"conduction": _conduction(e.conduction)} if e.conduction != m.Conduction() else {}),
     }
+
+
+def _drive(d: m.CrankDrive) -> dict:
+    swept_d, swept_p = SWEPT_FIELDS[d.kind]
+    return {"type": d.kind, "frequency": d.frequency, "phase": d.phase_deg,
+            swept_d: d.displacer_swept_volume, swept_p: d.piston_swept_volume,
+            "expansion_clearance_volume": d.expansion_clearance_volume,
+            "compression_clearance_volume": d.compression_clearance_volume}
 
 
 def _toml_value(value: object) -> str:

@@ -24,8 +24,9 @@ def ideal_adiabatic_cycle(engine: Engine, piston_amplitude: float, displacer_amp
                           tol: float = 1e-10) -> dict[str, float]:
     """Periodic ideal-adiabatic cycle for ``y_d = Y_d sin t``, ``y_p = Y_p sin(t - phase)``.
 
-    Returns the time-mean ``T_e``, ``T_c`` (K), the net work per cycle (J) and the
-    number of cycles run.
+    Returns the time-mean ``T_e``, ``T_c`` (K), the net work per cycle (J), the expansion
+    work ``work_expansion`` (J; the heat taken in per cycle: the heater's gas crosses into
+    the regenerator at ``T_h`` both ways, so ``Q_h = W_e``), and the number of cycles run.
     """
     gas = gas_properties(engine.gas.species)
     gam, mr = gas.gamma, charge_mass(engine) * gas.gas_constant
@@ -60,7 +61,7 @@ def ideal_adiabatic_cycle(engine: Engine, piston_amplitude: float, displacer_amp
     state = np.array([th, tk])
     n = 0
     for n in range(cycles):  # noqa: B007 (n is reported)
-        start, t, sums, work = state.copy(), 0.0, np.zeros(2), 0.0
+        start, t, sums, work, work_e = state.copy(), 0.0, np.zeros(2), 0.0, 0.0
         for _ in range(steps):
             k1, p = rhs(t, state)
             k2, _ = rhs(t + h / 2, state + h / 2 * k1)
@@ -69,9 +70,11 @@ def ideal_adiabatic_cycle(engine: Engine, piston_amplitude: float, displacer_amp
             sums += state
             _, _, dve, dvc = volumes(t)
             work += p * (dve + dvc) * h
+            work_e += p * dve * h
             state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             t += h
         if np.max(np.abs(state - start)) < tol * th:
             break
     mean = sums / steps
-    return {"T_e": float(mean[0]), "T_c": float(mean[1]), "work": work, "cycles": n + 1}
+    return {"T_e": float(mean[0]), "T_c": float(mean[1]), "work": float(work),
+            "work_expansion": float(work_e), "cycles": n + 1}

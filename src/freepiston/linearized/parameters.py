@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from ..engine.kinematic import require_free_bodies
 from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
 from ..errors import EngineInputError
 from ..physics.conduction import conduction_paths
@@ -88,6 +89,7 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
         raise EngineInputError("method", method, "allowed: " + ", ".join(METHODS))
     if int(order) < 1:
         raise EngineInputError("order", order, "a series order >= 1")
+    require_free_bodies(engine, "the linearized model")
     gas = gas_properties(engine.gas.species)
     p = np.zeros(NPAR)
     pis, dis = engine.piston, engine.displacer

@@ -21,7 +21,9 @@ class CycleSummary:
     Heats are averaged over the cycle (W). ``heat_expansion_w`` ... ``heat_compression_w``
     are net heat flows into the gas; ``heat_conduction_w`` is the heat the solid paths
     conduct from the hot end (into the regenerator's solid there, plus the cylinder and
-    displacer walls: docs/physics.md, "Static conduction"). ``heat_in_w`` is the heat taken from the
+    displacer walls: docs/physics.md, "Static conduction"). ``efficiency`` is the useful power
+    over ``heat_in_w`` (kinematic runs: the indicated power, :func:`output_power`).
+    ``heat_in_w`` is the heat taken from the
     source: into the gas on the hot side (expansion space + heater) plus the conduction;
     ``heat_out_w`` the heat rejected on the cold side (cooler + compression space, plus
     the conduction that arrives there). ``energy_closure`` closes the gas's first law:
@@ -113,6 +115,15 @@ def wall_leak(model: NodalModel) -> float:
     return conduction_paths(e).walls * (e.hot_temperature - e.cold_temperature)
 
 
+def output_power(model: NodalModel, acc: np.ndarray) -> float:
+    """The power an efficiency divides by the heat in: the useful (load) power of a free or
+    driven machine; the indicated power of a kinematic run, where no load is modelled and
+    the prescribed motion delivers the gas's work."""
+    if model.scal[lay.S_MODE] == lay.MODE_KINEMATIC:
+        return acc[lay.A_WE] + acc[lay.A_WC]
+    return acc[lay.A_USEFUL]
+
+
 def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.ndarray,
               y_end: np.ndarray, ts: np.ndarray, ys: np.ndarray) -> CycleSummary:
     """Summary of the cycle from ``(t0, y_start)`` to ``(t1, y_end)`` with interior samples."""
@@ -150,7 +161,7 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         heat_regenerator_w=acc[lay.A_QR], heat_cooler_w=acc[lay.A_QK],
         heat_compression_w=acc[lay.A_QC], heat_in_w=heat_in, heat_out_w=heat_out,
         heat_conduction_w=acc[lay.A_QCOND_H] + walls,
-        efficiency=_ratio(acc[lay.A_USEFUL], heat_in), energy_closure=closure,
+        efficiency=_ratio(output_power(model, acc), heat_in), energy_closure=closure,
         pressure_mean_pa=float(np.trapezoid(p_c, t_all) / period),
         pressure_amplitude_pa=0.5 * float(p_c.max() - p_c.min()),
         mass_total_kg=float(y_end[: model.n_cells].sum()),

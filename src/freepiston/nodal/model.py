@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from ..engine.kinematic import Motion, check_motion, crank_motion, require_free_bodies
 from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
 from ..errors import EngineInputError, FreepistonError
 from ..physics import correlations, laws
@@ -46,7 +47,9 @@ class NodalOptions:
     ``mode``: ``free`` (self-starting), ``driven`` (piston locked, displacer
     ``y_d = X_d sin wt``), ``driven_pressure`` (piston locked, gas-spring pressure
     oscillating by ``drive_pressure``), ``kinematic`` (``y_d = X_d sin wt``,
-    ``y_p = X_p sin(wt - phi)``). ``thermal``: ``normal``, ``isothermal`` (every cell
+    ``y_p = X_p sin(wt - phi)``); ``frequency``, the amplitudes and ``phase`` (rad) default
+    to a crank-driven engine's own motion, else to half the stroke limits, 60 degrees and
+    the natural-frequency estimate (:func:`prescribed_motion`). ``thermal``: ``normal``, ``isothermal`` (every cell
     held at its nominal temperature: the Schmidt limit) or ``adiabatic`` (no wall
     heat transfer). ``face_temperature``: the temperature each flow carries out of its
     upstream cell: ``upwind`` (the cell's own, first order: the seed's switching) or
@@ -85,7 +88,7 @@ class NodalOptions:
     frequency: float | None = None
     piston_amplitude: float | None = None
     displacer_amplitude: float | None = None
-    phase: float = math.radians(60.0)
+    phase: float | None = None
     drive_pressure: float = 0.0
     heater_cells: int | None = None
     regenerator_cells: int | None = None
@@ -236,6 +239,8 @@ def _check_options(engine: Engine, opt: NodalOptions) -> None:
     if opt.samples_per_cycle < 16 or opt.record_cycles < 1:
         raise EngineInputError("samples_per_cycle", opt.samples_per_cycle,
                                "allowed: >= 16 samples and >= 1 recorded cycle")
+    if opt.mode != "kinematic":
+        require_free_bodies(engine, f"mode {opt.mode!r}")
 
 
 def inertance_scale(opt: NodalOptions) -> float:
@@ -521,18 +526,30 @@ def _drive_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, f_est: f
                                                            lay.THERMAL_NORMAL)
     if opt.mode == "free":
         return
-    freq = opt.frequency if opt.frequency is not None else f_est
-    scal[lay.S_OMEGA] = 2.0 * math.pi * freq
-    xp = opt.piston_amplitude
-    xd = opt.displacer_amplitude
-    scal[lay.S_XP] = 0.5 * engine.piston.stroke_limit if xp is None else xp
-    scal[lay.S_XD] = 0.5 * engine.displacer.stroke_limit if xd is None else xd
-    scal[lay.S_PHI] = opt.phase
+    motion = prescribed_motion(engine, opt, f_est)
+    scal[lay.S_OMEGA] = 2.0 * math.pi * motion.frequency
+    scal[lay.S_XP], scal[lay.S_XD] = motion.piston_amplitude, motion.displacer_amplitude
+    scal[lay.S_PHI] = motion.phase
     if opt.mode != "kinematic":
         scal[lay.S_XP] = 0.0
+    check_motion(engine, scal[lay.S_XP], scal[lay.S_XD], motion.phase)
+    if engine.drive is not None:  # the crank holds the motion: no stops to detect
+        scal[lay.S_LIM_P] = scal[lay.S_LIM_D] = 0.0
     if opt.mode == "driven_pressure":
         scal[lay.S_XD] = 0.0
         scal[lay.S_PDRIVE] = opt.drive_pressure
+
+
+def prescribed_motion(engine: Engine, opt: NodalOptions, f_est: float) -> Motion:
+    """The driven or kinematic motion: the options' values, else the crank's (an engine with
+    ``[kinematic]``), else half the stroke limits, 60 degrees and ``f_est``."""
+    if engine.drive is not None:
+        default = crank_motion(engine)
+    else:
+        default = Motion(f_est, 0.5 * engine.piston.stroke_limit,
+                         0.5 * engine.displacer.stroke_limit, math.radians(60.0))
+    given = (opt.frequency, opt.piston_amplitude, opt.displacer_amplitude, opt.phase)
+    return Motion(*(d if g is None else g for g, d in zip(given, default, strict=True)))
 
 
 def offsets(nh: int, nr: int, nk: int, leaks: bool = False) -> np.ndarray:

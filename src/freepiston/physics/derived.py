@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..engine.kinematic import crank_motion, smallest_volumes
 from ..engine.model import Engine, GasVolume
 from .correlations import engine_passages, pressure_drop_coefficients
 from .gas import gas_properties
@@ -64,9 +65,48 @@ class OperatingPoint:
 
     @classmethod
     def default(cls, engine: Engine) -> OperatingPoint:
-        """60 % of each stroke limit, 60 degrees, the piston's natural frequency."""
+        """A crank-driven engine's own motion; else 60 % of each stroke limit, 60 degrees,
+        the piston's natural frequency."""
+        if engine.drive is not None:
+            m = crank_motion(engine)
+            return cls(m.piston_amplitude, m.displacer_amplitude, m.phase, m.frequency)
         return cls(0.6 * engine.piston.stroke_limit, 0.6 * engine.displacer.stroke_limit,
                    math.radians(60.0), piston_natural_frequency(engine))
+
+
+def body_quantities(engine: Engine, point: OperatingPoint) -> list[Quantity]:
+    """Areas and the volumes the stated motion sweeps and leaves; a free-piston engine's
+    largest sweeps (to the stops) too. A crank-driven engine's areas are those of square
+    cylinders (``freepiston.engine.kinematic``)."""
+    q, e = Quantity, engine
+    crank = e.drive is not None
+    smallest = smallest_volumes(e, point.piston_amplitude, point.displacer_amplitude,
+                                point.phase)
+    out = [
+        q("piston_area", "power piston area" + (" (square cylinder)" if crank else ""),
+          e.piston.area, "m^2"),
+        q("displacer_area", ("expansion-side" if crank else "displacer") + " area"
+          + (" (square cylinder)" if crank else ""), e.displacer.area, "m^2"),
+        q("piston_swept_volume", "piston swept volume of the stated motion (2 A_p X_p)",
+          2.0 * e.piston.area * point.piston_amplitude, "m^3"),
+        q("displacer_swept_volume", "expansion swept volume of the stated motion (2 A_d X_d)",
+          2.0 * e.displacer.area * point.displacer_amplitude, "m^3"),
+        q("expansion_mid_stroke_volume", "expansion space at mid-stroke",
+          e.expansion_space.mid_stroke_volume, "m^3"),
+        q("compression_mid_stroke_volume", "compression space at mid-stroke",
+          e.compression_space.mid_stroke_volume, "m^3"),
+        q("expansion_smallest_volume", "expansion space, smallest over the stated motion",
+          smallest["expansion space"], "m^3"),
+        q("compression_smallest_volume", "compression space, smallest over the stated motion",
+          smallest["compression space"], "m^3"),
+    ]
+    if not crank:
+        out[2:2] = [q("rod_area", "displacer rod area", e.displacer.rod_area, "m^2")]
+        out += [q("piston_largest_swept_volume", "piston swept volume to the stops "
+                  "(2 A_p x stroke limit)", e.piston_swept_volume, "m^3"),
+                q("displacer_largest_swept_volume", "displacer swept volume to the stops "
+                  "(2 A_d x stroke limit)", e.displacer_swept_volume, "m^3")]
+    return out
 
 
 def derived_quantities(engine: Engine, point: OperatingPoint) -> list[Quantity]:
@@ -75,17 +115,7 @@ def derived_quantities(engine: Engine, point: OperatingPoint) -> list[Quantity]:
     heater, regen, cooler = engine_passages(engine)
     psi_lm, psi_tr = pressure_drop_coefficients(engine)
     out = [
-        q("piston_area", "power piston area", engine.piston.area, "m^2"),
-        q("displacer_area", "displacer area", engine.displacer.area, "m^2"),
-        q("rod_area", "displacer rod area", engine.displacer.rod_area, "m^2"),
-        q("piston_swept_volume", "piston swept volume (2 x stroke limit)",
-          engine.piston_swept_volume, "m^3"),
-        q("displacer_swept_volume", "displacer swept volume (2 x stroke limit)",
-          engine.displacer_swept_volume, "m^3"),
-        q("expansion_mid_stroke_volume", "expansion space at mid-stroke",
-          engine.expansion_space.mid_stroke_volume, "m^3"),
-        q("compression_mid_stroke_volume", "compression space at mid-stroke",
-          engine.compression_space.mid_stroke_volume, "m^3"),
+        *body_quantities(engine, point),
         q("heater_volume", "heater gas volume", engine.heater.volume, "m^3"),
         q("regenerator_volume", "regenerator void volume", engine.regenerator.volume, "m^3"),
         q("cooler_volume", "cooler gas volume", engine.cooler.volume, "m^3"),
@@ -104,11 +134,12 @@ def derived_quantities(engine: Engine, point: OperatingPoint) -> list[Quantity]:
           engine.regenerator_temperature, "K"),
         q("psi_lm", "pressure drop Psi_lm (laminar)", psi_lm, "Pa*s/m^3"),
         q("psi_tr", "pressure drop Psi_tr (turbulent)", psi_tr, "Pa*s^2/m^6"),
-        q("piston_natural_frequency", "piston natural frequency on gas springs",
-          piston_natural_frequency(engine), "Hz"),
-        q("displacer_natural_frequency", "displacer natural frequency on its springs",
-          displacer_natural_frequency(engine), "Hz"),
     ]
+    if engine.drive is None:  # a crank-driven engine's masses and springs are nominal
+        out += [q("piston_natural_frequency", "piston natural frequency on gas springs",
+                  piston_natural_frequency(engine), "Hz"),
+                q("displacer_natural_frequency", "displacer natural frequency on its springs",
+                  displacer_natural_frequency(engine), "Hz")]
     return out + schmidt_quantities(engine, point)
 
 
@@ -125,8 +156,13 @@ def schmidt_quantities(engine: Engine, point: OperatingPoint) -> list[Quantity]:
         q("schmidt_frequency", "Schmidt: frequency", point.frequency, "Hz"),
         q("schmidt_pressure_amplitude", "Schmidt: pressure amplitude", cycle.pressure_amplitude,
           "Pa"),
+        q("schmidt_cycle_mean_pressure", "Schmidt: cycle-mean pressure", cycle.pressure_mean,
+          "Pa"),
         q("schmidt_expansion_work", "Schmidt: expansion work per cycle", cycle.expansion_work, "J"),
         q("schmidt_compression_work", "Schmidt: compression work per cycle",
           cycle.compression_work, "J"),
+        q("schmidt_net_work", "Schmidt: net work per cycle", cycle.net_work, "J"),
         q("schmidt_indicated_power", "Schmidt: indicated power", cycle.indicated_power, "W"),
+        q("schmidt_efficiency", "Schmidt: efficiency (net / expansion work: Carnot's)",
+          cycle.net_work / cycle.expansion_work, ""),
     ]

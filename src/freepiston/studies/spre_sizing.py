@@ -44,7 +44,7 @@ the rounded results (a test keeps the two in agreement).
    factor, volumes kept and diameters re-chosen for NTU 3, until the gas inertia on
    the displacer, ``N_dd = I_w (2 A_d - A_r)^2/4``, is the RE-1000's fraction of the
    displacer mass.
-7. Stroke limits at 90 % of the clearance lengths (as for the bundled RE-1000).
+7. Stroke limits at 90 % of the mid-stroke lengths (as for the bundled RE-1000).
 8. Design mode with every element on (``all``): 12.5 kWe into 1.66 ohm at 105 Hz,
    with the stroke ratio 1.2 and the phase 45 deg as design targets, for the four
    least-known estimates: the EMF constant, the piston mass, the gas-spring volume
@@ -91,7 +91,7 @@ DESIGN_PHASE_DEG = 45.0
 DESIGN_ELEMENTS = "all"
 
 # The RE-1000 as tabulated in shared/data/engines.md (Majidniya et al. 2019, Table 2),
-# with the stroke limits at 90 % of its clearance lengths: the reference of the
+# with the stroke limits at 90 % of its mid-stroke lengths: the reference of the
 # similarity rules, kept here so that the SPRE sizing does not move with the bundled
 # re1000 file (which describes a test run, not this table).
 RE1000_TABLE = {
