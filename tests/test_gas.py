@@ -43,8 +43,14 @@ def test_real_gas_tends_to_ideal_at_low_pressure_and_departs_at_high():
 
     he = gas_properties("helium")
     assert compressibility("helium", 1e4, 300.0) == pytest.approx(1.0, abs=1e-4)
-    z = compressibility("helium", 3e6, 300.0)
-    assert 1.005 < z < 1.03  # helium is slightly "stiffer" than ideal
-    assert real_density("helium", 3e6, 300.0) == pytest.approx(3e6 / (z * he.gas_constant * 300))
+    # second virial coefficient of helium at 300 K, 11.8 cm^3/mol (Dymond & Smith, The Virial
+    # Coefficients of Pure Gases, 1980): Z = 1 + B p / (R_u T), linear in p at these pressures
+    b_he, r_u = 11.8e-6, 8.314462618
+    for p in (1e6, 3e6):
+        virial = b_he * p / (r_u * 300.0)
+        assert compressibility("helium", p, 300.0) - 1.0 == pytest.approx(virial, rel=0.05)
+        ideal = p / (he.gas_constant * 300.0)
+        assert real_density("helium", p, 300.0) == pytest.approx(ideal / (1.0 + virial),
+                                                                 rel=1e-3)
     dh = real_enthalpy_change("helium", 1e5, 300.0, 600.0)
     assert dh == pytest.approx(he.cp * 300.0, rel=2e-3)

@@ -165,7 +165,7 @@ def test_failed_newton_is_a_status_not_nan(re1000, cycle):
 
 def test_a_failed_warm_start_restarts_cold(re1000, cycle):
     from freepiston.limit_cycle.continuation import continue_from
-    from freepiston.studies.methods import _limit_cycle_data
+    from freepiston.studies.methods import limit_cycle_data
 
     opt = LimitCycleOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1,
                             tolerance=1e-300, max_iterations=1, max_warmup_cycles=25)
@@ -174,8 +174,8 @@ def test_a_failed_warm_start_restarts_cold(re1000, cycle):
     assert result.events and result.events[0].startswith("branch_lost: ")
     # a cycle beyond a stroke limit is still on the branch: the next sweep point starts there
     beyond = LimitCycle("collision", "", period=cycle.period, state=cycle.state)
-    assert _limit_cycle_data(beyond, state=True)["state"] is beyond
-    assert "state" not in _limit_cycle_data(result, state=True)
+    assert limit_cycle_data(beyond, state=True)["state"] is beyond
+    assert "state" not in limit_cycle_data(result, state=True)
 
 
 def test_stall_with_a_cool_heater():
@@ -238,19 +238,19 @@ def test_floquet_synthetic():
 
 
 def test_continuation_reports_a_stability_change():
-    from freepiston.limit_cycle.continuation import _note_changes
+    from freepiston.limit_cycle.continuation import note_changes
 
     stable = LimitCycle("ok", "", floquet=floquet_multipliers(*_conserving_map([0.5, 0.2, 0.9])))
     unstable = LimitCycle("ok", "", floquet=floquet_multipliers(*_conserving_map([0.5, 0.2, 1.1])))
-    _note_changes(stable, unstable)
+    note_changes(stable, unstable)
     assert unstable.events and unstable.events[0].startswith("stability_lost: fold")
     collided = LimitCycle("collision", "piston beyond its stroke limit")
-    _note_changes(unstable, collided)
+    note_changes(unstable, collided)
     assert collided.events == ["collision: piston beyond its stroke limit"]
 
 
 def test_fold_and_hopf_estimates():
-    from freepiston.limit_cycle.continuation import _lost_branch, fold_estimate, hopf_estimate
+    from freepiston.limit_cycle.continuation import fold_estimate, hopf_estimate, lost_branch
     from freepiston.limit_cycle.floquet import FloquetResult
 
     def at(mu: float) -> LimitCycle:
@@ -260,13 +260,13 @@ def test_fold_and_hopf_estimates():
     branch = [(1.0, at(0.90)), (2.0, at(0.95))]
     assert fold_estimate(branch) == pytest.approx(3.0)
     assert fold_estimate(branch[::-1]) is None  # moving away from +1: no fold ahead
-    assert _lost_branch(branch, branch, "load.damping", 2.8).startswith("fold: ")
-    assert _lost_branch(branch, branch, "load.damping", 2.2).startswith("branch_lost: ")
+    assert lost_branch(branch, branch, "load.damping", 2.8).startswith("fold: ")
+    assert lost_branch(branch, branch, "load.damping", 2.2).startswith("branch_lost: ")
 
     shrinking = [(445.0, cycle_with_amplitude(2.5e-4)), (440.0, cycle_with_amplitude(1.5e-4))]
     assert hopf_estimate(shrinking) == pytest.approx(440.0 - 5.0 * 2.25 / 4.0)
     assert hopf_estimate(shrinking[::-1]) is None
-    assert _lost_branch(shrinking, shrinking, "heater.wall_temperature", 430.0).startswith(
+    assert lost_branch(shrinking, shrinking, "heater.wall_temperature", 430.0).startswith(
         "stall_onset: ")
 
 

@@ -18,6 +18,7 @@ from freepiston.nodal import NodalOptions, build_model, simulate
 from freepiston.nodal import kernels as kern
 from freepiston.nodal import layout as lay
 from freepiston.nodal.reference import evaluate
+from freepiston.nodal.solver import integrate
 from freepiston.physics.schmidt import charge_mass
 
 
@@ -94,12 +95,9 @@ def test_virial_gas_charges_to_mean_pressure(re1000):
 
 
 def test_real_gas_from_coolprop_or_a_clear_error(re1000):
-    """With CoolProp: B from its compressibility (helium: Z > 1). Without: a clear message."""
+    """With CoolProp: B from its compressibility, the helium value of the virial tables.
+    Without: a clear message."""
     engine = re1000.with_changes(gas=Gas("helium", re1000.gas.mean_pressure, True))
-    try:
-        from freepiston.physics.gas import compressibility
-    except ImportError:  # pragma: no cover
-        pytest.skip("gas module without compressibility")
     try:
         import CoolProp  # noqa: F401
     except ImportError:
@@ -107,12 +105,11 @@ def test_real_gas_from_coolprop_or_a_clear_error(re1000):
             build_model(engine)
         return
     model = build_model(engine)
+    # helium's second virial coefficient falls from 11.8 cm^3/mol at 300 K to about 10.0 at
+    # 800 K (Dymond & Smith, The Virial Coefficients of Pure Gases, 1980): the model's one B
+    # for the cycle's 323 to 814 K, per kg (M = 4.0026 g/mol), lies between
     b = model.settings["virial_coefficient_m3_per_kg"]
-    p = engine.gas.mean_pressure
-    for t in (engine.cold_temperature, engine.hot_temperature):  # constant B: Z within 0.5 %
-        z = compressibility("helium", p, t)
-        rho = p / (z * model.gas.gas_constant * t)
-        assert 1.0 + b * rho == pytest.approx(z, rel=5e-3)
+    assert 0.97 * 10.0e-6 / 4.0026e-3 < b < 1.03 * 11.8e-6 / 4.0026e-3
     assert b > 0.0
 
 
@@ -133,12 +130,19 @@ def test_bad_options_name_field_value_and_allowed(re1000, options, field):
 
 
 def test_volume_through_zero_is_a_solver_error_not_nan(re1000):
-    """Stops removed and a displacer stroke larger than the clearance: the expansion volume
-    would go negative; the run ends with SolverError('nonfinite'), never NaN output."""
-    engine = re1000.with_changes(displacer=replace(re1000.displacer, stroke_limit=0.0))
+    """Stops removed and a displacer stroke larger than the mid-stroke length: the expansion
+    volume would go negative. The prescribed motion is refused before the run, naming the
+    space; forced into the model anyway, the integration ends with SolverError('nonfinite'),
+    never NaN output."""
+    engine = re1000.with_changes(displacer=replace(re1000.displacer, stroke_limit=1.0))
     opts = NodalOptions(mode="driven", displacer_amplitude=0.03, frequency=30.0, max_cycles=2)
-    with pytest.raises(SolverError) as info:
+    with pytest.raises(EngineInputError, match="expansion space no volume"):
         simulate(engine, opts)
+    engine = re1000.with_changes(displacer=replace(re1000.displacer, stroke_limit=0.0))
+    model = build_model(engine, replace(opts, displacer_amplitude=0.01))
+    model.scal[lay.S_XD] = 0.03
+    with pytest.raises(SolverError) as info:
+        integrate(model, model.y0.copy(), 0.0, 2.0 / 30.0, samples=10)
     assert info.value.status == "nonfinite"
     assert "t =" in str(info.value)
 
@@ -225,7 +229,7 @@ def test_external_fluid_wall_follows_the_stream(re1000):
     """One heater cell heated by a stream of capacity rate C entering at T_in: the heat into
     the gas is hA (T_in - T)/(1 + hA/2C), i.e. the wall sits at the stream's mean
     temperature, T_in - Q/(2C)."""
-    from freepiston.nodal.reference import _film, _transport
+    from freepiston.nodal.reference import film_conductances, transport_properties
 
     c_rate, t_in = 15.0, 950.0
     heater = replace(re1000.heater, fluid_inlet_temperature=t_in, fluid_heat_capacity_rate=c_rate)
@@ -233,9 +237,9 @@ def test_external_fluid_wall_follows_the_stream(re1000):
     y = model.y0.copy()
     _, diag = evaluate(0.0, y, model.scal, model.cell, model.ip)
     temp, p = diag["temperature"], diag["pressure"]
-    mu, k = _transport(temp, p, model.scal)
+    mu, k = transport_properties(temp, p, model.scal)
     of = model.offset("flow")
-    ha = _film(model.cell, model.scal, y[of:of + model.n_cells - 1], mu, k)[1]
+    ha = film_conductances(model.cell, model.scal, y[of:of + model.n_cells - 1], mu, k)[1]
     q = diag["heat"][1]
     assert q == pytest.approx(ha * (t_in - temp[1]) / (1.0 + ha / (2.0 * c_rate)), rel=1e-12)
     assert q == pytest.approx(ha * ((t_in - q / (2.0 * c_rate)) - temp[1]), rel=1e-12)

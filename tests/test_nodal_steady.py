@@ -13,7 +13,7 @@ from freepiston import load_engine
 from freepiston.cli import main
 from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
 from freepiston.nodal import NodalOptions, build_model, simulate
-from freepiston.nodal.solver import SlowModeExtrapolation, _Run
+from freepiston.nodal.solver import RunState, SlowModeExtrapolation
 
 CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 
@@ -28,10 +28,10 @@ def model(re1000):
     return build_model(re1000, NodalOptions(**CELLS))
 
 
-def feed(model, starts: np.ndarray) -> tuple[_Run, list[bool]]:
+def feed(model, starts: np.ndarray) -> tuple[RunState, list[bool]]:
     """Hand the extrapolation one cycle-start matrix state after another."""
     extrapolate = SlowModeExtrapolation(model)
-    run = _Run(model, model.y0.copy())
+    run = RunState(model, model.y0.copy())
     jumped = []
     for t_m in starts:
         run.y_start = model.y0.copy()
@@ -126,9 +126,9 @@ def amplitudes(values):
      False),
 ])
 def test_stall_test_separates_decay_from_slow_decline(values, stalled):
-    from freepiston.nodal.solver import _stalled
+    from freepiston.nodal.solver import stalled
 
-    assert _stalled(amplitudes(values), x0=1e-4) == stalled
+    assert stalled(amplitudes(values), x0=1e-4) == stalled
 
 
 def test_heavy_load_settles_on_the_small_limit_cycle_shooting_finds(re1000):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from engine_files import RE1000_2019
@@ -104,8 +105,15 @@ def test_spre_study_runs_a_small_figure_2(tmp_path):
     values = linear_values(1.0, 2.0, 3)
     for c in table.fig2:
         assert [r["value"] for r in c.rows] == pytest.approx(values)
-        assert all(r["status"] in ("ok", "collision", "stall", "not_converged")
-                   for r in c.rows)
+        ok = [r["status"] == "ok" for r in c.rows]
+        assert ok[-1] and all(ok[ok.index(True):])  # a stall only below the running loads
+    for elements in ("seed", "all"):  # the curves in ascending Psi_tr
+        strokes = np.array([[r["piston_amplitude_m"] if r["status"] == "ok" else np.nan
+                             for r in c.rows] for c in table.fig2 if c.elements == elements])
+        assert np.isfinite(strokes).sum() >= 6
+        along_load, across_psi = np.diff(strokes, axis=1), np.diff(strokes, axis=0)
+        assert np.all(along_load[np.isfinite(along_load)] > 0)  # the stroke grows with load
+        assert np.all(across_psi[np.isfinite(across_psi)] < 0)  # more friction, less stroke
 
 
 def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):

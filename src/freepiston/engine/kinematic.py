@@ -123,8 +123,13 @@ def smallest_volumes(engine: m.Engine, piston_amplitude: float, displacer_amplit
 
 def check_motion(engine: m.Engine, piston_amplitude: float, displacer_amplitude: float,
                  phase: float) -> None:
-    """Refuse a prescribed motion that empties a space, or that passes a crank's throw."""
+    """Refuse a prescribed motion that empties a space, or that passes a crank's throw. A
+    motion past a free-piston engine's stops is left to the run, which ends at the
+    collision."""
     piston_amplitude, displacer_amplitude = float(piston_amplitude), float(displacer_amplitude)
+    if engine.drive is None and (piston_amplitude > engine.piston.stroke_limit
+                                 or displacer_amplitude > engine.displacer.stroke_limit):
+        return
     if engine.drive is not None:
         throw = crank_motion(engine)
         for name, given, limit in (("piston_amplitude", piston_amplitude, throw.piston_amplitude),

@@ -131,7 +131,7 @@ def _within_reach(estimate: float | None, p_last: float | None,
     return min(p_last, reach) <= estimate <= max(p_last, reach)
 
 
-def _lost_branch(branch: list, local: list, path: str, value: object) -> str:
+def lost_branch(branch: list, local: list, path: str, value: object) -> str:
     """Event text when the branch cannot reach ``value``: a fold if the multiplier nearest
     +1 extrapolates to 1 before (or near) ``value``, the onset of a stall if the amplitude
     extrapolates to zero there, else a plain loss of the branch."""
@@ -195,12 +195,12 @@ def continue_limit_cycles(engine: Engine, path: str, values: Sequence[object],
     for index, value in enumerate(values):
         cycle, continued, local = _solve(raw, path, value, branch, opt)
         if branch and not continued and cycle.status in ("not_converged", "stall"):
-            event = _lost_branch(branch, local, path, value)
+            event = lost_branch(branch, local, path, value)
             cycle = find_limit_cycle(load_engine(raw, overrides={path: value}), None, opt)
             cycle.events.append(event)
             branch = []
         cycle.parameter = finite_float(value)
-        _note_changes(previous, cycle)
+        note_changes(previous, cycle)
         if on_branch(cycle):
             branch.append((cycle.parameter, cycle))
             del branch[:-2]
@@ -213,7 +213,8 @@ def continue_limit_cycles(engine: Engine, path: str, values: Sequence[object],
     return results
 
 
-def _note_changes(previous: LimitCycle | None, cycle: LimitCycle) -> None:
+def note_changes(previous: LimitCycle | None, cycle: LimitCycle) -> None:
+    """Add to ``cycle.events`` what changed from the previous point: stability, collision."""
     if previous is None:
         return
     if previous.status != cycle.status:

@@ -49,8 +49,9 @@ class NodalOptions:
     oscillating by ``drive_pressure``), ``kinematic`` (``y_d = X_d sin wt``,
     ``y_p = X_p sin(wt - phi)``); ``frequency``, the amplitudes and ``phase`` (rad) default
     to a crank-driven engine's own motion, else to half the stroke limits, 60 degrees and
-    the natural-frequency estimate (:func:`prescribed_motion`). ``thermal``: ``normal``, ``isothermal`` (every cell
-    held at its nominal temperature: the Schmidt limit) or ``adiabatic`` (no wall
+    the natural-frequency estimate (:func:`prescribed_motion`). ``thermal``: ``normal``,
+    ``isothermal`` (every cell held at its nominal temperature: the Schmidt limit) or
+    ``adiabatic`` (no wall
     heat transfer). ``face_temperature``: the temperature each flow carries out of its
     upstream cell: ``upwind`` (the cell's own, first order: the seed's switching) or
     ``limited`` (linear inside the upstream exchanger cell, minmod-limited). The

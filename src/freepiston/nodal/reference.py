@@ -31,7 +31,9 @@ def _motion(t: float, y: np.ndarray, scal: np.ndarray, ip: np.ndarray) -> tuple:
     return yp, vp, yd, vd, xc, vc, app, add
 
 
-def _transport(temp: np.ndarray, p: np.ndarray, scal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def transport_properties(temp: np.ndarray, p: np.ndarray,
+                         scal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Viscosity and conductivity of the gas in each cell (the laws the model's scalars hold)."""
     log_t = np.log(temp)
     mu = laws.viscosity(temp, log_t, scal[lay.S_VISC_KIND], scal[lay.S_VISC_A],
                         scal[lay.S_VISC_B], scal[lay.S_SUTH_T0], scal[lay.S_SUTH_S])
@@ -41,7 +43,7 @@ def _transport(temp: np.ndarray, p: np.ndarray, scal: np.ndarray) -> tuple[np.nd
     return mu, k
 
 
-def _film(cell: np.ndarray, scal: np.ndarray, mdot: np.ndarray, mu, k) -> np.ndarray:
+def film_conductances(cell: np.ndarray, scal: np.ndarray, mdot: np.ndarray, mu, k) -> np.ndarray:
     """``h A_w`` per cell (tube: max(3.66, Dittus-Boelter); matrix: Gedeon-Wood)."""
     flow = np.concatenate(([0.0], np.abs(mdot))) + np.concatenate((np.abs(mdot), [0.0]))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -129,7 +131,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     rho = m / vol
     p = laws.cell_pressure(rho, r, temp, b)
     h = cv * temp + p / rho
-    mu_all, k_all = _transport(temp, p, scal)
+    mu_all, k_all = transport_properties(temp, p, scal)
     mu = np.where(cell[lay.C_HT] == lay.HT_NONE, 0.0, mu_all)
     fixed = cell[lay.C_FRHO] > 0.0  # matched physics: fixed friction coefficients
     mu_f, rho_f = np.where(fixed, cell[lay.C_FMU], mu), np.where(fixed, cell[lay.C_FRHO], rho)
@@ -149,7 +151,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     osp = int(ip[lay.I_OSPR])
     dy[osp:osp + int(ip[lay.I_NSPR])] = leak[: int(ip[lay.I_NSPR])]
     dy[oc + lay.A_HLEAK] = -np.sum(leak * h_leak)
-    ha = _film(cell, scal, mdot, mu_all, k_all)
+    ha = film_conductances(cell, scal, mdot, mu_all, k_all)
     q = _wall_heat(cell, scal, ip, y, ha, temp)
     q = np.where(iso, cv * temp * dm - e_in + p * dvol, q)
     du = e_in - p * dvol + q

@@ -43,7 +43,7 @@ EXTRAPOLATE_ALIGNMENT = 0.99  # least cosine between successive cycle-to-cycle c
 
 
 @dataclass
-class _Run:
+class RunState:
     """Integrator state carried from one cycle call to the next."""
 
     model: NodalModel
@@ -60,7 +60,7 @@ class _Run:
     jumped: list = field(default_factory=list)  # cycles after which the matrix was extrapolated
 
 
-def _advance(run: _Run, by_crossing: bool, t_end: float):
+def _advance(run: RunState, by_crossing: bool, t_end: float):
     m = run.model
     rtol, atol = m.tolerances()
     n_samp = m.options.samples_per_cycle
@@ -78,7 +78,7 @@ def _advance(run: _Run, by_crossing: bool, t_end: float):
     return status, t_cross, ycross, ts[:ns], samp[:ns], info
 
 
-def _fail(run: _Run, status: int, info: np.ndarray) -> None:
+def _fail(run: RunState, status: int, info: np.ndarray) -> None:
     if status == kern.ST_FAIL:
         reason = _prescribed_volume_limit(run.model) or (
             "step size underflow; check the engine data or reduce rtol")
@@ -126,7 +126,7 @@ class SlowModeExtrapolation:
         self.starts: deque = deque(maxlen=6)  # refilled after a jump: the settling cycles
         self.ratio = 0.0  # the decay ratio of the last jump
 
-    def __call__(self, run: _Run) -> bool:
+    def __call__(self, run: RunState) -> bool:
         """After a cycle (``run.y_start``: the next cycle's start): jump if the slow
         approach is established; True if it jumped."""
         self.starts.append(run.y_start[self.span].copy())
@@ -154,7 +154,7 @@ class SlowModeExtrapolation:
         return True
 
 
-def _stalled(history: list[CycleSummary], x0: float) -> bool:
+def stalled(history: list[CycleSummary], x0: float) -> bool:
     """Amplitude below STALL_FRACTION of the start, or decaying geometrically towards zero
     (the decrement ratio: the smaller of the last two, so that one ripple, as after an
     extrapolation, is not taken for a collapse)."""
@@ -181,8 +181,8 @@ def _steady(model: NodalModel, history: list[CycleSummary], test: SteadyTest) ->
     return test.add(scaled_change(model, history[-2], history[-1]))
 
 
-def _start(model: NodalModel) -> _Run:
-    run = _Run(model, model.y0.copy())
+def _start(model: NodalModel) -> RunState:
+    run = RunState(model, model.y0.copy())
     run.period = 1.0 / model.frequency_estimate
     run.h = run.period * 1e-4
     mech = model.offset("mech")
@@ -192,7 +192,7 @@ def _start(model: NodalModel) -> _Run:
     return run
 
 
-def _end_of_cycle(run: _Run, by_crossing: bool, history: list, index: int, t_cross: float,
+def _end_of_cycle(run: RunState, by_crossing: bool, history: list, index: int, t_cross: float,
                   ycross: np.ndarray, ts: np.ndarray, ys: np.ndarray) -> CycleSummary | None:
     """Close the cycle ending at ``t_cross``; the first crossing only starts cycle 1."""
     summary = None
@@ -290,7 +290,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             steady.reset(min_ratio=extrapolate.ratio)
             run.jumped.append(summary.index)
             since = len(history)  # the jump is no free decay: stall tests restart after it
-        if opt.mode == "free" and _stalled(history[since:], x0):
+        if opt.mode == "free" and stalled(history[since:], x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
             event = {"type": "stall", "time_s": summary.time_s}
             break
@@ -305,7 +305,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     return _result(model, run, history, status, message, event, time.perf_counter() - clock)
 
 
-def _result(model: NodalModel, run: _Run, history: list, status: str, message: str, event: dict,
+def _result(model: NodalModel, run: RunState, history: list, status: str, message: str, event: dict,
             wall: float) -> NodalResult:
     series = None
     if run.kept:
@@ -333,7 +333,7 @@ def integrate(model: NodalModel, y0: np.ndarray, t0: float, t1: float,
     samples. With ``t1 - t0`` one period this is the one-period (Poincare) map of
     the physical states ``y[:model.n_physical]`` for shooting methods.
     """
-    run = _Run(model, np.array(y0, dtype=float), t=t0, h=(t1 - t0) * 1e-4,
+    run = RunState(model, np.array(y0, dtype=float), t=t0, h=(t1 - t0) * 1e-4,
                period=t1 - t0)
     rtol, atol = model.tolerances()
     n = max(samples, 1)

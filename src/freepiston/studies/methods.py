@@ -195,7 +195,9 @@ class NodalMethod:
         return data
 
 
-def _limit_cycle_data(cycle: object, state: bool) -> dict[str, object]:
+def limit_cycle_data(cycle: object, state: bool) -> dict[str, object]:
+    """A limit cycle as a sweep row; with ``state``, the cycle itself as the next point's
+    warm start when it is still on the branch (a collided cycle is)."""
     from ..limit_cycle.continuation import on_branch
 
     data = result_dict(cycle)
@@ -228,7 +230,7 @@ class ShootingMethod:
         from ..limit_cycle.continuation import continue_from
 
         guess = warm.get("state") if warm else None
-        return _limit_cycle_data(continue_from(point.engine, guess), state=True)
+        return limit_cycle_data(continue_from(point.engine, guess), state=True)
 
 
 class IntegrationMethod(ShootingMethod):
@@ -242,7 +244,7 @@ class IntegrationMethod(ShootingMethod):
                  ) -> dict[str, object]:
         from ..limit_cycle import steady_by_integration
 
-        return _limit_cycle_data(steady_by_integration(point.engine), state=False)
+        return limit_cycle_data(steady_by_integration(point.engine), state=False)
 
 
 class HarmonicMethod:
