@@ -126,9 +126,9 @@ def amplitudes(values):
      False),
 ])
 def test_stall_test_separates_decay_from_slow_decline(values, stalled):
-    from freepiston.nodal.solver import stalled
+    from freepiston.nodal.solver import has_stalled
 
-    assert stalled(amplitudes(values), x0=1e-4) == stalled
+    assert has_stalled(amplitudes(values), x0=1e-4) == stalled
 
 
 def test_heavy_load_settles_on_the_small_limit_cycle_shooting_finds(re1000):

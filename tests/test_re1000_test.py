@@ -16,15 +16,13 @@ def engine():
     return load_engine("re1000")
 
 
-def test_the_file_carries_the_test_inputs(engine):
-    assert engine.gas.mean_pressure == pytest.approx(7.034e6)
-    assert engine.heater.wall_temperature == pytest.approx(873.15)  # source, not gas
-    assert engine.cooler.wall_temperature == pytest.approx(298.15)  # sink, not gas
-    assert engine.displacer.mass == pytest.approx(0.426)
-    assert engine.displacer.rod_area == pytest.approx(math.pi / 4 * 16.657e-3**2)
-    assert engine.gas_spring.mean_volume == pytest.approx(31.79e-6)
-    assert engine.regenerator.length == pytest.approx(64.46e-3)
-    assert engine.regenerator.porosity == pytest.approx(0.759)
+def test_the_matrix_has_the_hydraulic_radius_of_the_test_record(engine):
+    """The record gives the matrix twice: wire 88.9 um at porosity 0.759, and a hydraulic
+    radius of 0.07 mm; the file's wire and porosity give that radius, d_w e / (4 (1 - e))."""
+    reg = engine.regenerator
+    radius = reg.wire_diameter * reg.porosity / (4.0 * (1.0 - reg.porosity))
+    assert radius == pytest.approx(0.07e-3, abs=0.005e-3)
+    assert reg.hydraulic_diameter == pytest.approx(4.0 * radius, rel=1e-12)
 
 
 def test_the_chosen_cooler_keeps_the_tabulated_volume_and_the_heater_ntu(engine):

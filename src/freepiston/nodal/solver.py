@@ -154,7 +154,7 @@ class SlowModeExtrapolation:
         return True
 
 
-def stalled(history: list[CycleSummary], x0: float) -> bool:
+def has_stalled(history: list[CycleSummary], x0: float) -> bool:
     """Amplitude below STALL_FRACTION of the start, or decaying geometrically towards zero
     (the decrement ratio: the smaller of the last two, so that one ripple, as after an
     extrapolation, is not taken for a collapse)."""
@@ -290,7 +290,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             steady.reset(min_ratio=extrapolate.ratio)
             run.jumped.append(summary.index)
             since = len(history)  # the jump is no free decay: stall tests restart after it
-        if opt.mode == "free" and stalled(history[since:], x0):
+        if opt.mode == "free" and has_stalled(history[since:], x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
             event = {"type": "stall", "time_s": summary.time_s}
             break
