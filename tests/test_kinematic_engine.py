@@ -163,6 +163,8 @@ def test_the_motion_check_counts_the_displacers_share_of_the_compression_space()
     with pytest.raises(EngineInputError, match="compression space"):
         build_model(e, NodalOptions(mode="kinematic", piston_amplitude=xp,
                                     displacer_amplitude=xd, phase=math.pi))
+    assert main(["show", "re1000", "--piston-amplitude", "10 mm", "--displacer-amplitude",
+                 "15 mm", "--phase", "180"]) == 2
 
 
 def test_show_states_the_motion_volumes_work_and_both_ideal_cycles(capsys):

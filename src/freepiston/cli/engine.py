@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..engine.kinematic import check_motion
 from ..engine.loading import bundled_engines, read_engine_file
 from ..engine.model import Engine
 from ..engine.schema import SECTIONS
@@ -57,12 +58,14 @@ def operating_point(args: argparse.Namespace, engine: Engine) -> OperatingPoint:
     def opt(text, unit, field, default):
         return default if text is None else parse_quantity(text, unit, field)
 
-    return OperatingPoint(
+    point = OperatingPoint(
         opt(args.piston_amplitude, "m", "--piston-amplitude", d.piston_amplitude),
         opt(args.displacer_amplitude, "m", "--displacer-amplitude", d.displacer_amplitude),
         math.radians(opt(args.phase, "dimensionless", "--phase", math.degrees(d.phase))),
         opt(args.frequency, "Hz", "--frequency", d.frequency),
     )
+    check_motion(engine, point.piston_amplitude, point.displacer_amplitude, point.phase)
+    return point
 
 
 # what a field of the file means where its name alone could mislead

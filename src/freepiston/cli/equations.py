@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..engine.kinematic import require_free_bodies
 from ..errors import FreepistonError
 
 SYSTEMS = ("mechanics", "flow", "chain")
@@ -47,6 +48,7 @@ def _sympy():
 
 def engine_values(engine) -> dict[str, float]:
     """The mechanics symbols of :func:`~.systems.engine_mechanics` with an engine's SI values."""
+    require_free_bodies(engine, "the equations of motion of the bodies")
     p, d, c = engine.piston, engine.displacer, engine.casing
     return {"M_p": p.mass, "M_d": d.mass, "M_c": c.mass, "A_p": p.area, "A_d": d.area,
             "A_r": d.rod_area, "k_p": p.spring_stiffness, "k_d": d.spring_stiffness,
