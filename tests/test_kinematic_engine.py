@@ -236,3 +236,15 @@ def test_nodal_ideal_run_of_the_gpu3_is_the_ideal_adiabatic_cycle(gpu3):
     assert cyc.efficiency == pytest.approx(ref["work"] / ref["work_expansion"], rel=1e-3)
     assert cyc.temperature_expansion_k == pytest.approx(ref["T_e"], rel=1e-3)
     assert cyc.temperature_compression_k == pytest.approx(ref["T_c"], rel=1e-3)
+
+
+def test_editing_a_crank_field_derives_the_geometry_again():
+    """A sweep edits ``kinematic.*`` through the file: areas and volumes follow."""
+    from freepiston.engine.fields import field_value, model_paths, with_field
+
+    e = load_engine("gpu3")
+    assert not any(p.startswith("drive.") for p in model_paths(e))
+    changed = with_field(e, "kinematic.compression_swept_volume", 2e-4)
+    assert 2 * changed.piston.area * changed.piston.stroke_limit == pytest.approx(2e-4)
+    assert changed.compression_space.mid_stroke_volume == pytest.approx(28.68e-6 + 1e-4)
+    assert field_value(changed, "kinematic.phase") == 90.0

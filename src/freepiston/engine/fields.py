@@ -45,11 +45,12 @@ def _numeric(value: object) -> bool:
 
 
 def model_paths(engine: Engine) -> list[str]:
-    """Every numeric dotted field path of the engine model (``load.resistance``...)."""
+    """Every numeric dotted field path of the engine model (``load.resistance``...); a crank
+    drive's fields are edited as the file's ``kinematic.*``, from which the geometry derives."""
     out = []
     for section in fields(engine):
         value = getattr(engine, section.name)
-        if is_dataclass(value):
+        if is_dataclass(value) and section.name != "drive":  # a crank's: kinematic.* fields
             out += [f"{section.name}.{f.name}" for f in fields(value)
                     if _numeric(getattr(value, f.name)) or getattr(value, f.name) is None]
     return out

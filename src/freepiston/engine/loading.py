@@ -344,7 +344,7 @@ def build_engine(raw: Mapping) -> m.Engine:
     tables = {s: _Table(s, raw.get(s, {})) for s in SECTIONS}
     crank = "kinematic" in raw
     for section in ("gas", "heater", "regenerator", "cooler",
-                    *(() if crank else FREE_BODY_TABLES[:-1])):
+                    *(() if crank else FREE_BODY_REQUIRED)):
         if section not in raw:
             raise EngineInputError(section, None, f"missing required table [{section}]")
     top = {f.name: convert(f, raw[f.name], f.name) if f.name in raw else f.default
@@ -376,8 +376,9 @@ def build_engine(raw: Mapping) -> m.Engine:
 
 
 # tables of the bodies' own dynamics: a crank-driven engine has none of them
-FREE_BODY_TABLES = ("piston", "displacer", "expansion_space", "compression_space",
-                    "gas_spring", "bounce_space", "load", "casing")
+FREE_BODY_REQUIRED = ("piston", "displacer", "expansion_space", "compression_space",
+                      "gas_spring", "bounce_space", "load")
+FREE_BODY_TABLES = (*FREE_BODY_REQUIRED, "casing")
 
 
 def _free_body_parts(tables: Mapping[str, _Table], cold_temperature: float) -> dict:
