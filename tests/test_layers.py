@@ -62,3 +62,16 @@ def test_no_import_reaches_up_or_across_a_cycle():
             if own in BOTTOM or LEVEL[target] > LEVEL[own]:
                 wrong.append(f"{path.relative_to(ROOT)} imports {target}")
     assert not wrong, "\n".join(wrong)
+
+
+def test_no_test_imports_a_private_name():
+    """Tests use the public names of each package (a private one is free to change)."""
+    wrong = []
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("freepiston"):
+                parts = node.module.split(".") + [a.name for a in node.names]
+                private = [p for p in parts if p.startswith("_") and not p.startswith("__")]
+                if private:
+                    wrong.append(f"{path.name}:{node.lineno} imports {'.'.join(private)}")
+    assert not wrong, "\n".join(wrong)

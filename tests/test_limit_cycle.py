@@ -81,7 +81,7 @@ def test_floquet_trivial_multipliers(cycle):
 def test_monodromy_is_the_derivative_of_the_map(re1000, cycle):
     # the tangent-linear RK4 against central differences of the map itself (step 1e-6 of the
     # nominal sizes), along a random direction and in the period
-    from freepiston.limit_cycle._nodal import build_system
+    from freepiston.limit_cycle import build_system
     from freepiston.limit_cycle.shooting import Shooting
 
     system = build_system(re1000, SMALL.cells)

@@ -6,6 +6,7 @@ on the one-period map with the period unknown, slow thermal states included);
 parameter and reports folds and changes of stability. Method: docs/limit-cycles.md.
 """
 
+from ._nodal import build_system
 from .brute_force import steady_by_integration
 from .continuation import continue_from, continue_limit_cycles
 from .floquet import FloquetResult, floquet_multipliers
@@ -15,6 +16,7 @@ __all__ = [
     "FloquetResult",
     "LimitCycle",
     "LimitCycleOptions",
+    "build_system",
     "continue_from",
     "continue_limit_cycles",
     "find_limit_cycle",
