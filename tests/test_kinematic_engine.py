@@ -204,6 +204,7 @@ def test_kinematic_run_defaults_to_the_crank_motion(gpu3):
     assert got == pytest.approx([2 * math.pi * 41.7, m.piston_amplitude, m.displacer_amplitude,
                                  math.radians(90.0)], rel=1e-12)
     assert 2 * gpu3.piston.area * m.piston_amplitude == pytest.approx(114.13e-6, rel=1e-12)
+    assert model.settings["motion"]["phase_deg"] == pytest.approx(90.0, rel=1e-12)
 
 
 def ideal_run(engine, thermal: str):

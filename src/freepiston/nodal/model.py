@@ -699,4 +699,9 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
                           leak_time_constants(engine, opt), strict=True)),
                       "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])],
                       "centering": effective_centering(engine, opt, leaks)}
+    if opt.mode != "free":  # the prescribed motion as resolved (a crank's, or the defaults)
+        model.settings["motion"] = {
+            "frequency_hz": float(freq), "piston_amplitude_m": float(scal[lay.S_XP]),
+            "displacer_amplitude_m": float(scal[lay.S_XD]),
+            "phase_deg": math.degrees(float(scal[lay.S_PHI]))}
     return model
