@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..engine.kinematic import require_free_bodies
 from ..errors import FreepistonError
 
 SYSTEMS = ("mechanics", "flow", "chain")
@@ -47,13 +48,14 @@ def _sympy():
 
 def engine_values(engine) -> dict[str, float]:
     """The mechanics symbols of :func:`~.systems.engine_mechanics` with an engine's SI values."""
+    require_free_bodies(engine, "the equations of motion of the bodies")
     p, d, c = engine.piston, engine.displacer, engine.casing
     return {"M_p": p.mass, "M_d": d.mass, "M_c": c.mass, "A_p": p.area, "A_d": d.area,
             "A_r": d.rod_area, "k_p": p.spring_stiffness, "k_d": d.spring_stiffness,
             "k_m": c.mount_stiffness, "c_p": p.damping, "c_d": d.damping,
             "c_m": c.mount_damping,
-            "V_e0": engine.expansion_space.clearance_volume,
-            "V_c0": engine.compression_space.clearance_volume,
+            "V_e0": engine.expansion_space.mid_stroke_volume,
+            "V_c0": engine.compression_space.mid_stroke_volume,
             "V_gs0": engine.gas_spring.mean_volume, "V_b0": engine.bounce_space.mean_volume}
 
 

@@ -6,7 +6,7 @@ The one home of path editing, for sweeps, critical values, design, onset and tar
 * :func:`model_paths` lists the numeric fields of the SI model;
 * :func:`field_value` reads a field, :func:`with_field` returns a changed copy. Model
   fields (``load.resistance``, ``piston.area``...) are replaced directly; other fields
-  of the engine file (``piston.diameter``, ``expansion_space.clearance_length``...) go
+  of the engine file (``piston.diameter``, ``expansion_space.mid_stroke_length``...) go
   through the file loader, which validates them and derives the model again.
 """
 
@@ -45,11 +45,12 @@ def _numeric(value: object) -> bool:
 
 
 def model_paths(engine: Engine) -> list[str]:
-    """Every numeric dotted field path of the engine model (``load.resistance``...)."""
+    """Every numeric dotted field path of the engine model (``load.resistance``...); a crank
+    drive's fields are edited as the file's ``kinematic.*``, from which the geometry derives."""
     out = []
     for section in fields(engine):
         value = getattr(engine, section.name)
-        if is_dataclass(value):
+        if is_dataclass(value) and section.name != "drive":  # a crank's: kinematic.* fields
             out += [f"{section.name}.{f.name}" for f in fields(value)
                     if _numeric(getattr(value, f.name)) or getattr(value, f.name) is None]
     return out

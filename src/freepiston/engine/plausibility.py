@@ -106,7 +106,8 @@ def check_plausibility(e: Engine) -> None:
     _geometry(e)
     _seals(e)
     _displacer_gap(e)
-    _frequency(e)
+    if e.drive is None:  # a crank-driven engine's bodies are nominal
+        _frequency(e)
 
 
 def _geometry(e: Engine) -> None:

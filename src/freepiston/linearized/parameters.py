@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from ..engine.kinematic import require_free_bodies
 from ..engine.model import AlternatorLoad, Engine, GasVolume, HeatExchanger
 from ..errors import EngineInputError
 from ..physics.conduction import conduction_paths
@@ -99,6 +100,7 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
         raise EngineInputError("method", method, "allowed: " + ", ".join(METHODS))
     if int(order) < 1:
         raise EngineInputError("order", order, "a series order >= 1")
+    require_free_bodies(engine, "the linearized model")
     gas = gas_properties(engine.gas.species)
     p = np.zeros(NPAR)
     pis, dis = engine.piston, engine.displacer
@@ -107,8 +109,8 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[[KPM, KDM, CPM, CDM]] = pis.spring_stiffness, dis.spring_stiffness, pis.damping, dis.damping
     p[[LIMP, LIMD]] = pis.stroke_limit, dis.stroke_limit
     p[MR] = charge_mass(engine) * gas.gas_constant
-    p[[VE0, VC0]] = (engine.expansion_space.clearance_volume,
-                    engine.compression_space.clearance_volume)
+    p[[VE0, VC0]] = (engine.expansion_space.mid_stroke_volume,
+                    engine.compression_space.mid_stroke_volume)
     p[[VH, VR, VK]] = engine.heater.volume, engine.regenerator.volume, engine.cooler.volume
     p[[GAMMA, RGAS, CP]] = gas.gamma, gas.gas_constant, gas.cp
     p[[THS, TKS]] = source_temperature(engine.heater), source_temperature(engine.cooler)

@@ -31,7 +31,9 @@ def _motion(t: float, y: np.ndarray, scal: np.ndarray, ip: np.ndarray) -> tuple:
     return yp, vp, yd, vd, xc, vc, app, add
 
 
-def _transport(temp: np.ndarray, p: np.ndarray, scal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def transport_properties(temp: np.ndarray, p: np.ndarray,
+                         scal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Viscosity and conductivity of the gas in each cell (the laws the model's scalars hold)."""
     log_t = np.log(temp)
     mu = laws.viscosity(temp, log_t, scal[lay.S_VISC_KIND], scal[lay.S_VISC_A],
                         scal[lay.S_VISC_B], scal[lay.S_SUTH_T0], scal[lay.S_SUTH_S])
@@ -41,7 +43,7 @@ def _transport(temp: np.ndarray, p: np.ndarray, scal: np.ndarray) -> tuple[np.nd
     return mu, k
 
 
-def _film(cell: np.ndarray, scal: np.ndarray, mdot: np.ndarray, mu, k) -> np.ndarray:
+def film_conductances(cell: np.ndarray, scal: np.ndarray, mdot: np.ndarray, mu, k) -> np.ndarray:
     """``h A_w`` per cell (tube: max(3.66, Dittus-Boelter); matrix: Gedeon-Wood)."""
     flow = np.concatenate(([0.0], np.abs(mdot))) + np.concatenate((np.abs(mdot), [0.0]))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -129,7 +131,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     rho = m / vol
     p = laws.cell_pressure(rho, r, temp, b)
     h = cv * temp + p / rho
-    mu_all, k_all = _transport(temp, p, scal)
+    mu_all, k_all = transport_properties(temp, p, scal)
     mu = np.where(cell[lay.C_HT] == lay.HT_NONE, 0.0, mu_all)
     fixed = cell[lay.C_FRHO] > 0.0  # matched physics: fixed friction coefficients
     mu_f, rho_f = np.where(fixed, cell[lay.C_FMU], mu), np.where(fixed, cell[lay.C_FRHO], rho)
@@ -153,7 +155,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     dy[osp:osp + int(ip[lay.I_NSPR])] = leak[: int(ip[lay.I_NSPR])]
     dy[oc + lay.A_HLEAK] = -np.sum(leak * h_leak)
     dy[oc + lay.A_HREG_H], dy[oc + lay.A_HREG_K] = flux[nh], flux[nh + nr]
-    ha = _film(cell, scal, mdot, mu_all, k_all)
+    ha = film_conductances(cell, scal, mdot, mu_all, k_all)
     q = _wall_heat(cell, scal, ip, y, ha, temp)
     q = np.where(iso, cv * temp * dm - e_in + p * dvol, q)
     du = e_in - p * dvol + q
@@ -225,7 +227,7 @@ def _springs(y, scal, ip, yp, yd, p_c, h_c, rho_c, t_c) -> tuple:
     r, cv, b = scal[lay.S_R], scal[lay.S_CV], scal[lay.S_B]
     t = p / (rho * r * (1.0 + b * rho))
     t_m = 0.5 * (t_c + t)
-    mu = _transport(t_m, p, scal)[0]
+    mu = transport_properties(t_m, p, scal)[0]
     seal = laws.seal_mass_flow(np.array([scal[lay.S_SEAL_GS], scal[lay.S_SEAL_B]]), rho_c, rho,
                                mu, p_c - p)
     leak = np.array([scal[lay.S_G_GS], scal[lay.S_G_B]]) * window * (p_c - p) + seal

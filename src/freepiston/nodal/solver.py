@@ -44,7 +44,7 @@ EXTRAPOLATE_ALIGNMENT = 0.99  # least cosine between successive cycle-to-cycle c
 
 
 @dataclass
-class _Run:
+class RunState:
     """Integrator state carried from one cycle call to the next."""
 
     model: NodalModel
@@ -62,7 +62,7 @@ class _Run:
     stepper: Stepper | None = None
 
 
-def _advance(run: _Run, by_crossing: bool, t_end: float) -> Segment:
+def _advance(run: RunState, by_crossing: bool, t_end: float) -> Segment:
     n_samp = run.model.options.samples_per_cycle
     seg = run.stepper.advance(run.y, run.t, run.h, t_end, run.period / 20.0,
                               to_crossing=by_crossing, arm_level=run.arm, sample_start=run.t,
@@ -73,7 +73,7 @@ def _advance(run: _Run, by_crossing: bool, t_end: float) -> Segment:
     return seg
 
 
-def _fail(run: _Run, seg: Segment) -> None:
+def _fail(run: RunState, seg: Segment) -> None:
     if seg.status == "failed":
         reason = _prescribed_volume_limit(run.model) or (
             "step size underflow; check the engine data or reduce rtol")
@@ -121,7 +121,7 @@ class SlowModeExtrapolation:
         self.starts: deque = deque(maxlen=6)  # refilled after a jump: the settling cycles
         self.ratio = 0.0  # the decay ratio of the last jump
 
-    def __call__(self, run: _Run) -> bool:
+    def __call__(self, run: RunState) -> bool:
         """After a cycle (``run.y_start``: the next cycle's start): jump if the slow
         approach is established; True if it jumped."""
         self.starts.append(run.y_start[self.span].copy())
@@ -149,7 +149,7 @@ class SlowModeExtrapolation:
         return True
 
 
-def _stalled(history: list[CycleSummary], x0: float) -> bool:
+def has_stalled(history: list[CycleSummary], x0: float) -> bool:
     """Amplitude below STALL_FRACTION of the start, or decaying geometrically towards zero
     (the decrement ratio: the smaller of the last two, so that one ripple, as after an
     extrapolation, is not taken for a collapse)."""
@@ -176,8 +176,8 @@ def _steady(model: NodalModel, history: list[CycleSummary], test: SteadyTest) ->
     return test.add(scaled_change(model, history[-2], history[-1]))
 
 
-def _start(model: NodalModel) -> _Run:
-    run = _Run(model, model.y0.copy(), stepper=Stepper(
+def _start(model: NodalModel) -> RunState:
+    run = RunState(model, model.y0.copy(), stepper=Stepper(
         model, 3 * model.options.samples_per_cycle + 8, MAX_STEPS_PER_CYCLE))
     run.period = 1.0 / model.frequency_estimate
     run.h = run.period * 1e-4
@@ -188,7 +188,7 @@ def _start(model: NodalModel) -> _Run:
     return run
 
 
-def _end_of_cycle(run: _Run, by_crossing: bool, history: list, index: int, t_cross: float,
+def _end_of_cycle(run: RunState, by_crossing: bool, history: list, index: int, t_cross: float,
                   ycross: np.ndarray, ts: np.ndarray, ys: np.ndarray) -> CycleSummary | None:
     """Close the cycle ending at ``t_cross``; the first crossing only starts cycle 1."""
     summary = None
@@ -286,7 +286,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             steady.reset(min_ratio=extrapolate.ratio)
             run.jumped.append(summary.index)
             since = len(history)  # the jump is no free decay: stall tests restart after it
-        if opt.mode == "free" and _stalled(history[since:], x0):
+        if opt.mode == "free" and has_stalled(history[since:], x0):
             status, message = "stall", f"the oscillation decayed to rest (cycle {summary.index})"
             event = {"type": "stall", "time_s": summary.time_s}
             break
@@ -301,7 +301,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
     return _result(model, run, history, status, message, event, time.perf_counter() - clock)
 
 
-def _result(model: NodalModel, run: _Run, history: list, status: str, message: str, event: dict,
+def _result(model: NodalModel, run: RunState, history: list, status: str, message: str, event: dict,
             wall: float) -> NodalResult:
     series = None
     if run.kept:
@@ -330,7 +330,7 @@ def integrate(model: NodalModel, y0: np.ndarray, t0: float, t1: float,
     the physical states ``y[:model.n_physical]`` for shooting methods.
     """
     n = max(samples, 1)
-    run = _Run(model, np.array(y0, dtype=float), t=t0, h=(t1 - t0) * 1e-4, period=t1 - t0,
+    run = RunState(model, np.array(y0, dtype=float), t=t0, h=(t1 - t0) * 1e-4, period=t1 - t0,
                stepper=Stepper(model, n + 2, MAX_STEPS_PER_CYCLE))
     seg = run.stepper.advance(run.y, t0, run.h, t1, (t1 - t0) / 20.0, sample_start=t0,
                               sample_step=(t1 - t0) / n)

@@ -23,9 +23,9 @@ from ..physics.schmidt import schmidt_cycle
 from .re1000_test import ENGINE, MEASURED, STROKE
 
 PHASE = math.radians(MEASURED["phase_deg"])
-# more unswept volume on the cold side: compression clearance lengths, m (the file: 18.30 mm)
-CLEARANCES = (0.0283, 0.040, 0.055)
-FIELD = "compression_space.clearance_length"
+# more unswept volume on the cold side: compression-space lengths at mid-stroke, m (file: 18.30 mm)
+LENGTHS = (0.0283, 0.040, 0.055)
+FIELD = "compression_space.mid_stroke_length"
 
 
 def imposed(engine, thermal: str = "normal") -> dict:
@@ -81,19 +81,19 @@ def balance_table(run: dict, schmidt, engine, isothermal: dict) -> list[str]:
             *[f"| {a} | {b} | {r} |" for a, b, r in rows]]
 
 
-def dead_volume_runs(engine, clearances: Sequence[float] = CLEARANCES) -> list[tuple]:
-    """``(clearance length, imposed run)``: the file's, then more unswept volume cold side."""
-    base = engine.compression_space.clearance_volume / engine.piston.area
+def dead_volume_runs(engine, lengths: Sequence[float] = LENGTHS) -> list[tuple]:
+    """``(mid-stroke length, imposed run)``: the file's, then more unswept volume cold side."""
+    base = engine.compression_space.mid_stroke_volume / engine.piston.area
     return [(base, imposed(engine))] + [(length, imposed(with_field(engine, FIELD, length)))
-                                        for length in clearances]
+                                        for length in lengths]
 
 
 def dead_volume_rows(engine, runs: Sequence[tuple]) -> list[str]:
-    """The imposed motion's figures against the compression clearance length."""
+    """The imposed motion's figures against the compression space's mid-stroke length."""
     area, base = engine.piston.area, runs[0][0]
-    lines = ["| compression clearance (mm) | unswept volume added (cm^3) | piston mass needed "
-             "(kg) | displacer damping needed (N s/m) | pressure amplitude (MPa) | indicated "
-             "power (W) | heat input (W) |", "|---|---|---|---|---|---|---|"]
+    lines = ["| compression space at mid-stroke (mm) | unswept volume added (cm^3) | piston mass "
+             "needed (kg) | displacer damping needed (N s/m) | pressure amplitude (MPa) | "
+             "indicated power (W) | heat input (W) |", "|---|---|---|---|---|---|---|"]
     for length, run in runs:
         if run["status"] != "steady":
             lines.append(f"| {1e3 * length:.1f} | - | {run['status']} | | | | |")
@@ -123,7 +123,7 @@ def section_lines() -> list[str]:
              *balance_table(run, schmidt, engine, isothermal), ""]
     lines += _reading(runs, engine, isothermal)
     lines += ["", "The same motion with more unswept volume on the cold side (the compression "
-              "clearance lengthened; a diagnosis, not an input of the file):", "",
+              "space lengthened at mid-stroke; a diagnosis, not an input of the file):", "",
               *dead_volume_rows(engine, runs)]
     return lines
 
@@ -160,7 +160,7 @@ def _reading(runs: Sequence[tuple], engine, isothermal: dict) -> list[str]:
 
 
 def unswept_volume(engine) -> float:
-    """The working gas's volume at mid-stroke: clearances and exchangers (m^3)."""
-    return (engine.expansion_space.clearance_volume + engine.heater.volume
+    """The working gas's volume at mid-stroke: working spaces and exchangers (m^3)."""
+    return (engine.expansion_space.mid_stroke_volume + engine.heater.volume
             + engine.regenerator.volume + engine.cooler.volume
-            + engine.compression_space.clearance_volume)
+            + engine.compression_space.mid_stroke_volume)
