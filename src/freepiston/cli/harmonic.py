@@ -1,9 +1,12 @@
-"""``freepiston periodic ENGINE [--harmonics N] [--samples M] [--no-stability] [--json]``
+"""``freepiston periodic ENGINE [--harmonics N] [--samples M] [--no-stability] [--json]
+[--target OUTPUT=VALUE --vary FIELD] [--continue FIELD --from A --to B --points K]``
 and ``freepiston convergence ENGINE [--grids H/R/K,...] [--harmonics N,...] [--json]``
 
 ``periodic`` prints the periodic state of the free nodal model found by harmonic
 balance: the keys of ``limit-cycle``, the Floquet multipliers from Hill's matrix and the
-harmonic content of the body motions and working-space pressures. ``convergence``
+harmonic content of the body motions and working-space pressures; with operating
+targets, the fields that meet them first; with ``--continue``, the branch along a field
+by pseudo-arclength continuation, through folds, one row per state. ``convergence``
 tabulates power, heat in, amplitudes and frequency against the cell counts (and N) and
 names the coarsest grid within 1 %. Exit status 0 with the solves' statuses in the
 output; 2 on bad input.
@@ -43,6 +46,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    "(>= 2N + 1; default max(4N, 16))")
     p.add_argument("--no-stability", action="store_true",
                    help="skip the Floquet multipliers (Hill's matrix exponential)")
+    from ..studies.targets import add_target_arguments
+
+    add_target_arguments(p)
+    p.add_argument("--continue", dest="field", metavar="FIELD",
+                   help="follow the periodic state along this engine field (pseudo-arclength "
+                   "continuation: folds passed, located and reported) from --from to --to")
+    p.add_argument("--from", dest="start", metavar="A",
+                   help="first value of --continue (SI number or text with units)")
+    p.add_argument("--to", dest="stop", metavar="B", help="last value of --continue")
+    p.add_argument("--points", type=int, default=11, metavar="K",
+                   help="values of --continue reported, evenly spaced (default %(default)s)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
     register_convergence(subparsers)
@@ -154,12 +168,64 @@ def report(state: PeriodicState) -> None:
 def run(args: argparse.Namespace) -> int:
     options = HarmonicOptions(harmonics=args.harmonics, samples=args.samples,
                               stability=not args.no_stability)
-    engine = engine_from_args(args)
+    if args.field or args.start is not None or args.stop is not None:
+        return run_continuation(args, options)
     clock = time.perf_counter()
-    state = find_periodic_state(engine, options)
+    solution = None
+    if args.targets or args.vary:
+        from ..studies.targets import harmonic_run, solve_from_args
+
+        solution = solve_from_args(args, harmonic_run(options))
+        state = solution.state
+    else:
+        state = find_periodic_state(engine_from_args(args), options)
     seconds = time.perf_counter() - clock
     if args.json:
-        print_json({"harmonic_balance": state.to_dict(), "harmonic_balance_s": seconds})
+        out = {"harmonic_balance": state.to_dict(), "harmonic_balance_s": seconds}
+        if solution is not None:
+            out["targets"] = solution.to_dict()
+        print_json(out)
         return 0
+    if solution is not None:
+        print("operating targets met:")
+        print("\n".join(solution.lines()))
     report(state)
+    return 0
+
+
+def run_continuation(args: argparse.Namespace, options: HarmonicOptions) -> int:
+    """``periodic --continue FIELD --from A --to B --points K``: the branch, one row a state."""
+    from ..harmonic.continuation import continue_periodic_states
+    from ..studies.sweep import linear_values
+    from .studies import value_range
+
+    if not (args.field and args.start is not None and args.stop is not None):
+        raise EngineInputError("--continue/--from/--to", (args.field, args.start, args.stop),
+                               "all three: the field and its first and last value")
+    if args.targets or args.vary:
+        raise EngineInputError("--target", args.targets, "targets or --continue, not both")
+    unit, start, stop = value_range(args.field, args.start, args.stop)
+    values = linear_values(start, stop, args.points)
+    clock = time.perf_counter()
+    states = continue_periodic_states(engine_from_args(args), args.field, values, options)
+    seconds = time.perf_counter() - clock
+    if args.json:
+        print_json({"continuation": {
+            "field": args.field, "unit": unit, "values": list(values),
+            "states": [{**s.to_dict(), "parameter": s.parameter, "events": s.events}
+                       for s in states]}, "continuation_s": seconds})
+        return 0
+    print(f"continuation in {args.field} ({unit}) by harmonic balance (N = "
+          f"{options.harmonics}): {len(states)} states in {seconds:.2f} s")
+    print(f"{args.field:>16s}  status     f Hz     x_p mm  x_d mm  power W   |mu|max  stable")
+    for s in states:
+        c = s.summary
+        row = (f"{s.parameter:16.6g}  {s.status:9s}")
+        if c is not None:
+            row += (f" {c.frequency_hz:8.4f} {c.piston_amplitude_m * 1e3:7.3f} "
+                    f"{c.displacer_amplitude_m * 1e3:7.3f} {c.power_indicated_w:9.2f} "
+                    f"{s.floquet_max_abs:8.5f}  {s.stable}")
+        print(row)
+        for event in s.events:
+            print(f"{'':18s}{event}")
     return 0

@@ -139,6 +139,8 @@ class PeriodicState(PeriodicOrbit):
     engine: str = ""
     max_abs_displacement: tuple[float, float] = (math.nan, math.nan)
     tried: list[str] = field(default_factory=list)
+    parameter: float | None = None
+    events: list[str] = field(default_factory=list)
     options: HarmonicOptions = field(default_factory=HarmonicOptions, repr=False)
 
     @property
@@ -410,6 +412,13 @@ def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
         if sol is not None:
             out.iterations, out.residual = sol.iterations, sol.residual
         return done(out)
+    return done(state_from_solution(system, hb, sol, opt))
+
+
+def state_from_solution(system: NodalSystem, hb: HarmonicBalance, sol: Solution,
+                        opt: HarmonicOptions) -> PeriodicState:
+    """The :class:`PeriodicState` of a converged solution of ``hb``: its cycle summary,
+    harmonic content, reach, status and (``opt.stability``) multipliers."""
     times, ys = trajectory(hb, sol.coefficients, sol.omega)
     state = PeriodicState("ok", "converged", period=float(times[-1]),
                           coefficients=sol.coefficients, iterations=sol.iterations,
@@ -425,7 +434,7 @@ def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
         state.floquet = stability(hb, sol.coefficients, sol.omega, system)
         state.stable = state.floquet.stable
     state.message += f" ({sol.iterations} Newton iterations, {hb.evaluations} right-hand sides)"
-    return done(state)
+    return state
 
 
 def stability(hb: HarmonicBalance, c: np.ndarray, omega: float,

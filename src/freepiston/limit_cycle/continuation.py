@@ -32,7 +32,7 @@ from ..engine import engine_to_raw, load_engine
 from ..engine.model import Engine
 from ..errors import EngineInputError
 from ..values import finite_float
-from .floquet import crossing_kind
+from .orbit import note_changes as _note_changes
 from .shooting import LimitCycle, LimitCycleOptions, find_limit_cycle
 
 MAX_HALVINGS = 3
@@ -212,19 +212,3 @@ def continue_limit_cycles(engine: Engine, path: str, values: Sequence[object],
             progress(index, value, cycle)
     return results
 
-
-def _note_changes(previous: LimitCycle | None, cycle: LimitCycle) -> None:
-    if previous is None:
-        return
-    if previous.status != cycle.status:
-        if cycle.status in ("collision", "stall"):
-            cycle.events.append(f"{cycle.status}: {cycle.message}")
-        elif cycle.ok:
-            cycle.events.append(f"branch_resumed: after {previous.status}")
-    if previous.floquet is not None and cycle.floquet is not None:
-        kind = crossing_kind(previous.floquet, cycle.floquet)
-        if kind is not None:
-            lost = cycle.floquet.unstable_count > previous.floquet.unstable_count
-            word = "stability_lost" if lost else "stability_gained"
-            cycle.events.append(f"{word}: {kind} (largest multiplier "
-                                f"{previous.floquet_max_abs:.4f} -> {cycle.floquet_max_abs:.4f})")

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+from .floquet import crossing_kind
+
 # the figures of the orbit's cycle summary that every periodic-state result reports
 SUMMARY_KEYS = ("piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
                 "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
@@ -30,3 +32,24 @@ class PeriodicOrbit:
     @property
     def floquet_max_abs(self) -> float:
         return self.floquet.max_abs if self.floquet is not None else math.nan
+
+
+def note_changes(previous: PeriodicOrbit | None, cycle: PeriodicOrbit) -> None:
+    """Note in ``cycle.events`` what changed from ``previous``, its neighbour on a branch:
+    a collision or stall, a regular cycle after one (``branch_resumed``), and a change in
+    the number of multipliers outside the unit circle (``stability_lost`` /
+    ``stability_gained`` with the kind of crossing)."""
+    if previous is None:
+        return
+    if previous.status != cycle.status:
+        if cycle.status in ("collision", "stall"):
+            cycle.events.append(f"{cycle.status}: {cycle.message}")
+        elif cycle.ok:
+            cycle.events.append(f"branch_resumed: after {previous.status}")
+    if previous.floquet is not None and cycle.floquet is not None:
+        kind = crossing_kind(previous.floquet, cycle.floquet)
+        if kind is not None:
+            lost = cycle.floquet.unstable_count > previous.floquet.unstable_count
+            word = "stability_lost" if lost else "stability_gained"
+            cycle.events.append(f"{word}: {kind} (largest multiplier "
+                                f"{previous.floquet_max_abs:.4f} -> {cycle.floquet_max_abs:.4f})")

@@ -531,6 +531,19 @@ def shooting_run(engine, warm) -> tuple[Result, object]:
     return cycle.to_dict(), cycle
 
 
+def harmonic_run(options=None) -> Callable[[object, object], tuple[Result, object]]:
+    """The periodic state by harmonic balance with ``options`` (a ``HarmonicOptions``),
+    warm-started from the last state (``periodic``)."""
+    from ..harmonic import PeriodicState, find_periodic_state
+
+    def run(engine, warm) -> tuple[Result, object]:
+        state = find_periodic_state(engine, options,
+                                    warm if isinstance(warm, PeriodicState) else None)
+        return state.to_dict(), state
+
+    return run
+
+
 def linearized_run(elements: str = "all", coefficients: str = "quadrature", order: int = 7
                    ) -> Callable[[object, object], tuple[Result, object]]:
     """The linearized steady state, warm-started from the last result (``steady``)."""

@@ -1,0 +1,195 @@
+"""Continuation of the nodal periodic state along an engine field, through folds.
+
+``continue_periodic_states(engine, "load.damping", values)`` follows the harmonic-balance
+solution from the first value to the last by pseudo-arclength continuation
+(:mod:`freepiston.harmonic.arclength`): each step is predicted along the branch's
+tangent and corrected with the field as an unknown, so the branch passes a turning
+point of the field (a fold: saddle-node of cycles), which is located and reported. The
+result lists, in arc order, the periodic state at every passage of the branch through
+one of ``values`` (a value passed on both sides of a fold appears once per passage) and
+at every fold, with their multipliers from Hill's matrix; events as in
+:func:`freepiston.limit_cycle.continue_limit_cycles`: ``fold``, ``stability_lost`` /
+``stability_gained``, ``collision``, ``stall`` (the cycle shrinks to the rest state:
+the continuation stops there) and ``branch_lost`` (the step control gives up; the
+values not reached are started cold). Method: docs/harmonic.md, section 7.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from ..engine import engine_to_raw, load_engine
+from ..engine.model import Engine
+from ..errors import EngineInputError
+from ..limit_cycle.orbit import note_changes
+from ..values import finite_float
+from . import _nodal
+from .arclength import Arc, ArcOptions, crossings, interpolate, trace
+from .core import HarmonicBalance, Solution, solve
+from .solver import (
+    HarmonicOptions,
+    PeriodicState,
+    equations,
+    find_periodic_state,
+    state_from_solution,
+)
+
+Progress = Callable[[int, float, PeriodicState], None]
+
+
+class FieldProblem:
+    """The harmonic-balance equations of ``engine`` with ``path`` set to a value, with the
+    states' nominal sizes of the first value (so the unknowns mean the same all along)."""
+
+    def __init__(self, engine: Engine, path: str, value: float, opt: HarmonicOptions):
+        self.raw, self.path, self.opt = engine_to_raw(engine), path, opt
+        self.name = engine.name
+        self.cache: dict[float, tuple[_nodal.NodalSystem, HarmonicBalance]] = {}
+        self.first = self.system(value)
+
+    def system(self, value: float) -> _nodal.NodalSystem:
+        return self.at(value)[0]
+
+    def __call__(self, value: float) -> HarmonicBalance:
+        return self.at(value)[1]
+
+    def at(self, value: float) -> tuple[_nodal.NodalSystem, HarmonicBalance]:
+        if value not in self.cache:
+            engine = load_engine(self.raw, overrides={self.path: value})
+            system = _nodal.build(engine, self.opt.nodal_options())
+            if self.cache:
+                system = self._like_first(system, value)
+            if len(self.cache) > 16:
+                self.cache.pop(next(iter(self.cache)))
+            self.cache[value] = system, equations(system, self.opt)
+        return self.cache[value]
+
+    def _like_first(self, system: _nodal.NodalSystem, value: float) -> _nodal.NodalSystem:
+        from dataclasses import replace
+
+        if not np.array_equal(system.active, self.first.active):
+            raise EngineInputError(self.path, value, "a value that keeps the model's states "
+                                   "(this one adds or removes states: continue in two parts)")
+        return replace(system, scale=self.first.scale)
+
+    def state(self, value: float, sol: Solution) -> PeriodicState:
+        system, hb = self.at(value)
+        state = state_from_solution(system, hb, sol, self.opt)
+        state.parameter, state.engine, state.options = value, self.name, self.opt
+        return state
+
+    def amplitude(self, u: np.ndarray, value: float) -> float:
+        """Displacer amplitude (m) of the fundamental of unknowns ``u``."""
+        system, hb = self.at(value)
+        c, _ = hb.unpack(u)
+        k = system.position(system.i_yd)
+        return float(np.hypot(c[1, k], c[2, k]) * system.scale[system.active][k])
+
+
+def _numeric(path: str, values: Sequence[object]) -> np.ndarray:
+    if len(values) == 0:
+        raise EngineInputError(path, values, "at least one value to continue over")
+    out = [finite_float(v) for v in values]
+    if any(v is None for v in out):
+        raise EngineInputError(path, values, "finite numbers (SI units)")
+    return np.asarray(out, dtype=float)
+
+
+def continue_periodic_states(engine: Engine, path: str, values: Sequence[object],
+                             options: HarmonicOptions | None = None,
+                             progress: Progress | None = None,
+                             arc: ArcOptions | None = None) -> list[PeriodicState]:
+    """Periodic states of ``engine`` along the dotted field ``path`` from ``values[0]`` to
+    ``values[-1]`` (SI numbers), through folds: the states at every passage through one
+    of ``values`` and at every fold, in arc order, with ``parameter`` and ``events``.
+    ``progress(index, value, state)`` is called after every state."""
+    grid = _numeric(path, values)
+    opt = options or HarmonicOptions()
+    results: list[PeriodicState] = []
+    pending, event = list(grid), None
+    while pending:
+        states, reached = _continue(engine, path, np.asarray(pending), opt, arc)
+        if event:
+            states[0].events.insert(0, event)
+        for state in states:
+            note_changes(results[-1] if results else None, state)
+            results.append(state)
+            if progress is not None:
+                progress(len(results) - 1, state.parameter, state)
+        pending, event = _remaining(pending, reached, path, states[-1])
+    return results
+
+
+def _remaining(pending: list[float], reached: set[float], path: str, last: PeriodicState
+               ) -> tuple[list[float], str | None]:
+    """The values after the last one reached, and the event of their cold restart."""
+    hit = [i for i, v in enumerate(pending) if v in reached]
+    rest = pending[hit[-1] + 1:] if hit else pending[1:]
+    if not rest:
+        return [], None
+    return rest, (f"branch_lost: the branch from {path} = {pending[0]:.6g} ends near "
+                  f"{last.parameter:.6g} ({last.events[-1] if last.events else last.status}); "
+                  f"restarted cold")
+
+
+def _continue(engine: Engine, path: str, values: np.ndarray, opt: HarmonicOptions,
+              arc_options: ArcOptions | None) -> tuple[list[PeriodicState], set[float]]:
+    """The states of one branch from a cold start at ``values[0]``, and the values hit."""
+    start = find_periodic_state(load_engine(engine_to_raw(engine),
+                                            overrides={path: float(values[0])}), opt)
+    start.parameter = float(values[0])
+    if start.status not in ("ok", "collision") or values.size == 1:
+        return [start], {float(values[0])}
+    problem = FieldProblem(engine, path, float(values[0]), opt)
+    hb = problem(float(values[0]))
+    u0 = hb.pack(start.coefficients, 2.0 * math.pi / start.period)
+    floor = opt.stall_fraction * problem.first.displacer_limit
+
+    def stop(u: np.ndarray, value: float) -> str | None:
+        if opt.mode == "free" and problem.amplitude(u, value) < floor:
+            return f"stall: the cycle shrinks to the rest state near {path} = {value:.6g}"
+        return None
+
+    branch = trace(problem, u0, float(values[0]), (float(values.min()), float(values.max())),
+                   float(values[-1] - values[0]),
+                   arc_options or ArcOptions(tolerance=opt.tolerance), stop)
+    return _states_on(problem, branch, values, start)
+
+
+def _states_on(problem: FieldProblem, branch: Arc, values: np.ndarray,
+               start: PeriodicState) -> tuple[list[PeriodicState], set[float]]:
+    """The states at the passages of ``branch`` through ``values`` and at its folds."""
+    states, reached = [start], {float(values[0])}
+    points = branch.points
+    passes = {i: [] for i in range(len(points))}
+    for index, value in crossings(points, values):
+        if not (index == 0 and value == values[0]):
+            passes[index].append(value)
+    for i, point in enumerate(points):
+        if point.fold:
+            state = problem.state(point.parameter, _solution(problem, point.u, point.parameter))
+            state.events.append(f"fold: turning point of the branch at {problem.path} = "
+                                f"{point.parameter:.8g} (the branch turns back)")
+            states.append(state)
+        for value in passes[i]:
+            hb = problem(value)
+            c, omega = hb.unpack(interpolate(points, i, value))
+            sol = solve(hb, c, omega, problem.opt.tolerance, problem.opt.max_iterations)
+            state = problem.state(value, sol) if sol.ok else PeriodicState(
+                "not_converged", f"Newton from the branch: {sol.message}", parameter=value)
+            states.append(state)
+            reached.add(value)
+    if branch.status in ("stopped", "step_too_small"):
+        states[-1].events.append(f"{'branch_lost: ' if branch.status != 'stopped' else ''}"
+                                 f"{branch.message}")
+    return states, reached
+
+
+def _solution(problem: FieldProblem, u: np.ndarray, value: float) -> Solution:
+    hb = problem(value)
+    c, omega = hb.unpack(u)
+    r = hb.residual(u)
+    return Solution("ok", "on the branch", c, omega, 0, float(np.max(np.abs(r))))
