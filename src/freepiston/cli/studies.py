@@ -80,8 +80,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="keep the sweep files of an interrupted run (default: recompute all)")
     p.add_argument("--section", dest="sections", action="append", metavar="NAME",
                    help="regenerate only this section of the report, keeping the others: "
-                   "solvers (the solvers against each other) or re1000-test (NASA test run "
-                   "#1011); repeatable (default: all)")
+                   "solvers (the solvers against each other), re1000-test (NASA test run "
+                   "#1011) or harmonic (the lumped model, harmonic balance at N = 1 and "
+                   "converged, and shooting side by side); repeatable (default: all)")
     p.set_defaults(func=run_validate_command)
 
     p = subparsers.add_parser(

@@ -347,7 +347,8 @@ casing.
 """
 
 
-SECTIONS = ("solvers", "re1000-test")  # the cross-validation (1-3), the test (4)
+# the cross-validation (1-3), the test (4), lumping against linearization (5)
+SECTIONS = ("solvers", "re1000-test", "harmonic")
 
 
 def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
@@ -356,7 +357,8 @@ def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
     """Run every comparison and write the Markdown report; return its path.
 
     ``sections``: ``solvers`` (sections 1-3), ``re1000-test`` (section 4,
-    :mod:`freepiston.studies.re1000_test`). A report with only some sections keeps the
+    :mod:`freepiston.studies.re1000_test`), ``harmonic`` (section 5,
+    :mod:`freepiston.studies.lumping`). A report with only some sections keeps the
     others from the file already there.
     """
     from ..errors import EngineInputError
@@ -371,24 +373,37 @@ def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
         from .re1000_test import section
 
         test = [TEST_MARK, *section(out, report.parent / "figures", workers)]
+    harmonic = None
+    if "harmonic" in sections:
+        from .lumping import section as lumping_section
+
+        harmonic = [HARMONIC_MARK, *lumping_section(engines)]
     # the parts not regenerated are read now, after the long runs, as the file is now
     solvers = kept_part(report, None) if solvers is None else solvers
     test = kept_part(report, TEST_MARK) if test is None else test
+    harmonic = kept_part(report, HARMONIC_MARK) if harmonic is None else harmonic
     report.parent.mkdir(parents=True, exist_ok=True)
-    report.write_text("\n".join([*solvers, "", *test]).rstrip() + "\n", encoding="utf-8")
+    report.write_text("\n".join([*solvers, "", *test, "", *harmonic]).strip() + "\n",
+                      encoding="utf-8")
     return report
 
 
 TEST_MARK = "<!-- section: re1000-test -->"
+HARMONIC_MARK = "<!-- section: harmonic -->"
+MARKS = (TEST_MARK, HARMONIC_MARK)  # in the order of the report
 
 
 def kept_part(report: Path, mark: str | None) -> list[str]:
-    """The part of an existing report before the test section (``mark`` None) or from it."""
+    """The part of an existing report before the first marked section (``mark`` None), or
+    the section from ``mark`` to the next mark."""
+    import re
+
     text = report.read_text(encoding="utf-8") if report.exists() else ""
-    before, found, after = text.partition(TEST_MARK)
+    chunks = re.split("(" + "|".join(map(re.escape, MARKS)) + ")", text)
     if mark is None:
-        return before.rstrip().split("\n") if before.strip() else []
-    return [TEST_MARK, *after.strip().split("\n")] if found else []
+        return chunks[0].rstrip().split("\n") if chunks[0].strip() else []
+    parts = dict(zip(chunks[1::2], chunks[2::2], strict=True))
+    return [mark, *parts[mark].strip().split("\n")] if mark in parts else []
 
 
 def solver_lines(engines: Sequence[str], points: int, out: Path, workers: int | None,
