@@ -1,6 +1,7 @@
 """Continuation through harmonic balance: pseudo-arclength continuation locates the two
 folds of Duffing's frequency response at their closed-form frequencies and amplitudes,
-with the middle sheet unstable by Hill's method; on the nodal model the branch agrees
+with the middle sheet unstable by Hill's method, and ends a branch at a Hopf point
+(the cycle's amplitude 2 sqrt(mu) of a van der Pol variant); on the nodal model the branch agrees
 with independent solves; operating targets through harmonic balance are met and
 reproduced by a plain run (small models: 1 + 2 + 1 cells)."""
 
@@ -110,6 +111,49 @@ def test_branch_passes_a_value_between_the_folds_three_times(duffing_branch):
     assert moduli[2] == pytest.approx(math.exp(-DELTA * math.pi / 1.4), rel=1e-6)
 
 
+class Hopf:
+    """``x'' - (mu - x^2) x' + x = 0``: a cycle of one-harmonic amplitude ``2 sqrt(mu)``
+    born at ``mu = 0`` (supercritical Hopf); ``mu`` set by the continuation."""
+
+    size = 2
+
+    def __init__(self, mu: float):
+        self.mu = mu
+
+    def rhs(self, t, z):
+        x, v = z[:, 0], z[:, 1]
+        return np.column_stack((v, (self.mu - x**2) * v - x))
+
+    def jacobian(self, t, z):
+        x, v = z[:, 0], z[:, 1]
+        g = np.zeros((t.size, 2, 2))
+        g[:, 0, 1] = 1.0
+        g[:, 1, 0] = -2.0 * x * v - 1.0
+        g[:, 1, 1] = self.mu - x**2
+        return g
+
+
+def test_terminal_event_ends_the_branch_at_the_hopf_point():
+    """Continued from mu = 1 down to -0.5, the cycle shrinks as 2 sqrt(mu) at N = 1 and
+    the branch ends where its fundamental (held at phase 0) changes sign: mu = 0."""
+    def problem(mu):
+        return HarmonicBalance(Hopf(mu), FourierBasis(1, 16), phase=0)
+
+    hb = problem(1.0)
+    c0 = np.zeros((3, 2))
+    c0[1, 0], c0[2, 1] = 2.0, -2.0
+    sol = solve(hb, c0, 1.0, tolerance=1e-12)
+    arc = trace(problem, hb.pack(sol.coefficients, sol.omega), 1.0, (-0.5, 1.0), -1.0,
+                ArcOptions(tolerance=1e-11), event=lambda u, mu: float(u[1]))
+    assert arc.status == "event" and arc.points[-1].kind == "event"
+    # the branch meets the rest state's (a1 = 0 for every mu) at the Hopf point, where the
+    # corrector's matrix is singular: the last cycle found is within 1e-5 of it
+    assert 0.0 < arc.points[-1].parameter < 1e-5
+    for point in arc.points[1:-1]:
+        assert amplitude(point.u) == pytest.approx(2.0 * math.sqrt(point.parameter), rel=1e-9)
+    assert not arc.folds
+
+
 @pytest.fixture(scope="module")
 def re1000() -> fp.Engine:
     return fp.load_engine("re1000")
@@ -151,6 +195,10 @@ def test_continue_command_rejects_incomplete_input(capsys):
     assert "--continue/--from/--to" in err and "Traceback" not in err
     with pytest.raises(fp.EngineInputError, match="finite numbers"):
         continue_periodic_states(fp.load_engine("re1000"), "load.damping", ["a lot"])
+    with pytest.raises(fp.EngineInputError, match=r"arc\.step"):
+        ArcOptions(step=1.0, max_step=0.5)
+    with pytest.raises(fp.EngineInputError, match=r"arc\.max_points"):
+        ArcOptions(max_points=0)
 
 
 def test_target_through_harmonic_balance_is_met_and_reproduced(capsys):

@@ -14,7 +14,9 @@ at a turning point of ``p`` (a fold), where ``dR/du`` alone is singular, so the 
 passes it. The orientation ``t_k . t_k+1 > 0`` makes the tangent's parameter component
 ``t_p`` change sign exactly where ``det dR/du`` does (the determinant of the bordered
 matrix keeps its sign): a fold lies between two points with opposite ``t_p``, and is
-located as the root of ``t_p(s)`` by the secant method (regula falsi) along the arc.
+located as the root of ``t_p(s)`` by the secant method (regula falsi) along the arc. A
+terminal event (a scalar function of the solution changing sign, or vanishing from
+then on) ends the branch at the edge of the side it started on, by bisection.
 Step control: the step grows by 1.5 after a corrector of at most three iterations and
 is halved after a failed one, down to ``min_step``. Method: docs/harmonic.md.
 """
@@ -23,11 +25,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse
 
+from ..errors import EngineInputError
 from .core import HarmonicBalance, factor
 
 Problem = Callable[[float], HarmonicBalance]
@@ -45,23 +48,42 @@ class ArcOptions:
     max_iterations: int = 8
     fd_step: float = 1e-6
 
+    def __post_init__(self) -> None:
+        for name in ("step", "min_step", "max_step", "tolerance", "fd_step"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
+                raise EngineInputError(f"arc.{name}", value, "a finite number > 0")
+        if not self.min_step <= self.step <= self.max_step:
+            raise EngineInputError("arc.step", self.step, f"between min_step "
+                                   f"{self.min_step:g} and max_step {self.max_step:g}")
+        for name in ("max_points", "max_iterations"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+                raise EngineInputError(f"arc.{name}", value, "an integer >= 1")
+
 
 @dataclass
 class ArcPoint:
     """A point of the branch: unknowns ``u`` of ``problem(parameter)``, the arclength ``s``
-    and the scaled tangent; ``fold``: a turning point of the parameter."""
+    and the scaled tangent; ``kind``: ``fold`` (a turning point of the parameter),
+    ``event`` (the root of the terminal event function) or empty."""
 
     parameter: float
     u: np.ndarray
     s: float
     tangent: np.ndarray
-    fold: bool = False
+    kind: str = ""
+
+    @property
+    def fold(self) -> bool:
+        return self.kind == "fold"
 
 
 @dataclass
 class Arc:
     """The branch traced: its points in arc order, the folds among them, and why it ended
-    (``status``: ``left_range``, ``stopped``, ``step_too_small``, ``max_points``)."""
+    (``status``: ``left_range``, ``event``, ``stopped``, ``step_too_small``,
+    ``max_points``)."""
 
     points: list[ArcPoint]
     status: str
@@ -138,11 +160,13 @@ def _bordered(jac: scipy.sparse.spmatrix, row: np.ndarray) -> scipy.sparse.csc_m
 
 def trace(problem: Problem, u0: np.ndarray, p0: float, p_range: tuple[float, float],
           direction: float, options: ArcOptions | None = None,
-          stop: Callable[[np.ndarray, float], str | None] | None = None) -> Arc:
+          stop: Callable[[np.ndarray, float], str | None] | None = None,
+          event: Callable[[np.ndarray, float], float] | None = None) -> Arc:
     """The branch through the solution ``u0`` of ``problem(p0)``, followed with ``p``
     first moving in the sign of ``direction`` until ``p`` leaves ``p_range`` (its first
-    point outside is kept), ``stop(u, p)`` returns a reason, or the step control gives
-    up. Folds are located on the way (:func:`locate_fold`) and inserted as points."""
+    point outside is kept), ``stop(u, p)`` returns a reason, the terminal ``event(u, p)``
+    changes sign (the branch then ends at its root, status ``event``), or the step control
+    gives up. Folds are located on the way (:func:`locate`) and inserted as points."""
     opt = options or ArcOptions()
     lo, hi = min(p_range), max(p_range)
     p_scale = max(abs(hi - lo), 1e-300)
@@ -155,6 +179,7 @@ def trace(problem: Problem, u0: np.ndarray, p0: float, p_range: tuple[float, flo
         t = -t
     points = [ArcPoint(p0, np.asarray(u0, dtype=float), 0.0, t)]
     h = opt.step
+
     while len(points) < opt.max_points:
         last = points[-1]
         y_last = br.y(last.u, last.parameter)
@@ -168,8 +193,17 @@ def trace(problem: Problem, u0: np.ndarray, p0: float, p_range: tuple[float, flo
         y_new, iterations = found
         t_new = br.tangent(y_new, last.tangent)
         u, p = br.split(y_new)
+        if event is not None and event(u, p) * event(last.u, last.parameter) < 0.0:
+            g0 = event(last.u, last.parameter)
+
+            def before_event(y: np.ndarray, g0: float = g0) -> bool:
+                return event(*br.split(y)) * g0 > 1e-9 * g0 * g0
+
+            points.append(replace(locate_edge(br, last, h, before_event), kind="event"))
+            return Arc(points, "event", "the event function changes sign")
         if t_new[-1] * last.tangent[-1] < 0.0:
-            points.append(locate_fold(br, last, h, t_new[-1]))
+            points.append(replace(locate(br, last, h, _parameter_rate, last.tangent[-1],
+                                         t_new[-1]), kind="fold"))
         points.append(ArcPoint(p, u, last.s + h, t_new))
         if not lo <= p <= hi:
             return Arc(points, "left_range", f"the parameter left [{lo:.6g}, {hi:.6g}]")
@@ -180,13 +214,20 @@ def trace(problem: Problem, u0: np.ndarray, p0: float, p_range: tuple[float, flo
     return Arc(points, "max_points", f"{opt.max_points} points on the branch")
 
 
-def locate_fold(br: Branch, before: ArcPoint, h: float, tp_after: float,
-                iterations: int = 30) -> ArcPoint:
-    """The turning point between ``before`` and the point at arclength ``h`` from it (whose
-    tangent's parameter component is ``tp_after``): the root of ``t_p(s)`` by regula
-    falsi (Illinois) on the corrector from ``before``, to ``|t_p| < 1e-10``."""
+def _parameter_rate(_y: np.ndarray, t: np.ndarray) -> float:
+    """``t_p``: zero at a turning point of the parameter (a fold)."""
+    return float(t[-1])
+
+
+def locate(br: Branch, before: ArcPoint, h: float,
+           g: Callable[[np.ndarray, np.ndarray], float], g_before: float, g_after: float,
+           iterations: int = 30) -> ArcPoint:
+    """The root of ``g(y, tangent)`` between ``before`` (where it is ``g_before``) and the
+    point at arclength ``h`` from it (``g_after``): regula falsi (Illinois) on the
+    corrector from ``before``, to ``|g| < 1e-10`` (or the midpoint if no corrector inside
+    converges)."""
     y0 = br.y(before.u, before.parameter)
-    a, fa, b, fb = 0.0, before.tangent[-1], h, tp_after
+    a, fa, b, fb = 0.0, g_before, h, g_after
     best = None
     side = 0
     for _ in range(iterations):
@@ -199,25 +240,49 @@ def locate_fold(br: Branch, before: ArcPoint, h: float, tp_after: float,
                 break
         y = found[0]
         t = br.tangent(y, before.tangent)
+        value = g(y, t)
         best = (y, t, s)
-        if abs(t[-1]) < 1e-10 or abs(b - a) < 1e-14:
+        if abs(value) < 1e-10 or abs(b - a) < 1e-14:
             break
-        if t[-1] * fa > 0.0:
-            a, fa = s, t[-1]
+        if value * fa > 0.0:
+            a, fa = s, value
             if side == 1:
                 fb *= 0.5
             side = 1
         else:
-            b, fb = s, t[-1]
+            b, fb = s, value
             if side == -1:
                 fa *= 0.5
             side = -1
-    if best is None:  # no corrector converged inside: the midpoint estimate
+    if best is None:
         u, p = br.split(y0 + 0.5 * h * before.tangent)
-        return ArcPoint(p, u, before.s + 0.5 * h, before.tangent, fold=True)
+        return ArcPoint(p, u, before.s + 0.5 * h, before.tangent)
     y, t, s = best
     u, p = br.split(y)
-    return ArcPoint(p, u, before.s + s, t, fold=True)
+    return ArcPoint(p, u, before.s + s, t)
+
+
+def locate_edge(br: Branch, before: ArcPoint, h: float, inside: Callable[[np.ndarray], bool],
+                iterations: int = 48) -> ArcPoint:
+    """The last point of the arc from ``before`` (where ``inside`` holds) before arclength
+    ``h`` (where it does not), by bisection in arclength to ``h / 2^iterations`` (``before``
+    if none is found). Used for an event that ends a branch: where the event function
+    changes sign, or vanishes from then on (a branch point with another branch, e.g. the
+    cycle meeting the rest state at a Hopf point, where the corrector's matrix is
+    singular), the root is no isolated point, so it is not sought."""
+    y0 = br.y(before.u, before.parameter)
+    a, b, best = 0.0, h, None
+    for _ in range(iterations):
+        s = 0.5 * (a + b)
+        found = br.correct(y0, before.tangent, s)
+        if found is not None and inside(found[0]):
+            a, best = s, found[0]
+        else:
+            b = s
+    if best is None:
+        return before
+    u, p = br.split(best)
+    return ArcPoint(p, u, before.s + a, br.tangent(best, before.tangent))
 
 
 def crossings(points: list[ArcPoint], values: np.ndarray) -> list[tuple[int, float]]:

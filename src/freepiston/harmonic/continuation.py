@@ -27,7 +27,7 @@ from ..errors import EngineInputError
 from ..limit_cycle.orbit import note_changes
 from ..values import finite_float
 from . import _nodal
-from .arclength import Arc, ArcOptions, crossings, interpolate, trace
+from .arclength import Arc, ArcOptions, ArcPoint, crossings, interpolate, trace
 from .core import HarmonicBalance, Solution, solve
 from .solver import (
     HarmonicOptions,
@@ -83,10 +83,18 @@ class FieldProblem:
 
     def amplitude(self, u: np.ndarray, value: float) -> float:
         """Displacer amplitude (m) of the fundamental of unknowns ``u``."""
+        return float(np.hypot(*self._displacer(u, value)))
+
+    def fundamental(self, u: np.ndarray, value: float) -> float:
+        """The displacer fundamental's cosine coefficient (m), signed (its sine coefficient
+        is held at zero in the free mode)."""
+        return float(self._displacer(u, value)[0])
+
+    def _displacer(self, u: np.ndarray, value: float) -> np.ndarray:
         system, hb = self.at(value)
         c, _ = hb.unpack(u)
         k = system.position(system.i_yd)
-        return float(np.hypot(c[1, k], c[2, k]) * system.scale[system.active][k])
+        return c[1:3, k] * system.scale[system.active][k]
 
 
 def _numeric(path: str, values: Sequence[object]) -> np.ndarray:
@@ -109,71 +117,83 @@ def continue_periodic_states(engine: Engine, path: str, values: Sequence[object]
     grid = _numeric(path, values)
     opt = options or HarmonicOptions()
     results: list[PeriodicState] = []
+    regular: PeriodicState | None = None  # the last state that is no fold or Hopf point
     pending, event = list(grid), None
     while pending:
-        states, reached = _continue(engine, path, np.asarray(pending), opt, arc)
+        states, kinds, reached, lost = _continue(engine, path, np.asarray(pending), opt, arc)
         if event:
             states[0].events.insert(0, event)
-        for state in states:
-            note_changes(results[-1] if results else None, state)
+        for state, kind in zip(states, kinds, strict=True):
+            if not kind:  # a fold or Hopf point has a multiplier at +1: compared across it
+                note_changes(regular, state)
+                regular = state
             results.append(state)
             if progress is not None:
                 progress(len(results) - 1, state.parameter, state)
-        pending, event = _remaining(pending, reached, path, states[-1])
+        pending, event = _remaining(pending, reached, path, states, lost)
     return results
 
 
-def _remaining(pending: list[float], reached: set[float], path: str, last: PeriodicState
-               ) -> tuple[list[float], str | None]:
-    """The values after the last one reached, and the event of their cold restart."""
+def _remaining(pending: list[float], reached: set[float], path: str,
+               states: list[PeriodicState], lost: bool) -> tuple[list[float], str | None]:
+    """The values after the last one reached, and the event of their cold restart if the
+    branch was lost on the way (after a stall or a failed start the status tells)."""
     hit = [i for i, v in enumerate(pending) if v in reached]
     rest = pending[hit[-1] + 1:] if hit else pending[1:]
-    if not rest:
-        return [], None
-    return rest, (f"branch_lost: the branch from {path} = {pending[0]:.6g} ends near "
-                  f"{last.parameter:.6g} ({last.events[-1] if last.events else last.status}); "
-                  f"restarted cold")
+    if not rest or not lost:
+        return rest, None
+    return rest, (f"branch_lost: restarted cold (the branch from {path} = {pending[0]:.6g} "
+                  f"ended near {states[-1].parameter:.6g})")
 
 
 def _continue(engine: Engine, path: str, values: np.ndarray, opt: HarmonicOptions,
-              arc_options: ArcOptions | None) -> tuple[list[PeriodicState], set[float]]:
-    """The states of one branch from a cold start at ``values[0]``, and the values hit."""
+              arc_options: ArcOptions | None
+              ) -> tuple[list[PeriodicState], list[str], set[float], bool]:
+    """The states of one branch from a cold start at ``values[0]``, their kinds (``fold``,
+    ``event`` or empty), the values hit, and whether the branch was lost (the step
+    control gave up) before the last value."""
     start = find_periodic_state(load_engine(engine_to_raw(engine),
                                             overrides={path: float(values[0])}), opt)
     start.parameter = float(values[0])
-    if start.status not in ("ok", "collision") or values.size == 1:
-        return [start], {float(values[0])}
+    if start.status not in ("ok", "collision") or start.coefficients is None \
+            or values.size == 1:
+        return [start], [""], {float(values[0])}, False
     problem = FieldProblem(engine, path, float(values[0]), opt)
     hb = problem(float(values[0]))
     u0 = hb.pack(start.coefficients, 2.0 * math.pi / start.period)
     floor = opt.stall_fraction * problem.first.displacer_limit
+    free = opt.mode == "free"
 
     def stop(u: np.ndarray, value: float) -> str | None:
-        if opt.mode == "free" and problem.amplitude(u, value) < floor:
-            return f"stall: the cycle shrinks to the rest state near {path} = {value:.6g}"
+        if free and problem.amplitude(u, value) < floor:
+            return (f"stall_onset: the cycle shrinks to the rest state near {path} = "
+                    f"{value:.6g} (a Hopf point; the continuation stops)")
         return None
 
     branch = trace(problem, u0, float(values[0]), (float(values.min()), float(values.max())),
                    float(values[-1] - values[0]),
-                   arc_options or ArcOptions(tolerance=opt.tolerance), stop)
-    return _states_on(problem, branch, values, start)
+                   arc_options or ArcOptions(tolerance=opt.tolerance), stop,
+                   problem.fundamental if free else None)
+    return (*_states_on(problem, branch, values, start), branch.status == "step_too_small")
 
 
 def _states_on(problem: FieldProblem, branch: Arc, values: np.ndarray,
-               start: PeriodicState) -> tuple[list[PeriodicState], set[float]]:
-    """The states at the passages of ``branch`` through ``values`` and at its folds."""
-    states, reached = [start], {float(values[0])}
+               start: PeriodicState) -> tuple[list[PeriodicState], list[str], set[float]]:
+    """The states at the passages of ``branch`` through ``values``, at its folds and at its
+    end in the rest state (the event: the displacer's fundamental, held at phase 0,
+    changes sign where the cycle shrinks to nothing, a Hopf point)."""
+    states, kinds, reached = [start], [""], {float(values[0])}
     points = branch.points
     passes = {i: [] for i in range(len(points))}
     for index, value in crossings(points, values):
         if not (index == 0 and value == values[0]):
             passes[index].append(value)
     for i, point in enumerate(points):
-        if point.fold:
+        if point.kind:
             state = problem.state(point.parameter, _solution(problem, point.u, point.parameter))
-            state.events.append(f"fold: turning point of the branch at {problem.path} = "
-                                f"{point.parameter:.8g} (the branch turns back)")
+            state.events.append(_point_event(problem, point))
             states.append(state)
+            kinds.append(point.kind)
         for value in passes[i]:
             hb = problem(value)
             c, omega = hb.unpack(interpolate(points, i, value))
@@ -181,11 +201,22 @@ def _states_on(problem: FieldProblem, branch: Arc, values: np.ndarray,
             state = problem.state(value, sol) if sol.ok else PeriodicState(
                 "not_converged", f"Newton from the branch: {sol.message}", parameter=value)
             states.append(state)
+            kinds.append("")
             reached.add(value)
     if branch.status in ("stopped", "step_too_small"):
         states[-1].events.append(f"{'branch_lost: ' if branch.status != 'stopped' else ''}"
                                  f"{branch.message}")
-    return states, reached
+    return states, kinds, reached
+
+
+def _point_event(problem: FieldProblem, point: ArcPoint) -> str:
+    if point.kind == "event":
+        return (f"stall_onset: the cycle shrinks into the rest state (a Hopf point) past "
+                f"{problem.path} = {point.parameter:.8g}, the last cycle found (displacer "
+                f"fundamental {problem.amplitude(point.u, point.parameter) * 1e3:.3g} mm); "
+                "the continuation stops")
+    return (f"fold: turning point of the branch at {problem.path} = {point.parameter:.8g} "
+            "(the branch turns back)")
 
 
 def _solution(problem: FieldProblem, u: np.ndarray, value: float) -> Solution:
