@@ -193,17 +193,10 @@ def trace(problem: Problem, u0: np.ndarray, p0: float, p_range: tuple[float, flo
         y_new, iterations = found
         t_new = br.tangent(y_new, last.tangent)
         u, p = br.split(y_new)
-        if event is not None and event(u, p) * event(last.u, last.parameter) < 0.0:
-            g0 = event(last.u, last.parameter)
-
-            def before_event(y: np.ndarray, g0: float = g0) -> bool:
-                return event(*br.split(y)) * g0 > 1e-9 * g0 * g0
-
-            points.append(replace(locate_edge(br, last, h, before_event), kind="event"))
+        special, ended = _special_points(br, last, h, t_new, (u, p), event)
+        points += special
+        if ended:
             return Arc(points, "event", "the event function changes sign")
-        if t_new[-1] * last.tangent[-1] < 0.0:
-            points.append(replace(locate(br, last, h, _parameter_rate, last.tangent[-1],
-                                         t_new[-1]), kind="fold"))
         points.append(ArcPoint(p, u, last.s + h, t_new))
         if not lo <= p <= hi:
             return Arc(points, "left_range", f"the parameter left [{lo:.6g}, {hi:.6g}]")
@@ -212,6 +205,28 @@ def trace(problem: Problem, u0: np.ndarray, p0: float, p_range: tuple[float, flo
             return Arc(points, "stopped", reason)
         h = min(opt.max_step, 1.5 * h) if iterations <= 3 else h
     return Arc(points, "max_points", f"{opt.max_points} points on the branch")
+
+
+def _special_points(br: Branch, last: ArcPoint, h: float, t_new: np.ndarray,
+                    new: tuple[np.ndarray, float],
+                    event: Callable[[np.ndarray, float], float] | None
+                    ) -> tuple[list[ArcPoint], bool]:
+    """The fold and the event point within the step of arclength ``h`` from ``last`` to
+    ``new`` (unknowns, parameter; tangent ``t_new``), in arc order, and whether the event
+    ends the branch there."""
+    fold = None
+    if t_new[-1] * last.tangent[-1] < 0.0:
+        fold = replace(locate(br, last, h, _parameter_rate, last.tangent[-1], t_new[-1]),
+                       kind="fold")
+    g0 = event(last.u, last.parameter) if event is not None else 0.0
+    if event is None or event(*new) * g0 >= 0.0:
+        return ([fold] if fold is not None else []), False
+
+    def before_event(y: np.ndarray) -> bool:
+        return event(*br.split(y)) * g0 > 1e-9 * g0 * g0
+
+    edge = replace(locate_edge(br, last, h, before_event), kind="event")
+    return ([fold, edge] if fold is not None and fold.s < edge.s else [edge]), True
 
 
 def _parameter_rate(_y: np.ndarray, t: np.ndarray) -> float:
