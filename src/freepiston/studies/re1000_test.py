@@ -407,8 +407,13 @@ SENSITIVITY: tuple[tuple[str, dict[str, object]], ...] = (
      {"cooler.tube_count": 157, "cooler.inner_diameter": "1.457 mm"}),
     ("heater wall 20 K below the source", {"heater.wall_temperature": "853.15 K"}),
     ("cooler wall 10 K above the sink", {"cooler.wall_temperature": "308.15 K"}),
-    ("25.7 cm^3 more dead volume on the cold side (compression clearance 28.3 mm)",
+    ("25.7 cm^3 more dead volume on the cold side (compression space 28.3 mm at mid-stroke)",
      {"compression_space.mid_stroke_length": "28.3 mm"}),
+    ("displacer gap 0.24 mm wide over 64.46 mm (shuttle and appendix gap)",
+     {"displacer_gap.width": "0.24 mm", "displacer_gap.length": "64.46 mm"}),
+    ("clearance seals: piston 15 um x 50 mm, rod 10 um x 30 mm (leakage and drag)",
+     {"seals.piston_gap": "15 um", "seals.piston_length": "50 mm",
+      "seals.rod_gap": "10 um", "seals.rod_length": "30 mm"}),
 )
 
 
@@ -460,7 +465,8 @@ solver with `all` against the same goal, reported.
 
 **One calibrated input: `{calibrated}`.** Without a damping on the displacer (its
 clearance-seal drag, leakage past the rod into the gas spring, the appendix gap and
-shuttle losses: none of them in the models yet, issue 11) the displacer of run
+shuttle losses: in the models now, but the file has no source for their geometry;
+section 4.4 adds them) the displacer of run
 #1011's engine is unstable on its own in both solvers: it grows to its stroke limit at
 every load tried, from a tenth to fifty times the file's (table 4.1b), so no prediction
 exists. `{calibrated}` is the stand-in for
@@ -502,9 +508,13 @@ def section(out: Path, figures: Path, workers: int | None = None) -> list[str]:
               *balance_notes(base["nodal"], engine), ""]
     lines += ["### 4.4 Sensitivity to the inputs without a primary value", "",
               "Each row changes one input of the file (the load again solved for the "
-              "14.0 mm stroke); differences against the first row. Seal gaps and wall "
-              "thicknesses are not inputs of the models yet (issue 11), so they move "
-              "nothing here.", "", *sensitivity(base, ("nodal", "linearized all")), ""]
+              "14.0 mm stroke); differences against the first row. The file gives no "
+              "displacer gap and no clearance seals (no source gives their sizes): the last "
+              "two rows add them with sizes of the engine's class (the gap is half the "
+              "difference of the piston's and the displacer's diameters, over the "
+              "regenerator's length; seals of 10-15 um), so that their losses "
+              "(docs/physics.md) show their weight.", "",
+              *sensitivity(base, ("nodal", "linearized all")), ""]
     from .re1000_balance import section_lines as imposed_motion
 
     lines += ["### 4.5 The test's motion imposed: which body's balance fails", "",
@@ -550,12 +560,15 @@ def balance_notes(p: Prediction, engine) -> list[str]:
             f"wall ({tk - 273.15:.0f} C); measured: {th - MEASURED['T_e_k']:.0f} K and "
             f"{MEASURED['T_c_k'] - tk:.0f} K. Carnot efficiency between the walls "
             f"{100 * (1 - tk / th):.1f} %, between the model's gas temperatures "
-            f"{100 * (1 - tc / te):.1f} %. The regenerator's imperfection and the "
-            "exchangers' drops are inside the model's heat input and rejection: the nodal "
-            "model does not split its rejected heat into them. Conduction through the "
+            f"{100 * (1 - tc / te):.1f} %. The regenerator's imperfection (the net enthalpy "
+            "through it) and the conduction are heat flows within the heat input that the "
+            "cooler rejects; the temperature drops are a loss of power, not a heat flow, "
+            "given above against a Carnot cycle between the walls. Conduction through the "
             "matrix, the regenerator housing and the cylinder and displacer walls is in the "
-            "model (the file's `[conduction]` table); shuttle and appendix-gap losses, seal "
-            "leakage and the heater's losses to its surroundings are not (issue 11)."]
+            "file (`[conduction]`); the shuttle and appendix-gap losses and the seals are in "
+            "the models but not in the file (section 4.4 adds them); the heater's losses to "
+            "its surroundings and the working spaces' wall heat transfer are not modelled "
+            "(issue 11)."]
 
 
 def reading(base: Mapping[str, Prediction]) -> list[str]:
@@ -576,8 +589,8 @@ def reading(base: Mapping[str, Prediction]) -> list[str]:
         "the rest is the model's stiffening with stroke.",
         f"- Heat input {errors['heat_in_w']:+.0f} %, power {errors['power_useful_w']:+.0f} %, "
         f"efficiency {errors['efficiency']:+.0f} %: the model's engine takes {more} heat than "
-        "the test's. The losses the model lacks (shuttle and appendix-gap losses, seal "
-        "leakage, the heater's losses to its surroundings: issue 11) all add to the heat "
+        "the test's. The losses the file lacks (shuttle and appendix-gap losses, seal "
+        "leakage: section 4.4; the heater's losses to its surroundings) all add to the heat "
         "input and lower the efficiency; they account for the efficiency error only in part "
         "and cannot account for a heat input or a power above the test's.",
         f"- Frequency {errors['frequency_hz']:+.0f} % and phase "
