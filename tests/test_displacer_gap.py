@@ -11,13 +11,12 @@ gas, leave the motion and the gas alone, and reproduce the engine without a gap 
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 import pytest
 
+from engine_files import load_refused
 from freepiston import load_engine
-from freepiston.errors import EngineInputError, EngineWarning
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, simulate
@@ -129,10 +128,6 @@ def test_solvers_agree_at_small_stroke_and_off_is_the_engine_without_a_gap(engin
 
 
 def test_gap_needs_its_length_and_must_be_narrow():
-    with pytest.raises(EngineInputError, match=r"displacer_gap\.length"):
-        load_engine("re1000", overrides={"displacer_gap.width": "0.3 mm"})
-    with pytest.raises(EngineInputError, match=r"displacer_gap\.width.*needs a width below"), \
-            warnings.catch_warnings():
-        warnings.simplefilter("ignore", EngineWarning)  # the unusual width, before the refusal
-        load_engine("re1000", overrides={"displacer_gap.width": "8 mm",
-                                         "displacer_gap.length": "64 mm"})
+    load_refused("re1000", {"displacer_gap.width": "0.3 mm"}, r"displacer_gap\.length")
+    load_refused("re1000", {"displacer_gap.width": "8 mm", "displacer_gap.length": "64 mm"},
+                 r"displacer_gap\.width.*needs a width below")

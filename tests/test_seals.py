@@ -19,11 +19,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from engine_files import load_refused
 from freepiston import load_engine
 from freepiston.engine.loading import build_engine
 from freepiston.engine.model import Seals
 from freepiston.engine.writing import engine_to_toml
-from freepiston.errors import EngineInputError, EngineWarning
+from freepiston.errors import EngineWarning
 from freepiston.limit_cycle.shooting import LimitCycleOptions, find_limit_cycle
 from freepiston.linearized.kernel import O, seal_leakage_damping
 from freepiston.linearized.solver import machine, steady
@@ -86,15 +87,10 @@ def test_seals_table_round_trips_and_refuses_bad_input():
     assert np.allclose(list(vars(e.seals).values()), [25e-6, 0.05, 15e-6, 0.03, 0.0],
                        rtol=1e-14, atol=0.0)
     assert build_engine(tomllib.loads(engine_to_toml(e))).seals == e.seals
-    with pytest.raises(EngineInputError, match=r"seals\.rod_length"):
-        load_engine("re1000", overrides={"seals.rod_gap": "10 um"})
-    with pytest.raises(EngineInputError, match=r"seals\.piston_gap.*needs a gap below"), \
-            warnings.catch_warnings():
-        warnings.simplefilter("ignore", EngineWarning)  # the unusual gap, before the refusal
-        load_engine("re1000", overrides={"seals.piston_gap": "0.8 mm",
-                                         "seals.piston_length": "50 mm"})
-    with pytest.raises(EngineInputError, match=r"seals\.eccentricity"):
-        load_engine("re1000", overrides={**SEALS, "seals.eccentricity": 1.0})
+    load_refused("re1000", {"seals.rod_gap": "10 um"}, r"seals\.rod_length")
+    load_refused("re1000", {"seals.piston_gap": "0.8 mm", "seals.piston_length": "50 mm"},
+                 r"seals\.piston_gap.*needs a gap below")
+    load_refused("re1000", {**SEALS, "seals.eccentricity": 1.0}, r"seals\.eccentricity")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         load_engine("re1000", overrides={"seals.piston_gap": "50 um",

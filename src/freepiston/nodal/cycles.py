@@ -10,7 +10,7 @@ import numpy as np
 from ..physics.conduction import conduction_paths
 from ..physics.seals import seal_paths
 from . import layout as lay
-from .model import NodalModel, conduction_on, seals_on
+from .model import NodalModel, conduction_on, loss_on
 
 
 @dataclass(frozen=True)
@@ -182,7 +182,7 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
 
 def seal_drag(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> float:
     """Mean power (W) of the seals' Couette drag, ``c_p mean(v_p^2) + c_d mean(v_d^2)``."""
-    if not seals_on(model.engine, model.options, "seal_drag"):
+    if not loss_on(model.engine, model.options, "seal_drag"):
         return 0.0
     paths = seal_paths(model.engine)
     vp, vd = velocities(model, ys, ts)
@@ -202,28 +202,30 @@ def gas_temperature(model: NodalModel, ys: np.ndarray, cell: int) -> np.ndarray:
 
 def positions(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(y_p, y_d)`` of each sample (prescribed motions exact, from the time)."""
-    scal = model.scal
-    ome = model.offset("mech")
-    yp, yd = ys[:, ome + lay.M_YP], ys[:, ome + lay.M_YD]
-    if scal[lay.S_MODE] != lay.MODE_FREE:
-        w = scal[lay.S_OMEGA]
-        yd = scal[lay.S_XD] * np.sin(w * ts) if scal[lay.S_XD] else yd
-        yp = (scal[lay.S_XP] * np.sin(w * ts - scal[lay.S_PHI])
-              if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * yp)
-    return yp, yd
+    return _bodies(model, ys, ts, 0)
 
 
 def velocities(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(v_p, v_d)`` of each sample (prescribed motions exact, from the time)."""
+    return _bodies(model, ys, ts, 1)
+
+
+def _bodies(model: NodalModel, ys: np.ndarray, ts: np.ndarray,
+            order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Piston and displacer positions (``order`` 0) or velocities (1) of each sample: the
+    states in the free mode, the prescribed sinusoids ``X w^order sin(wt - phi + order
+    pi/2)`` (piston locked when driven) otherwise."""
     scal = model.scal
     ome = model.offset("mech")
-    vp, vd = ys[:, ome + lay.M_VP], ys[:, ome + lay.M_VD]
+    rows = (lay.M_YP, lay.M_YD) if order == 0 else (lay.M_VP, lay.M_VD)
+    yp, yd = ys[:, ome + rows[0]], ys[:, ome + rows[1]]
     if scal[lay.S_MODE] != lay.MODE_FREE:
         w = scal[lay.S_OMEGA]
-        vd = scal[lay.S_XD] * w * np.cos(w * ts) if scal[lay.S_XD] else vd
-        vp = (scal[lay.S_XP] * w * np.cos(w * ts - scal[lay.S_PHI])
-              if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * vp)
-    return vp, vd
+        scale, shift = w**order, 0.5 * math.pi * order
+        yd = scal[lay.S_XD] * scale * np.sin(w * ts + shift) if scal[lay.S_XD] else yd
+        yp = (scal[lay.S_XP] * scale * np.sin(w * ts - scal[lay.S_PHI] + shift)
+              if scal[lay.S_MODE] == lay.MODE_KINEMATIC else 0.0 * yp)
+    return yp, yd
 
 
 def spring_pressures(model: NodalModel, ys: np.ndarray,

@@ -78,8 +78,8 @@ class NodalOptions:
     in matched physics (the linearized model's dynamics have none).
     ``seals``: laminar leakage through the piston and rod clearance seals of
     ``engine.seals`` (docs/physics.md, "Clearance seals"): the gas spring and bounce
-    space exchange gas with the compression space (their masses become states) and the
-    seal flows centre the bodies where a mechanical spring holds them (docs/nodal.md);
+    space exchange gas with the compression space (their masses become states), and the
+    seal flows set the bodies' mean positions (docs/nodal.md, "Clearance seals");
     ``seal_drag``: the seals' Couette drag, added to the bodies' damping. ``shuttle``,
     ``appendix_gap``: the heat the displacer gap of ``engine.displacer_gap`` carries from the
     hot to the cold end (docs/physics.md, "The displacer gap"), integrated beside the gas.
@@ -417,7 +417,7 @@ def conduction_on(opt: NodalOptions) -> bool:
     return opt.physics == "full" if opt.conduction is None else bool(opt.conduction)
 
 
-def seals_on(engine: Engine, opt: NodalOptions, name: str = "seals") -> bool:
+def loss_on(engine: Engine, opt: NodalOptions, name: str) -> bool:
     """Whether a loss of the seals (``name``: ``seals``, ``seal_drag``) or of the displacer
     gap (``shuttle``, ``appendix_gap``) is in: the option, else full physics; never without
     its geometry in the engine file."""
@@ -468,7 +468,7 @@ def _mechanics_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions,
     scal[lay.S_KP], scal[lay.S_KD] = pis.spring_stiffness, dis.spring_stiffness
     scal[lay.S_CPD] = pis.damping + engine.bounce_space.hysteresis_damping
     scal[lay.S_CDD] = dis.damping + engine.gas_spring.hysteresis_damping
-    if seals_on(engine, opt, "seal_drag"):
+    if loss_on(engine, opt, "seal_drag"):
         paths = seal_paths(engine)
         scal[lay.S_CPD] += paths.piston_drag
         scal[lay.S_CDD] += paths.rod_drag
@@ -509,14 +509,18 @@ def _spring_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, b: floa
         scal[i_g] = 0.0 if tau is None else scal[i_rho] * vol.mean_volume / (p_m * tau)
         width = opt.port_width
         scal[i_port] = PORT_WIDTH_FRACTION * body.stroke_limit if width is None else width
-    gaps = gap_coefficients(engine)
-    scal[lay.S_SHUTTLE] = gaps.shuttle if seals_on(engine, opt, "shuttle") else 0.0
-    scal[lay.S_APPENDIX] = gaps.appendix if seals_on(engine, opt, "appendix_gap") else 0.0
-    seals = seals_on(engine, opt)
+    seals = loss_on(engine, opt, "seals")
     if seals:
         paths = seal_paths(engine)
         scal[lay.S_SEAL_GS], scal[lay.S_SEAL_B] = paths.rod, paths.piston
     return seals or any(t is not None for t in taus)
+
+
+def _gap_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions) -> None:
+    """Coefficients of the displacer gap's shuttle and appendix-gap heats (0: off)."""
+    gaps = gap_coefficients(engine)
+    scal[lay.S_SHUTTLE] = gaps.shuttle if loss_on(engine, opt, "shuttle") else 0.0
+    scal[lay.S_APPENDIX] = gaps.appendix if loss_on(engine, opt, "appendix_gap") else 0.0
 
 
 def _load_scalars(scal: np.ndarray, engine: Engine) -> None:
@@ -691,6 +695,7 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
     _mechanics_scalars(scal, engine, opt, gas)
     _load_scalars(scal, engine)
     _drive_scalars(scal, engine, opt, f_est)
+    _gap_scalars(scal, engine, opt)
     freq = f_est if opt.mode == "free" else scal[lay.S_OMEGA] / (2.0 * math.pi)
     leaks = _spring_scalars(scal, engine, opt, b)
     ip = offsets(nh, nr, nk, leaks)
@@ -720,7 +725,6 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
                           leak_time_constants(engine, opt), strict=True)),
                       "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])],
                       "centering": effective_centering(engine, opt, leaks),
-                      "seals": seals_on(engine, opt),
-                      **{name: seals_on(engine, opt, name)
-                         for name in ("seal_drag", "shuttle", "appendix_gap")}}
+                      **{name: loss_on(engine, opt, name)
+                         for name in ("seals", "seal_drag", "shuttle", "appendix_gap")}}
     return model
