@@ -73,6 +73,15 @@ cylinder_wall_thickness = "4 mm"
 displacer_wall_thickness = "0.5 mm"
 wall_length = "70 mm"
 wall_material = "nickel"
+[seals]
+piston_gap = "20 um"
+piston_length = "40 mm"
+rod_gap = "12 um"
+rod_length = "25 mm"
+eccentricity = 0.2
+[displacer_gap]
+width = "0.4 mm"
+length = "60 mm"
 [gas_spring]
 mean_volume = "30 cm^3"
 model = "polytropic"
