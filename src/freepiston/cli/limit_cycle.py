@@ -20,11 +20,12 @@ from ..errors import EngineWarning
 from ..limit_cycle.brute_force import steady_by_integration
 from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
 from .common import result_status
+from .nodal import LOSS_KEYS
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
-        "power_dissipated_w", "heat_in_w", "heat_conduction_w", "efficiency", "floquet_max_abs",
-        "stable")
+        "power_dissipated_w", "heat_in_w", "heat_conduction_w", *LOSS_KEYS, "efficiency",
+        "floquet_max_abs", "stable")
 
 
 def _report(cycle: LimitCycle, seconds: float, label: str) -> None:

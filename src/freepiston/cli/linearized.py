@@ -139,10 +139,10 @@ def _print_result(result: LinearizedResult | dict, as_json: bool) -> None:
             ("electric power", "power_electric_w", "W"),
             ("dissipated power", "power_dissipated_w", "W"), ("heat in", "heat_in_w", "W"),
             ("of which conduction", "heat_conduction_w", "W"),
-            ("seal leakage loss", "power_seal_leakage_w", "W"),
-            ("seal drag loss", "power_seal_drag_w", "W"),
             ("of which shuttle", "heat_shuttle_w", "W"),
             ("of which appendix gap", "heat_appendix_gap_w", "W"),
+            ("seal leakage loss", "power_seal_leakage_w", "W"),
+            ("seal drag loss", "power_seal_drag_w", "W"),
             ("efficiency", "efficiency", ""), ("T_wh", "T_wh_k", "K"), ("T_wk", "T_wk_k", "K"),
             ("growth rate", "growth_rate_per_s", "1/s")]
     for label, key, unit in rows:

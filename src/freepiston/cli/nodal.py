@@ -137,11 +137,16 @@ def _progress(summary: CycleSummary, wall: float) -> None:
           end="", file=sys.stderr, flush=True)
 
 
+# the second-order losses of docs/physics.md, each on its own line
+LOSS_KEYS = ("heat_shuttle_w", "heat_appendix_gap_w", "power_seal_leakage_w",
+             "power_seal_drag_w")
+
+
 def _print_text(data: dict) -> None:
     print(f"status: {data['status']} ({data['message']})")
     keys = ["frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
             "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
-            "heat_in_w", "heat_out_w", "heat_conduction_w", "efficiency",
+            "heat_in_w", "heat_out_w", "heat_conduction_w", *LOSS_KEYS, "efficiency",
             "energy_closure"]
     if not data["cycles"]:
         return
