@@ -7,9 +7,11 @@ RE-1000 nodal model (free mode) is integrated by the current ``advance`` and by 
 positional one of revision ``--baseline`` (its ``nodal/integrators.py``, loaded beside
 the current right-hand side, so that only the loop's calling convention differs), two
 ways: one call over ``--span`` periods (the hot loop) and ``--cycles`` calls of one
-cycle each (the call overhead, as ``simulate`` pays it). Runs alternate, the best of
-``--repeats`` counts. Prints the wall times, the ratios (current / baseline) and the
-largest difference between the two end states (it should be 0: the same arithmetic).
+cycle each (the call overhead, as ``simulate`` pays it). Runs alternate (in turn
+order), ``--repeats`` pairs. Prints the best wall times, the ratios (current /
+baseline: of the best times, and the median and range of the paired ratios, which a
+loaded machine scatters least) and the largest difference between the two end states
+(it should be 0: the same arithmetic).
 
     python benchmarks/nodal_driver.py [--baseline REV] [--span 20] [--cycles 40]
                                       [--repeats 5] [--method dopri5|rosenbrock]
@@ -99,14 +101,20 @@ def main() -> None:
             run_current(model, 0.05, crossing, 1)  # compile both first
             run_baseline(old, model, 0.05, crossing, 1)
             new_t, old_t = [], []
-            for _ in range(args.repeats):
-                wall, y_new = run_current(model, span, crossing, calls)
-                new_t.append(wall)
-                wall, y_old = run_baseline(old, model, span, crossing, calls)
-                old_t.append(wall)
+            for k in range(args.repeats):  # each pair in turn order: no drift favours one
+                for first in ((True, False) if k % 2 == 0 else (False, True)):
+                    if first:
+                        wall, y_new = run_current(model, span, crossing, calls)
+                        new_t.append(wall)
+                    else:
+                        wall, y_old = run_baseline(old, model, span, crossing, calls)
+                        old_t.append(wall)
             diff = float(np.max(np.abs(y_new - y_old) / model.scale))
+            paired = np.array(new_t) / np.array(old_t)
             print(f"{label:>15}: options object {min(new_t):.3f} s, positional "
-                  f"{min(old_t):.3f} s, ratio {min(new_t) / min(old_t):.3f}, "
+                  f"{min(old_t):.3f} s (best of {args.repeats}); ratio of the best "
+                  f"{min(new_t) / min(old_t):.3f}, median of the paired ratios "
+                  f"{np.median(paired):.3f} (range {paired.min():.3f}-{paired.max():.3f}); "
                   f"largest scaled state difference {diff:.1e}")
 
 
