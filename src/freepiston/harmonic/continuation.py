@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -68,8 +69,6 @@ class FieldProblem:
         return self.cache[value]
 
     def _like_first(self, system: _nodal.NodalSystem, value: float) -> _nodal.NodalSystem:
-        from dataclasses import replace
-
         if not np.array_equal(system.active, self.first.active):
             raise EngineInputError(self.path, value, "a value that keeps the model's states "
                                    "(this one adds or removes states: continue in two parts)")
