@@ -36,7 +36,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(alternating frequency-time harmonic balance on the nodal right-hand side), starting "
         "from a short free run; prints the cycle, its Floquet multipliers from Hill's matrix, "
         "the harmonic content of motions and pressures and the time taken. Cells from the "
-        "engine's [solver] table (--set solver.regenerator_cells=8).")
+        "engine's [solver] table (--set solver.regenerator_cells=8). With --target and "
+        "--vary, the fields that meet the targets are solved first (each solve warm-started "
+        "from the last); with --continue FIELD --from A --to B, the branch is followed "
+        "along the field through folds, one row per state with its events (fold, "
+        "stability changes, collision, Hopf point).")
     add_engine_arguments(p)
     p.add_argument("--harmonics", type=int, default=HarmonicOptions.harmonics, metavar="N",
                    help=f"harmonics retained (1: the equivalent linearization of the nodal "
