@@ -75,7 +75,7 @@ class HarmonicOptions:
     frequency: float | None = None
     piston_amplitude: float | None = None
     displacer_amplitude: float | None = None
-    phase: float = math.radians(60.0)
+    phase: float | None = None
 
     def __post_init__(self) -> None:
         n = self.harmonics
