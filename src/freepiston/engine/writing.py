@@ -1,7 +1,8 @@
 """Write an :class:`Engine` back to an engine file (plain SI numbers).
 
 ``load_engine(engine_to_raw(e)) == e`` for every engine: the canonical form
-uses areas, volumes, tube count and diameter, and the mean pressure.
+uses areas, volumes, tube count and diameter, and the mean pressure (a crank-driven
+engine: its ``[kinematic]`` table instead of the bodies, spaces, springs and load).
 """
 
 from __future__ import annotations
@@ -62,14 +63,16 @@ def engine_to_raw(e: m.Engine) -> dict:
     pressure_drop = {k: v for k, v in (("laminar", e.pressure_drop.laminar),
                                        ("turbulent", e.pressure_drop.turbulent)) if v is not None}
     r = e.regenerator
+    free = e.drive is None  # a crank-driven engine: its [kinematic] table stands for the bodies
     bodies = {
         "piston": _body(e.piston, False), "displacer": _body(e.displacer, True),
         "casing": casing,
         "expansion_space": {"mid_stroke_volume": e.expansion_space.mid_stroke_volume},
         "compression_space": {"mid_stroke_volume": e.compression_space.mid_stroke_volume},
-    } if e.drive is None else {"kinematic": _drive(e.drive)}
-    free = {"gas_spring": _gas_volume(e.gas_spring), "bounce_space": _gas_volume(e.bounce_space),
-            "load": _load(e.load)} if e.drive is None else {}
+    } if free else {"kinematic": _drive(e.drive)}
+    springs = {"gas_spring": _gas_volume(e.gas_spring),
+               "bounce_space": _gas_volume(e.bounce_space)} if free else {}
+    load = {"load": _load(e.load)} if free else {}
     return {
         "name": e.name, "description": e.description,
         "gas": {"species": e.gas.species, "mean_pressure": e.gas.mean_pressure,
@@ -80,7 +83,7 @@ def engine_to_raw(e: m.Engine) -> dict:
                         "wire_diameter": r.wire_diameter, "porosity": r.porosity,
                         "material": r.material.name},
         "cooler": _exchanger(e.cooler),
-        **free, "pressure_drop": pressure_drop,
+        **springs, "pressure_drop": pressure_drop, **load,
         "solver": dict(vars(e.solver)),
         **({"conduction": _conduction(e.conduction)} if e.conduction != m.Conduction() else {}),
     }
