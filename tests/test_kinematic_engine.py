@@ -66,7 +66,10 @@ def test_volumes_are_those_of_the_classical_engine(kind):
             expected = expected - overlap
     np.testing.assert_allclose(vc, expected, rtol=1e-12)
     assert ve.min() == pytest.approx(VCL_E, rel=1e-6)
-    assert vc.min() == pytest.approx(VCL_C, rel=1e-6) if kind != "gamma" else vc.min() > VCL_C
+    if kind == "gamma":  # the two cylinders do not reach their smallest volumes together
+        assert vc.min() > 1.01 * VCL_C
+    else:
+        assert vc.min() == pytest.approx(VCL_C, rel=1e-6)
 
 
 def test_cycle_mean_pressure_reproduces_the_engine_of_its_mid_stroke_pressure():
