@@ -210,11 +210,11 @@ def test_kinematic_run_defaults_to_the_crank_motion(gpu3):
     assert model.settings["motion"]["phase_deg"] == pytest.approx(90.0, rel=1e-12)
 
 
-def ideal_run(engine, thermal: str):
-    """Both working cells ideal-gas, no flow friction, inertance / 100: the reference
-    analyses' assumptions (isothermal: Schmidt; ideal: Urieli & Berchowitz's adiabatic)."""
+def ideal_run(engine, thermal: str, cycles: int):
+    """No flow friction, inertance / 100: the reference analyses' assumptions (isothermal:
+    Schmidt; ideal: Urieli & Berchowitz's adiabatic spaces and ideal exchangers)."""
     opts = NodalOptions(mode="kinematic", thermal=thermal, friction_scale=0.0,
-                        inertance_scale=1e-2, max_cycles=25, regenerator_cells=2,
+                        inertance_scale=1e-2, max_cycles=cycles, regenerator_cells=2,
                         stop_at_steady=False)
     return simulate(engine, opts)
 
@@ -222,7 +222,7 @@ def ideal_run(engine, thermal: str):
 def test_nodal_isothermal_run_of_the_gpu3_is_the_schmidt_cycle(gpu3):
     m = crank_motion(gpu3)
     ref = schmidt_cycle(gpu3, m.piston_amplitude, m.displacer_amplitude, m.phase, m.frequency)
-    result = ideal_run(gpu3, "isothermal")
+    result = ideal_run(gpu3, "isothermal", 6)  # measured: 3.1e-5 from Schmidt's work
     cyc = result.final
     assert cyc.frequency_hz == pytest.approx(41.7, rel=1e-9)
     assert cyc.phase_deg == pytest.approx(90.0, abs=1e-3)
@@ -234,7 +234,7 @@ def test_nodal_isothermal_run_of_the_gpu3_is_the_schmidt_cycle(gpu3):
 def test_nodal_ideal_run_of_the_gpu3_is_the_ideal_adiabatic_cycle(gpu3):
     m = crank_motion(gpu3)
     ref = ideal_adiabatic_cycle(gpu3, m.piston_amplitude, m.displacer_amplitude, m.phase)
-    cyc = ideal_run(gpu3, "ideal").final  # measured after 40 cycles: all within 4e-5
+    cyc = ideal_run(gpu3, "ideal", 12).final  # measured: all within 3e-5
     assert cyc.power_indicated_w / 41.7 == pytest.approx(ref["work"], rel=1e-3)
     assert cyc.heat_in_w / 41.7 == pytest.approx(ref["work_expansion"], rel=1e-3)
     assert cyc.efficiency == pytest.approx(ref["work"] / ref["work_expansion"], rel=1e-3)
