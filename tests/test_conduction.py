@@ -124,7 +124,7 @@ def test_steady_run_with_conduction_closes_its_balances(engine):
                        steady_tolerance=1e-5)
     result = simulate(engine, opt)
     s = result.cycles[-1]
-    assert result.status == "steady"
+    assert result.status == "ok"
     assert abs(s.energy_closure) < 1e-4
     walls = conduction_paths(engine).walls * (engine.hot_temperature - engine.cold_temperature)
     hot = s.heat_conduction_w - walls

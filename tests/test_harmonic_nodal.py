@@ -270,3 +270,30 @@ def test_warm_start_from_fewer_harmonics(re1000, by_harmonics, balance):
     again = find_periodic_state(re1000, SMALL, guess=by_harmonics[4])
     assert again.tried == ["Newton from the given solution: converged"]
     assert again.summary.heat_in_w == pytest.approx(balance.summary.heat_in_w, rel=1e-8)
+
+
+def test_the_four_solvers_share_one_result_contract(re1000, shooting, balance):
+    """Linearized, nodal, shooting and harmonic balance: one protocol, every key of
+    ``RESULT_KEYS`` in each JSON, one status word for a periodic state, and the sweep row
+    read from any of them the same way (no asking which solver made it)."""
+    from freepiston.linearized.solver import steady
+    from freepiston.nodal import NodalOptions, simulate
+    from freepiston.results import PERIODIC, RESULT_KEYS, SolverResult
+    from freepiston.studies.methods import row_of
+
+    nodal = simulate(re1000, NodalOptions(max_cycles=2, stop_at_steady=False, **CELLS))
+    results = {"linearized": steady(re1000), "nodal": nodal, "nonlinear_shooting": shooting,
+               "harmonic_balance": balance}
+    for method, result in results.items():
+        assert isinstance(result, SolverResult)
+        data = result.to_dict()
+        assert set(RESULT_KEYS) <= set(data), (method, set(RESULT_KEYS) - set(data))
+        assert data["method"] == method
+        assert row_of(result)["status"] == result.status
+    assert {results[m].status for m in ("linearized", "nonlinear_shooting",
+                                        "harmonic_balance")} == {PERIODIC}
+    assert nodal.status == "completed" and nodal.to_dict()["periodic"] is False
+    # the same periodic state by two methods: the shared figures agree
+    a, b = shooting.to_dict(), balance.to_dict()
+    for key in ("frequency_hz", "temperature_expansion_k", "temperature_compression_k"):
+        assert a[key] == pytest.approx(b[key], rel=1e-3), key

@@ -12,7 +12,7 @@ from pathlib import Path
 import freepiston
 
 ROOT = Path(freepiston.__file__).parent
-BOTTOM = {"errors", "units", "values", "__init__"}  # shared by every layer
+BOTTOM = {"errors", "units", "values", "results", "__init__"}  # shared by every layer
 FACADE = Path("__init__.py")  # the package's public names: may gather from any layer
 LAYERS = [{"engine", "physics", "engines"}, {"nodal", "linearized", "energy_state"},
           {"limit_cycle", "harmonic"}, {"studies"}, {"cli"}]

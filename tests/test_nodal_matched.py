@@ -105,7 +105,7 @@ def test_matched_powers_balance_and_centre(matched_steady):
     sides), first law closed; ideal centering: both bodies centred, the sealed springs doing
     no net work and the bounce mean pressure equal to the working gas' (Eqs. 23-24)."""
     result = matched_steady
-    assert result.status == "steady"
+    assert result.status == "ok"
     c = result.final
     balance = c.power_indicated_w + c.power_springs_w - c.power_useful_w - c.power_mechanical_loss_w
     assert abs(balance) < 1e-4 * c.power_indicated_w

@@ -94,7 +94,7 @@ def test_first_law_closure_at_steady_state(re1000, method, rtol):
     engine = re1000.with_changes(regenerator=replace(reg, material=material))
     result = simulate(engine, kinematic(max_cycles=120, stop_at_steady=True,
                                         steady_tolerance=1e-5, method=method, rtol=rtol))
-    assert result.status == "steady"
+    assert result.status == "ok"
     assert abs(result.final.energy_closure) < 1e-4
     first = result.cycles[0]
     assert abs(first.energy_closure) > 1e-2  # the closure is not trivially zero

@@ -75,7 +75,7 @@ def test_extrapolated_run_reaches_the_shooting_limit_cycle(re1000):
     plain = simulate(re1000, NodalOptions(**CELLS, max_cycles=run.final.index,
                                           extrapolate=False))
     shot = find_limit_cycle(re1000, options=LimitCycleOptions(**CELLS))
-    assert run.status == "steady" and run.extrapolations >= 1
+    assert run.status == "ok" and run.extrapolations >= 1
     jumps = run.to_dict()["extrapolated_after_cycles"]
     assert jumps == sorted(jumps) and len(jumps) == run.extrapolations
     assert jumps[-1] <= run.final.index - 4  # the steady test decided on cycles after it
@@ -141,7 +141,7 @@ def test_heavy_load_settles_on_the_small_limit_cycle_shooting_finds(re1000):
     shot = find_limit_cycle(heavy, options=LimitCycleOptions(regenerator_cells=1))
     assert shot.status == "ok" and shot.stable
     run = simulate(heavy, NodalOptions(regenerator_cells=1, max_cycles=1500))
-    assert run.status == "steady", run.message
+    assert run.status == "ok", run.message
     assert run.final.displacer_amplitude_m == pytest.approx(
         shot.summary.displacer_amplitude_m, rel=1e-3)
     assert run.final.displacer_amplitude_m < 0.15 * max(

@@ -117,7 +117,7 @@ def test_a_transient_cycle_is_not_shown_as_the_engine_figures(capsys):
     code, out, _ = run_cli(capsys, "simulate", "re1000", "--physics", "matched", "--quiet")
     assert code == 0 and out.startswith("status: collision")
     assert "a transient, not the periodic state" in out
-    assert "efficiency" not in out and "energy_closure" not in out
+    assert "efficiency" not in out and "energy closure" not in out
     code, out, _ = run_cli(capsys, "simulate", "re1000", "--physics", "matched", "--quiet",
                            "--json")
     data = json.loads(out)

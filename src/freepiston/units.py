@@ -1,8 +1,12 @@
 """Quantities with units at the edges: ``"57.18 mm"`` in, SI floats inside.
 
-Parsing uses Pint, created once on first use (it costs ~0.3 s). A plain number is
-taken as SI. A quantity of the wrong dimension, or text that is not a quantity,
-raises :class:`~freepiston.errors.EngineInputError` naming the field.
+:func:`parse_quantity` is the one parser of every quantity a user gives: engine-file
+fields, ``--set`` overrides, command-line options, operating targets and the bounds of
+sweeps. Parsing uses Pint, created once on first use (it costs ~0.3 s). A plain number
+(or a bare number in text, ``"2.5"``) is taken in the field's unit: SI, or degrees for
+an angle given in ``"deg"``. A quantity of the wrong dimension, or text that is not a
+quantity, raises :class:`~freepiston.errors.EngineInputError` naming the field (or the
+option), the value and the unit expected.
 """
 
 from __future__ import annotations

@@ -6,29 +6,41 @@ import argparse
 import json
 import sys
 
-# statuses of a result that is no result: the solve failed (exit status 2, the output
-# still printed); every other status (steady, ok, completed, collision, stall) is what
-# the physics did, a result (exit status 0)
-FAILED_STATUSES = frozenset({"not_converged", "error"})
+from ..results import FAILED_STATUSES  # a result that is no result: exit status 2
 
 
-def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
-    """The ENGINE argument and ``--set`` overrides every engine command takes."""
-    parser.add_argument("engine", metavar="ENGINE",
-                        help="bundled engine name or path to a TOML file")
+def add_engine_arguments(parser: argparse.ArgumentParser,
+                         default: str | list[str] | None = None) -> None:
+    """The ENGINE argument and ``--set`` overrides every engine command takes (ENGINE
+    optional with a ``default``; several ENGINEs with a list as default)."""
+    if default is None:
+        parser.add_argument("engine", metavar="ENGINE",
+                            help="bundled engine name or path to a TOML file")
+    else:
+        many = isinstance(default, list)
+        shown = " ".join(default) if many else default
+        parser.add_argument("engine", metavar="ENGINE", nargs="*" if many else "?",
+                            default=default, help="bundled engine name or path to a TOML "
+                            f"file (default: {shown})")
     parser.add_argument(
         "--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
         help='override a field, e.g. --set load.resistance="2 ohm" (repeatable)',
     )
 
 
+def overrides_from_args(args: argparse.Namespace) -> dict[str, object]:
+    """The ``--set`` overrides as ``{dotted path: value}``."""
+    from ..engine import parse_overrides
+
+    return parse_overrides(args.overrides)
+
+
 def engine_from_args(args: argparse.Namespace, solved: dict[str, float] | None = None):
     """Load the engine named on the command line, with its ``--set`` overrides (and the
     fields ``solved`` for operating targets, which win)."""
-    from ..engine import load_engine, parse_overrides
+    from ..engine import load_engine
 
-    return load_engine(args.engine, overrides={**parse_overrides(args.overrides),
-                                               **(solved or {})})
+    return load_engine(args.engine, overrides={**overrides_from_args(args), **(solved or {})})
 
 
 def print_json(data: object) -> None:
@@ -42,3 +54,106 @@ def result_status(status: str, message: str) -> int:
         print(f"freepiston: error: {status}: {message}", file=sys.stderr)
         return 2
     return 0
+
+
+def option_quantity(args: argparse.Namespace, name: str, unit: str) -> float | None:
+    """Option ``--name`` in SI (None when not given), read by the one quantity parser
+    (:func:`freepiston.units.parse_quantity`: a plain number is in ``unit``)."""
+    from ..units import parse_quantity
+
+    text = getattr(args, name)
+    return None if text is None else parse_quantity(text, unit, "--" + name.replace("_", "-"))
+
+
+# --- printed results: one ``name  value unit`` line per quantity ------------------------
+# the unit a result key's suffix names, as printed: (suffix, unit shown, factor from SI)
+DISPLAY_UNITS = (("_per_s", "1/s", 1.0), ("_hz", "Hz", 1.0), ("_deg", "deg", 1.0),
+                 ("_w", "W", 1.0), ("_pa", "kPa", 1e-3), ("_kg", "g", 1e3), ("_k", "K", 1.0),
+                 ("_m", "mm", 1e3), ("_s", "s", 1.0))
+# labels that the key does not spell out
+LABELS = {"T_wh_k": "heater gas temperature", "T_wk_k": "cooler gas temperature",
+          "floquet_max_abs": "largest multiplier", "heat_conduction_w": "heat in by conduction"}
+
+
+def quantity_line(label: str, value: object, unit: str = "") -> str:
+    """``  label                    value unit``: the one style of a printed quantity
+    (``-`` for a value that is not available)."""
+    if value is None:
+        text = "-"
+    elif isinstance(value, bool | str):
+        text = str(value)
+    else:
+        text = f"{value:.6g}"
+    return f"  {label:<26} {text} {unit}".rstrip()
+
+
+def result_line(data: dict, key: str) -> str:
+    """The line of result key ``key`` (SI, unit from its suffix) in display units."""
+    value = data.get(key)
+    for suffix, unit, factor in DISPLAY_UNITS:
+        if key.endswith(suffix):
+            label = LABELS.get(key, key[:-len(suffix)].replace("_", " "))
+            shown = value * factor if isinstance(value, int | float) and \
+                not isinstance(value, bool) else value
+            return quantity_line(label, shown, unit)
+    return quantity_line(LABELS.get(key, key.replace("_", " ")), value)
+
+
+def print_result(data: dict, keys: tuple[str, ...] | list[str]) -> None:
+    """The lines of ``keys`` of a result's JSON, one quantity each."""
+    for key in keys:
+        print(result_line(data, key))
+
+
+# --- physics presets of the nodal model ------------------------------------------------
+# each preset: the nodal options it sets (docs/nodal.md, "Physics presets")
+PHYSICS_PRESETS: dict[str, dict[str, object]] = {
+    "full": {},
+    "matched": {"physics": "matched"},
+    "ideal": {"thermal": "isothermal", "friction_scale": 0.0, "inertance_scale": 1e-2,
+              "conduction": False},
+    "adiabatic": {"thermal": "ideal", "friction_scale": 0.0, "inertance_scale": 1e-2,
+                  "conduction": False},
+}
+PHYSICS_HELP = ("full (the nodal model); matched (the linearized model's assumptions: ideal "
+                "exchangers, adiabatic or --thermal isothermal spaces, lumped pressure-drop "
+                "law, ideal centering); ideal (the Schmidt assumptions: isothermal cells, no "
+                "flow friction, no static conduction, flow inertance / 100); adiabatic (the "
+                "ideal-adiabatic assumptions: exchanger gas at the wall temperatures, "
+                "adiabatic spaces, no flow friction, no conduction, inertance / 100); "
+                "default full")
+
+
+def add_physics_arguments(parser: argparse.ArgumentParser, choices=tuple(PHYSICS_PRESETS)
+                          ) -> None:
+    """``--physics PRESET`` and ``--no-friction`` of the nodal solver commands."""
+    parser.add_argument("--physics", default="full", choices=list(choices), help=PHYSICS_HELP)
+    parser.add_argument("--no-friction", action="store_true",
+                        help="no flow friction (friction_scale = 0), with any --physics")
+
+
+def physics_settings(args: argparse.Namespace, known: tuple[str, ...]) -> dict[str, object]:
+    """The option values of ``--physics`` and ``--no-friction``, for a solver whose options
+    are ``known``; ``--thermal`` given with a preset that fixes it is refused."""
+    from ..errors import EngineInputError
+
+    settings = dict(PHYSICS_PRESETS[args.physics])
+    thermal = getattr(args, "thermal", None)
+    if thermal is not None and "thermal" in settings:
+        raise EngineInputError("--thermal", thermal, f"not with --physics {args.physics}, "
+                               f"which sets thermal = {settings['thermal']}")
+    if args.no_friction:
+        settings["friction_scale"] = 0.0
+    missing = [name for name in settings if name not in known]
+    if missing:
+        raise EngineInputError("--physics", args.physics, "not available for this solver "
+                               f"(it has no {', '.join(missing)} option)")
+    return settings
+
+
+def si_unit(path: str) -> str:
+    """The SI unit of the engine field at dotted ``path`` as printed (empty when none)."""
+    from ..engine.fields import field_of
+
+    f = field_of(path)
+    return "" if f is None or f.unit in (None, "dimensionless") else f.unit

@@ -10,8 +10,8 @@ from ..engine.model import Engine
 from ..engine.schema import SECTIONS
 from ..engine.writing import engine_to_raw
 from ..physics.derived import OperatingPoint, derived_quantities
-from ..units import format_quantity, parse_quantity
-from .common import add_engine_arguments, engine_from_args, print_json
+from ..units import format_quantity
+from .common import add_engine_arguments, engine_from_args, option_quantity, print_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -29,7 +29,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_engine_arguments(p)
     p.add_argument("--piston-amplitude", help="piston amplitude for the Schmidt estimate (m)")
     p.add_argument("--displacer-amplitude", help="displacer amplitude (m)")
-    p.add_argument("--phase", help="phase, displacer leading piston (deg, default 60)")
+    p.add_argument("--phase", help="phase, displacer leading piston (plain number: deg; or "
+                   "with a unit, \"1 rad\"; default 60 deg)")
     p.add_argument("--frequency", help="frequency (Hz)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run_show)
@@ -53,14 +54,15 @@ def operating_point(args: argparse.Namespace, engine: Engine) -> OperatingPoint:
     """The stated stroke of ``show``: options given on the command line, else defaults."""
     d = OperatingPoint.default(engine)
 
-    def opt(text, unit, field, default):
-        return default if text is None else parse_quantity(text, unit, field)
+    def opt(name: str, unit: str, default: float) -> float:
+        value = option_quantity(args, name, unit)
+        return default if value is None else value
 
     return OperatingPoint(
-        opt(args.piston_amplitude, "m", "--piston-amplitude", d.piston_amplitude),
-        opt(args.displacer_amplitude, "m", "--displacer-amplitude", d.displacer_amplitude),
-        math.radians(opt(args.phase, "dimensionless", "--phase", math.degrees(d.phase))),
-        opt(args.frequency, "Hz", "--frequency", d.frequency),
+        opt("piston_amplitude", "m", d.piston_amplitude),
+        opt("displacer_amplitude", "m", d.displacer_amplitude),
+        math.radians(opt("phase", "deg", math.degrees(d.phase))),  # "1 rad" is 57.3 deg
+        opt("frequency", "Hz", d.frequency),
     )
 
 

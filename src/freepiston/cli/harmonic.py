@@ -5,20 +5,33 @@ and ``freepiston convergence ENGINE [--grids H/R/K,...] [--harmonics N,...] [--j
 balance: the keys of ``limit-cycle``, the Floquet multipliers from Hill's matrix and the
 harmonic content of the body motions and working-space pressures. ``convergence``
 tabulates power, heat in, amplitudes and frequency against the cell counts (and N) and
-names the coarsest grid within 1 %. Exit status 0 with the solves' statuses in the
-output; 2 on bad input.
+names the coarsest grid within 1 %. Exit status 0 for a result (``ok``, ``collision``,
+``stall``), 2 on bad input or a failed solve (``not_converged``; for ``convergence``, on
+any grid: the table is still printed), as every command (``freepiston.cli``).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from dataclasses import fields
 
 from ..errors import EngineInputError
 from ..harmonic import HarmonicOptions, PeriodicState, find_periodic_state
 from ..harmonic.convergence import GRIDS, grid_convergence
-from .common import add_engine_arguments, engine_from_args, print_json
-from .limit_cycle import KEYS
+from ..results import FAILED_STATUSES
+from .common import (
+    add_engine_arguments,
+    add_physics_arguments,
+    engine_from_args,
+    physics_settings,
+    print_json,
+    print_result,
+    quantity_line,
+    result_status,
+)
+from .limit_cycle import KEYS, print_multipliers
 
 UNITS = {"piston_m": ("mm", 1e3), "displacer_m": ("mm", 1e3),
          "pressure_expansion_pa": ("kPa", 1e-3), "pressure_compression_pa": ("kPa", 1e-3)}
@@ -43,6 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    "(>= 2N + 1; default max(4N, 16))")
     p.add_argument("--no-stability", action="store_true",
                    help="skip the Floquet multipliers (Hill's matrix exponential)")
+    add_physics_arguments(p, choices=("full", "ideal", "adiabatic"))
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
     register_convergence(subparsers)
@@ -92,7 +106,19 @@ def run_convergence(args: argparse.Namespace) -> int:
     study = grid_convergence(engine_from_args(args), grids, harmonics, args.tolerance, options)
     if args.json:
         print_json(study.to_dict())
-        return 0
+    else:
+        _print_convergence(study)
+    failed = [r for r in study.rows if r.status in FAILED_STATUSES]
+    if failed:
+        print("freepiston: error: harmonic balance failed on "
+              + ", ".join(f"{'/'.join(map(str, r.cells))} cells at N = {r.harmonics} "
+                          f"({r.status})" for r in failed), file=sys.stderr)
+        return 2
+    return 0
+
+
+def _print_convergence(study) -> None:
+    """The convergence table as text."""
     print("cells     N  status       power W   heat in W  x_p mm  x_d mm  f Hz    "
           "d power  d heat    time")
     for r in study.rows:
@@ -114,7 +140,6 @@ def run_convergence(args: argparse.Namespace) -> int:
     else:
         print(f"no grid coarser than the reference is within {study.tolerance:.0%} in power "
               "and heat in")
-    return 0
 
 
 def _share(value: float | None) -> str:
@@ -127,19 +152,12 @@ def report(state: PeriodicState) -> None:
     data = state.to_dict()
     print(f"harmonic balance (N = {data['harmonics']}, M = {data['samples']}): {state.status} "
           f"in {state.wall_time_s:.2f} s ({state.message})")
-    for key in KEYS[1:]:
-        value = data.get(key)
-        if value is not None:
-            print(f"  {key:24s} {value}" if isinstance(value, bool) else
-                  f"  {key:24s} {value:.7g}")
-    fl = state.floquet
-    if fl is not None:
-        print(f"  phase multiplier         {fl.phase.real:.6f}  (|mu - 1| = "
-              f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment {fl.phase_alignment:.6f})")
-        print("  largest others           " + ", ".join(
-            f"{m.real:.5f}" + (f"{m.imag:+.5f}j" if m.imag else "") for m in fl.nontrivial[:6]))
+    print_result(data, [key for key in KEYS[1:] if data.get(key) is not None])
+    if state.floquet is not None:
+        print_multipliers(state.floquet, digits=6, others=6)
     if state.content:
-        print("  harmonic amplitudes      k = 1, 2, 3, ... (share of the fundamental)")
+        print(quantity_line("harmonic amplitudes", "k = 1, 2, 3, ... (share of the "
+                            "fundamental)"))
     for name, c in state.content.items():
         unit, factor = UNITS[name]
         first = c["amplitude"][0]
@@ -152,14 +170,15 @@ def report(state: PeriodicState) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    physics = physics_settings(args, tuple(f.name for f in fields(HarmonicOptions)))
     options = HarmonicOptions(harmonics=args.harmonics, samples=args.samples,
-                              stability=not args.no_stability)
+                              stability=not args.no_stability, **physics)
     engine = engine_from_args(args)
     clock = time.perf_counter()
     state = find_periodic_state(engine, options)
     seconds = time.perf_counter() - clock
     if args.json:
         print_json({"harmonic_balance": state.to_dict(), "harmonic_balance_s": seconds})
-        return 0
-    report(state)
-    return 0
+    else:
+        report(state)
+    return result_status(state.status, f"harmonic balance: {state.message}")

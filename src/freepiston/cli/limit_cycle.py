@@ -19,7 +19,7 @@ import warnings
 from ..errors import EngineWarning
 from ..limit_cycle.brute_force import steady_by_integration
 from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
-from .common import result_status
+from .common import print_result, quantity_line, result_status
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
@@ -30,17 +30,19 @@ KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
 def _report(cycle: LimitCycle, seconds: float, label: str) -> None:
     data = cycle.to_dict()
     print(f"{label}: {cycle.status} in {seconds:.2f} s ({cycle.message})")
-    for key in KEYS[1:]:
-        if data.get(key) is not None:
-            print(f"  {key:24s} {data[key]:.7g}" if not isinstance(data[key], bool)
-                  else f"  {key:24s} {data[key]}")
-    fl = cycle.floquet
-    if fl is not None:
-        print(f"  phase multiplier         {fl.phase.real:.9f}  (|mu - 1| = "
-              f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment {fl.phase_alignment:.6f})")
-        print(f"  mass multiplier          {fl.mass:.12f}")
-        print("  largest others           " + ", ".join(
-            f"{m.real:.5f}" + (f"{m.imag:+.5f}j" if m.imag else "") for m in fl.nontrivial[:8]))
+    print_result(data, [key for key in KEYS[1:] if data.get(key) is not None])
+    if cycle.floquet is not None:
+        print_multipliers(cycle.floquet, digits=9, others=8)
+        print(quantity_line("mass multiplier", f"{cycle.floquet.mass:.12f}"))
+
+
+def print_multipliers(fl, digits: int, others: int) -> None:
+    """The phase multiplier (1 in exact arithmetic) and the largest others of a cycle."""
+    print(quantity_line("phase multiplier", f"{fl.phase.real:.{digits}f}  (|mu - 1| = "
+                        f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment "
+                        f"{fl.phase_alignment:.6f})"))
+    print(quantity_line("largest others", ", ".join(
+        f"{m.real:.5f}" + (f"{m.imag:+.5f}j" if m.imag else "") for m in fl.nontrivial[:others])))
 
 
 def register(subparsers) -> None:

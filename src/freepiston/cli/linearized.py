@@ -14,8 +14,16 @@ from ..errors import EngineInputError
 from ..linearized.elements import ELEMENT_NAMES, parse_elements
 from ..linearized.parameters import METHODS
 from ..linearized.results import LinearizedResult
-from ..units import parse_quantity
-from .common import add_engine_arguments, engine_from_args, print_json, result_status
+from .common import (
+    add_engine_arguments,
+    engine_from_args,
+    option_quantity,
+    print_json,
+    print_result,
+    quantity_line,
+    result_status,
+    si_unit,
+)
 
 ELEMENTS_HELP = ("elements: all, seed (seed 000's seven), none (its linear case) or a comma "
                  "list of " + ",".join(ELEMENT_NAMES))
@@ -29,8 +37,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                               "with the growth rate. Exit status 0 with the status in the "
                               "output; 2 on bad input or a failed solve.")
     _common(p, default_elements="all")
-    p.add_argument("--method", choices=["linearized"], default="linearized",
-                   help="solution method (default linearized)")
     from ..studies.targets import add_target_arguments
 
     add_target_arguments(p)
@@ -91,8 +97,8 @@ def run_design(args: argparse.Namespace) -> int:
     from ..linearized.solver import design
 
     engine = engine_from_args(args)
-    power = parse_quantity(args.power, "W", "--power")
-    frequency = parse_quantity(args.frequency, "Hz", "--frequency")
+    power = option_quantity(args, "power", "W")
+    frequency = option_quantity(args, "frequency", "Hz")
     if power <= 0:
         raise EngineInputError("--power", args.power, "a positive power")
     load_field = "load.resistance" if engine.load.kind == "alternator" else "load.damping"
@@ -104,7 +110,7 @@ def run_design(args: argparse.Namespace) -> int:
         print_json(d.to_dict())
     else:
         for path, value in d.values.items():
-            print(f"{path:<28} {value:.6g}")
+            print(quantity_line(path, value, si_unit(path)))
         print(f"restriction (27): {'holds' if d.result.hurwitz_ok else 'VIOLATED'}")
         _print_result(d.result, False)
     return result_status(d.result.status, d.result.message)
@@ -118,7 +124,7 @@ def run_critical(args: argparse.Namespace) -> int:
     if args.json:
         print_json(c.to_dict())
         return 0
-    print(f"{c.param} critical = {c.value:.8g}  (elements: {c.elements})")
+    print(f"{c.param} critical = {c.value:.8g} {si_unit(c.param)}  (elements: {c.elements})")
     print(f"frequency {c.omega / (2 * math.pi):.5g} Hz, X_d/X_p {c.amplitude_ratio:.5g}, "
           f"phase {math.degrees(c.phase):.4g} deg")
     for label, (value, eig) in (("below", c.below), ("above", c.above)):
@@ -132,16 +138,11 @@ def _print_result(result: LinearizedResult | dict, as_json: bool) -> None:
         print_json(d)
         return
     print(f"status: {d['status']} ({d['message']})")
-    rows = [("frequency", "frequency_hz", "Hz"), ("piston amplitude", "piston_amplitude_m", "m"),
-            ("displacer amplitude", "displacer_amplitude_m", "m"),
-            ("stroke ratio", "stroke_ratio", ""), ("phase", "phase_deg", "deg"),
-            ("indicated power", "power_indicated_w", "W"), ("useful power", "power_useful_w", "W"),
-            ("electric power", "power_electric_w", "W"),
-            ("dissipated power", "power_dissipated_w", "W"), ("heat in", "heat_in_w", "W"),
-            ("of which conduction", "heat_conduction_w", "W"),
-            ("efficiency", "efficiency", ""), ("T_wh", "T_wh_k", "K"), ("T_wk", "T_wk_k", "K"),
-            ("growth rate", "growth_rate_per_s", "1/s")]
-    for label, key, unit in rows:
-        value = d[key]
-        text = "-" if value is None else f"{value:.5g}"
-        print(f"  {label:<22} {text} {unit}")
+    print_result(d, TEXT_KEYS)
+
+
+# the figures ``steady`` and ``design`` print
+TEXT_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
+             "phase_deg", "power_indicated_w", "power_useful_w", "power_electric_w",
+             "power_dissipated_w", "heat_in_w", "heat_conduction_w", "efficiency", "T_wh_k",
+             "T_wk_k", "growth_rate_per_s")

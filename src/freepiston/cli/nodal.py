@@ -11,12 +11,24 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
+from dataclasses import fields
 
-from ..errors import EngineInputError
+from ..errors import EngineInputError, FreepistonWarning
 from ..nodal.cycles import CycleSummary
 from ..nodal.layout import METHODS
-from ..nodal.model import MODES, PHYSICS, THERMAL_MODELS, NodalOptions
-from .common import add_engine_arguments, engine_from_args, print_json, result_status
+from ..nodal.model import MODES, THERMAL_MODELS, NodalOptions
+from ..studies.progress import StatusLine
+from .common import (
+    add_engine_arguments,
+    add_physics_arguments,
+    engine_from_args,
+    option_quantity,
+    physics_settings,
+    print_json,
+    print_result,
+    result_status,
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -45,20 +57,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    "(kinematic; default 60)")
     p.add_argument("--drive-pressure", help="gas-spring pressure amplitude, Pa "
                    "(driven_pressure; default 0.1%% of the mean pressure)")
-    p.add_argument("--thermal", default="normal", choices=THERMAL_MODELS,
-                   help="gas-to-wall heat transfer: normal, isothermal cells, adiabatic, ideal "
-                   "(exchangers at nominal temperature, adiabatic spaces)")
-    p.add_argument("--physics", default="full", choices=list(PHYSICS),
-                   help="full (the nodal model) or matched (the linearized model's assumptions: "
-                   "ideal exchangers, adiabatic or --thermal isothermal spaces, lumped "
-                   "pressure-drop law, ideal centering); default full")
+    p.add_argument("--thermal", choices=THERMAL_MODELS,
+                   help="gas-to-wall heat transfer: normal (default), isothermal cells, "
+                   "adiabatic, ideal (exchangers at nominal temperature, adiabatic spaces)")
+    add_physics_arguments(p)
     p.add_argument("--centering", choices=("none", "ideal"),
                    help="ideal: re-charge the sealed gas spring and bounce space after every "
                    "cycle so that the bodies oscillate about their centres (default: ideal "
                    "with --physics matched, else none)")
-    p.add_argument("--method", default="dopri5", choices=list(METHODS),
-                   help="integrator: dopri5 (explicit, default) or rosenbrock (L-stable "
-                   "ROS34PW2, faster at loose tolerances: --set solver.rtol=1e-4)")
+    p.add_argument("--integrator", default="dopri5", choices=list(METHODS),
+                   help="dopri5 (explicit, default) or rosenbrock (L-stable ROS34PW2, faster "
+                   "at loose tolerances: --set solver.rtol=1e-4)")
+    p.add_argument("--method", dest="old_integrator", choices=list(METHODS),
+                   help=argparse.SUPPRESS)  # the integrator's former name: warned
     p.add_argument("--no-extrapolate", action="store_true",
                    help="do not extrapolate the slow approach of the regenerator matrix "
                    "temperatures (the plain transient, many more cycles to steady state)")
@@ -69,27 +80,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    "timeseries.csv and plots (PNG) to DIR")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=run_simulate)
-
-
-def _quantity(text: str | None, unit: str, name: str) -> float | None:
-    if text is None:
-        return None
-    try:
-        return float(text)  # a plain number is SI
-    except ValueError:
-        pass
-    from ..units import parse_quantity
-
-    return parse_quantity(text, unit, name)
-
-
-def _phase(text: str | None) -> float:
-    if text is None:
-        return math.radians(60.0)
-    try:
-        return math.radians(float(text))
-    except ValueError:
-        return math.radians(_quantity(text, "deg", "phase"))
 
 
 # the motion options each mode uses (the others would be silently ignored: refused)
@@ -115,26 +105,38 @@ def options_from_args(args: argparse.Namespace, mean_pressure: float) -> NodalOp
     if args.cycles is not None and args.cycles < 1:
         raise EngineInputError("--cycles", args.cycles, "allowed: an integer >= 1")
     _check_mode_options(args)
-    drive = _quantity(args.drive_pressure, "Pa", "drive_pressure")
+    drive = option_quantity(args, "drive_pressure", "Pa")
+    phase = option_quantity(args, "phase", "deg")
+    settings = {"thermal": args.thermal or "normal",
+                **physics_settings(args, tuple(f.name for f in fields(NodalOptions)))}
     return NodalOptions(
         mode=args.mode, max_cycles=args.cycles,
-        frequency=_quantity(args.frequency, "Hz", "frequency"),
-        piston_amplitude=_quantity(args.piston_amplitude, "m", "piston_amplitude"),
-        displacer_amplitude=_quantity(args.displacer_amplitude, "m", "displacer_amplitude"),
-        phase=_phase(args.phase), thermal=args.thermal, stop_at_steady=not args.no_steady,
-        method=getattr(args, "method", "dopri5"),
-        extrapolate=not getattr(args, "no_extrapolate", False),
-        physics=getattr(args, "physics", "full"), centering=getattr(args, "centering", None),
-        drive_pressure=1e-3 * mean_pressure if drive is None else drive,
+        frequency=option_quantity(args, "frequency", "Hz"),
+        piston_amplitude=option_quantity(args, "piston_amplitude", "m"),
+        displacer_amplitude=option_quantity(args, "displacer_amplitude", "m"),
+        phase=math.radians(60.0 if phase is None else phase), stop_at_steady=not args.no_steady,
+        method=_integrator(args), extrapolate=not args.no_extrapolate,
+        centering=args.centering, drive_pressure=1e-3 * mean_pressure if drive is None else drive,
+        **settings,
     )
 
 
-def _progress(summary: CycleSummary, wall: float) -> None:
-    print(f"\rcycle {summary.index:5d}  f = {summary.frequency_hz:8.3f} Hz  "
-          f"X_p = {1e3 * summary.piston_amplitude_m:7.3f} mm  "
-          f"X_d = {1e3 * summary.displacer_amplitude_m:7.3f} mm  "
-          f"P_ind = {summary.power_indicated_w:9.2f} W  [{wall:6.1f} s]",
-          end="", file=sys.stderr, flush=True)
+def _integrator(args: argparse.Namespace) -> str:
+    """``--integrator``, or its former name ``--method`` (with a warning)."""
+    if args.old_integrator is None:
+        return args.integrator
+    warnings.warn(FreepistonWarning(
+        "simulate --method is deprecated: it names the integrator; use --integrator "
+        f"{args.old_integrator}"), stacklevel=2)
+    return args.old_integrator
+
+
+def cycle_line(summary: CycleSummary, wall: float) -> str:
+    """The progress line of one cycle."""
+    return (f"cycle {summary.index:5d}  f = {summary.frequency_hz:8.3f} Hz  "
+            f"X_p = {1e3 * summary.piston_amplitude_m:7.3f} mm  "
+            f"X_d = {1e3 * summary.displacer_amplitude_m:7.3f} mm  "
+            f"P_ind = {summary.power_indicated_w:9.2f} W  [{wall:6.1f} s]")
 
 
 def _print_text(data: dict) -> None:
@@ -149,9 +151,7 @@ def _print_text(data: dict) -> None:
         print(f"  figures of cycle {data['cycles']}, the last complete one: a transient, "
               "not the periodic state")
         keys = keys[:-2]
-    for key in keys:
-        value = data.get(key)
-        print(f"  {key:24s} {'-' if value is None else f'{value:.6g}'}")
+    print_result(data, keys)
 
 
 def run_simulate(args: argparse.Namespace) -> int:
@@ -159,11 +159,12 @@ def run_simulate(args: argparse.Namespace) -> int:
 
     engine = engine_from_args(args)
     options = options_from_args(args, engine.gas.mean_pressure)
-    progress = None if args.quiet else _progress
+    line = None if args.quiet else StatusLine(every=2.0)
+    progress = None if line is None else (lambda s, wall: line.show(cycle_line(s, wall)))
     result = simulate(engine, options, progress=progress)
-    if progress is not None:
-        print(file=sys.stderr)
-    data = result.to_dict()
+    if line is not None:
+        line.close()
+    data = {**result.to_dict(), "physics_preset": args.physics}
     if args.out:
         written = result.save(args.out)
         print(f"wrote {len(written)} files to {args.out}", file=sys.stderr)

@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from ..engine.loading import parse_overrides
-from .common import add_engine_arguments, print_json
+from ..units import parse_quantity
+from .common import add_engine_arguments, overrides_from_args, print_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -46,8 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "alone, all, and none. Fig. 2: all elements for three Psi_tr values, and the "
         "turbulent dissipation. Prints the collision-load table.",
     )
-    p.add_argument("engine", nargs="?", default="spre", metavar="ENGINE",
-                   help="engine (default: the bundled spre)")
+    add_engine_arguments(p, default="spre")
     p.add_argument("--from", dest="start", default="0.5 ohm", help="first load resistance")
     p.add_argument("--to", dest="stop", default="4 ohm", help="last load resistance")
     p.add_argument("--points", type=int, default=121, help="points per curve")
@@ -67,14 +67,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = subparsers.add_parser(
         "validate", help="cross-validate the linearized and nonlinear solvers (Markdown report)",
-        description="Sweep the load of re1000 and spre with both solvers, under matched and "
-        "full physics, and compare both solvers with NASA RE-1000 test run #1011; write the "
-        "report to docs/validation.md.",
+        description="Sweep the load of each ENGINE (default re1000 and spre) with both "
+        "solvers, under matched and full physics, and compare both solvers with NASA "
+        "RE-1000 test run #1011; write the report OUT/validation.md (figures in "
+        "OUT/figures). The project's own report is regenerated with --out docs.",
     )
-    p.add_argument("--engines", default="re1000,spre", help="comma list of engines")
+    add_engine_arguments(p, default=["re1000", "spre"])
     p.add_argument("--points", type=int, default=7, help="points per sweep")
-    p.add_argument("--report", default="docs/validation.md", help="Markdown file to write")
-    p.add_argument("--out", default="out/validation", help="directory for the sweep files")
+    p.add_argument("--out", default="validation", metavar="DIR",
+                   help="directory of the report validation.md and its figures (default: "
+                   "./validation)")
+    p.add_argument("--sweeps", metavar="DIR",
+                   help="directory for the sweep files (default: OUT/sweeps)")
     p.add_argument("--workers", type=int, help="local processes (default: cores)")
     p.add_argument("--resume", action="store_true",
                    help="keep the sweep files of an interrupted run (default: recompute all)")
@@ -128,10 +132,8 @@ def value_range(param: str, start: str, stop: str, unit: str | None = None
     """``(unit, start, stop)`` of ``--from``/``--to`` for the field ``param`` (SI values;
     ``unit`` given for a quantity that is not a field, e.g. a target output)."""
     from ..engine.fields import numeric_field
-    from ..studies.sweep import quantity
-
     unit = unit or numeric_field(param, start).unit or "dimensionless"
-    return unit, quantity(start, unit, "--from"), quantity(stop, unit, "--to")
+    return unit, parse_quantity(start, unit, "--from"), parse_quantity(stop, unit, "--to")
 
 
 def spec_from_args(args: argparse.Namespace):
@@ -177,9 +179,11 @@ def run_sweep_command(args: argparse.Namespace) -> int:
             print(line)
         for path in plots:
             print(path)
-    if summary["errors"]:
-        print(f"freepiston: error: {summary['errors']} points failed (status error in "
-              f"{result.csv_path}); the same command recomputes them", file=sys.stderr)
+    if summary["failed"]:
+        counts = ", ".join(f"{n} {s}" for s, n in sorted(summary["failed"].items()))
+        print(f"freepiston: error: points whose solve failed: {counts} (see "
+              f"{result.csv_path}; the same command recomputes points in status error)",
+              file=sys.stderr)
         return 2
     return 0
 
@@ -204,7 +208,7 @@ def run_spre_command(args: argparse.Namespace) -> int:
                            spacing=args.spacing,
                            figures=args.figure, workers=args.workers,
                            figure_dir=Path(args.figures) if args.figures else None,
-                           calibrate=args.calibrate)
+                           calibrate=args.calibrate, overrides=overrides_from_args(args))
     if args.json:
         print_json(table.to_json())
     else:
@@ -217,9 +221,12 @@ def run_spre_command(args: argparse.Namespace) -> int:
 def run_validate_command(args: argparse.Namespace) -> int:
     from ..studies.validation import SECTIONS, run_validation
 
-    path = run_validation([e.strip() for e in args.engines.split(",") if e.strip()],
-                          args.points, Path(args.report), Path(args.out), workers=args.workers,
-                          resume=args.resume, sections=args.sections or SECTIONS)
+    out = Path(args.out)
+    path = run_validation(args.engine, args.points, out / "validation.md",
+                          Path(args.sweeps) if args.sweeps else out / "sweeps",
+                          workers=args.workers, resume=args.resume,
+                          sections=args.sections or SECTIONS,
+                          overrides=overrides_from_args(args))
     print(path, file=sys.stdout)
     return 0
 

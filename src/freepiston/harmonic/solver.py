@@ -51,7 +51,7 @@ class HarmonicOptions:
     (``driven``, ``kinematic``) with ``frequency`` (Hz), ``piston_amplitude``,
     ``displacer_amplitude`` (m) and ``phase`` (rad) as in
     :class:`~freepiston.nodal.NodalOptions`, like ``thermal``, ``face_temperature``,
-    ``friction_scale`` and ``inertance_scale``.
+    ``friction_scale``, ``inertance_scale`` and ``conduction``.
     """
 
     harmonics: int = 10
@@ -76,6 +76,7 @@ class HarmonicOptions:
     piston_amplitude: float | None = None
     displacer_amplitude: float | None = None
     phase: float = math.radians(60.0)
+    conduction: bool | None = None
 
     def __post_init__(self) -> None:
         n = self.harmonics
@@ -108,7 +109,8 @@ class HarmonicOptions:
                             friction_scale=self.friction_scale,
                             inertance_scale=self.inertance_scale, frequency=self.frequency,
                             piston_amplitude=self.piston_amplitude,
-                            displacer_amplitude=self.displacer_amplitude, phase=self.phase)
+                            displacer_amplitude=self.displacer_amplitude, phase=self.phase,
+                            conduction=self.conduction)
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}

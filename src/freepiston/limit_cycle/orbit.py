@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import math
 
+from ..results import CYCLE_KEYS, PERIODIC
+
 # the figures of the orbit's cycle summary that every periodic-state result reports
-SUMMARY_KEYS = ("piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
-                "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
-                "heat_out_w", "heat_conduction_w", "efficiency", "temperature_expansion_k",
-                "temperature_compression_k")
+SUMMARY_KEYS = CYCLE_KEYS
 
 
 class PeriodicOrbit:
@@ -25,7 +24,7 @@ class PeriodicOrbit:
 
     @property
     def ok(self) -> bool:
-        return self.status == "ok"
+        return self.status == PERIODIC
 
     @property
     def floquet_max_abs(self) -> float:

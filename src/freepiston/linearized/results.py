@@ -1,4 +1,5 @@
-"""Result objects of the linearized solver; ``to_dict`` gives the CLI's JSON keys."""
+"""Result objects of the linearized solver; ``to_dict`` gives the CLI's JSON keys (those
+of :data:`freepiston.results.RESULT_KEYS` shared by every solver, and more)."""
 
 from __future__ import annotations
 
@@ -97,8 +98,8 @@ class LinearizedResult:
             "efficiency": self.efficiency,
             "T_wh_k": self.T_wh,
             "T_wk_k": self.T_wk,
-            "T_e_k": self.T_e,
-            "T_c_k": self.T_c,
+            "temperature_expansion_k": self.T_e,
+            "temperature_compression_k": self.T_c,
             "power_electric_w": self.power_electric,
             "heat_out_w": self.heat_out,
             "heat_conduction_w": self.heat_conduction,

@@ -8,11 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..results import CYCLE_KEYS, PERIODIC
 from ..values import json_safe
 from . import layout as lay
 from .cycles import CycleSummary
 
-STATUSES = ("steady", "not_converged", "collision", "stall", "completed")
+STATUSES = (PERIODIC, "not_converged", "collision", "stall", "completed")
 
 JSON_KEYS = (
     "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "casing_amplitude_m",
@@ -43,11 +44,11 @@ class TimeSeries:
 class NodalResult:
     """Outcome of :func:`freepiston.nodal.simulate`.
 
-    ``status``: ``steady`` (periodic steady state reached), ``not_converged`` (cycle
+    ``status``: ``ok`` (periodic steady state reached), ``not_converged`` (cycle
     budget spent), ``completed`` (ran the requested cycles without a steady-state
     test), ``collision`` (``event`` names the body, position and time) or ``stall``
-    (the oscillation decayed to rest). ``final`` is the last complete cycle; only a
-    ``steady`` run's is the periodic state (``periodic`` in :meth:`to_dict`), any other's
+    (the oscillation decayed to rest). ``final`` is the last complete cycle; only an
+    ``ok`` run's is the periodic state (``periodic`` in :meth:`to_dict`), any other's
     is a cycle of a transient, whose efficiency and energy closure include the energy
     still being stored.
     """
@@ -76,12 +77,13 @@ class NodalResult:
         return self.cycles[-1] if self.cycles else None
 
     def to_dict(self) -> dict:
-        """One JSON-ready object: status, the final cycle's key figures, event and settings."""
+        """One JSON-ready object: status, the final cycle's key figures (the keys of
+        :data:`freepiston.results.RESULT_KEYS` and more), event and settings."""
         final = self.final.to_dict() if self.final else {}
-        out = {"status": self.status, "engine": self.engine, "mode": self.mode,
-               "message": self.message, "cycles": len(self.cycles),
-               "periodic": self.status == "steady"}
-        out.update({k: final.get(k) for k in JSON_KEYS})
+        out = {"status": self.status, "method": "nodal", "engine": self.engine,
+               "mode": self.mode, "message": self.message, "cycles": len(self.cycles),
+               "periodic": self.status == PERIODIC}
+        out.update({k: final.get(k) for k in (*JSON_KEYS, *CYCLE_KEYS)})
         out["heat_expansion_w"] = final.get("heat_expansion_w")
         out["heat_compression_w"] = final.get("heat_compression_w")
         out["mass_stored_kg"] = {k: {"min": final["mass_min"][k], "mean": final["mass_mean"][k],

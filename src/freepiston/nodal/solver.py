@@ -22,6 +22,7 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import SolverError
+from ..results import PERIODIC
 from . import kernels as kern
 from . import layout as lay
 from .cycles import CycleSummary, positions, scaled_change, summarize
@@ -295,7 +296,7 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             event = {"type": "stall", "time_s": summary.time_s}
             break
         if opt.stop_at_steady and _steady(model, history, steady):
-            status, message = "steady", f"periodic steady state after {summary.index} cycles"
+            status, message = PERIODIC, f"periodic steady state after {summary.index} cycles"
             break
     else:
         if not opt.stop_at_steady:

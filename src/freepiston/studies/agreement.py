@@ -31,11 +31,12 @@ ONSET_LADDER: tuple[tuple[str, str, dict], ...] = (
 )
 
 
-def onset_rows(engine: str, matched_elements: str) -> list[list[str]]:
-    """One row per rung of :data:`ONSET_LADDER` for ``engine`` (formatted cells)."""
+def onset_rows(engine: str, matched_elements: str, overrides: tuple = ()) -> list[list[str]]:
+    """One row per rung of :data:`ONSET_LADDER` for ``engine`` (with the fields
+    ``overrides`` set; formatted cells)."""
     from ..nodal import NodalOptions
 
-    eng = load_engine(engine)
+    eng = load_engine(engine, overrides=dict(overrides))
     rows = []
     for label, elements, opts in ONSET_LADDER:
         elements = matched_elements if elements == "matched" else elements
@@ -54,11 +55,12 @@ ONSET_HEAD = ("setting", "linearized elements", "f lin (Hz)", "f nl (Hz)", "diff
               "phase lin (deg)", "phase nl (deg)", "diff (deg)")
 
 
-def onset_table(engine: str, matched_elements: str) -> list[str]:
+def onset_table(engine: str, matched_elements: str, overrides: tuple = ()) -> list[str]:
     """Markdown table of the onset ladder of ``engine``."""
     lines = [f"### {engine}, at rest", "", "| " + " | ".join(ONSET_HEAD) + " |",
              "|" + "---|" * len(ONSET_HEAD)]
-    lines += ["| " + " | ".join(row) + " |" for row in onset_rows(engine, matched_elements)]
+    lines += ["| " + " | ".join(row) + " |"
+              for row in onset_rows(engine, matched_elements, overrides)]
     return [*lines, ""]
 
 

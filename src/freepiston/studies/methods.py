@@ -4,7 +4,10 @@ A sweep evaluates a *method* at each point. A method takes a :class:`PointInput`
 (the engine at that point, with the source and overrides it was built from) and
 the previous point's result row on the same continuation chain (``warm``, or
 ``None``), and returns a dict with the keys of :data:`RESULT_KEYS` (missing keys
-are written empty). Statuses: ``ok``, ``collision``, ``stall``, ``not_converged``...
+are written empty). Every solver's result keeps the one result contract
+(:mod:`freepiston.results`: the same keys, ``ok`` for a periodic state), so an adapter
+reads its figures without asking which solver made them. Statuses: ``ok``,
+``collision``, ``stall``, ``not_converged``...
 
 ``linearized`` wraps :mod:`freepiston.linearized`, ``nonlinear`` the nodal solver
 run to its periodic steady state (brute force), ``shooting`` the limit-cycle
@@ -18,14 +21,14 @@ solver's API changes, only its adapter here changes. A new evaluator is added wi
 
 from __future__ import annotations
 
-import importlib
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import ClassVar, Protocol
+from typing import Protocol
 
 from ..engine.model import Engine
 from ..errors import FreepistonError
+from ..results import PERIODIC, SolverResult, result_figures
 from ..values import finite_float
 
 RESULT_KEYS = (
@@ -37,7 +40,8 @@ PHYSICS = ("full", "matched")
 
 
 class MethodUnavailableError(FreepistonError):
-    """The solver behind a method is not installed (yet) in this tree."""
+    """The solver behind a method cannot run with the settings asked for (e.g. a physics
+    it does not model)."""
 
     def __init__(self, method: str, reason: str):
         self.method = method
@@ -68,30 +72,9 @@ class Method(Protocol):
         """The result keys of :data:`RESULT_KEYS` at one point."""
 
 
-# --- helpers shared by the adapters ---------------------------------------------------
-def result_dict(result: object) -> dict[str, object]:
-    """A solver result object (or dict) as a plain dict of the result keys."""
-    if isinstance(result, Mapping):
-        data = dict(result)
-    else:
-        for name in ("to_dict", "summary", "as_dict"):
-            fn = getattr(result, name, None)
-            if callable(fn):
-                data = dict(fn())
-                break
-        else:
-            data = {k: getattr(result, k) for k in RESULT_KEYS if hasattr(result, k)}
-    status = data.get("status", "ok")
-    data["status"] = getattr(status, "value", status)
-    return {k: data.get(k) for k in RESULT_KEYS}
-
-
-def _has_module(name: str) -> bool:
-    try:
-        importlib.import_module(name)
-    except ImportError:
-        return False
-    return True
+def row_of(result: SolverResult) -> dict[str, object]:
+    """The sweep row's figures of a solver result (:data:`RESULT_KEYS`)."""
+    return result_figures(result, RESULT_KEYS)
 
 
 # --- the adapters -------------------------------------------------------------------------
@@ -104,8 +87,6 @@ class LinearizedMethod:
         self.elements = elements
 
     def check(self) -> None:
-        if not _has_module("freepiston.linearized.solver"):
-            raise MethodUnavailableError(self.name, "freepiston.linearized.solver is missing")
         from ..linearized.elements import parse_elements
 
         parse_elements(self.elements)
@@ -116,7 +97,7 @@ class LinearizedMethod:
         from a result row (relative motions: exact for a fixed casing, a guess otherwise)."""
         import numpy as np
 
-        if not warm or warm.get("status") != "ok":
+        if not warm or warm.get("status") != PERIODIC:
             return None
         values = [finite_float(warm.get(k)) for k in ("piston_amplitude_m", "stroke_ratio",
                                                   "phase_deg", "frequency_hz")]
@@ -137,25 +118,17 @@ class LinearizedMethod:
 
         m = machine(point.engine, self.elements)
         result = solve_machine(m, self.guess(m, warm))
-        data = result_dict(result)
+        data = row_of(result)
         data["power_turbulent_w"] = result.coefficients.get("W_dis_tr")
-        data["message"] = result.message
         return data
 
 
 def _nodal_options(physics: str, warm: Mapping[str, object] | None):
-    from dataclasses import fields as dc_fields
-
     from ..nodal.model import NodalOptions
 
-    kwargs: dict[str, object] = {}
-    if physics != "full":
-        if "physics" not in {f.name for f in dc_fields(NodalOptions)}:
-            raise MethodUnavailableError("nonlinear",
-                                         f"the nodal solver has no physics={physics!r}")
-        kwargs["physics"] = physics
+    kwargs: dict[str, object] = {"physics": physics}
     amplitude = finite_float(warm.get("displacer_amplitude_m")) if warm and \
-        warm.get("status") == "ok" else None
+        warm.get("status") == PERIODIC else None
     if amplitude:  # start near the previous limit cycle: a shorter transient
         kwargs["initial_displacement"] = amplitude
     return NodalOptions(**kwargs)
@@ -170,7 +143,6 @@ class NodalMethod:
     """
 
     name = "nodal"
-    statuses: ClassVar[dict[str, str]] = {"steady": "ok", "completed": "not_converged"}
 
     def __init__(self, elements: str = "all", physics: str = "full"):
         if physics not in PHYSICS:
@@ -180,26 +152,19 @@ class NodalMethod:
         self.physics = physics
 
     def check(self) -> None:
-        if not _has_module("freepiston.nodal.solver"):
-            raise MethodUnavailableError(self.name, "freepiston.nodal.solver is missing")
         _nodal_options(self.physics, None)
 
     def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
                  ) -> dict[str, object]:
         from ..nodal.solver import simulate
 
-        result = simulate(point.engine, _nodal_options(self.physics, warm))
-        data = result_dict(result)
-        data["status"] = self.statuses.get(str(data["status"]), data["status"])
-        data["message"] = result.message
-        return data
+        return row_of(simulate(point.engine, _nodal_options(self.physics, warm)))
 
 
-def _limit_cycle_data(cycle: object, state: bool) -> dict[str, object]:
+def _limit_cycle_data(cycle: SolverResult, state: bool) -> dict[str, object]:
     from ..limit_cycle.continuation import on_branch
 
-    data = result_dict(cycle)
-    data["message"] = getattr(cycle, "message", "")
+    data = row_of(cycle)
     if state and on_branch(cycle):  # also a cycle beyond a stroke limit: still the branch
         data["state"] = cycle  # the next point's warm start (saved with the row)
     return data
@@ -220,8 +185,7 @@ class ShootingMethod:
                                          "limit-cycle solver")
 
     def check(self) -> None:
-        if not _has_module("freepiston.limit_cycle"):
-            raise MethodUnavailableError(self.name, "freepiston.limit_cycle is missing")
+        """Nothing to check: the physics was checked on construction."""
 
     def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
                  ) -> dict[str, object]:
@@ -265,8 +229,7 @@ class HarmonicMethod:
         from ..harmonic import find_periodic_state
 
         state = find_periodic_state(point.engine, guess=warm.get("state") if warm else None)
-        data = result_dict(state)
-        data["message"] = state.message
+        data = row_of(state)
         if state.coefficients is not None:
             data["state"] = state  # the next point's warm start (saved with the row)
         return data

@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..engine.fields import numeric_field
 from ..engine.loading import load_engine
+from ..units import parse_quantity
 from .methods import PointInput, make_method
 from .plots import draw_limits, plot_curve, pyplot
 from .sweep import (
@@ -30,7 +31,6 @@ from .sweep import (
     classify,
     engine_at,
     linear_values,
-    quantity,
     run_sweep,
 )
 
@@ -159,6 +159,7 @@ class StudyTable:
     fig2: list[Curve] = field(default_factory=list)
     figures: list[Path] = field(default_factory=list)
     calibration: tuple[tuple[str, float], ...] = ()
+    overrides: tuple[tuple[str, object], ...] = ()  # --set on every curve
     design_load: float | None = None
     log: bool = False  # log-spaced loads: log axes in the figures
 
@@ -202,6 +203,8 @@ class StudyTable:
         crit = "not found in range" if self.critical is None else f"{self.critical:.4g} ohm"
         lines = [f"Engine `{self.engine}`, load resistance {self.range_ohm[0]:g} to "
                  f"{self.range_ohm[1]:g} ohm; linear critical load: {crit}."]
+        for path, value in self.overrides:
+            lines.append(f"Set on every curve: `{path} = {value}`.")
         for path, value in self.calibration:
             lines.append(f"Calibrated: `{path} = {value:.6g}` (SI) makes the linear machine "
                          f"critical at the design load {self.design_load:g} ohm.")
@@ -229,7 +232,8 @@ class StudyTable:
                         "power_turbulent_w"), "note": c.note}
 
         return {"engine": self.engine, "range_ohm": list(self.range_ohm),
-                "calibration": dict(self.calibration), "design_load_ohm": self.design_load,
+                "calibration": dict(self.calibration), "overrides": dict(self.overrides),
+                "design_load_ohm": self.design_load,
                 "critical_ohm": self.critical, "fig1": [one(c) for c in self.ranked()],
                 "fig2": [one(c) for c in self.fig2], "figures": [str(p) for p in self.figures]}
 
@@ -309,7 +313,8 @@ def _fig2(curves: Sequence[Curve], limits: tuple[float, float], path: Path, log:
     return path
 
 
-def calibration(engine: str, path: str | None) -> tuple[tuple[str, float], ...]:
+def calibration(engine: str, path: str | None, overrides: tuple = ()
+                ) -> tuple[tuple[str, float], ...]:
     """The override making the linear machine critical at the engine's design load.
 
     Seed 000 reads the design load as the linear critical load (a Hopf point). When
@@ -321,23 +326,31 @@ def calibration(engine: str, path: str | None) -> tuple[tuple[str, float], ...]:
     from ..linearized.solver import critical
 
     numeric_field(path, None)
-    return ((path, float(critical(load_engine(engine), path).value)),)
+    return ((path, float(critical(load_engine(engine, overrides=dict(overrides)),
+                                  path).value)),)
 
 
 def run_spre_study(engine: str = "spre", start: str | float = 0.5, stop: str | float = 4.0,
                    points: int = 61, out: Path = Path("out/spre-study"), figures: str = "both",
                    workers: int | None = None, figure_dir: Path | None = None,
-                   calibrate: str | None = None, spacing: str = "linear") -> StudyTable:
-    """Run the Fig. 1 and/or Fig. 2 sweeps, refine the loads, draw the figures."""
-    lo, hi = quantity(start, "ohm", "--from"), quantity(stop, "ohm", "--to")
+                   calibrate: str | None = None, spacing: str = "linear",
+                   overrides: Mapping[str, object] | None = None) -> StudyTable:
+    """Run the Fig. 1 and/or Fig. 2 sweeps, refine the loads, draw the figures.
+
+    ``overrides``: engine fields set on every curve (``--set``), before the calibration.
+    """
+    lo, hi = parse_quantity(start, "ohm", "--from"), parse_quantity(stop, "ohm", "--to")
     values = linear_values(lo, hi, points, spacing)
     figure_dir = Path(figure_dir or out)
     figure_dir.mkdir(parents=True, exist_ok=True)
-    fixed = calibration(engine, calibrate)
+    given = tuple((overrides or {}).items())
+    calibrated = calibration(engine, calibrate, given)
+    fixed = (*given, *calibrated)
     base = engine_at(SweepSpec(engine, PARAM, values, overrides=fixed), values[0])
     limits = (base.piston.stroke_limit, base.displacer.stroke_limit)
-    table = StudyTable(engine, (lo, hi), None, calibration=fixed,
-                       design_load=load_engine(engine).load.resistance, log=spacing == "log")
+    table = StudyTable(engine, (lo, hi), None, calibration=calibrated, overrides=given,
+                       design_load=load_engine(engine, overrides=dict(given)).load.resistance,
+                       log=spacing == "log")
     if figures in ("1", "both"):
         table.fig1 = [run_curve(Curve(key, label, key, fixed), engine, values, out / "fig1",
                                 workers) for key, label in FIG1_CURVES]

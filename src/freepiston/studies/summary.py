@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+from ..results import FAILED_STATUSES
 from .sweep import SweepResult
 
 
@@ -29,18 +30,24 @@ def _span(values: list[float], unit: str) -> str:
 
 
 def summarize(result: SweepResult) -> dict[str, object]:
-    """A JSON-ready summary with human lines; ``errors`` counts points that failed."""
+    """A JSON-ready summary with human lines; ``failed`` counts the points whose solve
+    failed, by status (:data:`freepiston.results.FAILED_STATUSES`: ``error``,
+    ``not_converged``)."""
     unit = result.rows[0]["unit"] if result.rows else ""
     out: dict[str, object] = {"csv": str(result.csv_path), "param": result.spec.param,
-                              "methods": {}, "lines": [], "errors": 0}
+                              "methods": {}, "lines": []}
+    failed: dict[str, int] = {}
     for method in result.spec.methods:
         info = ranges(result.by_method(method))
         out["methods"][method] = info  # type: ignore[index]
-        out["errors"] += info["counts"].get("error", 0)  # type: ignore[operator]
-        counts = ", ".join(f"{k} {v}" for k, v in info["counts"].items())
+        by_status: dict[str, int] = info["counts"]  # type: ignore[assignment]
+        for status in FAILED_STATUSES & by_status.keys():
+            failed[status] = failed.get(status, 0) + by_status[status]
+        counts = ", ".join(f"{k} {v}" for k, v in by_status.items())
         ok = "none" if info["ok_from"] is None else \
             f"{info['ok_from']:.6g} to {info['ok_to']:.6g} {unit}"
         out["lines"].append(  # type: ignore[union-attr]
             f"{method}: {counts}; ok {ok}; collision {_span(info['collision_values'], unit)}; "
             f"stall {_span(info['stall_values'], unit)}")
+    out["failed"] = failed
     return out

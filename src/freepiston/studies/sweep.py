@@ -35,7 +35,6 @@ from ..engine.fields import field_of, numeric_field
 from ..engine.loading import load_engine, read_engine_file
 from ..engine.model import Engine
 from ..errors import EngineInputError, FreepistonError, FreepistonWarning, SolverError
-from ..units import parse_quantity
 from .methods import RESULT_KEYS, PointInput, make_method, method_names
 from .progress import Progress
 
@@ -121,14 +120,6 @@ def linear_values(start: float, stop: float, points: int, spacing: str = "linear
                                "log spacing needs two nonzero values of the same sign")
     ratio = stop / start
     return (*(start * ratio ** (i / (n - 1)) for i in range(n - 1)), stop)
-
-
-def quantity(value: str | float, unit: str, name: str) -> float:
-    """A command-line value in SI: a plain number, or text with units (``"2 ohm"``)."""
-    if isinstance(value, str):
-        with contextlib.suppress(ValueError):
-            value = float(value)
-    return parse_quantity(value, unit, name)
 
 
 def parse_methods(text: str | Sequence[str]) -> tuple[str, ...]:

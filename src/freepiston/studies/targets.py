@@ -22,7 +22,6 @@ target, no convergence.
 
 from __future__ import annotations
 
-import contextlib
 import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -80,10 +79,7 @@ class Target:
         if self.text is None:
             raise EngineInputError("--target", self.output, "give a value, e.g. "
                                    f'{self.output}="14 mm"')
-        text: object = self.text
-        with contextlib.suppress(ValueError):
-            text = float(self.text)
-        return parse_quantity(text, output_unit(key), f"--target {key}")
+        return parse_quantity(self.text, output_unit(key), f"--target {key}")
 
 
 @dataclass(frozen=True)
@@ -134,7 +130,6 @@ def parse_unknown(text: str, current: float) -> Unknown:
     :data:`SPAN`, within the field's bounds.
     """
     from ..engine.fields import numeric_field
-    from .sweep import quantity
 
     path, sep, span = text.partition("=")
     path = path.strip()
@@ -145,8 +140,8 @@ def parse_unknown(text: str, current: float) -> Unknown:
         if not dots:
             raise EngineInputError("--vary", text, 'expected PATH or PATH=LOW..HIGH, e.g. '
                                    '"load.damping=200 N*s/m..5000 N*s/m"')
-        low = quantity(low_text.strip(), unit, f"--vary {path} (low)")
-        high = quantity(high_text.strip(), unit, f"--vary {path} (high)")
+        low = parse_quantity(low_text.strip(), unit, f"--vary {path} (low)")
+        high = parse_quantity(high_text.strip(), unit, f"--vary {path} (high)")
     elif current > 0.0:
         low, high = current / SPAN, current * SPAN
     else:

@@ -33,6 +33,7 @@ CASES: dict[str, tuple[str, float, float, str]] = {
     "spre": ("load.resistance", 0.5, 10.0, "ohm"),
 }
 SCAN_POINTS = 41
+Overrides = tuple[tuple[str, object], ...]  # (dotted field, value) pairs set on an engine
 # the linearized elements of matched physics: all but heat_transfer and thermal_lag
 MATCHED_ELEMENTS = "gas,gas_spring,bounce,pressure_drop,load,adiabatic,gas_inertia"
 GOALS = {"frequency_pct": 1.0, "piston_pct": 5.0, "phase_deg": 3.0}
@@ -40,11 +41,12 @@ GOALS = {"frequency_pct": 1.0, "piston_pct": 5.0, "phase_deg": 3.0}
 MATCHED_FRICTION_VARIANTS: dict[str, float] = {"re1000": 2.0}
 
 
-def friction_variant(engine: str, factor: float) -> tuple[str, tuple[tuple[str, float], ...]]:
+def friction_variant(engine: str, factor: float, given: Overrides = ()
+                     ) -> tuple[str, Overrides]:
     """``(label, overrides)``: the engine's lumped ``Psi_lm``, ``Psi_tr`` times ``factor``."""
     from ..physics.correlations import pressure_drop_coefficients
 
-    lam, tur = pressure_drop_coefficients(load_engine(engine))
+    lam, tur = pressure_drop_coefficients(load_engine(engine, overrides=dict(given)))
     return (f"pressure drop x{factor:g}", (("pressure_drop.laminar", factor * lam),
                                           ("pressure_drop.turbulent", factor * tur)))
 
@@ -177,10 +179,11 @@ def stable_range(engine: str, elements: str, workers: int | None = None,
 
 def compare(engine: str, physics: str, points: int, out: Path, workers: int | None,
             resume: bool = False, variant: str = "",
-            overrides: tuple[tuple[str, object], ...] = ()) -> Comparison:
-    """Sweep the load of ``engine`` (with the fixed ``overrides`` of a ``variant``) with
-    both solvers under ``physics``, over the linearized model's stable range (the whole
-    scanned range if it has none)."""
+            overrides: Overrides = (), given: Overrides = ()) -> Comparison:
+    """Sweep the load of ``engine`` (with the fields ``given`` on the command line and the
+    fixed ``overrides`` of a ``variant``) with both solvers under ``physics``, over the
+    linearized model's stable range (the whole scanned range if it has none)."""
+    fixed, overrides = overrides, (*given, *overrides)
     param, lo, hi, unit = CASES[engine]
     elements = MATCHED_ELEMENTS if physics == "matched" else "all"
     method = nonlinear_method(physics)
@@ -204,7 +207,7 @@ def compare(engine: str, physics: str, points: int, out: Path, workers: int | No
     lin, nl = result.by_method("linearized"), result.by_method(method)
     note = f"Nonlinear method: `{method}`. " + note
     if variant:
-        note = note.strip() + " Fixed: " + ", ".join(f"`{k} = {v:.4g}`" for k, v in overrides) + "."
+        note = note.strip() + " Fixed: " + ", ".join(f"`{k} = {v:.4g}`" for k, v in fixed) + "."
     return Comparison(engine, physics, param, unit, list(zip(lin, nl, strict=True)),
                       note=note.strip(), variant=variant, overrides=overrides)
 
@@ -218,18 +221,18 @@ The nodal value is that of the model linearized about its equilibrium (gas at re
 bodies centred), by central differences."""
 
 
-def onset_section(engines: Sequence[str]) -> list[str]:
+def onset_section(engines: Sequence[str], given: Overrides = ()) -> list[str]:
     """Section 1: the onset ladder of each engine and the matched critical loads."""
     from .agreement import onset_table
 
     lines = [ONSET_INTRO, ""]
     for engine in engines:
-        lines += onset_table(engine, MATCHED_ELEMENTS)
-        lines += critical_lines(engine)
+        lines += onset_table(engine, MATCHED_ELEMENTS, given)
+        lines += critical_lines(engine, given)
     return lines
 
 
-def critical_lines(engine: str) -> list[str]:
+def critical_lines(engine: str, given: Overrides = ()) -> list[str]:
     """Critical loads (growth rate at rest zero) of both solvers under matched physics."""
     from ..errors import FreepistonError
     from ..linearized.solver import critical
@@ -237,7 +240,7 @@ def critical_lines(engine: str) -> list[str]:
     from .onset import nodal_critical
 
     param, lo, hi, unit = CASES[engine]
-    eng = load_engine(engine)
+    eng = load_engine(engine, overrides=dict(given))
     try:
         lin = critical(eng, param, MATCHED_ELEMENTS).value
         nl, _ = nodal_critical(eng, param, (lo, hi), NodalOptions(physics="matched"))
@@ -268,21 +271,15 @@ def energy_section(comparison: Comparison, count: int = 3) -> list[str]:
 
 def nonlinear_method(physics: str) -> str:
     """The sweep method the report names: the limit cycle by shooting with continuation
-    (full physics, when available), else the nodal solver run to steady state (``nodal``);
-    the choice of the ``nonlinear`` method, spelled out."""
-    if physics == "full":
-        try:
-            make_method("shooting").check()
-        except MethodUnavailableError:
-            return "nodal"
-        return "shooting"
-    return "nodal"
+    (full physics), else the nodal solver run to steady state (``nodal``); the choice of
+    the ``nonlinear`` method, spelled out."""
+    return "shooting" if physics == "full" else "nodal"
 
 
 INTRO = """# Cross-validation: linearized against nonlinear
 
-Generated by `freepiston validate` ({date}); do not edit by hand. The sweep files
-are in `{out}` (one CSV per engine and physics, resumable).
+Generated by `freepiston validate --out docs --sweeps {out}` ({date}); do not edit by
+hand. The sweep files are in `{out}` (one CSV per engine and physics, resumable).
 
 Three checks, from the sharpest to the broadest:
 
@@ -352,8 +349,12 @@ SECTIONS = ("solvers", "re1000-test")  # the cross-validation (1-3), the test (4
 
 def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
                    workers: int | None = None, resume: bool = False,
-                   sections: Sequence[str] = SECTIONS) -> Path:
+                   sections: Sequence[str] = SECTIONS,
+                   overrides: Mapping[str, object] | None = None) -> Path:
     """Run every comparison and write the Markdown report; return its path.
+
+    ``overrides``: engine fields (``--set``) set on every engine of the report, the
+    test section's included.
 
     ``sections``: ``solvers`` (sections 1-3), ``re1000-test`` (section 4,
     :mod:`freepiston.studies.re1000_test`). A report with only some sections keeps the
@@ -364,13 +365,14 @@ def run_validation(engines: Sequence[str], points: int, report: Path, out: Path,
     for name in sections:
         if name not in SECTIONS:
             raise EngineInputError("--section", name, "allowed: " + ", ".join(SECTIONS))
-    solvers = solver_lines(engines, points, out, workers, resume) \
+    given = tuple((overrides or {}).items())
+    solvers = solver_lines(engines, points, out, workers, resume, given) \
         if "solvers" in sections else None
     test = None
     if "re1000-test" in sections:
         from .re1000_test import section
 
-        test = [TEST_MARK, *section(out, report.parent / "figures", workers)]
+        test = [TEST_MARK, *section(out, report.parent / "figures", workers, dict(given))]
     # the parts not regenerated are read now, after the long runs, as the file is now
     solvers = kept_part(report, None) if solvers is None else solvers
     test = kept_part(report, TEST_MARK) if test is None else test
@@ -392,28 +394,33 @@ def kept_part(report: Path, mark: str | None) -> list[str]:
 
 
 def solver_lines(engines: Sequence[str], points: int, out: Path, workers: int | None,
-                 resume: bool) -> list[str]:
-    """Sections 1-3: the two solvers against each other."""
+                 resume: bool, given: Overrides = ()) -> list[str]:
+    """Sections 1-3: the two solvers against each other (``given``: the fields set on the
+    command line, on every engine)."""
     from ..errors import EngineInputError
 
     for name in engines:
         if name not in CASES:
-            raise EngineInputError("--engines", name, "allowed: " + ", ".join(CASES))
+            raise EngineInputError("ENGINE", name, "allowed: " + ", ".join(CASES))
     date = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [INTRO.format(date=date, out=out, matched=MATCHED_ELEMENTS,
                           f=GOALS["frequency_pct"], x=GOALS["piston_pct"],
                           p=GOALS["phase_deg"])]
-    lines += onset_section(engines)
+    if given:
+        lines += ["Engine fields set on every engine (`--set`): "
+                  + ", ".join(f"`{k} = {v}`" for k, v in given) + ".", ""]
+    lines += onset_section(engines, given)
     for physics, title in (("matched", "## 2. Matched physics"),
                            ("full", "## 3. Full physics")):
         lines += [title, ""]
         for engine in engines:
             runs = [("", ())]
             if physics == "matched" and engine in MATCHED_FRICTION_VARIANTS:
-                runs.append(friction_variant(engine, MATCHED_FRICTION_VARIANTS[engine]))
+                runs.append(friction_variant(engine, MATCHED_FRICTION_VARIANTS[engine],
+                                             given))
             for variant, overrides in runs:
                 comparison = compare(engine, physics, points, out, workers, resume, variant,
-                                     overrides)
+                                     overrides, given)
                 lines += comparison.markdown()
                 if physics == "matched":
                     lines += energy_section(comparison)
