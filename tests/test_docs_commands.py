@@ -5,7 +5,7 @@ The commands are read from the fenced code blocks: each ``freepiston ...`` line 
 only the command they end with), and each ``$ freepiston ...`` line of a plain block,
 whose following lines are the output the text shows. Each runs in this process
 through :func:`freepiston.cli.main` with its output paths (``--out``, ``--plots``,
-``--figures``, ``--report``) moved into a temporary directory, and must exit 0 and
+``--figures``, ``--sweeps``) moved into a temporary directory, and must exit 0 and
 print what the text says it prints: the output lines of its ``$`` block, or of the
 ``text`` block that follows its ``bash`` block (progress lines, which carry timings,
 left out). The commands of ``SLOW`` take minutes and run with ``pytest -m slow``.
@@ -25,7 +25,7 @@ from freepiston.cli import main
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 FENCE = re.compile(r"^```(\w*)\n(.*?)^```\n(?:\s*\n)?(?:```text\n(.*?)^```)?", re.S | re.M)
-OUTPUT_OPTIONS = ("--out", "--plots", "--figures", "--report")
+OUTPUT_OPTIONS = ("--out", "--plots", "--figures", "--sweeps")
 INSTALL = re.compile(r"^.*&& \.venv/bin/(?=freepiston )")
 TIMING = re.compile(r"elapsed|\d s\b|wall")  # a line with a wall time is not compared
 # commands that take minutes: run with ``pytest -m slow`` (the whole SPRE study of 2 x 121

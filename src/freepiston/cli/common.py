@@ -76,15 +76,15 @@ LABELS = {"T_wh_k": "heater gas temperature", "T_wk_k": "cooler gas temperature"
 
 
 def quantity_line(label: str, value: object, unit: str = "") -> str:
-    """``  label                    value unit``: the one style of a printed quantity
-    (``-`` for a value that is not available)."""
+    """``  label                  value unit``: the one style of a printed quantity, in
+    the columns of the operating targets' lines (``-`` for a value not available)."""
     if value is None:
         text = "-"
     elif isinstance(value, bool | str):
         text = str(value)
     else:
         text = f"{value:.6g}"
-    return f"  {label:<26} {text} {unit}".rstrip()
+    return f"  {label:<24} {text} {unit}".rstrip()
 
 
 def result_line(data: dict, key: str) -> str:

@@ -32,15 +32,17 @@ def _report(cycle: LimitCycle, seconds: float, label: str) -> None:
     print(f"{label}: {cycle.status} in {seconds:.2f} s ({cycle.message})")
     print_result(data, [key for key in KEYS[1:] if data.get(key) is not None])
     if cycle.floquet is not None:
-        print_multipliers(cycle.floquet, digits=9, others=8)
-        print(quantity_line("mass multiplier", f"{cycle.floquet.mass:.12f}"))
+        print_multipliers(cycle.floquet, digits=9, others=8, mass=True)
 
 
-def print_multipliers(fl, digits: int, others: int) -> None:
-    """The phase multiplier (1 in exact arithmetic) and the largest others of a cycle."""
+def print_multipliers(fl, digits: int, others: int, mass: bool = False) -> None:
+    """The phase multiplier (and the mass one: both 1 in exact arithmetic) and the
+    largest others of a cycle."""
     print(quantity_line("phase multiplier", f"{fl.phase.real:.{digits}f}  (|mu - 1| = "
                         f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment "
                         f"{fl.phase_alignment:.6f})"))
+    if mass:
+        print(quantity_line("mass multiplier", f"{fl.mass:.12f}"))
     print(quantity_line("largest others", ", ".join(
         f"{m.real:.5f}" + (f"{m.imag:+.5f}j" if m.imag else "") for m in fl.nontrivial[:others])))
 
