@@ -215,3 +215,18 @@ def test_physics_presets_refuse_what_they_cannot_mean(capsys):
 
     options = options_from_args(args, 1e5)
     assert options.friction_scale == 0.0 and options.thermal == "normal"
+
+
+def test_no_friction_on_the_linearized_commands(capsys):
+    """``steady --no-friction``: the lumped pressure-drop law off, no flow dissipation, the
+    same result as the two coefficients set to 0; a --set of either is refused."""
+    data = json.loads(run_cli(capsys, "steady", "spre", "--no-friction", "--json")[1])
+    by_hand = json.loads(run_cli(capsys, "steady", "spre", "--set", "pressure_drop.laminar=0",
+                                 "--set", "pressure_drop.turbulent=0", "--json")[1])
+    assert data == by_hand
+    assert data["power_dissipated_w"] == 0.0 and data["power_indicated_w"] > 0.0
+    with_friction = json.loads(run_cli(capsys, "steady", "spre", "--json")[1])
+    assert with_friction["power_dissipated_w"] > 0.0
+    code, _, err = run_cli(capsys, "steady", "spre", "--no-friction", "--set",
+                           "pressure_drop.turbulent=1e7")
+    assert code == 2 and "--no-friction" in error_line(err)

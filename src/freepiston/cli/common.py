@@ -10,18 +10,17 @@ from ..results import FAILED_STATUSES  # a result that is no result: exit status
 
 
 def add_engine_arguments(parser: argparse.ArgumentParser,
-                         default: str | list[str] | None = None) -> None:
+                         default: str | list[str] | None = None,
+                         what: str = "bundled engine name or path to a TOML file") -> None:
     """The ENGINE argument and ``--set`` overrides every engine command takes (ENGINE
     optional with a ``default``; several ENGINEs with a list as default)."""
     if default is None:
-        parser.add_argument("engine", metavar="ENGINE",
-                            help="bundled engine name or path to a TOML file")
+        parser.add_argument("engine", metavar="ENGINE", help=what)
     else:
         many = isinstance(default, list)
         shown = " ".join(default) if many else default
         parser.add_argument("engine", metavar="ENGINE", nargs="*" if many else "?",
-                            default=default, help="bundled engine name or path to a TOML "
-                            f"file (default: {shown})")
+                            default=default, help=f"{what} (default: {shown})")
     parser.add_argument(
         "--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
         help='override a field, e.g. --set load.resistance="2 ohm" (repeatable)',

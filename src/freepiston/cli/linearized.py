@@ -69,10 +69,31 @@ def _common(p: argparse.ArgumentParser, default_elements: str) -> None:
     p.add_argument("--coefficients", choices=METHODS, default="quadrature",
                    help="a, b coefficients exactly by quadrature (default) or by series")
     p.add_argument("--order", type=int, default=7, help="series order (default 7)")
+    p.add_argument("--no-friction", action="store_true",
+                   help="no flow friction: the lumped pressure-drop coefficients "
+                   "pressure_drop.laminar and .turbulent set to 0")
     p.add_argument("--json", action="store_true", help="machine-readable output")
 
 
+# the pressure-drop law dp = Psi_lm V' + Psi_tr V'|V'| (seed 000 Eq. 9), switched off
+NO_FRICTION = ("pressure_drop.laminar", "pressure_drop.turbulent")
+
+
+def _no_friction(args: argparse.Namespace) -> None:
+    """``--no-friction``: both coefficients of the lumped law set to 0 (refused beside a
+    ``--set`` of either)."""
+    if not args.no_friction:
+        return
+    for item in args.overrides:
+        path = item.partition("=")[0].strip()
+        if path in NO_FRICTION:
+            raise EngineInputError("--no-friction", item, f"not with --set {path}: "
+                                   "--no-friction sets it to 0")
+    args.overrides = [*args.overrides, *(f"{path}=0" for path in NO_FRICTION)]
+
+
 def run_steady(args: argparse.Namespace) -> int:
+    _no_friction(args)
     from ..linearized.solver import steady
 
     if not (args.targets or args.vary):
@@ -94,6 +115,7 @@ def run_steady(args: argparse.Namespace) -> int:
 
 
 def run_design(args: argparse.Namespace) -> int:
+    _no_friction(args)
     from ..linearized.solver import design
 
     engine = engine_from_args(args)
@@ -117,6 +139,7 @@ def run_design(args: argparse.Namespace) -> int:
 
 
 def run_critical(args: argparse.Namespace) -> int:
+    _no_friction(args)
     from ..linearized.solver import critical
 
     engine = engine_from_args(args)

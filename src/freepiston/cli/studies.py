@@ -70,9 +70,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Sweep the load of each ENGINE (default re1000 and spre) with both "
         "solvers, under matched and full physics, and compare both solvers with NASA "
         "RE-1000 test run #1011; write the report OUT/validation.md (figures in "
-        "OUT/figures). The project's own report is regenerated with --out docs.",
+        "OUT/figures). The project's own report is regenerated with --out docs --sweeps "
+        "out/validation.",
     )
-    add_engine_arguments(p, default=["re1000", "spre"])
+    add_engine_arguments(p, default=["re1000", "spre"],
+                         what="re1000 and/or spre, the engines the report has cases for")
     p.add_argument("--points", type=int, default=7, help="points per sweep")
     p.add_argument("--out", default="validation", metavar="DIR",
                    help="directory of the report validation.md and its figures (default: "
