@@ -18,6 +18,7 @@ from ..errors import EngineInputError, FreepistonWarning
 from ..nodal.cycles import CycleSummary
 from ..nodal.layout import METHODS
 from ..nodal.model import MODES, THERMAL_MODELS, NodalOptions
+from ..results import PERIODIC
 from ..studies.progress import StatusLine
 from .common import (
     add_engine_arguments,
@@ -27,6 +28,7 @@ from .common import (
     physics_settings,
     print_json,
     print_result,
+    quantity_line,
     result_status,
 )
 
@@ -152,9 +154,31 @@ def _print_text(data: dict) -> None:
               "not the periodic state")
         keys = keys[:-2]
     print_result(data, keys)
+    _print_balance(data.get("balance"))
+
+
+def _print_balance(balance: dict | None) -> None:
+    """What a free engine needs to run the imposed motion (nodal/balance.py)."""
+    if not balance:
+        return
+    print("balance at the imposed motion (what a free engine needs to run it):")
+    for body, b in balance.items():
+        free = b["free_frequency_hz"]
+        print(quantity_line(f"{body} gas stiffness", b["gas_stiffness_n_per_m"], "N/m"))
+        print(quantity_line(f"{body} gas power", b["gas_power_w"], "W"))
+        if b["required_mass_kg"] > 0:
+            print(quantity_line(f"{body} mass needed", b["required_mass_kg"],
+                                f"kg  (file {b['mass_kg']:.4g} kg)"))
+        else:
+            print(quantity_line(f"{body} mass needed", "none: the gas and springs are a "
+                                "negative spring"))
+        print(quantity_line(f"{body} resonates at", free, "Hz"))  # the file's mass
+        print(quantity_line(f"{body} damping needed", b["required_damping_n_s_per_m"],
+                            f"N*s/m  (file {b['damping_n_s_per_m']:.4g} N*s/m)"))
 
 
 def run_simulate(args: argparse.Namespace) -> int:
+    from ..nodal.balance import body_balance
     from ..nodal.solver import simulate
 
     engine = engine_from_args(args)
@@ -165,6 +189,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     if line is not None:
         line.close()
     data = {**result.to_dict(), "physics_preset": args.physics}
+    if result.mode in ("kinematic", "driven") and result.status == PERIODIC and result.series:
+        data["balance"] = {k: v.to_dict() for k, v in body_balance(engine, result).items()}
     if args.out:
         written = result.save(args.out)
         print(f"wrote {len(written)} files to {args.out}", file=sys.stderr)

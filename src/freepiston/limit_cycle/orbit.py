@@ -7,8 +7,10 @@ import math
 
 from ..results import CYCLE_KEYS, PERIODIC
 
-# the figures of the orbit's cycle summary that every periodic-state result reports
-SUMMARY_KEYS = CYCLE_KEYS
+# the figures of the orbit's cycle summary that every periodic-state result reports:
+# the contract's cycle keys, and the enthalpy the gas carries through the regenerator's
+# hot face (a figure of the nodal cycle the linearized model has not)
+SUMMARY_KEYS = (*CYCLE_KEYS, "enthalpy_regenerator_hot_w")
 
 
 class PeriodicOrbit:
