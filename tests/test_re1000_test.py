@@ -76,7 +76,8 @@ def test_tables_report_errors_and_goals():
 def test_one_section_keeps_the_others(tmp_path, monkeypatch):
     report = tmp_path / "validation.md"
     report.write_text("# report\n\nsolver part\n\n" + validation.TEST_MARK + "\nold test\n")
-    monkeypatch.setattr(re1000_test, "section", lambda out, figures, workers: ["new test"])
+    monkeypatch.setattr(re1000_test, "section",
+                        lambda out, figures, workers, overrides=None: ["new test"])
     validation.run_validation(["re1000"], 3, report, tmp_path, sections=("re1000-test",))
     text = report.read_text()
     assert "solver part" in text and "new test" in text and "old test" not in text
