@@ -30,12 +30,14 @@ INSTALL = re.compile(r"^.*&& \.venv/bin/(?=freepiston )")
 TIMING = re.compile(r"elapsed|\d s\b|wall")  # a line with a wall time is not compared
 # commands that take minutes: run with ``pytest -m slow`` (the whole SPRE study of 2 x 121
 # points per curve; the brute-force integration of a thousand cycles next to shooting;
-# shooting after a free run of some 700 cycles with centering ports)
+# shooting after a free run of some 700 cycles with centering ports; the RE-1000 test
+# section of the validation report, four solves by operating targets and a stroke series)
 REFERENCE = "src/freepiston/engines/reference/re1000_2019.toml"
 SLOW = ("spre-study --out out/spre-study --figures docs/figures",
         f"limit-cycle {REFERENCE} --compare",
         f"limit-cycle {REFERENCE} --set gas_spring.leak_time_constant=0.1 "
-        "--set bounce_space.leak_time_constant=0.1")
+        "--set bounce_space.leak_time_constant=0.1",
+        "validate --section re1000-test --out out/validation")
 
 
 @dataclass(frozen=True)
