@@ -5,7 +5,7 @@ The commands are read from the fenced code blocks: each ``freepiston ...`` line 
 only the command they end with), and each ``$ freepiston ...`` line of a plain block,
 whose following lines are the output the text shows. Each runs in this process
 through :func:`freepiston.cli.main` with its output paths (``--out``, ``--plots``,
-``--figures``, ``--report``) moved into a temporary directory, and must exit 0 and
+``--figures``, ``--sweeps``) moved into a temporary directory, and must exit 0 and
 print what the text says it prints: the output lines of its ``$`` block, or of the
 ``text`` block that follows its ``bash`` block (progress lines, which carry timings,
 left out). The commands of ``SLOW`` take minutes and run with ``pytest -m slow``.
@@ -25,20 +25,22 @@ from freepiston.cli import main
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 FENCE = re.compile(r"^```(\w*)\n(.*?)^```\n(?:\s*\n)?(?:```text\n(.*?)^```)?", re.S | re.M)
-OUTPUT_OPTIONS = ("--out", "--plots", "--figures", "--report")
+OUTPUT_OPTIONS = ("--out", "--plots", "--figures", "--sweeps")
 INSTALL = re.compile(r"^.*&& \.venv/bin/(?=freepiston )")
 TIMING = re.compile(r"elapsed|\d s\b|wall")  # a line with a wall time is not compared
 # commands that take minutes: run with ``pytest -m slow`` (the whole SPRE study of 2 x 121
 # points per curve; the brute-force integration of a thousand cycles next to shooting;
 # shooting after a free run of some 700 cycles with centering ports; continuation through
-# the spre's fold at N = 12)
+# the spre's fold at N = 12; the RE-1000 test section of the validation report, four solves
+# by operating targets and a stroke series)
 REFERENCE = "src/freepiston/engines/reference/re1000_2019.toml"
 SLOW = ("spre-study --out out/spre-study --figures docs/figures",
         f"limit-cycle {REFERENCE} --compare",
         f"limit-cycle {REFERENCE} --set gas_spring.leak_time_constant=0.1 "
         "--set bounce_space.leak_time_constant=0.1",
         "periodic spre --continue load.resistance --from 1.5 --to 0.8 --points 8 "
-        "--harmonics 12")
+        "--harmonics 12",
+        "validate --section re1000-test --out out/validation")
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,17 @@ from ..errors import EngineInputError
 from ..linearized.elements import ELEMENT_NAMES, parse_elements
 from ..linearized.parameters import METHODS
 from ..linearized.results import LinearizedResult
-from ..units import parse_quantity
-from .common import add_engine_arguments, engine_from_args, print_json, result_status
+from .common import (
+    LOSS_KEYS,
+    add_engine_arguments,
+    engine_from_args,
+    option_quantity,
+    print_json,
+    print_result,
+    quantity_line,
+    result_status,
+    si_unit,
+)
 
 ELEMENTS_HELP = ("elements: all, seed (seed 000's seven), none (its linear case) or a comma "
                  "list of " + ",".join(ELEMENT_NAMES))
@@ -29,8 +38,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                               "with the growth rate. Exit status 0 with the status in the "
                               "output; 2 on bad input or a failed solve.")
     _common(p, default_elements="all")
-    p.add_argument("--method", choices=["linearized"], default="linearized",
-                   help="solution method (default linearized)")
     from ..studies.targets import add_target_arguments
 
     add_target_arguments(p)
@@ -63,10 +70,31 @@ def _common(p: argparse.ArgumentParser, default_elements: str) -> None:
     p.add_argument("--coefficients", choices=METHODS, default="quadrature",
                    help="a, b coefficients exactly by quadrature (default) or by series")
     p.add_argument("--order", type=int, default=7, help="series order (default 7)")
+    p.add_argument("--no-friction", action="store_true",
+                   help="no flow friction: the lumped pressure-drop coefficients "
+                   "pressure_drop.laminar and .turbulent set to 0")
     p.add_argument("--json", action="store_true", help="machine-readable output")
 
 
+# the pressure-drop law dp = Psi_lm V' + Psi_tr V'|V'| (seed 000 Eq. 9), switched off
+NO_FRICTION = ("pressure_drop.laminar", "pressure_drop.turbulent")
+
+
+def _no_friction(args: argparse.Namespace) -> None:
+    """``--no-friction``: both coefficients of the lumped law set to 0 (refused beside a
+    ``--set`` of either)."""
+    if not args.no_friction:
+        return
+    for item in args.overrides:
+        path = item.partition("=")[0].strip()
+        if path in NO_FRICTION:
+            raise EngineInputError("--no-friction", item, f"not with --set {path}: "
+                                   "--no-friction sets it to 0")
+    args.overrides = [*args.overrides, *(f"{path}=0" for path in NO_FRICTION)]
+
+
 def run_steady(args: argparse.Namespace) -> int:
+    _no_friction(args)
     from ..linearized.solver import steady
 
     if not (args.targets or args.vary):
@@ -88,11 +116,12 @@ def run_steady(args: argparse.Namespace) -> int:
 
 
 def run_design(args: argparse.Namespace) -> int:
+    _no_friction(args)
     from ..linearized.solver import design
 
     engine = engine_from_args(args)
-    power = parse_quantity(args.power, "W", "--power")
-    frequency = parse_quantity(args.frequency, "Hz", "--frequency")
+    power = option_quantity(args, "power", "W")
+    frequency = option_quantity(args, "frequency", "Hz")
     if power <= 0:
         raise EngineInputError("--power", args.power, "a positive power")
     load_field = "load.resistance" if engine.load.kind == "alternator" else "load.damping"
@@ -104,13 +133,14 @@ def run_design(args: argparse.Namespace) -> int:
         print_json(d.to_dict())
     else:
         for path, value in d.values.items():
-            print(f"{path:<28} {value:.6g}")
+            print(quantity_line(path, value, si_unit(path)))
         print(f"restriction (27): {'holds' if d.result.hurwitz_ok else 'VIOLATED'}")
         _print_result(d.result, False)
     return result_status(d.result.status, d.result.message)
 
 
 def run_critical(args: argparse.Namespace) -> int:
+    _no_friction(args)
     from ..linearized.solver import critical
 
     engine = engine_from_args(args)
@@ -118,7 +148,7 @@ def run_critical(args: argparse.Namespace) -> int:
     if args.json:
         print_json(c.to_dict())
         return 0
-    print(f"{c.param} critical = {c.value:.8g}  (elements: {c.elements})")
+    print(f"{c.param} critical = {c.value:.8g} {si_unit(c.param)}  (elements: {c.elements})")
     print(f"frequency {c.omega / (2 * math.pi):.5g} Hz, X_d/X_p {c.amplitude_ratio:.5g}, "
           f"phase {math.degrees(c.phase):.4g} deg")
     for label, (value, eig) in (("below", c.below), ("above", c.above)):
@@ -132,20 +162,11 @@ def _print_result(result: LinearizedResult | dict, as_json: bool) -> None:
         print_json(d)
         return
     print(f"status: {d['status']} ({d['message']})")
-    rows = [("frequency", "frequency_hz", "Hz"), ("piston amplitude", "piston_amplitude_m", "m"),
-            ("displacer amplitude", "displacer_amplitude_m", "m"),
-            ("stroke ratio", "stroke_ratio", ""), ("phase", "phase_deg", "deg"),
-            ("indicated power", "power_indicated_w", "W"), ("useful power", "power_useful_w", "W"),
-            ("electric power", "power_electric_w", "W"),
-            ("dissipated power", "power_dissipated_w", "W"), ("heat in", "heat_in_w", "W"),
-            ("of which conduction", "heat_conduction_w", "W"),
-            ("of which shuttle", "heat_shuttle_w", "W"),
-            ("of which appendix gap", "heat_appendix_gap_w", "W"),
-            ("seal leakage loss", "power_seal_leakage_w", "W"),
-            ("seal drag loss", "power_seal_drag_w", "W"),
-            ("efficiency", "efficiency", ""), ("T_wh", "T_wh_k", "K"), ("T_wk", "T_wk_k", "K"),
-            ("growth rate", "growth_rate_per_s", "1/s")]
-    for label, key, unit in rows:
-        value = d[key]
-        text = "-" if value is None else f"{value:.5g}"
-        print(f"  {label:<22} {text} {unit}")
+    print_result(d, TEXT_KEYS)
+
+
+# the figures ``steady`` and ``design`` print
+TEXT_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
+             "phase_deg", "power_indicated_w", "power_useful_w", "power_electric_w",
+             "power_dissipated_w", "heat_in_w", "heat_conduction_w", *LOSS_KEYS, "efficiency",
+             "T_wh_k", "T_wk_k", "growth_rate_per_s")

@@ -5,15 +5,14 @@ from __future__ import annotations
 
 import math
 
+from ..results import CYCLE_KEYS, PERIODIC
 from .floquet import crossing_kind
 
-# the figures of the orbit's cycle summary that every periodic-state result reports
-SUMMARY_KEYS = ("piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
-                "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
-                "heat_out_w", "heat_conduction_w", "power_seal_leakage_w", "power_seal_drag_w",
-                "heat_shuttle_w", "heat_appendix_gap_w", "efficiency", "temperature_expansion_k",
-                "temperature_compression_k", "enthalpy_regenerator_hot_w",
-                "piston_mean_position_m", "displacer_mean_position_m")
+# the figures of the orbit's cycle summary that every periodic-state result reports:
+# the contract's cycle keys, and figures of the nodal cycle the linearized model has not
+# (the enthalpy the gas carries through the regenerator's hot face, the mean positions)
+SUMMARY_KEYS = (*CYCLE_KEYS, "enthalpy_regenerator_hot_w", "piston_mean_position_m",
+                "displacer_mean_position_m")
 
 
 class PeriodicOrbit:
@@ -29,7 +28,7 @@ class PeriodicOrbit:
 
     @property
     def ok(self) -> bool:
-        return self.status == "ok"
+        return self.status == PERIODIC
 
     @property
     def floquet_max_abs(self) -> float:

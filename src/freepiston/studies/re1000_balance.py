@@ -20,6 +20,7 @@ from ..engine.loading import load_engine
 from ..nodal import NodalOptions, simulate
 from ..nodal.balance import body_balance
 from ..physics.schmidt import schmidt_cycle
+from ..results import PERIODIC
 from .re1000_test import ENGINE, MEASURED, STROKE
 
 PHASE = math.radians(MEASURED["phase_deg"])
@@ -34,9 +35,9 @@ def imposed(engine, thermal: str = "normal") -> dict:
                            piston_amplitude=STROKE, thermal=thermal,
                            displacer_amplitude=MEASURED["displacer_amplitude_m"], phase=PHASE)
     result = simulate(engine, options)
-    if result.status != "steady":
+    if result.status != PERIODIC:
         return {"status": result.status, "message": result.message}
-    return {"status": "steady", "cycle": result.final, "balance": body_balance(engine, result)}
+    return {"status": PERIODIC, "cycle": result.final, "balance": body_balance(engine, result)}
 
 
 def _schmidt_at_test_temperatures(engine):
@@ -49,11 +50,11 @@ def _schmidt_at_test_temperatures(engine):
 
 def balance_table(run: dict, schmidt, engine, isothermal: dict) -> list[str]:
     """The imposed motion's figures beside the engine's and the test's."""
-    if run["status"] != "steady":
+    if run["status"] != PERIODIC:
         return [f"The kinematic run gives no steady state: {run['message']}"]
     p, d, c = run["balance"]["piston"], run["balance"]["displacer"], run["cycle"]
     iso = (f"{isothermal['balance']['piston'].required_mass_kg:.3g}"
-           if isothermal["status"] == "steady" else isothermal["status"])
+           if isothermal["status"] == PERIODIC else isothermal["status"])
     w = 2.0 * math.pi * MEASURED["frequency_hz"]
     rows = [
         ("piston: gas stiffness (N/m)", f"{p.gas_stiffness_n_per_m:.0f}",
@@ -95,7 +96,7 @@ def dead_volume_rows(engine, runs: Sequence[tuple]) -> list[str]:
              "needed (kg) | displacer damping needed (N s/m) | pressure amplitude (MPa) | "
              "indicated power (W) | heat input (W) |", "|---|---|---|---|---|---|---|"]
     for length, run in runs:
-        if run["status"] != "steady":
+        if run["status"] != PERIODIC:
             lines.append(f"| {1e3 * length:.1f} | - | {run['status']} | | | | |")
             continue
         p, d, c = run["balance"]["piston"], run["balance"]["displacer"], run["cycle"]
@@ -130,7 +131,7 @@ def section_lines() -> list[str]:
 
 def _reading(runs: Sequence[tuple], engine, isothermal: dict) -> list[str]:
     (base, run), (last, most) = runs[0], runs[-1]
-    if any(r["status"] != "steady" for r in (run, most, isothermal)):
+    if any(r["status"] != PERIODIC for r in (run, most, isothermal)):
         return []
     iso = isothermal["balance"]["piston"].required_mass_kg / engine.piston.mass
     p, d = run["balance"]["piston"], run["balance"]["displacer"]
