@@ -75,10 +75,11 @@ def test_method_names_the_solver_only(capsys):
     args = build_parser().parse_args(["simulate", "re1000", "--method", "rosenbrock"])
     from freepiston.cli.nodal import options_from_args
 
+    engine = load_engine("re1000")
     with pytest.warns(UserWarning, match="use --integrator rosenbrock"):
-        assert options_from_args(args, 1e5).method == "rosenbrock"
+        assert options_from_args(args, engine).method == "rosenbrock"
     args = build_parser().parse_args(["simulate", "re1000", "--integrator", "rosenbrock"])
-    assert options_from_args(args, 1e5).method == "rosenbrock"
+    assert options_from_args(args, engine).method == "rosenbrock"
 
 
 def test_spre_study_and_validate_take_engine_and_set(monkeypatch, tmp_path, capsys):
@@ -213,7 +214,7 @@ def test_physics_presets_refuse_what_they_cannot_mean(capsys):
     args = build_parser().parse_args(["simulate", "re1000", "--no-friction", "--quiet"])
     from freepiston.cli.nodal import options_from_args
 
-    options = options_from_args(args, 1e5)
+    options = options_from_args(args, load_engine("re1000"))
     assert options.friction_scale == 0.0 and options.thermal == "normal"
 
 

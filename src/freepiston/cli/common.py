@@ -104,8 +104,11 @@ def result_line(data: dict, key: str) -> str:
 
 
 def print_result(data: dict, keys: tuple[str, ...] | list[str]) -> None:
-    """The lines of ``keys`` of a result's JSON, one quantity each."""
+    """The lines of ``keys`` of a result's JSON, one quantity each (a loss of
+    :data:`LOSS_KEYS` only where the engine has it: a zero is a loss not modelled)."""
     for key in keys:
+        if key in LOSS_KEYS and data.get(key) == 0.0:
+            continue
         print(result_line(data, key))
 
 

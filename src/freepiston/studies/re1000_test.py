@@ -602,15 +602,17 @@ def reading(base: Mapping[str, Prediction]) -> list[str]:
         f"{abs(errors['swept_volume_m3']):.0f} %: in the model the working gas is a stiffer "
         "spring on the piston and a stronger engine than in the test, as it would be with "
         "too little dead volume (headers, manifolds and ducts that the tabulated geometry "
-        "does not list) or without the blow-by of the piston's clearance seal into the "
-        "bounce space (which lowers the pressure swing, issue 11). Section 4.5 separates "
+        "does not list); the blow-by of clearance seals lowers the pressure swing too, but "
+        "seals of the engine's class move the power by less than a tenth (section 4.4). "
+        "Section 4.5 separates "
         "the two questions: at the test's own motion the displacer's balance closes and the "
         "piston's does not (it would need about twice its mass); more unswept volume moves "
         "it the right way, but not far enough even at half as much again as the file's.",
         "- The calibrated displacer damping stands in for losses of another form: a leak "
         "past the rod into the gas spring also changes the spring's stiffness and mean "
         "pressure, and so the displacer's phase.",
-        "- The file's uncertain inputs (cooler geometry, wall temperatures) move power and "
+        "- The file's uncertain inputs (cooler geometry, wall temperatures, gaps and seals) "
+        "move power and "
         "efficiency by a few percent to about 15 % (section 4.4), far less than the errors: "
         "no choice among them meets the goal, and none is tuned to.",
         "- The linearized model has neither the finite-stroke harmonics nor the per-cell "
