@@ -135,7 +135,7 @@ def _reading(runs: Sequence[tuple], engine, isothermal: dict) -> list[str]:
         return []
     iso = isothermal["balance"]["piston"].required_mass_kg / engine.piston.mass
     p, d = run["balance"]["piston"], run["balance"]["displacer"]
-    unswept = 1e6 * unswept_volume(engine)
+    unswept = 1e6 * engine.working_gas_volume
     added = 1e6 * engine.piston.area * (last - base)
     still = most["balance"]["piston"].required_mass_kg / engine.piston.mass
     stiffer = p.gas_stiffness_n_per_m / (engine.piston.mass * (2 * math.pi * p.frequency_hz) ** 2)
@@ -158,10 +158,3 @@ def _reading(runs: Sequence[tuple], engine, isothermal: dict) -> list[str]:
             f"below) leaves the piston needing {still:.2f} times its mass, and perfect heat "
             "transfer to the walls (every cell isothermal, the limit of the wall heat "
             f"transfer the model's working spaces lack, issue 11) {iso:.2f} times."]
-
-
-def unswept_volume(engine) -> float:
-    """The working gas's volume at mid-stroke: working spaces and exchangers (m^3)."""
-    return (engine.expansion_space.mid_stroke_volume + engine.heater.volume
-            + engine.regenerator.volume + engine.cooler.volume
-            + engine.compression_space.mid_stroke_volume)
