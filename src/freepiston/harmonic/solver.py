@@ -22,7 +22,7 @@ from scipy.linalg import null_space
 from ..engine.model import Engine
 from ..errors import EngineInputError
 from ..limit_cycle import FloquetResult, floquet_multipliers
-from ..limit_cycle.orbit import SUMMARY_KEYS, PeriodicOrbit
+from ..limit_cycle.orbit import SUMMARY_KEYS, PeriodicOrbit, collision_message
 from ..nodal.onset import dominant_mode
 from . import _nodal
 from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
@@ -232,12 +232,8 @@ def _classify(system: NodalSystem, summary: CycleSummary, reach: tuple[float, fl
     if opt.mode == "free" and \
             summary.displacer_amplitude_m < opt.stall_fraction * system.displacer_limit:
         return "stall", "the harmonic balance converged to the rest state (no oscillation)"
-    for body, value, limit in (("piston", reach[0], system.piston_limit),
-                               ("displacer", reach[1], system.displacer_limit)):
-        if limit > 0.0 and value >= limit:
-            return "collision", (f"the {body} would travel {value * 1e3:.3f} mm from "
-                                 f"mid-stroke, beyond its stroke limit {limit * 1e3:.3f} mm")
-    return "ok", "converged"
+    collided = collision_message(reach, (system.piston_limit, system.displacer_limit))
+    return ("collision", collided) if collided else ("ok", "converged")
 
 
 # --- starting points ---------------------------------------------------------------------------

@@ -15,6 +15,16 @@ SUMMARY_KEYS = (*CYCLE_KEYS, "enthalpy_regenerator_hot_w", "piston_mean_position
                 "displacer_mean_position_m")
 
 
+def collision_message(reach: tuple[float, float], limits: tuple[float, float]) -> str | None:
+    """Why an orbit is a collision: the first body (piston, displacer) whose largest
+    displacement from mid-stroke reaches its stroke limit (a limit of 0: no stop)."""
+    for body, value, limit in zip(("piston", "displacer"), reach, limits, strict=True):
+        if limit > 0.0 and value >= limit:
+            return (f"the {body} would travel {value * 1e3:.3f} mm from mid-stroke, "
+                    f"beyond its stroke limit {limit * 1e3:.3f} mm")
+    return None
+
+
 class PeriodicOrbit:
     """Properties of a result with ``status``, ``period`` (s) and ``floquet``."""
 

@@ -42,7 +42,7 @@ from ._nodal import (
 )
 from ._nodal import summarize_cycle as _summarize
 from .floquet import FloquetResult, floquet_multipliers
-from .orbit import SUMMARY_KEYS, PeriodicOrbit
+from .orbit import SUMMARY_KEYS, PeriodicOrbit, collision_message
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
 DERIVATIVES = ("tangent", "differences")
@@ -459,12 +459,8 @@ def _classify(system: NodalSystem, summary: CycleSummary, extremes: tuple[float,
               opt: LimitCycleOptions) -> tuple[str, str]:
     if summary.displacer_amplitude_m < opt.stall_fraction * system.displacer_limit:
         return "stall", "the shooting converged to the equilibrium (no oscillation)"
-    for body, reach, limit in (("piston", extremes[0], system.piston_limit),
-                               ("displacer", extremes[1], system.displacer_limit)):
-        if limit > 0.0 and reach >= limit:
-            return "collision", (f"the {body} would travel {reach * 1e3:.3f} mm from mid-stroke, "
-                                 f"beyond its stroke limit {limit * 1e3:.3f} mm")
-    return "ok", "converged"
+    collided = collision_message(extremes, (system.piston_limit, system.displacer_limit))
+    return ("collision", collided) if collided else ("ok", "converged")
 
 
 def _newton_on_grid(shooting: Shooting, x: np.ndarray, period: float, seed: tuple | None,
