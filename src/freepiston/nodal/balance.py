@@ -34,6 +34,9 @@ from ..physics.loads import EquivalentLoad, equivalent_load
 from .results import NodalResult
 
 SAMPLES = 720  # samples of the last cycle when the recorded ones are not uniform
+# the series' columns the balance reads: the motions and the pressures on the bodies
+COLUMNS = ("y_p_m", "y_d_m", "pressure_expansion_pa", "pressure_compression_pa",
+           "pressure_bounce_pa", "pressure_gas_spring_pa")
 
 
 @dataclass(frozen=True)
@@ -75,22 +78,22 @@ def body_balance(engine: Engine, result: NodalResult) -> dict[str, BodyBalance]:
 
 
 def _last_cycle(result: NodalResult, frequency: float) -> dict[str, np.ndarray]:
-    """The series' columns on uniform samples of the last full period (end point dropped).
+    """The :data:`COLUMNS` on uniform samples of the last full period (end point dropped).
 
     The recorded samples are used as they are when they are uniform (the dense output of
     the prescribed modes); otherwise the columns are interpolated onto ``SAMPLES`` points.
     """
     t, index = np.unique(result.series.time, return_index=True)
-    cols = {k: v[index] for k, v in result.series.columns.items()}
+    cols = {k: result.series.columns[k][index] for k in COLUMNS}
     period = 1.0 / frequency
     if t[-1] - t[0] < period * (1.0 - 1e-9):
         raise EngineInputError("result", result.status, "a recorded series of a full cycle")
     inside = t >= t[-1] - period * (1.0 + 1e-9)
     step = np.diff(t[inside])
     if np.ptp(step) <= 1e-6 * step.mean():
-        return {k: v[inside][:-1] for k, v in cols.items()} | {"t": t[inside][:-1]}
+        return {k: v[inside][:-1] for k, v in cols.items()}
     grid = t[-1] - period + period * np.arange(SAMPLES) / SAMPLES
-    return {k: np.interp(grid, t, v) for k, v in cols.items()} | {"t": grid}
+    return {k: np.interp(grid, t, v) for k, v in cols.items()}
 
 
 def _gas_forces(engine: Engine, c: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
