@@ -82,3 +82,10 @@ def test_a_free_run_has_no_imposed_motion_to_balance(re1000):
                                            regenerator_cells=2))
     with pytest.raises(EngineInputError, match="kinematic or driven"):
         body_balance(re1000, result)
+
+
+def test_a_crank_engine_has_no_balance():
+    """A crank-driven engine's bodies are nominal: no mass or damping to set against them."""
+    gpu3 = load_engine("gpu3")
+    result = simulate(gpu3, NodalOptions(mode="kinematic", max_cycles=1, stop_at_steady=False))
+    assert result.series is not None and body_balance(gpu3, result) == {}

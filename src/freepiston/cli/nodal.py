@@ -195,9 +195,10 @@ def run_simulate(args: argparse.Namespace) -> int:
     if line is not None:
         line.close()
     data = {**result.to_dict(), "physics_preset": args.physics}
-    if (result.mode in ("kinematic", "driven") and result.status == PERIODIC and result.series
-            and engine.drive is None):  # a crank-driven engine's bodies are nominal
-        data["balance"] = {k: v.to_dict() for k, v in body_balance(engine, result).items()}
+    if result.mode in ("kinematic", "driven") and result.status == PERIODIC and result.series:
+        balance = body_balance(engine, result)
+        if balance:
+            data["balance"] = {k: v.to_dict() for k, v in balance.items()}
     if args.out:
         written = result.save(args.out)
         print(f"wrote {len(written)} files to {args.out}", file=sys.stderr)

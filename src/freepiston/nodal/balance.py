@@ -63,8 +63,11 @@ def body_balance(engine: Engine, result: NodalResult) -> dict[str, BodyBalance]:
 
     ``kinematic`` runs give the piston and the displacer, ``driven`` runs the displacer.
     ``engine`` is the engine the result was computed for; its masses, springs and
-    dampings are the references (the piston's damping includes a dashpot load).
+    dampings are the references (the piston's damping includes a dashpot load). A
+    crank-driven engine has none: its bodies are nominal (docs/kinematic-engines.md).
     """
+    if engine.drive is not None:
+        return {}
     bodies = {"kinematic": ("piston", "displacer"), "driven": ("displacer",)}.get(result.mode)
     if bodies is None:
         raise EngineInputError("mode", result.mode, "a prescribed motion: kinematic or driven")
