@@ -319,36 +319,35 @@ def _fmt(value: object, scale: float, ok: bool = True) -> str:
 
 
 # --- the heat balance -------------------------------------------------------------------
-def heat_balance(p: Prediction) -> list[tuple[str, float | None, str]]:
-    """Where the heat input goes, in the nodal model at the test's stroke (W)."""
+def heat_balance(p: Prediction, engine) -> list[tuple[str, float | None, str]]:
+    """Where the heat input goes, in the nodal model at the test's stroke (W); ``engine``
+    is the test engine the prediction ran (its wall temperatures set the Carnot row)."""
     d = p.data
+
     def get(k):
-        return (float(d[k]) if isinstance(d.get(k), int | float) else None)
+        return float(d[k]) if isinstance(d.get(k), int | float) else None
+    return [*_flow_rows(get), *_loss_rows(get, engine)]
+
+
+def _flow_rows(get) -> list[tuple]:
     indicated, useful = get("power_indicated_w"), get("power_useful_w")
-    dissipated = get("power_dissipated_w")
-    other = None if None in (indicated, useful) else indicated - useful
-    return [*_flow_rows(get, dissipated, indicated, useful, other), *_loss_rows(get)]
-
-
-def _flow_rows(get, dissipated, indicated, useful, other) -> list[tuple]:
     return [
         ("heat input (measured, electric)", MEASURED["heat_in_w"], "test"),
         ("heat input (model: heater + expansion space)", get("heat_in_w"), "model"),
         ("  indicated power (p dV of the working gas)", indicated, "model"),
         ("    to the load (dashpot)", useful, "model"),
         ("    dissipated in the bodies' dampers (incl. the calibrated displacer damping)",
-         None if other is None else other, "model"),
+         None if None in (indicated, useful) else indicated - useful, "model"),
         ("  heat rejected (cooler + compression space)", get("heat_out_w"), "model"),
         ("flow friction (work dissipated in the flow, returned to the gas as heat)",
-         dissipated, "model"),
+         get("power_dissipated_w"), "model"),
         ("conduction hot to cold end (matrix, housing, walls; within the heat input)",
          get("heat_conduction_w"), "model"),
     ]
 
 
-def _loss_rows(get) -> list[tuple]:
+def _loss_rows(get, engine) -> list[tuple]:
     """The regenerator's imperfection and the exchangers' temperature drops."""
-    engine = load_engine(ENGINE)
     te, tc = get("temperature_expansion_k"), get("temperature_compression_k")
     heat, solid = get("heat_in_w"), get("heat_conduction_w")
     drops = None if None in (te, tc, heat, solid) else (heat - solid) * (
@@ -504,7 +503,7 @@ def section(out: Path, figures: Path, workers: int | None = None,
               "stroke (`freepiston sweep re1000 --target piston_amplitude --vary "
               "load.damping --from \"10 mm\" --to \"15 mm\" --points 6 --method both`).", "",
               f"![stroke series]({_relative(png, figures)})", "", *series_table(series), ""]
-    balance = heat_balance(base["nodal"])
+    balance = heat_balance(base["nodal"], engine)
     bar = plot_balance(balance, figures / "re1000-test-heat.png")
     lines += ["### 4.3 Where the heat goes (nodal model at run #1011)", "",
               *balance_table(balance), "", f"![heat balance]({_relative(bar, figures)})", "",
