@@ -16,12 +16,11 @@ import math
 from collections.abc import Sequence
 
 from ..engine.fields import with_field
-from ..engine.loading import load_engine
 from ..nodal import NodalOptions, simulate
 from ..nodal.balance import body_balance
 from ..physics.schmidt import schmidt_cycle
 from ..results import PERIODIC
-from .re1000_test import ENGINE, MEASURED, STROKE
+from .re1000_test import MEASURED, STROKE
 
 PHASE = math.radians(MEASURED["phase_deg"])
 # more unswept volume on the cold side: compression-space lengths at mid-stroke, m (file: 18.30 mm)
@@ -107,9 +106,8 @@ def dead_volume_rows(engine, runs: Sequence[tuple]) -> list[str]:
     return lines
 
 
-def section_lines() -> list[str]:
-    """Markdown of section 4.6."""
-    engine = load_engine(ENGINE)
+def section_lines(engine) -> list[str]:
+    """Markdown of section 4.5 for the test engine (the section's, with its overrides)."""
     runs = dead_volume_runs(engine)
     run = runs[0][1]
     isothermal = imposed(engine, "isothermal")

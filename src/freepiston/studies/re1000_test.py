@@ -520,8 +520,8 @@ def section(out: Path, figures: Path, workers: int | None = None,
     from .re1000_balance import section_lines as imposed_motion
 
     lines += ["### 4.5 The test's motion imposed: which body's balance fails", "",
-              *imposed_motion(), ""]
-    lines += ["### 4.6 Reading the errors", "", *reading(base), ""]
+              *imposed_motion(engine), ""]
+    lines += ["### 4.6 Reading the errors", "", *reading(base, engine), ""]
     minutes = (time.perf_counter() - clock) / 60.0
     date = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     head = INTRO.format(date=date, minutes=minutes, calibrated=CALIBRATED, value=calibrated)
@@ -574,7 +574,7 @@ def balance_notes(p: Prediction, engine) -> list[str]:
             "(issue 11)."]
 
 
-def reading(base: Mapping[str, Prediction]) -> list[str]:
+def reading(base: Mapping[str, Prediction], engine) -> list[str]:
     """What the errors say about the missing physics (from the numbers of this run)."""
     n = base["nodal"]
     errors = {q.key: n.error(q) for q in QUANTITIES}
@@ -583,7 +583,7 @@ def reading(base: Mapping[str, Prediction]) -> list[str]:
     more = "more" if errors["heat_in_w"] > 0 else "less"
     from .onset import nodal_onset
 
-    rest = nodal_onset(load_engine(ENGINE)).frequency_hz
+    rest = nodal_onset(engine).frequency_hz
     lines = [
         f"- Frequency: at rest (vanishing stroke) the nodal model's mode is at {rest:.1f} Hz, "
         f"{100 * (rest / MEASURED['frequency_hz'] - 1):+.1f} % from the test's 30.1 Hz; at "
