@@ -40,12 +40,14 @@ def engine():
 @pytest.fixture(scope="module")
 def kinematic(engine):
     """1 mm strokes at 40 Hz without flow friction (a uniform, near-sinusoidal pressure),
-    4 cycles, with and without the gap's losses."""
+    4 cycles, with and without the gap's losses (the leak through the gap off:
+    tests/test_body_seal.py)."""
     runs = {}
     for on in (True, False):
         opt = NodalOptions(mode="kinematic", piston_amplitude=X, displacer_amplitude=X,
                            phase=math.radians(60.0), frequency=FREQ, friction_scale=0.0,
-                           shuttle=on, appendix_gap=on, max_cycles=4, stop_at_steady=False,
+                           shuttle=on, appendix_gap=on, body_seal=False, max_cycles=4,
+                           stop_at_steady=False,
                            record_cycles=1, **CELLS)
         runs[on] = simulate(engine, opt)
     return runs
@@ -101,7 +103,8 @@ def test_appendix_profile_integrals_solve_the_transverse_conduction():
 def test_linearized_gap_heats_are_leaks_past_the_gas(engine):
     on = steady(engine)
     off = steady(engine, elements="gas,gas_spring,bounce,pressure_drop,load,adiabatic,"
-                 "heat_transfer,gas_inertia,thermal_lag,conduction,seal_leakage,seal_drag")
+                 "heat_transfer,gas_inertia,thermal_lag,conduction,seal_leakage,seal_drag,"
+                 "exchanger_walls,body_seal")
     gaps = gap_coefficients(engine)
     assert on.heat_shuttle == pytest.approx(gaps.shuttle_heat(on.displacer_amplitude), rel=1e-12)
     assert on.heat_appendix_gap > 0

@@ -84,8 +84,10 @@ def test_mean_density_law_is_isothermal_compressible_gap_flow():
 
 def test_seals_table_round_trips_and_refuses_bad_input():
     e = load_engine(FLEXURE)
-    assert np.allclose(list(vars(e.seals).values()), [25e-6, 0.05, 15e-6, 0.03, 0.0],
-                       rtol=1e-14, atol=0.0)
+    s = e.seals
+    assert np.allclose([s.piston_gap, s.piston_length, s.rod_gap, s.rod_length, s.eccentricity],
+                       [25e-6, 0.05, 15e-6, 0.03, 0.0], rtol=1e-14, atol=0.0)
+    assert s.body_gap is None and s.body_length is None
     assert build_engine(tomllib.loads(engine_to_toml(e))).seals == e.seals
     load_refused("re1000", {"seals.rod_gap": "10 um"}, r"seals\.rod_length")
     load_refused("re1000", {"seals.piston_gap": "0.8 mm", "seals.piston_length": "50 mm"},

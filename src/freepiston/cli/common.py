@@ -71,12 +71,21 @@ DISPLAY_UNITS = (("_per_s", "1/s", 1.0), ("_hz", "Hz", 1.0), ("_deg", "deg", 1.0
                  ("_m", "mm", 1e3), ("_s", "s", 1.0))
 # labels that the key does not spell out
 # the loss figures every solver's text output gives on their own lines (docs/physics.md)
-LOSS_KEYS = ("heat_shuttle_w", "heat_appendix_gap_w", "power_seal_leakage_w",
-             "power_seal_drag_w")
+LOSS_KEYS = ("heat_shuttle_w", "heat_appendix_gap_w", "heat_body_seal_w",
+             "power_seal_leakage_w", "power_seal_drag_w")
+# the exchangers' gas-side wall temperatures, shown with their drop from the source (sink)
+# where the file gives the wall (a zero drop: the wall held at its temperature)
+WALL_KEYS = ("temperature_heater_wall_k", "temperature_drop_heater_wall_k",
+             "temperature_cooler_wall_k", "temperature_drop_cooler_wall_k")
 LABELS = {"T_wh_k": "heater gas temperature", "T_wk_k": "cooler gas temperature",
           "floquet_max_abs": "largest multiplier", "heat_conduction_w": "heat in by conduction",
           "heat_shuttle_w": "heat in by shuttle", "heat_appendix_gap_w": "heat in by appendix gap",
-          "power_seal_leakage_w": "seal leakage loss", "power_seal_drag_w": "seal drag loss"}
+          "power_seal_leakage_w": "seal leakage loss", "power_seal_drag_w": "seal drag loss",
+          "heat_body_seal_w": "enthalpy past displacer",
+          "temperature_heater_wall_k": "heater wall temperature",
+          "temperature_drop_heater_wall_k": "source to heater wall",
+          "temperature_cooler_wall_k": "cooler wall temperature",
+          "temperature_drop_cooler_wall_k": "cooler wall to sink"}
 
 
 def quantity_line(label: str, value: object, unit: str = "") -> str:
@@ -109,7 +118,14 @@ def print_result(data: dict, keys: tuple[str, ...] | list[str]) -> None:
     for key in keys:
         if key in LOSS_KEYS and data.get(key) == 0.0:
             continue
+        if key in WALL_KEYS and not data.get(_wall_drop_key(key)):
+            continue
         print(result_line(data, key))
+
+
+def _wall_drop_key(key: str) -> str:
+    """The drop key of a wall key of :data:`WALL_KEYS` (itself for a drop key)."""
+    return key if "_drop_" in key else key.replace("temperature_", "temperature_drop_")
 
 
 # --- physics presets of the nodal model ------------------------------------------------

@@ -19,11 +19,11 @@ import warnings
 from ..errors import EngineWarning
 from ..limit_cycle.brute_force import steady_by_integration
 from ..limit_cycle.shooting import LimitCycle, find_limit_cycle
-from .common import LOSS_KEYS, print_result, quantity_line, result_status
+from .common import LOSS_KEYS, WALL_KEYS, print_result, quantity_line, result_status
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
-        "power_dissipated_w", "heat_in_w", "heat_conduction_w", *LOSS_KEYS, "efficiency",
+        "power_dissipated_w", "heat_in_w", "heat_conduction_w", *LOSS_KEYS, *WALL_KEYS, "efficiency",
         "floquet_max_abs", "stable")
 
 

@@ -23,6 +23,7 @@ from ..results import PERIODIC
 from ..studies.progress import StatusLine
 from .common import (
     LOSS_KEYS,
+    WALL_KEYS,
     add_engine_arguments,
     add_physics_arguments,
     engine_from_args,
@@ -151,7 +152,7 @@ def _print_text(data: dict) -> None:
     print(f"status: {data['status']} ({data['message']})")
     keys = ["frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
             "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w",
-            "heat_in_w", "heat_out_w", "heat_conduction_w", *LOSS_KEYS, "efficiency",
+            "heat_in_w", "heat_out_w", "heat_conduction_w", *LOSS_KEYS, *WALL_KEYS, "efficiency",
             "energy_closure"]
     if not data["cycles"]:
         return

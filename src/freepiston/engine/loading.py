@@ -267,8 +267,30 @@ def _exchanger(t: _Table) -> m.HeatExchanger:
     return m.HeatExchanger(
         tube_count=count, inner_diameter=diameter, length=length, wall_temperature=wall,
         fluid_inlet_temperature=inlet, fluid_heat_capacity_rate=t.get("fluid_heat_capacity_rate"),
-        turbulent_friction_factor=t.get("turbulent_friction_factor"),
+        turbulent_friction_factor=t.get("turbulent_friction_factor"), wall=_exchanger_wall(t),
     )
+
+
+WALL_PATH_FIELDS = ("wall_thickness", "external_film_coefficient", "external_conductance")
+
+
+def _exchanger_wall(t: _Table) -> m.ExchangerWall | None:
+    """The tube wall and outside film between the source (sink) at ``wall_temperature`` and
+    the gas-side wall; None without them (the gas-side wall held at ``wall_temperature``)."""
+    if not any(t.has(n) for n in WALL_PATH_FIELDS):
+        if t.has("wall_material"):
+            raise EngineInputError(t.path("wall_material"), t.data["wall_material"],
+                                   "needs wall_thickness (the tube wall it is the material of)")
+        return None
+    t.reject(("fluid_inlet_temperature", "fluid_heat_capacity_rate"),
+             "with a wall path (wall_thickness, external_film_coefficient or "
+             "external_conductance): the source is at wall_temperature")
+    if t.has("external_film_coefficient"):
+        t.reject(("external_conductance",), "with external_film_coefficient (give one)")
+    return m.ExchangerWall(
+        thickness=t.get("wall_thickness"), material=MATERIALS[t.get("wall_material")],
+        film_coefficient=t.get("external_film_coefficient"),
+        external_conductance=t.get("external_conductance"))
 
 
 def _regenerator(t: _Table) -> m.Regenerator:
@@ -365,8 +387,8 @@ def build_engine(raw: Mapping) -> m.Engine:
                                    for f in SECTIONS["solver"]}),
         conduction=_conduction(tables["conduction"]) if "conduction" in raw else m.Conduction(),
         seals=_seals(tables["seals"]) if "seals" in raw else m.Seals(),
-        displacer_gap=(m.DisplacerGap(tables["displacer_gap"].get("width"),
-                                      tables["displacer_gap"].get("length"))
+        displacer_gap=(m.DisplacerGap(*(tables["displacer_gap"].get(n)
+                                        for n in ("width", "length", "sealed")))
                        if "displacer_gap" in raw else m.DisplacerGap()),
         **parts,
     )
@@ -382,7 +404,7 @@ def build_engine(raw: Mapping) -> m.Engine:
 def _seals(t: _Table) -> m.Seals:
     """Each seal needs its gap and its length together."""
     values = {}
-    for seal in ("piston", "rod"):
+    for seal in ("piston", "rod", "body"):
         gap, length = t.get(f"{seal}_gap"), t.get(f"{seal}_length")
         if (gap is None) != (length is None):
             missing = f"{seal}_length" if length is None else f"{seal}_gap"

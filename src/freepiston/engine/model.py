@@ -109,13 +109,30 @@ class CrankDrive:
 
 
 @dataclass(frozen=True)
+class ExchangerWall:
+    """The path from the source (heater) or sink (cooler) to the gas-side tube wall
+    (docs/physics.md, "Heater and cooler walls"): conduction through the tube wall of
+    ``thickness`` and ``material`` (None: no wall resistance) in series with an outside film
+    of ``film_coefficient`` (W/(m^2 K), on the tubes' outer surface) or a given
+    ``external_conductance`` (W/K, the whole exchanger); neither: the source at the tubes'
+    outer surface."""
+
+    thickness: float | None = None
+    material: MatrixMaterial | None = None
+    film_coefficient: float | None = None
+    external_conductance: float | None = None
+
+
+@dataclass(frozen=True)
 class HeatExchanger:
     """Heater or cooler: a bundle of parallel tubes.
 
-    The wall is either held at ``wall_temperature``, or heated (cooled) by an
+    The gas-side wall is either held at ``wall_temperature``, or heated (cooled) by an
     external fluid entering at ``fluid_inlet_temperature`` with heat-capacity rate
     ``fluid_heat_capacity_rate``; in that case ``wall_temperature`` is the
-    nominal value used to size the charge.
+    nominal value used to size the charge. With ``wall`` (an :class:`ExchangerWall`),
+    ``wall_temperature`` is the source's (sink's) temperature behind the tube wall and
+    outside film, and the gas-side wall temperature follows from the heat flux.
     """
 
     tube_count: float
@@ -125,6 +142,7 @@ class HeatExchanger:
     fluid_inlet_temperature: float | None = None
     fluid_heat_capacity_rate: float | None = None
     turbulent_friction_factor: float = 0.03
+    wall: ExchangerWall | None = None
 
     @property
     def free_flow_area(self) -> float:
@@ -230,7 +248,9 @@ class Seals:
 
     A seal is present when its gap is given: ``piston`` (compression space - bounce space,
     at the piston diameter), ``rod`` (compression space - gas spring, at the displacer rod
-    diameter). ``eccentricity`` is the bodies' offset over the gap, ``e = 0`` (concentric) to
+    diameter), ``body`` (expansion space - compression space past the displacer body, at the
+    displacer diameter; without it an open displacer gap, see
+    :func:`freepiston.physics.seals.body_seal_geometry`). ``eccentricity`` is the bodies' offset over the gap, ``e = 0`` (concentric) to
     ``< 1``: it scales the leakage by ``1 + 1.5 e^2`` and the drag by ``1/sqrt(1 - e^2)``.
     An engine file without a ``[seals]`` table has no seal (the default here).
     """
@@ -239,6 +259,8 @@ class Seals:
     piston_length: float | None = None
     rod_gap: float | None = None
     rod_length: float | None = None
+    body_gap: float | None = None
+    body_length: float | None = None
     eccentricity: float = 0.0
 
     @property
@@ -255,6 +277,7 @@ class DisplacerGap:
 
     width: float | None = None
     length: float | None = None
+    sealed: bool = True  # False: open at its cold end, a leak past the displacer body
 
 
 @dataclass(frozen=True)

@@ -66,8 +66,14 @@ RANGES = (
           (1e-3, 0.2)),
     Range("seals.piston_gap", "m", lambda e: e.seals.piston_gap, (1e-7, 1e-3), (2e-6, 1e-4)),
     Range("seals.rod_gap", "m", lambda e: e.seals.rod_gap, (1e-7, 1e-3), (2e-6, 1e-4)),
+    Range("seals.body_gap", "m", lambda e: e.seals.body_gap, (1e-7, 1e-3), (2e-6, 1e-4)),
     Range("displacer_gap.width", "m", lambda e: e.displacer_gap.width, (1e-6, 0.02),
           (5e-5, 3e-3)),
+    *(Range(f"{hx}.wall_thickness", "m", lambda e, hx=hx: _wall(e, hx, "thickness"),
+            (1e-6, 0.05), (1e-4, 5e-3)) for hx in ("heater", "cooler")),
+    *(Range(f"{hx}.external_film_coefficient", "W/(m^2*K)",
+            lambda e, hx=hx: _wall(e, hx, "film_coefficient"), (0.1, 1e7), (5.0, 1e5))
+      for hx in ("heater", "cooler")),
 )
 
 # geometry consistent with itself (checked by _geometry; the exchangers' passages
@@ -78,6 +84,12 @@ NATURAL_FREQUENCY_USUAL = (1.0, 2000.0)  # Hz, the piston on its gas springs
 SEAL_GAP_FRACTION = 0.01  # largest seal gap over its diameter (a clearance seal, not a duct)
 SEAL_LENGTH_GAPS = 100.0  # least seal length in gaps (the developed laminar gap flow)
 GAP_WIDTH_FRACTION = 0.1  # largest displacer gap over the displacer diameter (an annulus)
+
+
+def _wall(e: Engine, exchanger: str, name: str) -> float | None:
+    """A field of an exchanger's source-side wall (None without one)."""
+    wall = getattr(e, exchanger).wall
+    return None if wall is None else getattr(wall, name)
 
 
 def _diameter(area: float) -> float:
@@ -139,7 +151,8 @@ def _seals(e: Engine) -> None:
     s = e.seals
     for name, gap, length, diameter in (
             ("piston", s.piston_gap, s.piston_length, _diameter(e.piston.area)),
-            ("rod", s.rod_gap, s.rod_length, _diameter(e.displacer.rod_area))):
+            ("rod", s.rod_gap, s.rod_length, _diameter(e.displacer.rod_area)),
+            ("body", s.body_gap, s.body_length, _diameter(e.displacer.area))):
         if gap is None:
             continue
         if not gap < SEAL_GAP_FRACTION * diameter:

@@ -93,14 +93,29 @@ def _exchanger(kind: str) -> tuple[Field, ...]:
         _positive("wetted_area", "m^2", "wetted area (with `free_flow_area`)", None),
         _positive("length", "m", "tube length"),
         _positive("wall_temperature", "K",
-                  f"{kind} wall temperature (default: the external fluid's inlet temperature)",
-                  None),
+                  f"{kind} wall temperature; with a wall path (`wall_thickness`, "
+                  f"`external_film_coefficient` or `external_conductance`) the temperature of "
+                  f"the {'heat source' if kind == 'heater' else 'heat sink'} behind it, and the "
+                  "gas-side wall temperature follows from the heat flux (docs/physics.md, "
+                  "\"Heater and cooler walls\"; default: the external fluid's inlet "
+                  "temperature)", None),
         _positive("fluid_inlet_temperature", "K",
                   "external fluid inlet temperature (with `fluid_heat_capacity_rate`)", None),
         _positive("fluid_heat_capacity_rate", "W/K", "external fluid heat-capacity rate m'c_p",
                   None),
         _nonneg("turbulent_friction_factor", "dimensionless",
                 "constant (turbulent) term C_tr of the Darcy law f = 64/Re + C_tr", 0.03),
+        _positive("wall_thickness", "m", "tube wall thickness: conduction through it from "
+                  "the source (sink) at `wall_temperature` to the gas-side wall (omit: no wall "
+                  "resistance)", None),
+        Field("wall_material", "tube wall material", "choice", None, "stainless_steel",
+              choices=MATERIAL_NAMES),
+        _positive("external_film_coefficient", "W/(m^2*K)", "film coefficient from the "
+                  "source (sink) at `wall_temperature` to the tubes' outer surface (omit: the "
+                  "source at the outer surface)", None),
+        _positive("external_conductance", "W/K", "conductance from the source (sink) to the "
+                  "tubes' outer surface of the whole exchanger (instead of "
+                  "`external_film_coefficient`)", None),
     )
 
 
@@ -209,6 +224,10 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
         _positive("rod_gap", "m", "radial clearance of the displacer rod's seal between the "
                   "compression space and the gas spring (omit: sealed)", None),
         _positive("rod_length", "m", "axial length of the rod's seal", None),
+        _positive("body_gap", "m", "radial clearance of the displacer body's seal between "
+                  "the expansion and compression spaces (omit: sealed, or the open displacer "
+                  "gap of [displacer_gap] with `sealed = false`)", None),
+        _positive("body_length", "m", "axial length of the displacer body's seal", None),
         _q("eccentricity", "dimensionless", "offset of the bodies in their bores over the gap: "
            "leakage x (1 + 1.5 e^2), drag x 1/sqrt(1 - e^2)", 0.0, 0.0, 1.0, False, True),
     ),
@@ -217,6 +236,10 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
                   "cylinder (shuttle and appendix-gap losses)", REQUIRED),
         _positive("length", "m", "length of the gap along the hot-to-cold temperature "
                   "gradient (the displacer's length between the hot and cold ends)", REQUIRED),
+        Field("sealed", "a seal closes the gap at its cold end (true); false: the working gas "
+              "leaks through the open gap from the expansion to the compression space (the "
+              "displacer body's leak at the gap's width and length, unless [seals] gives "
+              "`body_gap`)", "bool", None, True),
     ),
     "gas_spring": _gas_volume("displacer gas spring"),
     "bounce_space": _gas_volume("bounce space"),

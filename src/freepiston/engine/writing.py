@@ -28,6 +28,14 @@ def _exchanger(h: m.HeatExchanger) -> dict:
     if h.has_external_fluid:
         out["fluid_inlet_temperature"] = h.fluid_inlet_temperature
         out["fluid_heat_capacity_rate"] = h.fluid_heat_capacity_rate
+    if h.wall is not None:
+        w = h.wall
+        out["wall_material"] = w.material.name
+        for key, value in (("wall_thickness", w.thickness),
+                           ("external_film_coefficient", w.film_coefficient),
+                           ("external_conductance", w.external_conductance)):
+            if value is not None:
+                out[key] = value
     return out
 
 

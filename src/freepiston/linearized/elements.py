@@ -14,7 +14,7 @@ from ..errors import EngineInputError
 ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
     "gas_inertia", "thermal_lag", "conduction", "seal_leakage", "seal_drag",
-    "shuttle", "appendix_gap",
+    "shuttle", "appendix_gap", "exchanger_walls", "body_seal",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -46,6 +46,14 @@ class Elements:
       carries from the hot to the cold end, by the displacer's motion along the gradient
       (``~ X_d^2``) and by the gas the pressure swing pumps into it (``~ p_a^2``):
       amplitude-dependent heat leaks (docs/physics.md, "The displacer gap").
+    * ``exchanger_walls``: the heater's and cooler's tube walls and outside films
+      (``engine.heater.wall``, ``engine.cooler.wall``) in series with the gas-side film of
+      Eqs. (43)-(44): the exchangers' gas temperatures shift by the heat over the wall's
+      conductance (docs/linearized.md, section 7; with ``heat_transfer``);
+    * ``body_seal``: the laminar leak past the displacer body from the expansion to the
+      compression space, driven by the pressure drop of the exchangers: the enthalpy it
+      carries past the regenerator adds to the heater's and cooler's heat
+      (docs/linearized.md, section 7).
 
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
@@ -67,6 +75,8 @@ class Elements:
     seal_drag: bool = True
     shuttle: bool = True
     appendix_gap: bool = True
+    exchanger_walls: bool = True
+    body_seal: bool = True
 
     @classmethod
     def all(cls) -> Elements:

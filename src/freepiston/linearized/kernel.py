@@ -37,8 +37,10 @@ from .parameters import (
     DGS,
     F_ADIABATIC,
     F_APPENDIX_GAP,
+    F_BODY_SEAL,
     F_BOUNCE,
     F_CONDUCTION,
+    F_EXCHANGER_WALLS,
     F_GAS,
     F_GAS_INERTIA,
     F_GAS_SPRING,
@@ -53,6 +55,8 @@ from .parameters import (
     GCOND,
     GSB,
     GSGS,
+    GWH,
+    GWK,
     IW,
     KAH,
     KAK,
@@ -84,6 +88,7 @@ from .parameters import (
     PR,
     PSILM,
     PSITR,
+    QBS,
     QSB,
     QSGS,
     RCOIL,
@@ -111,7 +116,7 @@ OUT_NAMES = (
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
     "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond", "dpdm_w", "W_seal", "W_drag",
-    "Q_shu", "Q_app",
+    "Q_shu", "Q_app", "Q_bs", "T_wall_h", "T_wall_k", "I_w",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -507,12 +512,20 @@ def _springs(par, yp, yd, series, order, out):
 
 @njit(cache=True, error_model="numpy")
 def _pressure_drop(par, yph, ydh, omega, out):
-    """``b_wD = 8/(3 pi) V_max`` (Eq. 11), ``Psi_wl = Psi_lm + b_wD Psi_tr`` (Eq. 12)."""
+    """``b_wD = 8/(3 pi) V_max`` (Eq. 11), ``Psi_wl = Psi_lm + b_wD Psi_tr`` (Eq. 12) and the
+    gas inertance ``I_w``; with the leak past the displacer body (conductance ``K/mu``) in
+    parallel, the real and imaginary parts of ``Z/(1 + Z K/mu)``, ``Z = Psi_wl + i w I_w``
+    (docs/linearized.md, section 7)."""
     ap, ad, ar = par[AP], par[AD], par[AR]
     vmax = 0.5 * omega * abs(ap * yph - (2.0 * ad - ar) * ydh)
     b_wd = 8.0 / (3.0 * math.pi) * vmax if par[F_PRESSURE_DROP] == 1.0 else 0.0
     psi = par[PSILM] + b_wd * par[PSITR]
-    out[O.Vdot_max], out[O.b_wD], out[O.Psi_wl] = vmax, b_wd, psi
+    iw = par[IW] if par[F_GAS_INERTIA] == 1.0 else 0.0
+    if par[F_BODY_SEAL] == 1.0 and par[QBS] > 0.0:  # the leak in parallel: Z / (1 + Z K/mu)
+        z = complex(psi, omega * iw)
+        z = z / (1.0 + z * par[QBS])
+        psi, iw = z.real, (z.imag / omega if omega > 0.0 else iw)
+    out[O.Vdot_max], out[O.b_wD], out[O.Psi_wl], out[O.I_w] = vmax, b_wd, psi, iw
     out[O.D_fldp] = 0.5 * psi * ap * (ad - 0.5 * ar)
     out[O.D_flp] = 0.25 * psi * ap * ((2.0 * ad - ar) - ap)
     out[O.D_fld] = 0.5 * psi * ((2.0 * ad - ar) - ap) * (ad - 0.5 * ar)
@@ -558,7 +571,7 @@ def relative_stiffness_damping(par, out) -> tuple:
 
 
 @njit(cache=True, error_model="numpy")
-def gas_inertia_matrix(par) -> np.ndarray:
+def gas_inertia_matrix(par, out) -> np.ndarray:
     """``N`` (kg) of the gas inertia force ``-N y''`` on the relative motions.
 
     The circuit needs ``dp = I_w dV_w/dt`` (``physics.correlations.lumped_inertance``)
@@ -568,7 +581,7 @@ def gas_inertia_matrix(par) -> np.ndarray:
     """
     n = np.zeros((2, 2))
     if par[F_GAS_INERTIA] == 1.0:
-        ap, e, q = par[AP], 2.0 * par[AD] - par[AR], 0.25 * par[IW]
+        ap, e, q = par[AP], 2.0 * par[AD] - par[AR], 0.25 * out[O.I_w]
         n[0, 0], n[0, 1], n[1, 0], n[1, 1] = q * ap * ap, -q * ap * e, -q * ap * e, q * e * e
     return n
 
@@ -660,7 +673,7 @@ def _matrices(par, omega, out):
     c[0, 0] += dl
     mup, mud = par[MUP], par[MUD]
     t = np.array([[1.0 + mup, mud], [mup, 1.0 + mud]])
-    mass = gas_inertia_matrix(par) @ t
+    mass = gas_inertia_matrix(par, out) @ t
     mass[0, 0] += par[MP]
     mass[1, 1] += par[MD]
     inv = np.linalg.inv(mass)
@@ -713,17 +726,48 @@ def _heat(par, omega, twh, twk, out):
         ntu = ua_r / (cp * mmean)
         cr = par[CMAT] * omega / (2.0 * cp * mmax)
         eps_rg = ntu / (1.0 + ntu) * max(0.0, 1.0 - 1.0 / (9.0 * cr**1.93))
-    g_h, eps_h = _conductance(ua_h, par[CH])
-    g_k, eps_k = _conductance(ua_k, par[CK])
-    loss = q_rg * (1.0 - eps_rg)
+    walls = par[F_EXCHANGER_WALLS] == 1.0
+    g_h, eps_h = _conductance(_with_wall(ua_h, par[GWH], walls), par[CH])
+    g_k, eps_k = _conductance(_with_wall(ua_k, par[GWK], walls), par[CK])
+    loss = q_rg * (1.0 - eps_rg) + _body_seal_heat(par, omega, out)
     out[O.Q_rg], out[O.eps_rg] = q_rg, eps_rg
     out[O.UA_h], out[O.UA_k], out[O.G_h], out[O.G_k] = ua_h, ua_k, g_h, g_k
     out[O.eps_h], out[O.eps_k] = eps_h, eps_k
     out[O.Q_h] = out[O.W_e] + loss
     out[O.Q_k] = out[O.W_c] + loss
+    on = walls and par[F_HEAT_TRANSFER] == 1.0
+    out[O.T_wall_h] = par[THS] - (out[O.Q_h] / par[GWH] if on and par[GWH] > 0.0 else 0.0)
+    out[O.T_wall_k] = par[TKS] + (out[O.Q_k] / par[GWK] if on and par[GWK] > 0.0 else 0.0)
     # static conduction, source to sink past the gas (the exchangers' gas side does not see it)
     on = par[F_CONDUCTION] == 1.0
     out[O.Q_cond] = par[GCOND] * (par[THS] - par[TKS]) if on else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _with_wall(ua: float, g_wall: float, on: bool) -> float:
+    """The gas-side film ``UA`` in series with the source-to-wall conductance (0: none)."""
+    if not on or g_wall <= 0.0 or ua <= 0.0:
+        return ua
+    return ua * g_wall / (ua + g_wall)
+
+
+@njit(cache=True, error_model="numpy")
+def _body_seal_heat(par, omega: float, out) -> float:
+    """Mean enthalpy (W) the leak past the displacer body carries from the expansion to the
+    compression space, ``c_p (T_e - T_c) rho (K/mu) |dp| / pi``: the laminar flow of the
+    exchangers' pressure drop ``dp = (Psi_wl + i w I_w) V_w`` (:func:`_pressure_drop`, the
+    leak in parallel), at the mean density ``rho`` of the two spaces, carries ``c_p T_e``
+    while positive and ``c_p T_c`` while negative, and the mean of a sinusoid's positive
+    half is its amplitude over pi (docs/linearized.md, section 7). Zero with the element
+    off; stored in ``out``."""
+    q = 0.0
+    if par[F_BODY_SEAL] == 1.0 and par[QBS] > 0.0:
+        te, tc = out[O.T_e], out[O.T_c]
+        dp = abs(complex(out[O.Psi_wl], omega * out[O.I_w])) * out[O.Vdot_max]
+        rho = 0.5 * out[O.p_w0] / par[RGAS] * (1.0 / te + 1.0 / tc)
+        q = par[CP] * (te - tc) * rho * par[QBS] * dp / math.pi
+    out[O.Q_bs] = q
+    return q
 
 
 @njit(cache=True, error_model="numpy")

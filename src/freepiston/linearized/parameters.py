@@ -21,6 +21,7 @@ from ..physics.correlations import (
     lumped_inertance,
     pressure_drop_coefficients,
 )
+from ..physics.exchanger_walls import wall_conductance
 from ..physics.gaps import gap_coefficients
 from ..physics.gas import gas_properties
 from ..physics.laws import seal_mass_flow
@@ -48,6 +49,9 @@ _NAMES = (
     "GSB", "GSGS", "QSB", "QSGS", "KAPB", "KAPGS", "CSP", "CSR",
     # displacer gap: shuttle C (W/m^2) of C x_d^2, appendix-gap K (W s^2/Pa^2) of K p'^2
     "CSHU", "KAPP",
+    # source-to-wall conductances of heater and cooler (W/K; 0: the wall held), volume
+    # conductance K/mu of the leak past the displacer body (m^3/(s Pa))
+    "GWH", "GWK", "QBS",
     # switches (1.0 on), coefficient method (0 quadrature, 1 series) and series order
     *(f"F_{name.upper()}" for name in ELEMENT_NAMES), "METHOD", "ORDER",
 )
@@ -56,11 +60,11 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
-    NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, F_GAS,
-    F_GAS_SPRING, F_BOUNCE,
+    NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, GWH, GWK,
+    QBS, F_GAS, F_GAS_SPRING, F_BOUNCE,
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
-    F_SHUTTLE, F_APPENDIX_GAP, METHOD, ORDER,
+    F_SHUTTLE, F_APPENDIX_GAP, F_EXCHANGER_WALLS, F_BODY_SEAL, METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -162,6 +166,7 @@ def _fill_seals(p: np.ndarray, engine: Engine) -> None:
         p[i_q] = k / mu
         p[i_kap] = volume_exponent(vol, gas.gamma) * r * vol.temperature / vol.mean_volume
     p[CSP], p[CSR] = paths.piston_drag, paths.rod_drag
+    p[QBS] = paths.body / float(gas.viscosity(0.5 * (engine.hot_temperature + tk)))
 
 
 def _fill_heat_transfer(p: np.ndarray, engine: Engine) -> None:
@@ -184,6 +189,9 @@ def _fill_heat_transfer(p: np.ndarray, engine: Engine) -> None:
     p[PR] = gas.prandtl
     p[CH] = engine.heater.fluid_heat_capacity_rate or 0.0
     p[CK] = engine.cooler.fluid_heat_capacity_rate or 0.0
+    for i, hx in ((GWH, engine.heater), (GWK, engine.cooler)):
+        g = wall_conductance(hx)
+        p[i] = 0.0 if math.isinf(g) else g
 
 
 # --- fields the kernel reads directly -------------------------------------------------

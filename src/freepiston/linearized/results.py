@@ -49,6 +49,11 @@ class LinearizedResult:
     power_seal_drag: float = 0.0  # Couette drag of the seals, part of power_dissipated
     heat_shuttle: float = 0.0  # displacer-gap shuttle heat, part of heat_in and heat_out
     heat_appendix_gap: float = 0.0  # appendix-gap enthalpy pumping, the same
+    heat_body_seal: float = 0.0  # enthalpy past the displacer body, part of Q_h and Q_k
+    T_wall_h: float = math.nan  # gas-side wall temperatures of heater and cooler
+    T_wall_k: float = math.nan
+    T_source_h: float = math.nan  # the source's and the sink's
+    T_source_k: float = math.nan
     regenerator_heat: float = 0.0
     growth_rate: float = 0.0
     collision_body: str | None = None
@@ -111,6 +116,11 @@ class LinearizedResult:
             "power_seal_drag_w": self.power_seal_drag,
             "heat_shuttle_w": self.heat_shuttle,
             "heat_appendix_gap_w": self.heat_appendix_gap,
+            "heat_body_seal_w": self.heat_body_seal,
+            "temperature_heater_wall_k": self.T_wall_h,
+            "temperature_cooler_wall_k": self.T_wall_k,
+            "temperature_drop_heater_wall_k": self.T_source_h - self.T_wall_h,
+            "temperature_drop_cooler_wall_k": self.T_wall_k - self.T_source_k,
             "growth_rate_per_s": self.growth_rate,
             "collision_body": self.collision_body,
             "hurwitz_ok": self.hurwitz_ok,

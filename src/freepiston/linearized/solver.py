@@ -23,6 +23,7 @@ from ..engine.model import Engine
 from ..errors import EngineInputError, SolverError
 from .elements import Elements, parse_elements
 from .kernel import O, scan_residual, steady_residual, track_mode
+from .parameters import THS, TKS
 from .results import CriticalResult, DesignResult, LinearizedResult, SweepResult
 from .system import Machine, characteristic
 
@@ -269,7 +270,7 @@ def _zero_motion(res: LinearizedResult) -> None:
                  "power_expansion", "power_compression", "power_useful", "power_electric",
                  "power_dissipated", "heat_in", "heat_out", "regenerator_heat",
                  "power_seal_leakage", "power_seal_drag", "heat_shuttle",
-                 "heat_appendix_gap"):
+                 "heat_appendix_gap", "heat_body_seal"):
         setattr(res, name, 0.0)
 
 
@@ -293,7 +294,9 @@ def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
         power_expansion=o[O.W_e], power_compression=o[O.W_c], power_useful=o[O.W_u],
         power_electric=o[O.W_el], power_dissipated=o[O.W_dis], heat_in=o[O.Q_h] + leaks,
         heat_out=o[O.Q_k] + leaks, heat_conduction=o[O.Q_cond],
-        heat_shuttle=o[O.Q_shu], heat_appendix_gap=o[O.Q_app],
+        heat_shuttle=o[O.Q_shu], heat_appendix_gap=o[O.Q_app], heat_body_seal=o[O.Q_bs],
+        T_wall_h=o[O.T_wall_h], T_wall_k=o[O.T_wall_k], T_source_h=m.par[THS],
+        T_source_k=m.par[TKS],
         power_seal_leakage=o[O.W_seal], power_seal_drag=o[O.W_drag],
         regenerator_heat=o[O.Q_rg], growth_rate=growth,
         hurwitz=characteristic(sp, dp), eigenvalues=list(m.eigen()[0]),

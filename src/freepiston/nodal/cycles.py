@@ -45,7 +45,13 @@ class CycleSummary:
     drag (part of ``power_mechanical_loss_w``); docs/physics.md, "Clearance seals".
     ``heat_shuttle_w``, ``heat_appendix_gap_w``: the heat the displacer gap carries from the
     hot to the cold end past the gas (in ``heat_in_w`` and ``heat_out_w``; docs/physics.md,
-    "The displacer gap").
+    "The displacer gap"). ``heat_body_seal_w``: the enthalpy the leak past the displacer
+    body carries from the expansion to the compression space (inside the gas: the heater
+    supplies it, the cooler rejects it). ``temperature_heater_wall_k``,
+    ``temperature_cooler_wall_k``: cycle means of the gas-side wall temperatures, with
+    ``temperature_drop_heater_wall_k`` (source minus wall) and
+    ``temperature_drop_cooler_wall_k`` (wall minus sink), zero where the file holds the wall
+    (None with an external fluid; docs/physics.md, "Heater and cooler walls").
     """
 
     index: int
@@ -96,6 +102,11 @@ class CycleSummary:
     power_seal_drag_w: float = 0.0
     heat_shuttle_w: float = 0.0
     heat_appendix_gap_w: float = 0.0
+    heat_body_seal_w: float = 0.0
+    temperature_heater_wall_k: float | None = None
+    temperature_cooler_wall_k: float | None = None
+    temperature_drop_heater_wall_k: float | None = None
+    temperature_drop_cooler_wall_k: float | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -197,7 +208,28 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         enthalpy_regenerator_cold_w=acc[lay.A_HREG_K],
         power_seal_leakage_w=acc[lay.A_SEAL], power_seal_drag_w=seal_drag(model, y_all, t_all),
         heat_shuttle_w=acc[lay.A_SHUTTLE], heat_appendix_gap_w=acc[lay.A_APPENDIX],
+        heat_body_seal_w=acc[lay.A_BODY_SEAL], **wall_temperatures(model, acc),
     )
+
+
+def wall_temperatures(model: NodalModel, acc: np.ndarray) -> dict[str, float | None]:
+    """Cycle-mean gas-side wall temperatures of heater and cooler and their drops from the
+    source (sink): ``T_s -/+ Q/G`` with ``Q`` the exchanger's mean heat to (from) its gas
+    and ``G`` the cells' source-to-wall conductance (exact for the quasi-steady wall, whose
+    heat flow is ``G (T_s - T_w)`` at every instant); None with an external fluid."""
+    n, nh, nk = (int(model.ip[k]) for k in (lay.I_N, lay.I_NH, lay.I_NK))
+    out = {}
+    for name, cols, q, sign in (("heater", range(1, 1 + nh), acc[lay.A_QH], 1.0),
+                                ("cooler", range(n - 1 - nk, n - 1), acc[lay.A_QK], -1.0)):
+        c = model.cell
+        if any(c[lay.C_WALL, i] != lay.WALL_FIXED for i in cols):
+            out[f"temperature_{name}_wall_k"] = out[f"temperature_drop_{name}_wall_k"] = None
+            continue
+        g = sum(c[lay.C_GWALL, i] for i in cols)
+        drop = sign * q / g if g > 0.0 else 0.0
+        out[f"temperature_{name}_wall_k"] = float(c[lay.C_TWALL, cols[0]]) - sign * drop
+        out[f"temperature_drop_{name}_wall_k"] = drop
+    return out
 
 
 def seal_drag(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> float:

@@ -56,8 +56,9 @@ METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
     S_TCOND_H, S_TCOND_K,  # end temperatures of the regenerator's axial conduction
     S_SEAL_GS, S_SEAL_B,  # geometric conductances (m^3) of the rod and piston clearance seals
     S_SHUTTLE, S_APPENDIX,  # displacer gap: C of C y_d^2 (W/m^2), K of K p_e'^2 (W s^2/Pa^2)
+    S_SEAL_BODY,  # geometric conductance (m^3) of the leak past the displacer body
     NSCAL,
-) = range(71)
+) = range(72)
 
 # --- per-cell rows ---------------------------------------------------------------
 (
@@ -65,8 +66,9 @@ METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
     C_TWALL, C_WALL, C_MATIDX, C_CM, C_TNOM, C_HTMULT, C_ACC, C_RECON, C_ISO, C_FMU, C_FRHO,
     C_TFACE,  # column j: fixed temperature carried by flow j (> 0), ideal exchangers
     C_GAX,  # column j: axial solid conductance (W/K) between the nodes of cells j and j + 1
+    C_GWALL,  # source (C_TWALL) to gas-side wall conductance (W/K) of a WALL_FIXED cell; 0: none
     NCELL_ROWS,
-) = range(26)
+) = range(27)
 
 # --- integer parameters -----------------------------------------------------------
 (
@@ -88,13 +90,14 @@ NSPR = 2
     A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH, A_SPRING,
     A_HLEAK, A_QCOND_H, A_QCOND_K, A_SEAL, A_SHUTTLE, A_APPENDIX,
     A_HREG_H, A_HREG_K,  # enthalpy carried into the regenerator at its hot and cold faces
+    A_BODY_SEAL,  # enthalpy carried past the displacer body, expansion to compression space
     NACC,
-) = range(21)
+) = range(22)
 
 ACC_NAMES = (
     "work_expansion", "work_compression", "heat_expansion", "heat_heater", "heat_regenerator",
     "heat_cooler", "heat_compression", "dissipation_flow", "work_load", "work_useful",
     "dissipation_mechanical", "work_springs", "enthalpy_leak", "conduction_hot", "conduction_cold",
     "dissipation_seals", "heat_shuttle", "heat_appendix_gap",
-    "enthalpy_regenerator_hot", "enthalpy_regenerator_cold",
+    "enthalpy_regenerator_hot", "enthalpy_regenerator_cold", "enthalpy_body_seal",
 )

@@ -24,11 +24,12 @@ from ..physics.correlations import (
     lumped_pressure_drop,
     passage_temperatures,
 )
+from ..physics.exchanger_walls import wall_conductance
 from ..physics.gaps import gap_coefficients
 from ..physics.gas import GasProperties, gas_properties
 from ..physics.laws import log_mean
 from ..physics.schmidt import charge_mass
-from ..physics.seals import seal_paths
+from ..physics.seals import body_seal_geometry, seal_paths
 from . import layout as lay
 
 MODES = {"free": lay.MODE_FREE, "driven": lay.MODE_DRIVEN,
@@ -88,6 +89,13 @@ class NodalOptions:
     ``seal_drag``: the seals' Couette drag, added to the bodies' damping. ``shuttle``,
     ``appendix_gap``: the heat the displacer gap of ``engine.displacer_gap`` carries from the
     hot to the cold end (docs/physics.md, "The displacer gap"), integrated beside the gas.
+    ``exchanger_walls``: the heater's and cooler's tube walls and outside films between the
+    source (sink) and the gas-side wall (``engine.heater.wall``, ``engine.cooler.wall``;
+    docs/physics.md, "Heater and cooler walls"), quasi-steady, in series with the gas-side
+    film; off: the gas-side wall at the source's temperature. ``body_seal``: the laminar
+    leak past the displacer body from the expansion to the compression space
+    (:func:`freepiston.physics.seals.body_seal_geometry`; docs/nodal.md, "Displacer body
+    seal").
     ``None`` (each): on in full physics where the file gives the geometry, off in matched
     physics.
     ``extrapolate``: jump the regenerator matrix temperatures to the end of their slow
@@ -131,6 +139,8 @@ class NodalOptions:
     seal_drag: bool | None = None
     shuttle: bool | None = None
     appendix_gap: bool | None = None
+    exchanger_walls: bool | None = None
+    body_seal: bool | None = None
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -417,10 +427,15 @@ def friction_multipliers(engine: Engine, opt: NodalOptions) -> tuple[float, floa
     return lam_mult * opt.friction_scale, tur_mult * opt.friction_scale
 
 
-def _exchanger_wall(cell: np.ndarray, cols: range, hx: HeatExchanger) -> None:
+def _exchanger_wall(cell: np.ndarray, cols: range, hx: HeatExchanger, walls: bool) -> None:
+    """Wall model of an exchanger's cells; with ``walls``, each cell's share (by length) of
+    the source-to-wall conductance (:func:`freepiston.physics.exchanger_walls.wall_conductance`;
+    0 where the file holds the wall)."""
+    g = wall_conductance(hx) if walls else math.inf
     for i in cols:
         cell[lay.C_TWALL, i] = hx.wall_temperature
         cell[lay.C_WALL, i] = lay.WALL_FLUID if hx.has_external_fluid else lay.WALL_FIXED
+        cell[lay.C_GWALL, i] = 0.0 if math.isinf(g) else g / len(cols)
 
 
 def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) -> np.ndarray:
@@ -440,8 +455,9 @@ def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) ->
         if opt.physics == "matched":  # fixed coefficients: the lumped law of seed 000 Eq. (9)
             cell[lay.C_FMU, cols] = float(gas.viscosity(temp))
             cell[lay.C_FRHO, cols] = float(gas.density(engine.gas.mean_pressure, temp))
-    _exchanger_wall(cell, hot, engine.heater)
-    _exchanger_wall(cell, cold, engine.cooler)
+    walls = loss_on(engine, opt, "exchanger_walls") and thermal == "normal"
+    _exchanger_wall(cell, hot, engine.heater, walls)
+    _exchanger_wall(cell, cold, engine.cooler, walls)
     for k, i in enumerate(mid):
         cell[lay.C_WALL, i] = lay.WALL_MATRIX
         cell[lay.C_MATIDX, i] = k
@@ -474,13 +490,24 @@ def conduction_on(opt: NodalOptions) -> bool:
 
 
 def loss_on(engine: Engine, opt: NodalOptions, name: str) -> bool:
-    """Whether a loss of the seals (``name``: ``seals``, ``seal_drag``) or of the displacer
-    gap (``shuttle``, ``appendix_gap``) is in: the option, else full physics; never without
-    its geometry in the engine file."""
+    """Whether a loss of the seals (``name``: ``seals``, ``seal_drag``), of the displacer
+    gap (``shuttle``, ``appendix_gap``), the leak past the displacer body (``body_seal``) or
+    the exchangers' walls (``exchanger_walls``) is in: the option, else full physics; never
+    without its geometry in the engine file."""
     value = getattr(opt, name)
-    present = (engine.seals.present if name.startswith("seal")
-               else engine.displacer_gap.width is not None)
-    return present and (opt.physics == "full" if value is None else bool(value))
+    return loss_present(engine, name) and (opt.physics == "full" if value is None
+                                           else bool(value))
+
+
+def loss_present(engine: Engine, name: str) -> bool:
+    """Whether the engine file gives the geometry of loss ``name`` (:func:`loss_on`)."""
+    if name == "body_seal":
+        return body_seal_geometry(engine) is not None
+    if name == "exchanger_walls":
+        return engine.heater.wall is not None or engine.cooler.wall is not None
+    if name.startswith("seal"):
+        return engine.seals.present
+    return engine.displacer_gap.width is not None
 
 
 def axial_conductances(engine: Engine, nr: int) -> np.ndarray:
@@ -569,6 +596,8 @@ def _spring_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, b: floa
     if seals:
         paths = seal_paths(engine)
         scal[lay.S_SEAL_GS], scal[lay.S_SEAL_B] = paths.rod, paths.piston
+    if loss_on(engine, opt, "body_seal"):
+        scal[lay.S_SEAL_BODY] = seal_paths(engine).body
     return seals or any(t is not None for t in taus)
 
 
@@ -794,7 +823,8 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
                       "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])],
                       "centering": effective_centering(engine, opt, leaks),
                       **{name: loss_on(engine, opt, name)
-                         for name in ("seals", "seal_drag", "shuttle", "appendix_gap")}}
+                         for name in ("seals", "seal_drag", "shuttle", "appendix_gap",
+                                      "exchanger_walls", "body_seal")}}
     if opt.mode != "free":  # the prescribed motion as resolved (a crank's, or the defaults)
         model.settings["motion"] = {
             "frequency_hz": float(freq), "piston_amplitude_m": float(scal[lay.S_XP]),

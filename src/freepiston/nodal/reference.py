@@ -61,7 +61,10 @@ def _wall_heat(cell, scal, ip, y, ha, temp) -> np.ndarray:
     ot = int(ip[lay.I_OT])
     tm = y[ot + cell[lay.C_MATIDX].astype(int)]
     wall = cell[lay.C_WALL]
-    q = np.where(wall == lay.WALL_FIXED, ha * (cell[lay.C_TWALL] - temp), 0.0)
+    g = cell[lay.C_GWALL]
+    with np.errstate(divide="ignore", invalid="ignore"):  # series with the tube wall
+        ha_s = np.where((g > 0.0) & (ha > 0.0), ha * g / (ha + g), ha)
+    q = np.where(wall == lay.WALL_FIXED, ha_s * (cell[lay.C_TWALL] - temp), 0.0)
     q = np.where(wall == lay.WALL_MATRIX, ha * (tm - temp), q)
     n, nh, nk = (int(ip[k]) for k in (lay.I_N, lay.I_NH, lay.I_NK))
     for cols, tin, crate in ((range(1, nh + 1), lay.S_FLUID_TIN_H, lay.S_FLUID_C_H),
@@ -146,6 +149,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     flux = mdot * h_up
     nh, nr = int(ip[lay.I_NH]), int(ip[lay.I_NR])
     e_in = np.concatenate((-flux, [0.0])) + np.concatenate(([0.0], flux))
+    _body_seal(scal, dm, e_in, dy, oc, p, rho, temp, h)
     p_gs, p_b, leak, h_leak, seal_work = _springs(y, scal, ip, yp, yd, p[-1], h[-1], rho[-1],
                                                   temp[-1])
     dy[oc + lay.A_SEAL] = seal_work
@@ -194,6 +198,20 @@ def _axial_conduction(y, scal, cell, ip, matrix, dy) -> None:
     dy[idx] += net[evolving] / cell[lay.C_CM, cols[evolving]]
     dy[oc + lay.A_QCOND_H] += q[0]
     dy[oc + lay.A_QCOND_K] += q[-1]
+
+
+def _body_seal(scal, dm, e_in, dy, oc, p, rho, temp, h) -> None:
+    """Laminar leak past the displacer body, expansion to compression space, upwind
+    enthalpy (``rhs.body_seal``)."""
+    t_m = 0.5 * (temp[0] + temp[-1])
+    mu = transport_properties(np.array([t_m]), p[:1], scal)[0][0]
+    md = laws.seal_mass_flow(scal[lay.S_SEAL_BODY], rho[0], rho[-1], mu, p[0] - p[-1])
+    flux = md * (h[0] if md >= 0.0 else h[-1])
+    dm[0] -= md
+    dm[-1] += md
+    e_in[0] -= flux
+    e_in[-1] += flux
+    dy[oc + lay.A_BODY_SEAL] = flux
 
 
 def _gap_heat(scal, cell, dy, oc, rho, temp, vol, dvol, yd, iso) -> None:

@@ -17,6 +17,7 @@ from numba import njit
 from ..physics import laws
 from .layout import (
     A_APPENDIX,
+    A_BODY_SEAL,
     A_DISS,
     A_HLEAK,
     A_HREG_H,
@@ -43,6 +44,7 @@ from .layout import (
     C_FRHO,
     C_FTUR,
     C_GAX,
+    C_GWALL,
     C_HALF_I,
     C_HT,
     C_HTMULT,
@@ -137,6 +139,7 @@ from .layout import (
     S_RHO_B0,
     S_RHO_GS0,
     S_SEAL_B,
+    S_SEAL_BODY,
     S_SEAL_GS,
     S_SHUTTLE,
     S_SUTH_S,
@@ -353,13 +356,24 @@ def fluid_march(cell, wk, first, last, step, t_in, c_rate):
 
 
 @njit(**KERNEL)
+def source_conductance(cell, wk, i):
+    """Conductance (W/K) from the source or sink at ``C_TWALL`` to the gas of cell ``i``: its
+    film ``h A_w`` alone (the wall held at ``C_TWALL``), or in series with the tube wall and
+    outside film ``C_GWALL`` (quasi-steady wall, docs/physics.md, "Heater and cooler walls")."""
+    ha, g = wk[W_HA, i], cell[C_GWALL, i]
+    if g == 0.0 or ha == 0.0:
+        return ha
+    return ha * g / (ha + g)
+
+
+@njit(**KERNEL)
 def wall_heat(y, scal, cell, ip, wk):
     """Heat flow from wall (fixed, matrix node or external fluid) into each cell's gas."""
     n, ot = ip[I_N], ip[I_OT]
     for i in range(n):
         wall = cell[C_WALL, i]
         if wall == WALL_FIXED:
-            wk[W_Q, i] = wk[W_HA, i] * (cell[C_TWALL, i] - wk[W_T, i])
+            wk[W_Q, i] = source_conductance(cell, wk, i) * (cell[C_TWALL, i] - wk[W_T, i])
         elif wall == WALL_MATRIX:
             wk[W_Q, i] = wk[W_HA, i] * (y[ot + int(cell[C_MATIDX, i])] - wk[W_T, i])
         else:
@@ -454,15 +468,42 @@ def port_window(y, width):
 
 
 @njit(**KERNEL)
-def seal_flow(scal, k, rho_c, t_c, p_c, rho, t, p):
-    """Laminar flow (kg/s) from the compression space into volume ``k`` (``SP_GS``: through
-    the rod's seal, ``SP_B``: the piston's) at the viscosity of the two sides' mean
-    temperature (:func:`freepiston.physics.laws.seal_mass_flow`); 0 without the seal."""
-    kk = scal[S_SEAL_GS] if k == SP_GS else scal[S_SEAL_B]
+def gap_flow(scal, kk, rho_a, t_a, p_a, rho_b, t_b, p_b):
+    """Laminar flow (kg/s) from side ``a`` to side ``b`` through a gap of geometric
+    conductance ``kk`` (m^3) at the viscosity of the two sides' mean temperature
+    (:func:`freepiston.physics.laws.seal_mass_flow`); 0 without the gap."""
     if kk == 0.0:
         return 0.0
-    t_m = 0.5 * (t_c + t)
-    return _seal_mass_flow(kk, rho_c, rho, viscosity(t_m, math.log(t_m), scal), p_c - p)
+    t_m = 0.5 * (t_a + t_b)
+    return _seal_mass_flow(kk, rho_a, rho_b, viscosity(t_m, math.log(t_m), scal), p_a - p_b)
+
+
+@njit(**KERNEL)
+def seal_flow(scal, k, rho_c, t_c, p_c, rho, t, p):
+    """Laminar flow (kg/s) from the compression space into volume ``k`` (``SP_GS``: through
+    the rod's seal, ``SP_B``: the piston's); 0 without the seal (:func:`gap_flow`)."""
+    kk = scal[S_SEAL_GS] if k == SP_GS else scal[S_SEAL_B]
+    return gap_flow(scal, kk, rho_c, t_c, p_c, rho, t, p)
+
+
+@njit(**KERNEL)
+def body_seal(scal, ip, wk, dy):
+    """The leak past the displacer body, from the expansion space (cell 0) to the compression
+    space (cell ``n - 1``), parallel to heater, regenerator and cooler (docs/nodal.md,
+    "Displacer body seal"): laminar gap flow driven by ``p_e - p_c``, carrying the upwind
+    cell's enthalpy; the enthalpy it carries is integrated."""
+    kk = scal[S_SEAL_BODY]
+    if kk == 0.0:
+        return
+    c = ip[I_N] - 1
+    md = gap_flow(scal, kk, wk[W_RHO, 0], wk[W_T, 0], wk[W_P, 0],
+                  wk[W_RHO, c], wk[W_T, c], wk[W_P, c])
+    h = wk[W_H, 0] if md >= 0.0 else wk[W_H, c]
+    wk[W_DM, 0] -= md
+    wk[W_DM, c] += md
+    wk[W_E, 0] -= md * h
+    wk[W_E, c] += md * h
+    dy[ip[I_OACC] + A_BODY_SEAL] = md * h
 
 
 @njit(**KERNEL)
@@ -610,6 +651,7 @@ def rhs(t, y, scal, cell, ip, dy, wk):
         fill_nan(dy)
         return
     dy[oc + A_DISS] = flows(y, scal, cell, ip, wk, dy)
+    body_seal(scal, ip, wk, dy)
     p_gs, p_b = springs(y, scal, ip, wk, dy, yp, yd)
     if not (p_gs > 0.0 and p_b > 0.0):
         fill_nan(dy)

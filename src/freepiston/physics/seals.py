@@ -48,14 +48,16 @@ class SealPaths:
     """The seals of an engine: geometric conductances (m^3) and drags (N s/m).
 
     ``piston``: compression space - bounce space; ``rod``: compression space - gas spring
-    (0 where the file gives no seal). The drags are at the viscosity of the gas at the
-    cold temperature (the seals sit at the cold end).
+    (0 where the file gives no seal); ``body``: expansion space - compression space past
+    the displacer body (:func:`body_seal_geometry`; its drag is not modelled). The drags
+    are at the viscosity of the gas at the cold temperature (the seals sit at the cold end).
     """
 
     piston: float
     rod: float
     piston_drag: float
     rod_drag: float
+    body: float = 0.0
 
     @property
     def present(self) -> bool:
@@ -80,4 +82,19 @@ def seal_paths(engine: Engine) -> SealPaths:
         out.append((annular_conductance(d, gap, length, s.eccentricity),
                     couette_damping(mu, d, gap, length, s.eccentricity)))
     (kp, cp), (kr, cr) = out
-    return SealPaths(kp, kr, cp, cr)
+    body = body_seal_geometry(engine)
+    kb = 0.0 if body is None else annular_conductance(
+        _diameter(engine.displacer.area), *body, s.eccentricity)
+    return SealPaths(kp, kr, cp, cr, kb)
+
+
+def body_seal_geometry(engine: Engine) -> tuple[float, float] | None:
+    """``(gap, length)`` of the leak past the displacer body: the ``[seals]`` body seal, else
+    the displacer gap's width over its length where no seal closes it (``sealed = false``),
+    else None (sealed)."""
+    s, g = engine.seals, engine.displacer_gap
+    if s.body_gap is not None:
+        return s.body_gap, s.body_length
+    if g.width is not None and not g.sealed:
+        return g.width, g.length
+    return None
