@@ -23,8 +23,8 @@ from .common import LOSS_KEYS, WALL_KEYS, print_result, quantity_line, result_st
 
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m",
         "stroke_ratio", "phase_deg", "power_indicated_w", "power_useful_w",
-        "power_dissipated_w", "heat_in_w", "heat_conduction_w", *LOSS_KEYS, *WALL_KEYS, "efficiency",
-        "floquet_max_abs", "stable")
+        "power_dissipated_w", "heat_in_w", "heat_conduction_w", *LOSS_KEYS, *WALL_KEYS,
+        "efficiency", "floquet_max_abs", "stable")
 
 
 def _report(cycle: LimitCycle, seconds: float, label: str) -> None:

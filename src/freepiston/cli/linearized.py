@@ -169,5 +169,6 @@ def _print_result(result: LinearizedResult | dict, as_json: bool) -> None:
 # the figures ``steady`` and ``design`` print
 TEXT_KEYS = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
              "phase_deg", "power_indicated_w", "power_useful_w", "power_electric_w",
-             "power_dissipated_w", "heat_in_w", "heat_conduction_w", *LOSS_KEYS, *WALL_KEYS, "efficiency",
+             "power_dissipated_w", "heat_in_w", "heat_conduction_w", *LOSS_KEYS, *WALL_KEYS,
+             "efficiency",
              "T_wh_k", "T_wk_k", "growth_rate_per_s")

@@ -250,9 +250,10 @@ class Seals:
     at the piston diameter), ``rod`` (compression space - gas spring, at the displacer rod
     diameter), ``body`` (expansion space - compression space past the displacer body, at the
     displacer diameter; without it an open displacer gap, see
-    :func:`freepiston.physics.seals.body_seal_geometry`). ``eccentricity`` is the bodies' offset over the gap, ``e = 0`` (concentric) to
-    ``< 1``: it scales the leakage by ``1 + 1.5 e^2`` and the drag by ``1/sqrt(1 - e^2)``.
-    An engine file without a ``[seals]`` table has no seal (the default here).
+    :func:`freepiston.physics.seals.body_seal_geometry`). ``eccentricity`` is the bodies'
+    offset over the gap, ``e = 0`` (concentric) to ``< 1``: it scales the leakage by
+    ``1 + 1.5 e^2`` and the drag by ``1/sqrt(1 - e^2)``. An engine file without a
+    ``[seals]`` table has no seal (the default here).
     """
 
     piston_gap: float | None = None

@@ -343,6 +343,8 @@ def _flow_rows(get) -> list[tuple]:
          get("power_dissipated_w"), "model"),
         ("conduction hot to cold end (matrix, housing, walls; within the heat input)",
          get("heat_conduction_w"), "model"),
+        ("leak past the displacer body (enthalpy carried past the regenerator; within the "
+         "heat input)", get("heat_body_seal_w"), "model"),
     ]
 
 
@@ -413,6 +415,12 @@ SENSITIVITY: tuple[tuple[str, dict[str, object]], ...] = (
     ("clearance seals: piston 15 um x 50 mm, rod 10 um x 30 mm (leakage and drag)",
      {"seals.piston_gap": "15 um", "seals.piston_length": "50 mm",
       "seals.rod_gap": "10 um", "seals.rod_length": "30 mm"}),
+    ("displacer body seal 30 um x 20 mm (leak past the regenerator)",
+     {"seals.body_gap": "30 um", "seals.body_length": "20 mm"}),
+    ("heater tubes: 0.5 mm stainless wall, source at its outer surface",
+     {"heater.wall_thickness": "0.5 mm"}),
+    ("cooler tubes: 0.5 mm stainless wall, water film 5000 W/(m^2 K)",
+     {"cooler.wall_thickness": "0.5 mm", "cooler.external_film_coefficient": "5000 W/(m^2*K)"}),
 )
 
 
