@@ -18,6 +18,7 @@ import pytest
 
 from engine_files import load_refused
 from freepiston import load_engine
+from freepiston.linearized.elements import ELEMENT_NAMES
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, simulate
@@ -31,8 +32,7 @@ from freepiston.physics.seals import annular_conductance, body_seal_geometry, se
 BODY = {"seals.body_gap": "30 um", "seals.body_length": "20 mm"}
 CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 X, FREQ = 1e-3, 40.0
-NO_BODY = ("gas,gas_spring,bounce,pressure_drop,load,adiabatic,heat_transfer,gas_inertia,"
-           "thermal_lag,conduction,seal_leakage,seal_drag,shuttle,appendix_gap,exchanger_walls")
+NO_BODY = ",".join(n for n in ELEMENT_NAMES if n != "body_seal")  # every other element
 
 
 @pytest.fixture(scope="module")

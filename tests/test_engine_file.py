@@ -47,9 +47,10 @@ tube_count = 40
 inner_diameter = "2 mm"
 length = "150 mm"
 wall_temperature = "800 K"
-fluid_inlet_temperature = "900 K"
-fluid_heat_capacity_rate = "50 W/K"
 turbulent_friction_factor = 0.04
+wall_thickness = "0.6 mm"
+wall_material = "nickel"
+external_film_coefficient = "2 kW/(m^2*K)"
 [regenerator]
 housing_diameter = "40 mm"
 length = "50 mm"
@@ -78,10 +79,13 @@ piston_gap = "20 um"
 piston_length = "40 mm"
 rod_gap = "12 um"
 rod_length = "25 mm"
+body_gap = "30 um"
+body_length = "20 mm"
 eccentricity = 0.2
 [displacer_gap]
 width = "0.4 mm"
 length = "60 mm"
+sealed = false
 [gas_spring]
 mean_volume = "30 cm^3"
 model = "polytropic"
@@ -124,8 +128,12 @@ def test_every_field_of_the_schema_is_set_in_the_full_example_or_an_alternative(
     alternatives = {"piston": {"diameter"}, "displacer": {"area", "rod_area"},
                     "expansion_space": {"mid_stroke_length"},
                     "compression_space": {"mid_stroke_volume"},
-                    "heater": {"free_flow_area", "hydraulic_diameter", "wetted_area"},
-                    "cooler": {"tube_count", "inner_diameter", "wetted_area"},
+                    "heater": {"free_flow_area", "hydraulic_diameter", "wetted_area",
+                               "fluid_inlet_temperature", "fluid_heat_capacity_rate",
+                               "external_conductance"},
+                    "cooler": {"tube_count", "inner_diameter", "wetted_area", "wall_thickness",
+                               "wall_material", "external_film_coefficient",
+                               "external_conductance"},
                     "regenerator": {"housing_area"},
                     "gas": {"charge_mass", "cycle_mean_pressure"},  # the crank engines' own
                     "gas_spring": set(),
@@ -151,7 +159,11 @@ def test_full_example_converts_every_field_to_si():
     assert e.expansion_space.mid_stroke_volume == pytest.approx(40e-6)
     assert e.compression_space.mid_stroke_volume == pytest.approx(30e-4 * 0.02)
     assert e.heater.free_flow_area == pytest.approx(40 * math.pi * 0.002**2 / 4)
-    assert e.heater.fluid_heat_capacity_rate == 50.0
+    assert e.heater.wall.thickness == pytest.approx(6e-4)
+    assert e.heater.wall.material.name == "nickel"
+    assert e.heater.wall.film_coefficient == pytest.approx(2000.0)
+    assert e.cooler.fluid_heat_capacity_rate == 400.0 and e.cooler.wall is None
+    assert e.seals.body_gap == pytest.approx(30e-6) and not e.displacer_gap.sealed
     assert e.cooler.tube_count == pytest.approx(2e-4 / (math.pi * 0.0015**2 / 4))
     assert e.regenerator.housing_area == pytest.approx(math.pi * 0.04**2 / 4)
     assert e.regenerator.hydraulic_diameter == pytest.approx(30e-6 * 0.8 / 0.2)

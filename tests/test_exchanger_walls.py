@@ -22,6 +22,7 @@ from freepiston import load_engine
 from freepiston.engine.loading import build_engine
 from freepiston.engine.writing import engine_to_raw
 from freepiston.limit_cycle.shooting import LimitCycleOptions, find_limit_cycle
+from freepiston.linearized.elements import ELEMENT_NAMES
 from freepiston.linearized.kernel import O, heat_balance
 from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, simulate
@@ -36,8 +37,7 @@ from freepiston.physics.laws import TUBE_LAMINAR_NUSSELT
 WALLS = {"heater.wall_thickness": "0.5 mm", "heater.external_film_coefficient": "300 W/(m^2*K)",
          "cooler.wall_thickness": "0.5 mm", "cooler.external_film_coefficient": "300 W/(m^2*K)"}
 CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
-NO_WALLS = ("gas,gas_spring,bounce,pressure_drop,load,adiabatic,heat_transfer,gas_inertia,"
-            "thermal_lag,conduction,seal_leakage,seal_drag,shuttle,appendix_gap,body_seal")
+NO_WALLS = ",".join(n for n in ELEMENT_NAMES if n != "exchanger_walls")  # every other one
 
 
 @pytest.fixture(scope="module")
