@@ -277,6 +277,7 @@ WALL_PATH_FIELDS = ("wall_thickness", "external_film_coefficient", "external_con
 def _exchanger_wall(t: _Table) -> m.ExchangerWall | None:
     """The tube wall and outside film between the source (sink) at ``wall_temperature`` and
     the gas-side wall; None without them (the gas-side wall held at ``wall_temperature``)."""
+    material = MATERIALS[t.get("wall_material")]  # a valid choice first
     if not any(t.has(n) for n in WALL_PATH_FIELDS):
         if t.has("wall_material"):
             raise EngineInputError(t.path("wall_material"), t.data["wall_material"],
@@ -288,7 +289,7 @@ def _exchanger_wall(t: _Table) -> m.ExchangerWall | None:
     if t.has("external_film_coefficient"):
         t.reject(("external_conductance",), "with external_film_coefficient (give one)")
     return m.ExchangerWall(
-        thickness=t.get("wall_thickness"), material=MATERIALS[t.get("wall_material")],
+        thickness=t.get("wall_thickness"), material=material,
         film_coefficient=t.get("external_film_coefficient"),
         external_conductance=t.get("external_conductance"))
 
