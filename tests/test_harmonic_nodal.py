@@ -20,7 +20,7 @@ from freepiston.harmonic import HarmonicOptions, PeriodicState, find_periodic_st
 from freepiston.harmonic.convergence import ConvergenceRow, coarsest_within, grid_convergence
 from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
 from freepiston.physics.schmidt import schmidt_cycle
-from freepiston.studies.methods import MethodUnavailableError, PointInput, make_method
+from freepiston.studies.methods import PointInput, make_method
 
 CELLS = dict(heater_cells=1, regenerator_cells=2, cooler_cells=1)
 SMALL = HarmonicOptions(harmonics=8, **CELLS)
@@ -178,7 +178,9 @@ def test_bad_options_name_the_field():
     with pytest.raises(EngineInputError, match=r"harmonic\.samples.*2N \+ 1 = 9"):
         HarmonicOptions(harmonics=4, samples=8)
     with pytest.raises(EngineInputError, match=r"harmonic\.mode"):
-        HarmonicOptions(mode="driven_pressure")
+        HarmonicOptions(mode="pressure")
+    with pytest.raises(EngineInputError, match=r"harmonic\.physics"):
+        HarmonicOptions(physics="ideal")
 
 
 def test_periodic_command_json(capsys):
@@ -245,14 +247,17 @@ def test_sweep_method_continues_from_the_previous_point():
     small = {f"solver.{k}": v for k, v in CELLS.items()}
     rows, base = [], fp.load_engine("re1000").load.damping
     for damping in (base, 1.02 * base):
-        engine = fp.load_engine("re1000", overrides={**small, "load.damping": damping})
-        rows.append(method.evaluate(PointInput(engine, "re1000"), rows[-1] if rows else None))
+        overrides = {**small, "load.damping": damping}
+        engine = fp.load_engine("re1000", overrides=overrides)
+        warm = {**rows[-1], "parameter": "load.damping", "value": base} if rows else None
+        rows.append(method.evaluate(PointInput(engine, "re1000", overrides), warm))
     assert [r["status"] for r in rows] == ["ok", "ok"]
-    assert rows[1]["state"].tried == ["Newton from the given solution: converged"]
+    assert rows[1]["state"].tried == [
+        "Newton from the branch's tangent at the previous point: converged"]
+    assert [r["branch"] for r in rows] == [1, 1] and rows[1]["events"] == ""
     # more load damping, less stroke
     assert rows[1]["piston_amplitude_m"] < rows[0]["piston_amplitude_m"]
-    with pytest.raises(MethodUnavailableError):
-        make_method("harmonic", physics="matched")
+    assert make_method("harmonic", physics="matched").options.physics == "matched"
 
 
 def test_engine_that_cannot_run_is_a_stall():

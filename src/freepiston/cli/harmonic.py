@@ -35,6 +35,7 @@ from .common import (
     result_status,
 )
 from .limit_cycle import KEYS, print_multipliers
+from .nodal import add_motion_arguments, motion_settings
 
 UNITS = {"piston_m": ("mm", 1e3), "displacer_m": ("mm", 1e3),
          "pressure_expansion_pa": ("kPa", 1e-3), "pressure_compression_pa": ("kPa", 1e-3)}
@@ -74,7 +75,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--to", dest="stop", metavar="B", help="last value of --continue")
     p.add_argument("--points", type=int, default=11, metavar="K",
                    help="values of --continue reported, evenly spaced (default %(default)s)")
-    add_physics_arguments(p, choices=("full", "ideal", "adiabatic"))
+    add_physics_arguments(p, choices=("full", "matched", "ideal", "adiabatic"))
+    add_motion_arguments(p)
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
     register_convergence(subparsers)
@@ -189,8 +191,10 @@ def report(state: PeriodicState) -> None:
 
 def run(args: argparse.Namespace) -> int:
     physics = physics_settings(args, tuple(f.name for f in fields(HarmonicOptions)))
+    engine = engine_from_args(args)
     options = HarmonicOptions(harmonics=args.harmonics, samples=args.samples,
-                              stability=not args.no_stability, **physics)
+                              stability=not args.no_stability, **physics,
+                              **motion_settings(args, engine))
     if args.field or args.start is not None or args.stop is not None:
         return run_continuation(args, options)
     clock = time.perf_counter()
@@ -201,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
         solution = solve_from_args(args, harmonic_run(options))
         state = solution.state
     else:
-        state = find_periodic_state(engine_from_args(args), options)
+        state = find_periodic_state(engine, options)
     seconds = time.perf_counter() - clock
     if args.json:
         out = {"harmonic_balance": state.to_dict(), "harmonic_balance_s": seconds}

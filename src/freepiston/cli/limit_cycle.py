@@ -13,6 +13,7 @@ one that meets them. Exit status 0 for a result (``ok``, ``collision``, ``stall`
 from __future__ import annotations
 
 import argparse
+import math
 import time
 import warnings
 
@@ -37,10 +38,11 @@ def _report(cycle: LimitCycle, seconds: float, label: str) -> None:
 
 def print_multipliers(fl, digits: int, others: int, mass: bool = False) -> None:
     """The phase multiplier (and the mass one: both 1 in exact arithmetic) and the
-    largest others of a cycle."""
-    print(quantity_line("phase multiplier", f"{fl.phase.real:.{digits}f}  (|mu - 1| = "
-                        f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment "
-                        f"{fl.phase_alignment:.6f})"))
+    largest others of a cycle (a prescribed motion has no phase mode: no line)."""
+    if not math.isnan(fl.phase.real):
+        print(quantity_line("phase multiplier", f"{fl.phase.real:.{digits}f}  (|mu - 1| = "
+                            f"{abs(fl.phase - 1.0):.1e}, eigenvector alignment "
+                            f"{fl.phase_alignment:.6f})"))
     if mass:
         print(quantity_line("mass multiplier", f"{fl.mass:.12f}"))
     print(quantity_line("largest others", ", ".join(

@@ -47,22 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_engine_arguments(p)
     p.add_argument("--cycles", type=int, help="maximum number of cycles (default: "
                    "engine solver.max_cycles)")
-    p.add_argument("--mode", choices=list(MODES),
-                   help="free (self-starting), driven (piston locked, displacer sinusoidal), "
-                   "driven_pressure (piston locked, gas-spring pressure oscillating), "
-                   "kinematic (both motions prescribed); default free, kinematic for a "
-                   "crank-driven engine ([kinematic] table)")
-    p.add_argument("--frequency", help="drive frequency, Hz (driven, driven_pressure, "
-                   "kinematic; default: the crank's, else the piston natural-frequency "
-                   "estimate)")
-    p.add_argument("--piston-amplitude", help="piston amplitude (half stroke), m "
-                   "(kinematic; default the crank's, else half the stroke limit)")
-    p.add_argument("--displacer-amplitude", help="displacer amplitude (half stroke), m "
-                   "(driven/kinematic; default the crank's, else half the stroke limit)")
-    p.add_argument("--phase", help="phase of the displacer ahead of the piston, degrees "
-                   "(kinematic; default the crank's, else 60)")
-    p.add_argument("--drive-pressure", help="gas-spring pressure amplitude, Pa "
-                   "(driven_pressure; default 0.1%% of the mean pressure)")
+    add_motion_arguments(p)
     p.add_argument("--thermal", choices=THERMAL_MODELS,
                    help="gas-to-wall heat transfer: normal (default), isothermal cells, "
                    "adiabatic, ideal (exchangers at nominal temperature, adiabatic spaces)")
@@ -88,6 +73,40 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run_simulate)
 
 
+def add_motion_arguments(parser: argparse.ArgumentParser, modes=tuple(MODES)) -> None:
+    """``--mode`` and the options of the prescribed motions (``simulate``, ``periodic``)."""
+    parser.add_argument("--mode", choices=list(modes),
+                        help="free (self-starting), driven (piston locked, displacer "
+                        "sinusoidal), driven_pressure (piston locked, gas-spring pressure "
+                        "oscillating), kinematic (both motions prescribed); default free, "
+                        "kinematic for a crank-driven engine ([kinematic] table)")
+    parser.add_argument("--frequency", help="drive frequency, Hz (driven, driven_pressure, "
+                        "kinematic; default: the crank's, else the piston natural-frequency "
+                        "estimate)")
+    parser.add_argument("--piston-amplitude", help="piston amplitude (half stroke), m "
+                        "(kinematic; default the crank's, else half the stroke limit)")
+    parser.add_argument("--displacer-amplitude", help="displacer amplitude (half stroke), m "
+                        "(driven/kinematic; default the crank's, else half the stroke limit)")
+    parser.add_argument("--phase", help="phase of the displacer ahead of the piston, degrees "
+                        "(kinematic; default the crank's, else 60)")
+    parser.add_argument("--drive-pressure", help="gas-spring pressure amplitude, Pa "
+                        "(driven_pressure; default 0.1%% of the mean pressure)")
+
+
+def motion_settings(args: argparse.Namespace, engine: Engine) -> dict[str, object]:
+    """``mode``, ``frequency``, the amplitudes, ``phase`` (rad) and ``drive_pressure`` (Pa)
+    from the command line (units parsed; an option the mode does not use is refused)."""
+    mode = args.mode or ("kinematic" if engine.drive is not None else "free")
+    _check_mode_options(args, mode)
+    drive = option_quantity(args, "drive_pressure", "Pa")
+    phase = option_quantity(args, "phase", "deg")  # None: the engine's crank phase, else 60
+    return {"mode": mode, "frequency": option_quantity(args, "frequency", "Hz"),
+            "piston_amplitude": option_quantity(args, "piston_amplitude", "m"),
+            "displacer_amplitude": option_quantity(args, "displacer_amplitude", "m"),
+            "phase": None if phase is None else math.radians(phase),
+            "drive_pressure": 1e-3 * engine.gas.mean_pressure if drive is None else drive}
+
+
 # the motion options each mode uses (the others would be silently ignored: refused)
 MODE_OPTIONS = {"free": (), "driven": ("frequency", "displacer_amplitude"),
                 "driven_pressure": ("frequency", "drive_pressure"),
@@ -110,22 +129,12 @@ def options_from_args(args: argparse.Namespace, engine: Engine) -> NodalOptions:
     """Nodal options from the command line (units parsed, defaults stated in --help)."""
     if args.cycles is not None and args.cycles < 1:
         raise EngineInputError("--cycles", args.cycles, "allowed: an integer >= 1")
-    mode = args.mode or ("kinematic" if engine.drive is not None else "free")
-    _check_mode_options(args, mode)
-    mean_pressure = engine.gas.mean_pressure
-    drive = option_quantity(args, "drive_pressure", "Pa")
-    phase = option_quantity(args, "phase", "deg")  # None: the engine's crank phase, else 60
     settings = {"thermal": args.thermal or "normal",
                 **physics_settings(args, tuple(f.name for f in fields(NodalOptions)))}
     return NodalOptions(
-        mode=mode, max_cycles=args.cycles,
-        frequency=option_quantity(args, "frequency", "Hz"),
-        piston_amplitude=option_quantity(args, "piston_amplitude", "m"),
-        displacer_amplitude=option_quantity(args, "displacer_amplitude", "m"),
-        phase=None if phase is None else math.radians(phase), stop_at_steady=not args.no_steady,
-        method=_integrator(args), extrapolate=not args.no_extrapolate,
-        centering=args.centering, drive_pressure=1e-3 * mean_pressure if drive is None else drive,
-        **settings,
+        max_cycles=args.cycles, stop_at_steady=not args.no_steady, method=_integrator(args),
+        extrapolate=not args.no_extrapolate, centering=args.centering,
+        **motion_settings(args, engine), **settings,
     )
 
 

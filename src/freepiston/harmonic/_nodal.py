@@ -24,6 +24,7 @@ from ..limit_cycle._nodal import (
     summarize_cycle,
 )
 from ..nodal import driver
+from ..nodal import layout as lay
 from ..nodal.model import NodalOptions, build_model
 from ..values import json_safe
 
@@ -35,54 +36,133 @@ __all__ = ["ADV_COLLISION", "ADV_CYCLE", "CycleSummary", "FreeRun", "NodalOption
 class NodalProblem:
     """The nodal model as a :class:`~freepiston.harmonic.core.PeriodicSystem` in its
     active states divided by their nominal sizes (``z = y[active] / s``); the other
-    states are held at their initial values (zero for a fixed casing...)."""
+    states are held at their initial values (zero for a fixed casing...).
+
+    Under ideal centering (``centred``: the springs of :func:`centred_springs`) the
+    charge pressure of each centred spring, divided by the engine file's, follows the
+    active states as a state of zero derivative: a constant of the orbit that the
+    centering condition (the body's mean position zero) determines
+    (``docs/harmonic.md``, section 1b)."""
 
     def __init__(self, system: NodalSystem, fd_step: float = 1e-6):
         self.system = system
         act = system.active
-        self.size = int(act.size)
+        self.n_active = int(act.size)
+        self.centred = centred_springs(system)
+        self.size = self.n_active + len(self.centred)
         self.s = system.scale[act]
         self.base = system.y_initial
         self.base[system.i_acc:] = 0.0
+        self.fd_step = fd_step
         self.steps = fd_step * self.s
         self.prescribed = system.model.mode_is_prescribed
 
     def full(self, z: np.ndarray) -> np.ndarray:
-        """Full nodal states (``M x ny``) of scaled active states (``M x n``)."""
+        """Full nodal states (``M x ny``) of scaled states (``M x n``)."""
         y = np.repeat(self.base[None, :], z.shape[0], axis=0)
-        y[:, self.system.active] = z * self.s
+        y[:, self.system.active] = z[:, : self.n_active] * self.s
         return y
+
+    def charges(self, z: np.ndarray) -> np.ndarray:
+        """Charge pressures (Pa) of the centred springs at the states ``z`` (their mean)."""
+        scal = self.system.model.scal
+        return np.array([scal[k] * float(np.mean(z[:, self.n_active + j]))
+                         for j, (k, _) in enumerate(self.centred)])
+
+    def padded(self, c: np.ndarray) -> np.ndarray:
+        """Coefficients of the active states (rows ``c_0, a_1, ...``) with the centred
+        springs' charges appended at the engine file's (1), if they are not there yet."""
+        if c.shape[1] == self.size:
+            return c
+        extra = np.zeros((c.shape[0], self.size - c.shape[1]))
+        extra[0] = 1.0
+        return np.hstack((c, extra))
+
+    def system_at(self, z: np.ndarray) -> NodalSystem:
+        """The nodal system with the spring charges of ``z`` (itself without centering)."""
+        if not self.centred:
+            return self.system
+        scal = self.system.model.scal.copy()
+        scal[[k for k, _ in self.centred]] = self.charges(z)
+        return replace(self.system, model=replace(self.system.model, scal=scal))
 
     def derivatives(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
         """Full ``dy/dt`` at every sample (cycle integrals included)."""
-        return driver.derivatives(self.system.model, t, self.full(z))
+        return driver.derivatives(self.system_at(z).model, t, self.full(z))
 
     def rhs(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
-        return self.derivatives(t, z)[:, self.system.active] / self.s
+        f = self.derivatives(t, z)[:, self.system.active] / self.s
+        if not self.centred:
+            return f
+        return np.hstack((f, np.zeros((z.shape[0], len(self.centred)))))
 
     def jacobian(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
-        jac = driver.jacobians(self.system.model, t, self.full(z), self.system.active,
+        na = self.n_active
+        jac = driver.jacobians(self.system_at(z).model, t, self.full(z), self.system.active,
                                self.steps)
-        return jac * self.s[None, None, :] / self.s[None, :, None]
+        jac = jac * self.s[None, None, :] / self.s[None, :, None]
+        if not self.centred:
+            return jac
+        out = np.zeros((z.shape[0], self.size, self.size))
+        out[:, :na, :na] = jac
+        for j in range(len(self.centred)):  # d f / d charge: central differences
+            up, down = z.copy(), z.copy()
+            up[:, na + j] += self.fd_step
+            down[:, na + j] -= self.fd_step
+            out[:, :na, na + j] = (self.rhs(t, up) - self.rhs(t, down))[:, :na] / \
+                (2.0 * self.fd_step)
+        return out
+
+
+# the bodies that a prescribed motion moves (their states only integrate given velocities)
+PRESCRIBED_BODIES = {"free": (), "driven_pressure": ("y_p", "v_p"),
+                     "driven": ("y_p", "v_p", "y_d", "v_d"),
+                     "kinematic": ("y_p", "v_p", "y_d", "v_d")}
 
 
 def build(engine: Engine, options: NodalOptions) -> NodalSystem:
     """The nodal system of ``engine`` with ``options``: the limit-cycle package's free-mode
-    system with the model of ``options``; in a prescribed mode (``driven``, ``kinematic``)
-    its states less the bodies, which follow their sinusoids (their position states would
-    only integrate the given velocities)."""
+    system with the model of ``options``, its active states those of that model less the
+    bodies a prescribed motion moves (``driven_pressure``: the locked piston; ``driven``,
+    ``kinematic``: both bodies) and less the energy and matrix states of the cells held at
+    their nominal temperature (``thermal = ideal``, ``isothermal``: the cell's temperature
+    is not read from them, so they would only integrate the mass flow)."""
     cells = (options.heater_cells, options.regenerator_cells, options.cooler_cells)
     system = build_system(engine, cells, options.thermal,
                           face_temperature=options.face_temperature)
     model = build_model(engine, options)
-    system = replace(system, model=model, scale=np.asarray(model.scale, dtype=float))
-    if options.mode == "free":
-        return system
-    bodies = [model.body_index(k) for k in ("y_p", "v_p", "y_d", "v_d")]
-    active = system.active[~np.isin(system.active, bodies)]
-    mass = np.flatnonzero(np.isin(active, system.active[system.mass]))
-    return replace(system, active=active, mass=mass,
+    fixed = [model.body_index(k) for k in PRESCRIBED_BODIES[options.mode]] + \
+        held_states(model)
+    active = model.active_states()
+    active = active[~np.isin(active, fixed)]
+    mass = np.flatnonzero(np.isin(active, model.gas_mass_states()))
+    return replace(system, model=model, scale=np.asarray(model.scale, dtype=float),
+                   active=active, mass=mass,
                    charge_mass=float(np.sum(model.y0[active[mass]])))
+
+
+def held_states(model) -> list[int]:
+    """Energy and matrix states of the cells held at their nominal temperature."""
+    ou, ot = model.offset("energy"), model.offset("matrix")
+    out = []
+    for i in np.flatnonzero(model.cell[lay.C_ISO] != 0.0):
+        out.append(ou + int(i))
+        if model.cell[lay.C_WALL, i] == lay.WALL_MATRIX:
+            out.append(ot + int(model.cell[lay.C_MATIDX, i]))
+    return out
+
+
+def centred_springs(system: NodalSystem) -> list[tuple[int, int]]:
+    """Under ideal centering, ``(charge pressure's index in the model's scalars, position of
+    the body's position within the active states)`` of each spring that centres a free
+    body: the gas spring the displacer, the bounce space the piston (none otherwise)."""
+    model = system.model
+    if not model.recentres:
+        return []
+    springs = ((lay.S_PGS0, lay.S_VGS0, system.i_yd), (lay.S_PB0, lay.S_VB0, system.i_yp))
+    return [(k, int(np.flatnonzero(system.active == body)[0]))
+            for k, volume, body in springs
+            if model.scal[volume] > 0.0 and body in system.active]
 
 
 def signals(system: NodalSystem, ts: np.ndarray, ys: np.ndarray) -> dict[str, np.ndarray]:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -28,8 +28,8 @@ from ..errors import EngineInputError
 from ..limit_cycle.orbit import note_changes
 from ..values import finite_float
 from . import _nodal
-from .arclength import Arc, ArcOptions, ArcPoint, crossings, interpolate, trace
-from .core import HarmonicBalance, Solution, solve
+from .arclength import Arc, ArcOptions, ArcPoint, Branch, crossings, interpolate, trace
+from .core import HarmonicBalance, Solution, factor, solve
 from .solver import (
     HarmonicOptions,
     PeriodicState,
@@ -160,6 +160,15 @@ def _continue(engine: Engine, path: str, values: np.ndarray, opt: HarmonicOption
     problem = FieldProblem(engine, path, float(values[0]), opt)
     hb = problem(float(values[0]))
     u0 = hb.pack(start.coefficients, 2.0 * math.pi / start.period)
+    branch = _trace(problem, u0, values, arc_options)
+    return (*_states_on(problem, branch, values, start), branch.status == "step_too_small")
+
+
+def _trace(problem: FieldProblem, u0: np.ndarray, values: np.ndarray,
+           arc_options: ArcOptions | None) -> Arc:
+    """The branch from ``u0`` at ``values[0]`` towards ``values[-1]`` over their range, ended
+    where the cycle shrinks into the rest state (free mode)."""
+    opt, path = problem.opt, problem.path
     floor = opt.stall_fraction * problem.first.displacer_limit
     free = opt.mode == "free"
 
@@ -169,11 +178,82 @@ def _continue(engine: Engine, path: str, values: np.ndarray, opt: HarmonicOption
                     f"{value:.6g} (a Hopf point; the continuation stops)")
         return None
 
-    branch = trace(problem, u0, float(values[0]), (float(values.min()), float(values.max())),
-                   float(values[-1] - values[0]),
-                   arc_options or ArcOptions(tolerance=opt.tolerance), stop,
-                   problem.fundamental if free else None)
-    return (*_states_on(problem, branch, values, start), branch.status == "step_too_small")
+    return trace(problem, u0, float(values[0]), (float(values.min()), float(values.max())),
+                 float(values[-1] - values[0]),
+                 arc_options or ArcOptions(tolerance=opt.tolerance), stop,
+                 problem.fundamental if free else None)
+
+
+@dataclass
+class SweepStep:
+    """The periodic state at the next value of a sweep, whether it lies on the branch of the
+    previous one (``same_branch``), and the ``events`` between the two (folds passed, the
+    branch turning back, a Hopf point)."""
+
+    state: PeriodicState
+    same_branch: bool
+    events: list[str]
+
+
+def next_on_branch(engine: Engine, path: str, previous: PeriodicState, previous_value: float,
+                   value: float, options: HarmonicOptions | None = None,
+                   jump: float = 0.5) -> SweepStep:
+    """The state at ``value`` from ``previous`` (a cycle at ``previous_value``), with the
+    folds between them found and reported.
+
+    Newton from the branch's tangent predictor (``u + du/dp dp``, ``du/dp`` from the
+    Jacobian at ``previous``); accepted if it converges near the prediction (its distance
+    to it below ``jump`` times the step from ``previous``, in the scaled unknowns of the
+    continuation: on a smooth branch the predictor's error is of second order in the
+    step). Otherwise (no convergence: a fold between the values; or a solution far from
+    the prediction: another sheet), the branch is traced by pseudo-arclength from
+    ``previous`` over ``[previous_value, value]``: its folds become events, and if it
+    reaches ``value`` (after an even number of folds) the state there is on it; if it
+    turns back (an odd number) or ends at a Hopf point, ``value`` is on another branch
+    and is solved from a cold start (``same_branch`` False)."""
+    opt = options or HarmonicOptions()
+    problem = FieldProblem(engine, path, previous_value, opt)
+    hb0, hb = problem(previous_value), problem(value)
+    u0 = hb0.pack(previous.coefficients, 2.0 * math.pi / previous.period)
+    predicted = u0 + _rate(problem, u0, previous_value) * (value - previous_value)
+    sol = solve(hb, *hb.unpack(predicted), opt.tolerance, opt.max_iterations)
+    unit = Branch(problem, u0, previous_value, 1.0, ArcOptions()).unit
+    if sol.ok:
+        u = hb.pack(sol.coefficients, sol.omega)
+        if np.linalg.norm((u - predicted) / unit) <= jump * np.linalg.norm((u - u0) / unit):
+            state = problem.state(value, sol)
+            state.tried = ["Newton from the branch's tangent at the previous point: converged"]
+            return SweepStep(state, True, [])
+    values = np.array([previous_value, value])
+    arc = _trace(problem, u0, values, None)
+    events = [_point_event(problem, p) for p in arc.points if p.kind]
+    passes = [(i, v) for i, v in crossings(arc.points, values) if v == value]
+    if passes:
+        i, _ = passes[0]
+        c, omega = hb.unpack(interpolate(arc.points, i, value))
+        sol = solve(hb, c, omega, opt.tolerance, opt.max_iterations)
+        if sol.ok:
+            state = problem.state(value, sol)
+            state.tried = ["pseudo-arclength continuation from the previous point: converged"]
+            return SweepStep(state, True, events)
+    if arc.status in ("stopped", "step_too_small"):
+        events.append(arc.message)
+    events.append(f"the branch of {path} = {previous_value:.6g} does not reach "
+                  f"{value:.6g}: this point from a cold start, on another branch")
+    state = find_periodic_state(load_engine(engine_to_raw(engine), overrides={path: value}),
+                                opt)
+    return SweepStep(state, False, events)
+
+
+def _rate(problem: FieldProblem, u: np.ndarray, value: float) -> np.ndarray:
+    """``du/dp = -(dR/du)^-1 dR/dp`` at a solution (zero if the Jacobian is singular)."""
+    hb = problem(value)
+    h = 1e-6 * max(abs(value), 1e-12)
+    rate = (problem(value + h).residual(u) - problem(value - h).residual(u)) / (2.0 * h)
+    try:
+        return -factor(hb.jacobian(u))(rate)
+    except (np.linalg.LinAlgError, ValueError):
+        return np.zeros_like(u)
 
 
 def _states_on(problem: FieldProblem, branch: Arc, values: np.ndarray,

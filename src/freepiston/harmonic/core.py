@@ -116,11 +116,18 @@ class FourierBasis:
 class Constraint:
     """``sum_l weights[l] * c_0[l] = value`` on the mean coefficients; it replaces the
     mean row of state ``replaces`` (a row that the constraint makes redundant, such as
-    one of the mass balances whose sum is identically zero)."""
+    one of the mass balances whose sum is identically zero, or the mean row of a state of
+    zero derivative that the constraint determines). The row is divided by ``scale``
+    (None: ``|value|``, a relative residual)."""
 
     weights: np.ndarray
     value: float
     replaces: int
+    scale: float | None = None
+
+    @property
+    def norm(self) -> float:
+        return self.scale if self.scale is not None else max(abs(self.value), 1e-300)
 
 
 @dataclass
@@ -201,7 +208,7 @@ class HarmonicBalance:
         r, _ = self.defect(c, omega)
         out = r.T.copy()  # state-major rows, like the unknowns
         for con in self.constraints:
-            out[con.replaces, 0] = (con.weights @ c[0] - con.value) / max(abs(con.value), 1e-300)
+            out[con.replaces, 0] = (con.weights @ c[0] - con.value) / con.norm
         out = out.ravel()
         if self.autonomous:
             out = np.append(out, c[2, self.phase])
@@ -256,7 +263,7 @@ class HarmonicBalance:
             nz = np.flatnonzero(con.weights)
             r.append(np.full(nz.size, row))
             q.append(nz * k)
-            v.append(con.weights[nz] / max(abs(con.value), 1e-300))
+            v.append(con.weights[nz] / con.norm)
         return scipy.sparse.csc_matrix((np.concatenate(v), (np.concatenate(r),
                                         np.concatenate(q))), shape=(size, size))
 

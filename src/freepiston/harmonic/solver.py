@@ -23,6 +23,7 @@ from ..engine.model import Engine
 from ..errors import EngineInputError
 from ..limit_cycle import FloquetResult, floquet_multipliers
 from ..limit_cycle.orbit import SUMMARY_KEYS, PeriodicOrbit, collision_message
+from ..nodal import layout as lay
 from ..nodal.onset import dominant_mode
 from . import _nodal
 from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
@@ -30,7 +31,9 @@ from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve_in_
 from .hill import hill_monodromy
 
 STATUSES = ("ok", "not_converged", "collision", "stall")
-MODES = ("free", "driven", "kinematic")
+MODES = ("free", "driven", "driven_pressure", "kinematic")
+PHYSICS = ("full", "matched")
+SPRINGS = {lay.S_PGS0: "gas_spring", lay.S_PB0: "bounce_space"}  # names of the charges
 SIGNALS = ("piston_m", "displacer_m", "pressure_expansion_pa", "pressure_compression_pa")
 
 
@@ -48,11 +51,13 @@ class HarmonicOptions:
     ``retry_cycles`` more and Newton starts again, up to ``max_warmup_cycles``.
     ``stall_fraction``: a displacer amplitude below this fraction of its stroke limit is
     the rest state. ``stability``: Floquet
-    multipliers by Hill's method. ``mode``: ``free``, or a prescribed motion
-    (``driven``, ``kinematic``) with ``frequency`` (Hz), ``piston_amplitude``,
-    ``displacer_amplitude`` (m) and ``phase`` (rad) as in
+    multipliers by Hill's method. ``mode``: ``free``, a prescribed motion (``driven``,
+    ``kinematic``) with ``frequency`` (Hz), ``piston_amplitude``, ``displacer_amplitude``
+    (m) and ``phase`` (rad), or ``driven_pressure`` (piston locked, the gas-spring
+    pressure driven by ``drive_pressure`` (Pa) at ``frequency``) as in
     :class:`~freepiston.nodal.NodalOptions`, like ``thermal``, ``face_temperature``,
-    ``friction_scale``, ``inertance_scale`` and ``conduction``.
+    ``friction_scale``, ``inertance_scale``, ``conduction`` and ``physics`` (``matched``:
+    ideal centering as the constraint that the free bodies' mean positions are zero).
     """
 
     harmonics: int = 10
@@ -78,6 +83,8 @@ class HarmonicOptions:
     displacer_amplitude: float | None = None
     phase: float | None = None
     conduction: bool | None = None
+    drive_pressure: float = 0.0
+    physics: str = "full"
 
     def __post_init__(self) -> None:
         n = self.harmonics
@@ -97,6 +104,13 @@ class HarmonicOptions:
                 raise EngineInputError(f"harmonic.{name}", value, "an integer >= 1")
         if self.mode not in MODES:
             raise EngineInputError("harmonic.mode", self.mode, "allowed: " + ", ".join(MODES))
+        if self.physics not in PHYSICS:
+            raise EngineInputError("harmonic.physics", self.physics,
+                                   "allowed: " + ", ".join(PHYSICS))
+        if not (isinstance(self.drive_pressure, int | float)
+                and math.isfinite(self.drive_pressure)):
+            raise EngineInputError("harmonic.drive_pressure", self.drive_pressure,
+                                   "a finite number (Pa)")
 
     @property
     def sample_count(self) -> int:
@@ -111,7 +125,8 @@ class HarmonicOptions:
                             inertance_scale=self.inertance_scale, frequency=self.frequency,
                             piston_amplitude=self.piston_amplitude,
                             displacer_amplitude=self.displacer_amplitude, phase=self.phase,
-                            conduction=self.conduction)
+                            conduction=self.conduction, drive_pressure=self.drive_pressure,
+                            physics=self.physics)
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -144,6 +159,7 @@ class PeriodicState(PeriodicOrbit):
     tried: list[str] = field(default_factory=list)
     parameter: float | None = None
     events: list[str] = field(default_factory=list)
+    spring_charges: dict[str, float] = field(default_factory=dict)
     options: HarmonicOptions = field(default_factory=HarmonicOptions, repr=False)
 
     @property
@@ -163,6 +179,7 @@ class PeriodicState(PeriodicOrbit):
                     max_abs_piston_m=self.max_abs_displacement[0],
                     max_abs_displacer_m=self.max_abs_displacement[1],
                     harmonic_content=self.content, tried=list(self.tried),
+                    spring_charge_pressures_pa=self.spring_charges or None,
                     wall_time_s=self.wall_time_s, settings=self.options.to_dict())
         return _nodal.json_safe(data)
 
@@ -175,14 +192,18 @@ def equations(system: NodalSystem, opt: HarmonicOptions) -> HarmonicBalance:
     condition (free mode) or the prescribed frequency."""
     problem = NodalProblem(system, opt.fd_step)
     basis = FourierBasis(opt.harmonics, opt.sample_count)
-    charge = Constraint(weights=np.where(np.isin(np.arange(problem.size), system.mass),
-                                         problem.s, 0.0),
-                        value=system.charge_mass, replaces=int(system.mass[0]))
+    weights = np.zeros(problem.size)
+    weights[system.mass] = problem.s[system.mass]
+    constraints = [Constraint(weights=weights, value=system.charge_mass,
+                              replaces=int(system.mass[0]))]
+    for j, (_, body) in enumerate(problem.centred):  # ideal centering: mean position zero
+        constraints.append(Constraint(weights=np.eye(problem.size)[body], value=0.0,
+                                      replaces=problem.n_active + j, scale=1.0))
     if opt.mode == "free":
         return HarmonicBalance(problem, basis, phase=system.position(system.i_yd),
-                               constraints=[charge])
+                               constraints=constraints)
     return HarmonicBalance(problem, basis, omega=_nodal.prescribed_omega(system),
-                           constraints=[charge])
+                           constraints=constraints)
 
 
 def trajectory(hb: HarmonicBalance, c: np.ndarray, omega: float, refine: int = 1
@@ -261,7 +282,7 @@ def _free_run_start(system: NodalSystem, basis: FourierBasis, run: _nodal.FreeRu
     theta = 2.0 * math.pi * np.concatenate(([0.0], ts[inside] - start.t, [period])) / period
     states = np.vstack((start.state, ys[inside], run.last.state))[:, system.active]
     return "ok", "", basis.fit(theta, states / system.scale[system.active]), \
-        2.0 * math.pi / period
+        2.0 * math.pi / period  # the caller pads the spring charges (NodalProblem.padded)
 
 
 def _guess_start(guess: PeriodicState | None, hb: HarmonicBalance
@@ -298,7 +319,7 @@ def onset_start(system: NodalSystem, hb: HarmonicBalance, amplitude: float
     fundamental, scaled to a displacer amplitude ``amplitude`` (m) at the section phase;
     ``(coefficients, omega)``, or None if there is no such mode."""
     problem: NodalProblem = hb.system
-    rest = system.y_initial[system.active] / problem.s
+    rest = problem.padded((system.y_initial[system.active] / problem.s)[None, :])[0]
     rest[system.position(system.i_yd)] = 0.0
     jac = problem.jacobian(np.zeros(1), rest[None, :])[0]
     if not np.all(np.isfinite(jac)):
@@ -312,6 +333,26 @@ def onset_start(system: NodalSystem, hb: HarmonicBalance, amplitude: float
     c = np.zeros((3, hb.n))
     c[0], c[1], c[2] = rest, mode.real, -mode.imag
     return c, float(values[i].imag)
+
+
+def linear_response_start(system: NodalSystem, hb: HarmonicBalance) -> np.ndarray:
+    """One harmonic: the rest state as the mean and, as the fundamental, the response of the
+    right-hand side linearized at rest to the drive (``driven_pressure``: the gas-spring
+    pressure's sinusoid on the displacer, the only term left at rest),
+    ``w dz/dtheta = J z + g(theta)``. At exact rest no gas moves, so the film coefficients
+    of the working spaces vanish and their mean temperatures are undetermined (a singular
+    Jacobian); the response's flows make them regular."""
+    problem: NodalProblem = hb.system
+    omega = _nodal.prescribed_omega(system)
+    rest = problem.padded((system.y_initial[system.active] / problem.s)[None, :])[0]
+    samples = np.repeat(rest[None, :], hb.basis.samples, axis=0)
+    jac = problem.jacobian(np.zeros(1), rest[None, :])[0]
+    g = hb.p[1:3] @ problem.rhs(hb.times(omega), samples)  # the drive's a_1, b_1
+    n, eye = hb.n, np.eye(hb.n)
+    # omega b = J a + g_a,  -omega a = J b + g_b
+    a_b = np.linalg.solve(np.block([[jac, -omega * eye], [omega * eye, jac]]),
+                          -np.concatenate(g))
+    return np.vstack((rest, a_b[:n], a_b[n:]))
 
 
 def _newton_from_onset(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
@@ -344,7 +385,7 @@ def _newton_from_free_run(system: NodalSystem, hb: HarmonicBalance, opt: Harmoni
         if status != "ok":
             tried.append(f"free run from rest: {message}")
             return status, message, None
-        sol = solve_from(system, opt, hb, c0, omega0)
+        sol = solve_from(system, opt, hb, hb.system.padded(c0), omega0)
         tried.append(f"Newton from the free run's cycle {total}: {sol.message}")
         if sol.ok or total + opt.retry_cycles > opt.max_warmup_cycles:
             return sol.status, sol.message, sol
@@ -359,9 +400,15 @@ def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
         tried.append(f"Newton from the given solution: {sol.message}")
         if sol.ok or opt.mode != "free":
             return sol.status, sol.message, sol
+    if opt.mode == "driven_pressure":
+        sol = solve_from(system, opt, hb, linear_response_start(system, hb),
+                         _nodal.prescribed_omega(system))
+        tried.append(f"Newton from the linear response at rest: {sol.message}")
+        return sol.status, sol.message, sol
     if opt.mode != "free":
         c0 = (system.y_initial[system.active] / system.scale[system.active])[None, :]
-        sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system))
+        sol = solve_from(system, opt, hb, hb.system.padded(c0),
+                         _nodal.prescribed_omega(system))
         tried.append(f"Newton from the gas at rest: {sol.message}")
         return sol.status, sol.message, sol
     sol = _newton_from_onset(system, hb, opt, tried)
@@ -420,6 +467,11 @@ def state_from_solution(system: NodalSystem, hb: HarmonicBalance, sol: Solution,
     state = PeriodicState("ok", "converged", period=float(times[-1]),
                           coefficients=sol.coefficients, iterations=sol.iterations,
                           residual=sol.residual)
+    problem: NodalProblem = hb.system
+    z = hb.e @ sol.coefficients
+    system = problem.system_at(z)  # with the solved spring charges (ideal centering)
+    state.spring_charges = {SPRINGS[k]: float(p)
+                            for (k, _), p in zip(problem.centred, problem.charges(z), strict=True)}
     # the summary from the series at 8M phases: its extremes (pressure swing, masses) are
     # the series', not only those of the M samples
     state.summary = _nodal.summarize(system, *trajectory(hb, sol.coefficients, sol.omega, 8))
@@ -440,11 +492,13 @@ def stability(hb: HarmonicBalance, c: np.ndarray, omega: float,
     (:func:`~freepiston.harmonic.hill.hill_monodromy`), its phase and mass modes told
     apart as for shooting (:func:`~freepiston.limit_cycle.floquet_multipliers`); a
     prescribed motion has no phase mode (``phase`` NaN)."""
-    monodromy = hill_monodromy(hb.harmonic_jacobian(c, omega), hb.n, hb.basis.harmonics)
-    weights = np.zeros(hb.n)
+    n = hb.system.n_active  # the spring charges of ideal centering held at their values
+    monodromy = hill_monodromy(hb.harmonic_jacobian(c, omega)[: n * hb.k, : n * hb.k], n,
+                               hb.basis.harmonics)
+    weights = np.zeros(n)
     weights[system.mass] = hb.system.s[system.mass]
     if hb.autonomous:
-        field = hb.system.rhs(hb.times(omega)[:1], (hb.e @ c)[:1])[0]
+        field = hb.system.rhs(hb.times(omega)[:1], (hb.e @ c)[:1])[0][:n]
         return floquet_multipliers(monodromy, field, weights)
     w = weights / np.linalg.norm(weights)
     q = null_space(w[None, :])

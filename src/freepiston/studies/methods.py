@@ -212,16 +212,21 @@ class IntegrationMethod(ShootingMethod):
 
 
 class HarmonicMethod:
-    """Periodic state by harmonic balance (``freepiston.harmonic.find_periodic_state``),
-    continued along the sweep: each point starts Newton from the previous point's Fourier
-    coefficients (kept as the row's state), and starts cold if that fails."""
+    """Periodic state by harmonic balance (``freepiston.harmonic``), continued along the
+    sweep: each point starts Newton from the previous point's state (kept as the row's
+    state) along the branch's tangent, and where that fails or lands on another sheet the
+    branch is traced by pseudo-arclength between the two points
+    (:func:`freepiston.harmonic.continuation.next_on_branch`), so that folds are found and
+    reported (``events``) and every point carries the number of its ``branch``. The whole
+    sweep is one chain (``whole_chain``): a fold between two chains would go unseen."""
 
     name = "harmonic"
+    whole_chain = True
 
     def __init__(self, elements: str = "all", physics: str = "full"):
-        if physics != "full":
-            raise MethodUnavailableError(self.name, f"no physics={physics!r} in the "
-                                         "harmonic-balance solver")
+        from ..harmonic import HarmonicOptions
+
+        self.options = HarmonicOptions(physics=physics)
 
     def check(self) -> None:
         """Nothing to check: the solver has no optional dependency."""
@@ -229,12 +234,39 @@ class HarmonicMethod:
     def evaluate(self, point: PointInput, warm: Mapping[str, object] | None
                  ) -> dict[str, object]:
         from ..harmonic import find_periodic_state
+        from ..harmonic.continuation import next_on_branch
 
-        state = find_periodic_state(point.engine, guess=warm.get("state") if warm else None)
+        previous = warm.get("state") if warm else None
+        path = str(warm.get("parameter")) if warm else ""
+        events: list[str] = []
+        if _on_a_cycle(previous) and path in point.overrides:
+            step = next_on_branch(point.engine, path, previous, float(warm["value"]),
+                                  float(point.overrides[path]), self.options)
+            state, events = step.state, step.events
+            same = step.same_branch
+        else:  # no cycle before, or no field to continue in: a warm start at most
+            guess = previous if _on_a_cycle(previous) else None
+            state = find_periodic_state(point.engine, self.options, guess=guess)
+            same = guess is not None and state.tried[:1] == [WARM_CONVERGED]
         data = row_of(state)
+        branch = int(warm["branch"]) if warm and warm.get("branch") is not None else None
+        if state.status in ("ok", "collision"):
+            data["branch"] = branch if same and branch else (branch or 0) + 1
+        else:
+            data["branch"] = branch  # no cycle here: the count goes on at the next one
+        data["events"] = "; ".join(events)
         if state.coefficients is not None:
             data["state"] = state  # the next point's warm start (saved with the row)
         return data
+
+
+WARM_CONVERGED = "Newton from the given solution: converged"
+
+
+def _on_a_cycle(state: object) -> bool:
+    """A harmonic-balance state with a cycle to continue from."""
+    return getattr(state, "coefficients", None) is not None and \
+        getattr(state, "status", "") in ("ok", "collision")
 
 
 def nonlinear_method(elements: str = "all", physics: str = "full") -> Method:

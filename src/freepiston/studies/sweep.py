@@ -42,9 +42,9 @@ COLUMNS = (
     "index", "parameter", "value", "unit", "method", "elements", "physics", "status",
     "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
     "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w", "efficiency",
-    "T_wh_k", "T_wk_k", "power_turbulent_w", "message", "solved",
+    "T_wh_k", "T_wk_k", "power_turbulent_w", "message", "solved", "branch", "events",
 )
-NUMERIC_COLUMNS = tuple(c for c in COLUMNS[8:] if c not in ("message", "solved"))
+NUMERIC_COLUMNS = tuple(c for c in COLUMNS[8:] if c not in ("message", "solved", "events"))
 CSV_NAME, SPEC_NAME = "sweep.csv", "sweep.json"
 MAX_POINTS = 100_000  # points of one sweep (a row each; more would not fit a plot or memory)
 DEFAULT_CHAINS = 8  # a sweep is cut into this many continuation chains per method
@@ -247,6 +247,7 @@ def make_row(spec: SweepSpec, unit: str, index: int, method: str,
         "index": index, "parameter": spec.param, "value": spec.values[index], "unit": unit,
         "method": method, "elements": spec.elements, "physics": spec.physics,
         **{k: result.get(k) for k in RESULT_KEYS}, "solved": result.get("solved"),
+        "branch": result.get("branch"), "events": result.get("events"),
     }
     if data["power_turbulent_w"] is None and engine is not None \
             and data["status"] in ("ok", "collision"):
@@ -310,9 +311,11 @@ class Chain:
 def make_chains(spec: SweepSpec, done: Mapping[tuple[str, int], Row],
                 load_state: Callable[[str, int], object] | None = None) -> list[Chain]:
     """The chains with missing points, with their done rows and the states they need."""
-    n, size = len(spec.values), spec.chain_length
+    n = len(spec.values)
     chains = []
     for method in spec.methods:
+        whole = getattr(make_method(method, spec.elements, spec.physics), "whole_chain", False)
+        size = n if whole else spec.chain_length
         for start in range(0, n, size):
             idx = tuple(range(start, min(n, start + size)))
             chain = Chain(method, idx, {i: done[(method, i)] for i in idx
