@@ -187,12 +187,14 @@ def _trace(problem: FieldProblem, u0: np.ndarray, values: np.ndarray,
 @dataclass
 class SweepStep:
     """The periodic state at the next value of a sweep, whether it lies on the branch of the
-    previous one (``same_branch``), and the ``events`` between the two (folds passed, the
-    branch turning back, a Hopf point)."""
+    previous one (``same_branch``), the ``events`` between the two (folds passed, the
+    branch turning back, a Hopf point) and the ``folds`` (the states at the turning
+    points, with their ``parameter``)."""
 
     state: PeriodicState
     same_branch: bool
     events: list[str]
+    folds: list[PeriodicState]
 
 
 def next_on_branch(engine: Engine, path: str, previous: PeriodicState, previous_value: float,
@@ -223,10 +225,12 @@ def next_on_branch(engine: Engine, path: str, previous: PeriodicState, previous_
         if np.linalg.norm((u - predicted) / unit) <= jump * np.linalg.norm((u - u0) / unit):
             state = problem.state(value, sol)
             state.tried = ["Newton from the branch's tangent at the previous point: converged"]
-            return SweepStep(state, True, [])
+            return SweepStep(state, True, [], [])
     values = np.array([previous_value, value])
     arc = _trace(problem, u0, values, None)
     events = [_point_event(problem, p) for p in arc.points if p.kind]
+    folds = [problem.state(p.parameter, _solution(problem, p.u, p.parameter))
+             for p in arc.points if p.fold]
     passes = [(i, v) for i, v in crossings(arc.points, values) if v == value]
     if passes:
         i, _ = passes[0]
@@ -235,14 +239,14 @@ def next_on_branch(engine: Engine, path: str, previous: PeriodicState, previous_
         if sol.ok:
             state = problem.state(value, sol)
             state.tried = ["pseudo-arclength continuation from the previous point: converged"]
-            return SweepStep(state, True, events)
+            return SweepStep(state, True, events, folds)
     if arc.status in ("stopped", "step_too_small"):
         events.append(arc.message)
     events.append(f"the branch of {path} = {previous_value:.6g} does not reach "
                   f"{value:.6g}: this point from a cold start, on another branch")
     state = find_periodic_state(load_engine(engine_to_raw(engine), overrides={path: value}),
                                 opt)
-    return SweepStep(state, False, events)
+    return SweepStep(state, False, events, folds)
 
 
 def _rate(problem: FieldProblem, u: np.ndarray, value: float) -> np.ndarray:

@@ -239,11 +239,12 @@ class HarmonicMethod:
         previous = warm.get("state") if warm else None
         path = str(warm.get("parameter")) if warm else ""
         events: list[str] = []
+        folds: list[float] = []
         if _on_a_cycle(previous) and path in point.overrides:
             step = next_on_branch(point.engine, path, previous, float(warm["value"]),
                                   float(point.overrides[path]), self.options)
-            state, events = step.state, step.events
-            same = step.same_branch
+            state, events, same = step.state, step.events, step.same_branch
+            folds = [float(f.parameter) for f in step.folds]
         else:  # no cycle before, or no field to continue in: a warm start at most
             guess = previous if _on_a_cycle(previous) else None
             state = find_periodic_state(point.engine, self.options, guess=guess)
@@ -255,6 +256,7 @@ class HarmonicMethod:
         else:
             data["branch"] = branch  # no cycle here: the count goes on at the next one
         data["events"] = "; ".join(events)
+        data["folds"] = ";".join(repr(v) for v in folds)
         if state.coefficients is not None:
             data["state"] = state  # the next point's warm start (saved with the row)
         return data

@@ -12,6 +12,8 @@ import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from .sweep import fold_values
+
 STATUS_MARKERS = {"collision": ("X", 60), "stall": ("v", 40), "other": ("s", 30)}
 METHOD_STYLE = {"linearized": "-", "nonlinear": "--", "shooting": ":"}
 
@@ -68,10 +70,30 @@ def plot_curve(ax, rows: Sequence[Mapping[str, object]], key: str, scale: float 
     labelled = set() if labelled is None else labelled
     rows = curve_end(rows) if end_only else rows
     ok = [r for r in rows if r["status"] == "ok" and math.isfinite(_num(r, key))]
-    # drawn even when empty, so that the label stays in the legend
-    ax.plot([r["value"] for r in ok], [_num(r, key) * scale for r in ok], marker=".",
-            markersize=3, label=label, color=color, **style)
+    # one line per branch (a sweep that passes a fold leaves its branch); drawn even when
+    # empty, so that the label stays in the legend
+    for k, part in enumerate(branch_parts(ok)):
+        ax.plot([r["value"] for r in part], [_num(r, key) * scale for r in part], marker=".",
+                markersize=3, label=label if k == 0 else None, color=color, **style)
     mark_statuses(ax, rows, key, scale, limit, color, labelled)
+
+
+def branch_parts(rows: Sequence[Mapping[str, object]]) -> list[list[Mapping[str, object]]]:
+    """``rows`` cut where their ``branch`` number changes (one part if they have none)."""
+    parts: list[list[Mapping[str, object]]] = [[]]
+    for row in rows:
+        if parts[-1] and row.get("branch") != parts[-1][-1].get("branch"):
+            parts.append([])
+        parts[-1].append(row)
+    return parts
+
+
+def draw_folds(ax, rows: Sequence[Mapping[str, object]], labelled: set[str]) -> None:
+    """A dashed vertical line at every fold the rows report (one legend entry)."""
+    for value in (v for r in rows for v in fold_values(r)):
+        ax.axvline(value, color="grey", linewidth=0.8, linestyle="--",
+                   label=None if "fold" in labelled else "fold")
+        labelled.add("fold")
 
 
 def draw_limits(ax, limits: tuple[float, float], scale: float = 2e3) -> None:
@@ -102,6 +124,7 @@ def plot_sweep(rows: Sequence[Mapping[str, object]], out_dir: str | Path, *, par
                    labelled, color="C0", linestyle=ls)
         plot_curve(ax, sub, "displacer_amplitude_m", 2e3, f"displacer, {method}",
                    stroke_limits[1], labelled, color="C1", linestyle=ls)
+        draw_folds(ax, sub, labelled)
     draw_limits(ax, stroke_limits)
     ax.set(xlabel=xlabel, ylabel="stroke = 2 x amplitude (mm)", title="Strokes")
     ax.legend(fontsize=7)
@@ -117,6 +140,7 @@ def plot_sweep(rows: Sequence[Mapping[str, object]], out_dir: str | Path, *, par
                                  ("power_dissipated_w", "C4", "dissipated")):
             plot_curve(ax, sub, key, 1e-3, f"{name}, {method}", None, labelled, color=color,
                        linestyle=ls)
+        draw_folds(ax, sub, labelled)
     ax.set(xlabel=xlabel, ylabel="power (kW)", title="Powers")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)

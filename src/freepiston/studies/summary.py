@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from itertools import pairwise
 
 from ..results import FAILED_STATUSES
-from .sweep import SweepResult
+from .sweep import SweepResult, fold_values
 
 
 def ranges(rows: Sequence[Mapping[str, object]]) -> dict[str, object]:
@@ -20,6 +21,31 @@ def ranges(rows: Sequence[Mapping[str, object]]) -> dict[str, object]:
         "collision_values": sorted(by.get("collision", [])),
         "stall_values": sorted(by.get("stall", [])),
     }
+
+
+def branches(rows: Sequence[Mapping[str, object]]) -> dict[int, list[int]]:
+    """The point indices on each branch (the rows' ``branch`` numbers; none: no branches)."""
+    out: dict[int, list[int]] = {}
+    for r in rows:
+        if r.get("branch") is not None and r["status"] in ("ok", "collision"):
+            out.setdefault(int(r["branch"]), []).append(int(r["index"]))  # type: ignore[arg-type]
+    return out
+
+
+def fold_lines(rows: Sequence[Mapping[str, object]], unit: str = "") -> list[str]:
+    """One line per fold (where, between which points) and one per branch (its points),
+    for a method that reports them (``harmonic``); none otherwise."""
+    lines = []
+    for before, row in pairwise(rows):
+        lines += [f"  fold at {v:.8g} {unit} (between points {before['index']} and "
+                  f"{row['index']}: {float(before['value']):.6g} and {float(row['value']):.6g} "
+                  f"{unit}){'' if row.get('branch') != before.get('branch') else ', passed'}"
+                  for v in fold_values(row)]
+    found = branches(rows)
+    if len(found) > 1 or lines:
+        lines += [f"  branch {n}: points {', '.join(map(str, idx))}"
+                  for n, idx in sorted(found.items())]
+    return lines
 
 
 def _span(values: list[float], unit: str) -> str:
@@ -49,5 +75,8 @@ def summarize(result: SweepResult) -> dict[str, object]:
         out["lines"].append(  # type: ignore[union-attr]
             f"{method}: {counts}; ok {ok}; collision {_span(info['collision_values'], unit)}; "
             f"stall {_span(info['stall_values'], unit)}")
+        rows = result.by_method(method)
+        info.update(folds=[v for r in rows for v in fold_values(r)], branches=branches(rows))
+        out["lines"] += fold_lines(rows, str(unit))  # type: ignore[operator]
     out["failed"] = failed
     return out

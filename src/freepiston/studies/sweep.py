@@ -42,9 +42,13 @@ COLUMNS = (
     "index", "parameter", "value", "unit", "method", "elements", "physics", "status",
     "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
     "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w", "efficiency",
-    "T_wh_k", "T_wk_k", "power_turbulent_w", "message", "solved", "branch", "events",
+    "T_wh_k", "T_wk_k", "power_turbulent_w", "message", "solved", "branch", "folds",
+    "events",
 )
-NUMERIC_COLUMNS = tuple(c for c in COLUMNS[8:] if c not in ("message", "solved", "events"))
+# text columns: folds, the parameter values of the folds passed since the previous point
+# (";"-separated); events, what happened there (method harmonic)
+NUMERIC_COLUMNS = tuple(c for c in COLUMNS[8:] if c not in ("message", "solved", "folds",
+                                                            "events"))
 CSV_NAME, SPEC_NAME = "sweep.csv", "sweep.json"
 MAX_POINTS = 100_000  # points of one sweep (a row each; more would not fit a plot or memory)
 DEFAULT_CHAINS = 8  # a sweep is cut into this many continuation chains per method
@@ -200,6 +204,12 @@ def parse_row(row: Mapping[str, str]) -> dict[str, object]:
     return out
 
 
+def fold_values(row: Mapping[str, object]) -> list[float]:
+    """The parameter values of the folds passed between the previous point and ``row``."""
+    text = str(row.get("folds") or "")
+    return [float(v) for v in text.split(";") if v]
+
+
 def turbulent_power(engine: Engine, result: Mapping[str, object]) -> float | None:
     """Cycle-mean power of the turbulent term ``Psi_tr V|V|`` at the fundamental motion.
 
@@ -247,7 +257,8 @@ def make_row(spec: SweepSpec, unit: str, index: int, method: str,
         "index": index, "parameter": spec.param, "value": spec.values[index], "unit": unit,
         "method": method, "elements": spec.elements, "physics": spec.physics,
         **{k: result.get(k) for k in RESULT_KEYS}, "solved": result.get("solved"),
-        "branch": result.get("branch"), "events": result.get("events"),
+        "branch": result.get("branch"), "folds": result.get("folds"),
+        "events": result.get("events"),
     }
     if data["power_turbulent_w"] is None and engine is not None \
             and data["status"] in ("ok", "collision"):
