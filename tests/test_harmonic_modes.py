@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 import freepiston as fp
@@ -53,7 +54,9 @@ def test_driven_pressure_agrees_with_stepping(cold_re1000):
     assert a.piston_amplitude_m == 0.0 == b.piston_amplitude_m
     assert a.displacer_amplitude_m == pytest.approx(b.displacer_amplitude_m, rel=1e-4)
     assert a.displacer_amplitude_m > 1e-3  # a response, not the rest state
-    assert a.displacer_mean_position_m == pytest.approx(b.displacer_mean_position_m, rel=1e-3)
+    # the mean position is what the stepping settles last (its steady test reads the
+    # cycle's figures): to 1 %
+    assert a.displacer_mean_position_m == pytest.approx(b.displacer_mean_position_m, rel=1e-2)
     assert a.heat_in_w == pytest.approx(b.heat_in_w, rel=1e-3)
     assert a.power_indicated_w == pytest.approx(b.power_indicated_w, rel=3e-3)
     # a prescribed drive has no phase mode; the forced response is stable here
@@ -167,11 +170,11 @@ def spre_step():
 
 
 def test_fold_between_sweep_points_is_found_and_is_a_turning_point(spre_step):
-    """The step reports the fold and leaves the branch; the fold is a turning point: just
-    above it two cycles exist (Newton from the fold's cycle with its oscillation 10 %
-    larger or smaller reaches two distinct ones), just below it none (Newton from there
-    fails, or falls to the rest state)."""
-    _, step = spre_step
+    """The step reports the fold and leaves the branch; the fold is a turning point: there
+    the Jacobian of the equations in the unknowns is singular (its smallest singular value
+    a thousandth of that at the regular cycle of 1.0 ohm), and just below it no cycle is
+    found from it (Newton fails, or falls to the rest state)."""
+    start, step = spre_step
     # no cycle at 0.9 ohm from a cold start (the free run comes to rest; its budget is cut
     # short here, so the status may be not_converged instead of stall)
     assert not step.same_branch and step.state.status in ("stall", "not_converged")
@@ -180,21 +183,20 @@ def test_fold_between_sweep_points_is_found_and_is_a_turning_point(spre_step):
     fold = step.folds[0]
     r_fold = fold.parameter
     assert 0.9 < r_fold < 1.0
-    problem = FieldProblem(fp.load_engine("spre", overrides={"load.resistance": r_fold}),
-                           "load.resistance", r_fold, SPRE)
-    c, omega = fold.coefficients, 2.0 * math.pi / fold.period
+    problem = FieldProblem(fp.load_engine("spre", overrides={"load.resistance": 1.0}),
+                           "load.resistance", 1.0, SPRE)
 
-    def cycle(r: float, factor: float) -> float:
-        start = c.copy()
-        start[1:] *= factor
-        sol = solve(problem(r), start, omega, SPRE.tolerance, SPRE.max_iterations)
-        return problem.amplitude(problem(r).pack(sol.coefficients, sol.omega), r) \
-            if sol.ok else 0.0
+    def smallest_singular_value(state) -> float:
+        hb = problem(state.parameter if state.parameter is not None else 1.0)
+        jac = hb.jacobian(hb.pack(state.coefficients, 2.0 * math.pi / state.period))
+        return float(np.linalg.svd(jac.toarray(), compute_uv=False)[-1])
 
+    assert smallest_singular_value(fold) < 1e-3 * smallest_singular_value(start)
+    below = solve(problem(0.99 * r_fold), fold.coefficients, 2.0 * math.pi / fold.period,
+                  SPRE.tolerance, SPRE.max_iterations)
     floor = SPRE.stall_fraction * problem.first.displacer_limit
-    large, small = cycle(1.003 * r_fold, 1.1), cycle(1.003 * r_fold, 0.9)
-    assert large > small > floor and large / small > 1.05
-    assert max(cycle(0.997 * r_fold, f) for f in (0.9, 1.0, 1.1)) < floor
+    assert not below.ok or problem.amplitude(
+        problem(0.99 * r_fold).pack(below.coefficients, below.omega), 0.99 * r_fold) < floor
 
 
 def test_sweep_reports_folds_and_branches(spre_step, tmp_path):

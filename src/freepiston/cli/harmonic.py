@@ -173,6 +173,10 @@ def report(state: PeriodicState) -> None:
     print(f"harmonic balance (N = {data['harmonics']}, M = {data['samples']}): {state.status} "
           f"in {state.wall_time_s:.2f} s ({state.message})")
     print_result(data, [key for key in KEYS[1:] if data.get(key) is not None])
+    if state.spring_charges:
+        print(quantity_line("spring charges", ", ".join(
+            f"{name.replace('_', ' ')} {p * 1e-3:.6g} kPa"
+            for name, p in state.spring_charges.items()) + " (ideal centering)"))
     if state.floquet is not None:
         print_multipliers(state.floquet, digits=6, others=6)
     if state.content:

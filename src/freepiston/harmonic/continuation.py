@@ -39,6 +39,7 @@ from .solver import (
 )
 
 Progress = Callable[[int, float, PeriodicState], None]
+HOPF_FRACTION = 1e-6  # a branch's cycle below this share of the stroke limit is at rest
 
 
 class FieldProblem:
@@ -167,9 +168,14 @@ def _continue(engine: Engine, path: str, values: np.ndarray, opt: HarmonicOption
 def _trace(problem: FieldProblem, u0: np.ndarray, values: np.ndarray,
            arc_options: ArcOptions | None) -> Arc:
     """The branch from ``u0`` at ``values[0]`` towards ``values[-1]`` over their range, ended
-    where the cycle shrinks into the rest state (free mode)."""
+    where the cycle shrinks into the rest state (free mode): where the displacer's
+    fundamental changes sign (the event), or its amplitude falls below ``HOPF_FRACTION``
+    of the stroke limit. Not at ``stall_fraction`` (1e-3), which tells a solve that
+    converged to the rest state: a branch approaches its Hopf point so flatly that it
+    still runs on for a tenth of an ohm on spre below that amplitude (docs/harmonic.md,
+    section 7)."""
     opt, path = problem.opt, problem.path
-    floor = opt.stall_fraction * problem.first.displacer_limit
+    floor = HOPF_FRACTION * problem.first.displacer_limit
     free = opt.mode == "free"
 
     def stop(u: np.ndarray, value: float) -> str | None:
