@@ -221,3 +221,49 @@ def test_sweep_reports_folds_and_branches(spre_step, tmp_path):
     paths = plot_sweep(rows, tmp_path, param="load.resistance", unit="ohm",
                        stroke_limits=(0.01, 0.01), methods=("harmonic",))
     assert all(p.stat().st_size > 0 for p in paths)
+
+
+def test_hopf_point_of_the_branch_against_the_onset_at_rest(spre_step):
+    """spre's small cycles (past the fold) shrink into the rest state at the branch's Hopf
+    point, below the onset's critical resistance (1.289 ohm). Measured reasons
+    (docs/harmonic.md, section 7): the rest state is not unique (no static conduction in
+    spre's regenerator: its temperatures at rest are free, zero eigenvalues), and the
+    vanishing cycle selects regenerator temperatures well below the nominal profile the
+    onset linearizes at; at that mean state the growth rate at rest is much nearer zero.
+    What remains is the describing function of the kinks at zero flow, which does not
+    become the central-difference slope as the amplitude vanishes (the kinks are
+    homogeneous: the cycle's shape, not its size, is what they see)."""
+    from freepiston.harmonic.arclength import ArcOptions, trace
+    from freepiston.harmonic.continuation import HOPF_FRACTION
+    from freepiston.nodal.onset import dominant_mode, mode_at_rest
+
+    start, _ = spre_step
+    problem = FieldProblem(fp.load_engine("spre", overrides={"load.resistance": 1.0}),
+                           "load.resistance", 1.0, SPRE)
+    floor = HOPF_FRACTION * problem.first.displacer_limit
+    u0 = problem(1.0).pack(start.coefficients, 2.0 * math.pi / start.period)
+    arc = trace(problem, u0, 1.0, (0.9, 1.4), -1.0, ArcOptions(tolerance=SPRE.tolerance),
+                lambda u, p: "rest" if problem.amplitude(u, p) < floor else None,
+                problem.fundamental)
+    assert [p.kind for p in arc.points if p.kind] == ["fold", "event"], arc.message
+    end = arc.points[-1]
+    r_end = end.parameter
+    assert problem.amplitude(end.u, r_end) < 1e-3 * problem.first.displacer_limit
+    assert 1.15 < r_end < 1.289  # past the 1e-3 amplitude floor, short of the onset
+    onset = mode_at_rest(fp.load_engine("spre", overrides={"load.resistance": r_end}),
+                         NodalOptions())
+    assert onset.eigenvalue.real < 0.0  # the nominal rest is still stable there
+    hb, system = problem(r_end), problem.system(r_end)
+    c, _ = hb.unpack(end.u)
+    nominal = system.y_initial[system.active] / hb.system.s
+    names = system.names()
+    matrix = [i for i, name in enumerate(names) if name.startswith("Tm_")]
+    offsets = (c[0] - nominal)[matrix] * hb.system.s[matrix]
+    assert np.max(np.abs(offsets)) > 5.0  # K: the vanishing cycle's regenerator
+    jac = hb.system.jacobian(np.zeros(1), c[:1])[0]
+    values = np.linalg.eigvals(jac)
+    at_mean = values[dominant_mode(values, system.frequency_estimate)].real
+    assert onset.eigenvalue.real < at_mean < 0.0
+    assert abs(at_mean) < 0.7 * abs(onset.eigenvalue.real)
+    rest = np.linalg.eigvals(jac)  # the degenerate rest: zero eigenvalues
+    assert np.sum(np.abs(rest) < 1e-9 * np.max(np.abs(rest))) >= 1
