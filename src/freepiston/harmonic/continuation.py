@@ -76,8 +76,11 @@ class FieldProblem:
         return replace(system, scale=self.first.scale)
 
     def state(self, value: float, sol: Solution) -> PeriodicState:
+        """The state of a solution on the branch: a cycle down to ``HOPF_FRACTION`` of the
+        stroke limit (a point of the branch is no rest state found by a solve)."""
         system, hb = self.at(value)
-        state = state_from_solution(system, hb, sol, self.opt)
+        state = state_from_solution(system, hb, sol,
+                                    replace(self.opt, stall_fraction=HOPF_FRACTION))
         state.parameter, state.engine, state.options = value, self.name, self.opt
         return state
 

@@ -37,10 +37,11 @@ def fold_lines(rows: Sequence[Mapping[str, object]], unit: str = "") -> list[str
     for a method that reports them (``harmonic``); none otherwise."""
     lines = []
     for before, row in pairwise(rows):
+        passed = row["status"] in ("ok", "collision") and row.get("branch") == before.get(
+            "branch")  # the branch came back to the next point (two folds)
         lines += [f"  fold at {v:.8g} {unit} (between points {before['index']} and "
                   f"{row['index']}: {float(before['value']):.6g} and {float(row['value']):.6g} "
-                  f"{unit}){'' if row.get('branch') != before.get('branch') else ', passed'}"
-                  for v in fold_values(row)]
+                  f"{unit}){', passed' if passed else ''}" for v in fold_values(row)]
     found = branches(rows)
     if len(found) > 1 or lines:
         lines += [f"  branch {n}: points {', '.join(map(str, idx))}"
