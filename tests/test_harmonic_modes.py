@@ -79,6 +79,20 @@ def test_driven_pressure_command_has_the_keys_of_the_free_mode(capsys):
     assert "--phase" in err and "driven_pressure" in err and "Traceback" not in err
 
 
+def test_prescribed_motion_is_in_the_cycle_summary():
+    """The bodies a prescribed motion moves are no unknowns; the cycle's summary reads
+    their motion all the same (amplitudes, phase), as the stepping's does."""
+    state = find_periodic_state(fp.load_engine("re1000"), HarmonicOptions(
+        harmonics=4, mode="kinematic", frequency=30.0, piston_amplitude=0.008,
+        displacer_amplitude=0.007, phase=math.radians(50.0), stability=False, **CELLS))
+    assert state.status == "ok", state.message
+    c = state.summary
+    assert c.piston_amplitude_m == pytest.approx(0.008, rel=1e-9)
+    assert c.displacer_amplitude_m == pytest.approx(0.007, rel=1e-9)
+    assert c.phase_deg == pytest.approx(50.0, abs=1e-7)
+    assert c.frequency_hz == pytest.approx(30.0, rel=1e-12)
+
+
 # --- matched physics ------------------------------------------------------------------------
 
 

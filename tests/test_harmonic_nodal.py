@@ -181,6 +181,8 @@ def test_bad_options_name_the_field():
         HarmonicOptions(mode="pressure")
     with pytest.raises(EngineInputError, match=r"harmonic\.physics"):
         HarmonicOptions(physics="ideal")
+    with pytest.raises(EngineInputError, match=r"harmonic\.drive_pressure.*not zero"):
+        HarmonicOptions(mode="driven_pressure")
 
 
 def test_periodic_command_json(capsys):

@@ -25,11 +25,13 @@ from ..limit_cycle._nodal import (
 )
 from ..nodal import driver
 from ..nodal import layout as lay
+from ..nodal.cycles import positions, velocities
 from ..nodal.model import NodalOptions, build_model
 from ..values import json_safe
 
 __all__ = ["ADV_COLLISION", "ADV_CYCLE", "CycleSummary", "FreeRun", "NodalOptions",
-           "NodalProblem", "NodalSystem", "accumulators", "build", "json_safe",
+           "NodalProblem", "NodalSystem", "accumulators", "build", "fill_prescribed_bodies",
+           "json_safe",
            "prescribed_omega", "signals", "summarize"]
 
 
@@ -163,6 +165,18 @@ def centred_springs(system: NodalSystem) -> list[tuple[int, int]]:
     return [(k, int(np.flatnonzero(system.active == body)[0]))
             for k, volume, body in springs
             if model.scal[volume] > 0.0 and body in system.active]
+
+
+def fill_prescribed_bodies(system: NodalSystem, ts: np.ndarray, ys: np.ndarray) -> None:
+    """Set the states of the bodies a prescribed motion moves (not unknowns: held at their
+    initial values) to that motion at the times ``ts``, as stepping integrates them, so
+    that the cycle summary reads the motion's amplitudes and phase."""
+    model = system.model
+    for (y_p, y_d), (i_p, i_d) in ((positions(model, ys, ts), (system.i_yp, system.i_yd)),
+                                   (velocities(model, ys, ts), (system.i_vp, system.i_vd))):
+        for index, value in ((i_p, y_p), (i_d, y_d)):
+            if index not in system.active:
+                ys[:, index] = value
 
 
 def signals(system: NodalSystem, ts: np.ndarray, ys: np.ndarray) -> dict[str, np.ndarray]:

@@ -108,9 +108,11 @@ class HarmonicOptions:
             raise EngineInputError("harmonic.physics", self.physics,
                                    "allowed: " + ", ".join(PHYSICS))
         if not (isinstance(self.drive_pressure, int | float)
-                and math.isfinite(self.drive_pressure)):
+                and math.isfinite(self.drive_pressure)) or \
+                (self.mode == "driven_pressure" and self.drive_pressure == 0.0):
             raise EngineInputError("harmonic.drive_pressure", self.drive_pressure,
-                                   "a finite number (Pa)")
+                                   "a finite number (Pa), not zero in the driven_pressure "
+                                   "mode (no drive: the rest state)")
 
     @property
     def sample_count(self) -> int:
@@ -221,6 +223,8 @@ def trajectory(hb: HarmonicBalance, c: np.ndarray, omega: float, refine: int = 1
     ys[:, acc] = times[:, None] * rates[None, :]
     ys[-1, : problem.system.n_physical] = ys[0, : problem.system.n_physical]
     times[-1] = period
+    if problem.prescribed:
+        _nodal.fill_prescribed_bodies(problem.system, times, ys)
     return times, ys
 
 
