@@ -31,8 +31,8 @@ TIMING = re.compile(r"elapsed|\d s\b|wall")  # a line with a wall time is not co
 # commands that take minutes: run with ``pytest -m slow`` (the whole SPRE study of 2 x 121
 # points per curve; the brute-force integration of a thousand cycles next to shooting;
 # shooting after a free run of some 700 cycles with centering ports; continuation through
-# the spre's fold at N = 12 and a sweep across it; the RE-1000 test section of the validation report, four solves
-# by operating targets and a stroke series)
+# the spre's fold at N = 12 and a sweep across it; the RE-1000 test section of the
+# validation report, four solves by operating targets and a stroke series)
 REFERENCE = "src/freepiston/engines/reference/re1000_2019.toml"
 SLOW = ("spre-study --out out/spre-study --figures docs/figures",
         f"limit-cycle {REFERENCE} --compare",
