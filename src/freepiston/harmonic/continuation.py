@@ -224,26 +224,44 @@ def next_on_branch(engine: Engine, path: str, previous: PeriodicState, previous_
     and is solved from a cold start (``same_branch`` False)."""
     opt = options or HarmonicOptions()
     problem = FieldProblem(engine, path, previous_value, opt)
-    hb0, hb = problem(previous_value), problem(value)
-    u0 = hb0.pack(previous.coefficients, 2.0 * math.pi / previous.period)
+    u0 = problem(previous_value).pack(previous.coefficients, 2.0 * math.pi / previous.period)
+    state = _predicted(problem, u0, previous_value, value, jump)
+    if state is not None:
+        return SweepStep(state, True, [], [])
+    return _traced(problem, u0, previous_value, value)
+
+
+def _predicted(problem: FieldProblem, u0: np.ndarray, previous_value: float, value: float,
+               jump: float) -> PeriodicState | None:
+    """The state at ``value`` by Newton from the tangent predictor, if it converges within
+    ``jump`` times the step of the prediction; else None."""
+    hb = problem(value)
     predicted = u0 + _rate(problem, u0, previous_value) * (value - previous_value)
-    sol = solve(hb, *hb.unpack(predicted), opt.tolerance, opt.max_iterations)
+    sol = solve(hb, *hb.unpack(predicted), problem.opt.tolerance, problem.opt.max_iterations)
+    if not sol.ok:
+        return None
     unit = Branch(problem, u0, previous_value, 1.0, ArcOptions()).unit
-    if sol.ok:
-        u = hb.pack(sol.coefficients, sol.omega)
-        if np.linalg.norm((u - predicted) / unit) <= jump * np.linalg.norm((u - u0) / unit):
-            state = problem.state(value, sol)
-            state.tried = ["Newton from the branch's tangent at the previous point: converged"]
-            return SweepStep(state, True, [], [])
+    u = hb.pack(sol.coefficients, sol.omega)
+    if np.linalg.norm((u - predicted) / unit) > jump * np.linalg.norm((u - u0) / unit):
+        return None  # another sheet
+    state = problem.state(value, sol)
+    state.tried = ["Newton from the branch's tangent at the previous point: converged"]
+    return state
+
+
+def _traced(problem: FieldProblem, u0: np.ndarray, previous_value: float, value: float
+            ) -> SweepStep:
+    """The branch traced from ``u0`` over ``[previous_value, value]``: the state at
+    ``value`` on it if it gets there, else from a cold start; its folds and events."""
+    opt, path, hb = problem.opt, problem.path, problem(value)
     values = np.array([previous_value, value])
     arc = _trace(problem, u0, values, None)
     events = [_point_event(problem, p) for p in arc.points if p.kind]
     folds = [problem.state(p.parameter, _solution(problem, p.u, p.parameter))
              for p in arc.points if p.fold]
-    passes = [(i, v) for i, v in crossings(arc.points, values) if v == value]
+    passes = [i for i, v in crossings(arc.points, values) if v == value]
     if passes:
-        i, _ = passes[0]
-        c, omega = hb.unpack(interpolate(arc.points, i, value))
+        c, omega = hb.unpack(interpolate(arc.points, passes[0], value))
         sol = solve(hb, c, omega, opt.tolerance, opt.max_iterations)
         if sol.ok:
             state = problem.state(value, sol)
@@ -253,9 +271,8 @@ def next_on_branch(engine: Engine, path: str, previous: PeriodicState, previous_
         events.append(arc.message)
     events.append(f"the branch of {path} = {previous_value:.6g} does not reach "
                   f"{value:.6g}: this point from a cold start, on another branch")
-    state = find_periodic_state(load_engine(engine_to_raw(engine), overrides={path: value}),
-                                opt)
-    return SweepStep(state, False, events, folds)
+    engine = load_engine(problem.raw, overrides={path: value})
+    return SweepStep(find_periodic_state(engine, opt), False, events, folds)
 
 
 def _rate(problem: FieldProblem, u: np.ndarray, value: float) -> np.ndarray:
