@@ -21,7 +21,9 @@ FAILED_STATUSES = frozenset({"not_converged", "error"})
 CYCLE_KEYS = ("piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio", "phase_deg",
               "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
               "heat_out_w", "heat_conduction_w", "heat_shuttle_w", "heat_appendix_gap_w",
-              "power_seal_leakage_w", "power_seal_drag_w", "efficiency",
+              "power_seal_leakage_w", "power_seal_drag_w", "heat_wall_expansion_w",
+              "heat_wall_compression_w", "power_hysteresis_gas_spring_w",
+              "power_hysteresis_bounce_w", "efficiency",
               "temperature_expansion_k", "temperature_compression_k")
 RESULT_KEYS = ("status", "message", "method", "frequency_hz", *CYCLE_KEYS)
 

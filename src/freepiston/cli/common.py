@@ -72,11 +72,16 @@ DISPLAY_UNITS = (("_per_s", "1/s", 1.0), ("_hz", "Hz", 1.0), ("_deg", "deg", 1.0
 # labels that the key does not spell out
 # the loss figures every solver's text output gives on their own lines (docs/physics.md)
 LOSS_KEYS = ("heat_shuttle_w", "heat_appendix_gap_w", "power_seal_leakage_w",
-             "power_seal_drag_w")
+             "power_seal_drag_w", "heat_wall_expansion_w", "heat_wall_compression_w",
+             "power_hysteresis_gas_spring_w", "power_hysteresis_bounce_w")
 LABELS = {"T_wh_k": "heater gas temperature", "T_wk_k": "cooler gas temperature",
           "floquet_max_abs": "largest multiplier", "heat_conduction_w": "heat in by conduction",
           "heat_shuttle_w": "heat in by shuttle", "heat_appendix_gap_w": "heat in by appendix gap",
-          "power_seal_leakage_w": "seal leakage loss", "power_seal_drag_w": "seal drag loss"}
+          "power_seal_leakage_w": "seal leakage loss", "power_seal_drag_w": "seal drag loss",
+          "heat_wall_expansion_w": "expansion wall heat",
+          "heat_wall_compression_w": "compression wall heat",
+          "power_hysteresis_gas_spring_w": "gas spring hysteresis",
+          "power_hysteresis_bounce_w": "bounce hysteresis"}
 
 
 def quantity_line(label: str, value: object, unit: str = "") -> str:

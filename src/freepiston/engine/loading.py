@@ -293,6 +293,7 @@ def _gas_volume(t: _Table, cold_temperature: float) -> m.GasVolume:
         hysteresis_damping=t.get("hysteresis_damping"),
         temperature=cold_temperature if temperature is None else temperature,
         leak_time_constant=t.get("leak_time_constant"),
+        wall_area=t.get("wall_area"), hydraulic_diameter=t.get("hydraulic_diameter"),
     )
 
 
@@ -321,7 +322,8 @@ def _load(t: _Table) -> m.Load:
 def _space(t: _Table, face_area: float) -> m.WorkingSpace:
     name = t.one_of("mid_stroke_volume", "mid_stroke_length")
     value = t.get(name)
-    return m.WorkingSpace(value if name == "mid_stroke_volume" else value * face_area)
+    return m.WorkingSpace(value if name == "mid_stroke_volume" else value * face_area,
+                          t.get("wall_area"), t.get("hydraulic_diameter"))
 
 
 def _gas(t: _Table, crank: bool) -> tuple[str, float | None, float | None, float | None, bool]:

@@ -75,9 +75,14 @@ class Casing:
 @dataclass(frozen=True)
 class WorkingSpace:
     """Expansion or compression space: its volume with both bodies at mid-stroke (not the
-    clearance volume, the smallest, which depends on the motion)."""
+    clearance volume, the smallest, which depends on the motion). ``wall_area`` and
+    ``hydraulic_diameter`` override the wall the wall heat transfer derives from the bore
+    and the volume (None: derived; docs/physics.md, "Wall heat transfer in the gas
+    spaces")."""
 
     mid_stroke_volume: float
+    wall_area: float | None = None
+    hydraulic_diameter: float | None = None
 
 
 DriveKind = Literal["alpha", "beta", "gamma"]
@@ -264,17 +269,27 @@ class GasVolume:
     ``model`` is the pressure-volume law, ``p V^n = const`` with ``n = gamma``
     (adiabatic), ``1`` (isothermal) or ``polytropic_index``.
     ``hysteresis_damping`` is the equivalent viscous damping (N s/m) of the
-    hysteresis loss, acting on the relative velocity of the body.
-    ``leak_time_constant`` (s) characterizes a centering port or seal leak to the
-    working gas that equalizes the mean pressures; ``None`` means sealed.
+    hysteresis loss, acting on the relative velocity of the body; given, it overrides the
+    wall heat transfer (None: not given, the loss follows from the wall's complex Nusselt
+    number in an adiabatic volume; docs/physics.md, "Wall heat transfer in the gas
+    spaces"). ``wall_area`` and ``hydraulic_diameter`` override the wall derived from the
+    face and the volume. ``leak_time_constant`` (s) characterizes a centering port or seal
+    leak to the working gas that equalizes the mean pressures; ``None`` means sealed.
     """
 
     mean_volume: float
     model: VolumeModel
     polytropic_index: float | None
-    hysteresis_damping: float
+    hysteresis_damping: float | None
     temperature: float
     leak_time_constant: float | None = None
+    wall_area: float | None = None
+    hydraulic_diameter: float | None = None
+
+    @property
+    def damping(self) -> float:
+        """The given ``hysteresis_damping`` (N s/m), 0 where not given."""
+        return 0.0 if self.hysteresis_damping is None else self.hysteresis_damping
 
 
 @dataclass(frozen=True)

@@ -110,13 +110,26 @@ def _gas_volume(kind: str) -> tuple[Field, ...]:
         Field("model", "pressure-volume law p V^n = const", "choice", None, "adiabatic",
               choices=("adiabatic", "isothermal", "polytropic")),
         _q("polytropic_index", "dimensionless", "n of the polytropic model", None, 1.0, 2.0),
-        _nonneg("hysteresis_damping", "N*s/m", "equivalent viscous damping of hysteresis loss"),
+        _nonneg("hysteresis_damping", "N*s/m", "equivalent viscous damping of the hysteresis "
+                "loss; given, it overrides the wall heat transfer of an adiabatic volume "
+                "(default: the loss from the wall's complex Nusselt number)", None),
         _positive("temperature", "K", "gas temperature (default: the cooler wall temperature)",
                   None),
         _positive("leak_time_constant", "s",
                   "time constant, with the port open, of the centering port that equalizes the "
                   "mean pressure with the working gas (the nodal model opens it near mid-stroke, "
                   "see docs/nodal.md); omit for a sealed volume", None),
+        *_wall_fields(f"the {kind}"),
+    )
+
+
+def _wall_fields(space: str) -> tuple[Field, ...]:
+    return (
+        _positive("wall_area", "m^2", f"wall area of {space} for the wall heat transfer "
+                  "(default: a cylinder of the face's diameter and the volume's length, side "
+                  "and ends)", None),
+        _positive("hydraulic_diameter", "m", f"hydraulic diameter 4 V / A_w of {space} for "
+                  "the wall heat transfer (default: from the wall area)", None),
     )
 
 
@@ -125,6 +138,7 @@ def _working_space(face: str) -> tuple[Field, ...]:
         _positive("mid_stroke_volume", "m^3", "volume with both bodies at mid-stroke (not the "
                   "clearance, the smallest volume; or give `mid_stroke_length`)", None),
         _positive("mid_stroke_length", "m", f"volume at mid-stroke / {face} area", None),
+        *_wall_fields("the space"),
     )
 
 

@@ -31,9 +31,19 @@ def _exchanger(h: m.HeatExchanger) -> dict:
     return out
 
 
+def _given(obj: object, names: tuple[str, ...]) -> dict:
+    """The fields of ``obj`` among ``names`` that the file gave (not None)."""
+    return {k: getattr(obj, k) for k in names if getattr(obj, k) is not None}
+
+
+def _space(s: m.WorkingSpace) -> dict:
+    return {"mid_stroke_volume": s.mid_stroke_volume,
+            **_given(s, ("wall_area", "hydraulic_diameter"))}
+
+
 def _gas_volume(g: m.GasVolume) -> dict:
-    out = {"mean_volume": g.mean_volume, "model": g.model,
-           "hysteresis_damping": g.hysteresis_damping, "temperature": g.temperature}
+    out = {"mean_volume": g.mean_volume, "model": g.model, "temperature": g.temperature,
+           **_given(g, ("hysteresis_damping", "wall_area", "hydraulic_diameter"))}
     if g.polytropic_index is not None:
         out["polytropic_index"] = g.polytropic_index
     if g.leak_time_constant is not None:
@@ -67,8 +77,8 @@ def engine_to_raw(e: m.Engine) -> dict:
     bodies = {
         "piston": _body(e.piston, False), "displacer": _body(e.displacer, True),
         "casing": casing,
-        "expansion_space": {"mid_stroke_volume": e.expansion_space.mid_stroke_volume},
-        "compression_space": {"mid_stroke_volume": e.compression_space.mid_stroke_volume},
+        "expansion_space": _space(e.expansion_space),
+        "compression_space": _space(e.compression_space),
     } if free else {"kinematic": _drive(e.drive)}
     springs = {"gas_spring": _gas_volume(e.gas_spring),
                "bounce_space": _gas_volume(e.bounce_space)} if free else {}

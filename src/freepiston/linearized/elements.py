@@ -14,7 +14,7 @@ from ..errors import EngineInputError
 ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
     "gas_inertia", "thermal_lag", "conduction", "seal_leakage", "seal_drag",
-    "shuttle", "appendix_gap",
+    "shuttle", "appendix_gap", "wall_heat_transfer",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -45,7 +45,11 @@ class Elements:
     * ``shuttle`` and ``appendix_gap``: the heat the displacer gap (``engine.displacer_gap``)
       carries from the hot to the cold end, by the displacer's motion along the gradient
       (``~ X_d^2``) and by the gas the pressure swing pumps into it (``~ p_a^2``):
-      amplitude-dependent heat leaks (docs/physics.md, "The displacer gap").
+      amplitude-dependent heat leaks (docs/physics.md, "The displacer gap");
+    * ``wall_heat_transfer``: the gas spring's and bounce space's heat exchange with their
+      walls by the complex Nusselt number, the describing function of the nodal law: a
+      complex stiffness, whose imaginary part is the hysteresis loss (docs/linearized.md,
+      "Wall heat transfer"); off for a volume whose ``hysteresis_damping`` the file gives.
 
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
@@ -67,6 +71,7 @@ class Elements:
     seal_drag: bool = True
     shuttle: bool = True
     appendix_gap: bool = True
+    wall_heat_transfer: bool = True
 
     @classmethod
     def all(cls) -> Elements:

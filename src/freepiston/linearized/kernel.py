@@ -35,6 +35,8 @@ from .parameters import (
     CTUNE,
     DBH,
     DGS,
+    EB,
+    EGS,
     F_ADIABATIC,
     F_APPENDIX_GAP,
     F_BOUNCE,
@@ -49,6 +51,7 @@ from .parameters import (
     F_SEAL_LEAKAGE,
     F_SHUTTLE,
     F_THERMAL_LAG,
+    F_WALL_HEAT_TRANSFER,
     GAMMA,
     GCOND,
     GSB,
@@ -111,7 +114,7 @@ OUT_NAMES = (
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
     "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond", "dpdm_w", "W_seal", "W_drag",
-    "Q_shu", "Q_app",
+    "Q_shu", "Q_app", "W_hgs", "W_hb",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -589,6 +592,28 @@ def gas_hysteresis_damping(par, omega: float, out) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
+def spring_wall_terms(par, omega: float, out) -> tuple:
+    """``(dK, dC)`` (N/m, N s/m, diagonal: piston-bounce, displacer-gas spring) of the springs'
+    wall heat transfer (docs/linearized.md, "Wall heat transfer"): the complex index
+    ``n* = 1 + (gamma - 1)/(1 - i eps)``, ``eps = E w^(e - 1) (1 + i) / p_x0``, turns the
+    stiffness ``A b n p A/V`` into ``A b Re(n*) p A/V`` and adds the damping
+    ``A b Im(n*) p A/(V w)``. Zero with the element off or without the volumes' walls."""
+    dk, dc = np.zeros((2, 2)), np.zeros((2, 2))
+    if par[F_WALL_HEAT_TRANSFER] != 1.0 or not omega > 0.0:
+        return dk, dc
+    rows = ((par[EB], par[AP] * out[O.b_b] * out[O.B_b], par[NB], out[O.p_b0]),
+            (par[EGS], par[AR] * out[O.b_gs] * out[O.G_gs], par[NGS], out[O.p_gs0]))
+    for i in range(2):
+        e, stiffness, n, p = rows[i]
+        if e > 0.0:
+            eps = e * omega ** (laws.OSCILLATING_NUSSELT_EXPONENT - 1.0) * (1.0 + 1.0j) / p
+            index = 1.0 + (par[GAMMA] - 1.0) / (1.0 - 1.0j * eps)
+            dk[i, i] = stiffness * (index.real / n - 1.0)
+            dc[i, i] = stiffness * index.imag / (n * omega)
+    return dk, dc
+
+
+@njit(cache=True, error_model="numpy")
 def seal_leakage_damping(par, omega: float, out) -> np.ndarray:
     """Damping (N s/m) of the seal leaks on the relative motions (docs/linearized.md,
     "Seal leakage"), first order in ``G/(w m)`` (the leak moves a small part of a volume's
@@ -657,6 +682,9 @@ def _matrices(par, omega, out):
     k, c, dl = relative_stiffness_damping(par, out)
     c += gas_hysteresis_damping(par, omega, out)
     c += seal_leakage_damping(par, omega, out)
+    dk, dc = spring_wall_terms(par, omega, out)
+    k += dk
+    c += dc
     c[0, 0] += dl
     mup, mud = par[MUP], par[MUD]
     t = np.array([[1.0 + mup, mud], [mup, 1.0 + mud]])
@@ -689,7 +717,9 @@ def _powers(par, yph, ydh, omega, out):
     out[O.W_drag] = w2 * (par[CSP] * abs(yph) ** 2 + par[CSR] * abs(ydh) ** 2) if on else 0.0
     out[O.W_seal] = _seal_throttling(par, yph, ydh, out)
     leak = _quadratic_power(seal_leakage_damping(par, omega, out), yph, ydh, omega)
-    out[O.W_dis] = _quadratic_power(c, yph, ydh, omega) + leak
+    dc = spring_wall_terms(par, omega, out)[1]
+    out[O.W_hb], out[O.W_hgs] = w2 * dc[0, 0] * abs(yph) ** 2, w2 * dc[1, 1] * abs(ydh) ** 2
+    out[O.W_dis] = _quadratic_power(c, yph, ydh, omega) + leak + out[O.W_hb] + out[O.W_hgs]
     on = par[F_PRESSURE_DROP] == 1.0  # b_wD Psi_tr V_max^2 / 2 with b_wD = 8/(3 pi) V_max
     out[O.W_dis_tr] = _turbulent_dissipation(par[PSITR], out[O.Vdot_max]) if on else 0.0
 

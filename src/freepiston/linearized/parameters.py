@@ -26,6 +26,7 @@ from ..physics.gas import gas_properties
 from ..physics.laws import seal_mass_flow
 from ..physics.schmidt import charge_mass
 from ..physics.seals import seal_paths
+from ..physics.walls import film, space_walls
 from .elements import ELEMENT_NAMES, Elements
 
 _NAMES = (
@@ -48,6 +49,9 @@ _NAMES = (
     "GSB", "GSGS", "QSB", "QSGS", "KAPB", "KAPGS", "CSP", "CSR",
     # displacer gap: shuttle C (W/m^2) of C x_d^2, appendix-gap K (W s^2/Pa^2) of K p'^2
     "CSHU", "KAPP",
+    # wall heat transfer of gas spring and bounce space: (gamma - 1) T_w H_1 / V (W/m^3) with
+    # H_1 the wall's film k A_w Nu_r / D_h at w = 1 rad/s (0: no wall heat transfer)
+    "EGS", "EB",
     # switches (1.0 on), coefficient method (0 quadrature, 1 series) and series order
     *(f"F_{name.upper()}" for name in ELEMENT_NAMES), "METHOD", "ORDER",
 )
@@ -56,11 +60,11 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
-    NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, F_GAS,
-    F_GAS_SPRING, F_BOUNCE,
+    NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, EGS, EB,
+    F_GAS, F_GAS_SPRING, F_BOUNCE,
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
-    F_SHUTTLE, F_APPENDIX_GAP, METHOD, ORDER,
+    F_SHUTTLE, F_APPENDIX_GAP, F_WALL_HEAT_TRANSFER, METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -73,7 +77,6 @@ _FAST_PATHS = {
     "load.coil_resistance": "RCOIL", "load.coil_inductance": "LCOIL",
     "load.resistance": "RLOAD", "load.tuning_capacitance": "CTUNE",
     "pressure_drop.laminar": "PSILM", "pressure_drop.turbulent": "PSITR",
-    "gas_spring.hysteresis_damping": "DGS", "bounce_space.hysteresis_damping": "DBH",
 }
 
 
@@ -116,8 +119,9 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[[THS, TKS]] = source_temperature(engine.heater), source_temperature(engine.cooler)
     p[PM] = engine.gas.mean_pressure
     gs, bs = engine.gas_spring, engine.bounce_space
-    p[[VGS, NGS, DGS]] = gs.mean_volume, volume_exponent(gs, gas.gamma), gs.hysteresis_damping
-    p[[VB, NB, DBH]] = bs.mean_volume, volume_exponent(bs, gas.gamma), bs.hysteresis_damping
+    p[[VGS, NGS, DGS]] = gs.mean_volume, volume_exponent(gs, gas.gamma), gs.damping
+    p[[VB, NB, DBH]] = bs.mean_volume, volume_exponent(bs, gas.gamma), bs.damping
+    _fill_spring_walls(p, engine)
     p[[PSILM, PSITR]] = pressure_drop_coefficients(engine)
     p[IW] = lumped_inertance(engine)
     p[GCOND] = conduction_paths(engine).total
@@ -145,6 +149,17 @@ def _fill_load(p: np.ndarray, engine: Engine) -> None:
         p[LKIND] = 0.0
         p[[LS, LNS, LD, LND]] = (load.stiffness, load.stiffness_exponent, load.damping,
                                  load.damping_exponent)
+
+
+def _fill_spring_walls(p: np.ndarray, engine: Engine) -> None:
+    """``(gamma - 1) T_w H_1 / V`` of gas spring and bounce space (physics/walls.py), whose
+    ``eps = EGS w^(e - 1) (1 + i) / p`` the kernel takes at its frequency."""
+    gamma = gas_properties(engine.gas.species).gamma
+    walls = space_walls(engine)
+    for name, slot in (("gas_spring", EGS), ("bounce", EB)):
+        wall = walls[name]
+        if wall is not None:
+            p[slot] = (gamma - 1.0) * wall.temperature * film(engine, wall, 1.0) / wall.volume
 
 
 def _fill_seals(p: np.ndarray, engine: Engine) -> None:

@@ -49,6 +49,8 @@ class LinearizedResult:
     power_seal_drag: float = 0.0  # Couette drag of the seals, part of power_dissipated
     heat_shuttle: float = 0.0  # displacer-gap shuttle heat, part of heat_in and heat_out
     heat_appendix_gap: float = 0.0  # appendix-gap enthalpy pumping, the same
+    power_hysteresis_gas_spring: float = 0.0  # wall heat transfer, part of power_dissipated
+    power_hysteresis_bounce: float = 0.0  # the same, bounce space
     regenerator_heat: float = 0.0
     growth_rate: float = 0.0
     collision_body: str | None = None
@@ -111,6 +113,10 @@ class LinearizedResult:
             "power_seal_drag_w": self.power_seal_drag,
             "heat_shuttle_w": self.heat_shuttle,
             "heat_appendix_gap_w": self.heat_appendix_gap,
+            "heat_wall_expansion_w": 0.0,  # the working spaces' walls: nodal model only
+            "heat_wall_compression_w": 0.0,
+            "power_hysteresis_gas_spring_w": self.power_hysteresis_gas_spring,
+            "power_hysteresis_bounce_w": self.power_hysteresis_bounce,
             "growth_rate_per_s": self.growth_rate,
             "collision_body": self.collision_body,
             "hurwitz_ok": self.hurwitz_ok,

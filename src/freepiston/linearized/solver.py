@@ -269,7 +269,7 @@ def _zero_motion(res: LinearizedResult) -> None:
                  "power_expansion", "power_compression", "power_useful", "power_electric",
                  "power_dissipated", "heat_in", "heat_out", "regenerator_heat",
                  "power_seal_leakage", "power_seal_drag", "heat_shuttle",
-                 "heat_appendix_gap"):
+                 "heat_appendix_gap", "power_hysteresis_gas_spring", "power_hysteresis_bounce"):
         setattr(res, name, 0.0)
 
 
@@ -295,6 +295,7 @@ def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
         heat_out=o[O.Q_k] + leaks, heat_conduction=o[O.Q_cond],
         heat_shuttle=o[O.Q_shu], heat_appendix_gap=o[O.Q_app],
         power_seal_leakage=o[O.W_seal], power_seal_drag=o[O.W_drag],
+        power_hysteresis_gas_spring=o[O.W_hgs], power_hysteresis_bounce=o[O.W_hb],
         regenerator_heat=o[O.Q_rg], growth_rate=growth,
         hurwitz=characteristic(sp, dp), eigenvalues=list(m.eigen()[0]),
         coefficients={k: float(o[getattr(O, k)]) for k in COEFFICIENT_KEYS}, residual=err,

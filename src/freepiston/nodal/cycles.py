@@ -46,6 +46,11 @@ class CycleSummary:
     ``heat_shuttle_w``, ``heat_appendix_gap_w``: the heat the displacer gap carries from the
     hot to the cold end past the gas (in ``heat_in_w`` and ``heat_out_w``; docs/physics.md,
     "The displacer gap").
+    ``heat_wall_expansion_w``: the heat the expansion space's wall gives its gas (in
+    ``heat_expansion_w``, so in ``heat_in_w``), ``heat_wall_compression_w`` the heat the
+    compression space's gas gives its wall (in ``heat_out_w``), ``power_hysteresis_gas_spring_w``
+    and ``power_hysteresis_bounce_w`` the heat the springs' gas gives its walls, the work the
+    bodies lose to them (docs/physics.md, "Wall heat transfer in the gas spaces").
     """
 
     index: int
@@ -96,6 +101,10 @@ class CycleSummary:
     power_seal_drag_w: float = 0.0
     heat_shuttle_w: float = 0.0
     heat_appendix_gap_w: float = 0.0
+    heat_wall_expansion_w: float = 0.0
+    heat_wall_compression_w: float = 0.0
+    power_hysteresis_gas_spring_w: float = 0.0
+    power_hysteresis_bounce_w: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -197,7 +206,18 @@ def summarize(model: NodalModel, index: int, t0: float, t1: float, y_start: np.n
         enthalpy_regenerator_cold_w=acc[lay.A_HREG_K],
         power_seal_leakage_w=acc[lay.A_SEAL], power_seal_drag_w=seal_drag(model, y_all, t_all),
         heat_shuttle_w=acc[lay.A_SHUTTLE], heat_appendix_gap_w=acc[lay.A_APPENDIX],
+        **wall_heats(model, acc),
     )
+
+
+def wall_heats(model: NodalModel, acc: np.ndarray) -> dict[str, float]:
+    """The gas spaces' wall heats (W) of the cycle's integrals (:class:`CycleSummary`)."""
+    n = model.n_cells
+    spaces = [model.cell[lay.C_HT, i] == lay.HT_SPACE for i in (0, n - 1)]
+    return {"heat_wall_expansion_w": acc[lay.A_QE] if spaces[0] else 0.0,
+            "heat_wall_compression_w": -acc[lay.A_QC] if spaces[1] else 0.0,
+            "power_hysteresis_gas_spring_w": acc[lay.A_WALL_GS],
+            "power_hysteresis_bounce_w": acc[lay.A_WALL_B]}
 
 
 def seal_drag(model: NodalModel, ys: np.ndarray, ts: np.ndarray) -> float:
@@ -261,9 +281,12 @@ def spring_pressures(model: NodalModel, ys: np.ndarray,
              scal[lay.S_RHO_B0], lay.SP_B)):
         vol = v0 - area * y
         if model.leaks:
-            out.append(p0 * (ys[:, model.offset("springs") + k] / (vol * rho0)) ** nx)
+            p = p0 * (ys[:, model.offset("springs") + k] / (vol * rho0)) ** nx
         else:
-            out.append(p0 * (v0 / vol) ** nx)
+            p = p0 * (v0 / vol) ** nx
+        if int(model.ip[lay.I_NSPS]) > 0:  # the entropy factor of the wall heat transfer
+            p = p * ys[:, int(model.ip[lay.I_OSPS]) + k]
+        out.append(p)
     return out[0], out[1]
 
 

@@ -28,6 +28,7 @@ WALL_FLUID = 3  # wall at the local temperature of an external fluid stream
 HT_NONE = 0
 HT_TUBE = 1
 HT_MATRIX = 2
+HT_SPACE = 3  # a working space's wall: the complex Nusselt number of an oscillating gas space
 
 THERMAL_NORMAL = 0
 THERMAL_ISOTHERMAL = 1  # every cell held at its nominal temperature
@@ -56,8 +57,12 @@ METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
     S_TCOND_H, S_TCOND_K,  # end temperatures of the regenerator's axial conduction
     S_SEAL_GS, S_SEAL_B,  # geometric conductances (m^3) of the rod and piston clearance seals
     S_SHUTTLE, S_APPENDIX,  # displacer gap: C of C y_d^2 (W/m^2), K of K p_e'^2 (W s^2/Pa^2)
+    # wall heat transfer of the gas spaces: the correlation's angular frequency and its
+    # Nu = c Pe^e; gas spring's and bounce space's wall area (0: none), D_h and temperature
+    S_WALL_OMEGA, S_WALL_NU_C, S_WALL_NU_E,
+    S_WGS_A, S_WGS_D, S_WGS_T, S_WB_A, S_WB_D, S_WB_T,
     NSCAL,
-) = range(71)
+) = range(80)
 
 # --- per-cell rows ---------------------------------------------------------------
 (
@@ -71,9 +76,9 @@ METHODS = {"dopri5": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
 # --- integer parameters -----------------------------------------------------------
 (
     I_N, I_NH, I_NR, I_NK, I_OM, I_OU, I_OF, I_OT, I_OMECH, I_OALT, I_OACC, I_NPHYS, I_NY,
-    I_OSPR, I_NSPR,
+    I_OSPR, I_NSPR, I_OSPS, I_NSPS,
     NIP,
-) = range(16)
+) = range(18)
 
 # --- mechanical state order (offset I_OMECH) ------------------------------------------
 M_YP, M_VP, M_YD, M_VD, M_XC, M_VC = range(6)
@@ -82,14 +87,18 @@ NALT = 2  # alternator current and capacitor charge
 # gas masses of gas spring and bounce space (offset I_OSPR; present only with a leak: I_NSPR = 2)
 SP_GS, SP_B = range(2)
 NSPR = 2
+# their entropy factors sigma of p = p_0 sigma (rho/rho_0)^n (offset I_OSPS; present only with
+# their wall heat transfer: I_NSPS = 2), in the same order
+NSPS = 2
 
 # --- cycle integrals (offset I_OACC) ------------------------------------------------
 (
     A_WE, A_WC, A_QE, A_QH, A_QR, A_QK, A_QC, A_DISS, A_LOAD, A_USEFUL, A_MECH, A_SPRING,
     A_HLEAK, A_QCOND_H, A_QCOND_K, A_SEAL, A_SHUTTLE, A_APPENDIX,
     A_HREG_H, A_HREG_K,  # enthalpy carried into the regenerator at its hot and cold faces
+    A_WALL_GS, A_WALL_B,  # heat the gas spring's and bounce space's gas gives its wall
     NACC,
-) = range(21)
+) = range(23)
 
 ACC_NAMES = (
     "work_expansion", "work_compression", "heat_expansion", "heat_heater", "heat_regenerator",
@@ -97,4 +106,5 @@ ACC_NAMES = (
     "dissipation_mechanical", "work_springs", "enthalpy_leak", "conduction_hot", "conduction_cold",
     "dissipation_seals", "heat_shuttle", "heat_appendix_gap",
     "enthalpy_regenerator_hot", "enthalpy_regenerator_cold",
+    "heat_wall_gas_spring", "heat_wall_bounce",
 )

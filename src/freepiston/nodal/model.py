@@ -29,6 +29,7 @@ from ..physics.gas import GasProperties, gas_properties
 from ..physics.laws import log_mean
 from ..physics.schmidt import charge_mass
 from ..physics.seals import seal_paths
+from ..physics.walls import space_walls
 from . import layout as lay
 
 MODES = {"free": lay.MODE_FREE, "driven": lay.MODE_DRIVEN,
@@ -88,6 +89,10 @@ class NodalOptions:
     ``seal_drag``: the seals' Couette drag, added to the bodies' damping. ``shuttle``,
     ``appendix_gap``: the heat the displacer gap of ``engine.displacer_gap`` carries from the
     hot to the cold end (docs/physics.md, "The displacer gap"), integrated beside the gas.
+    ``wall_heat_transfer``: the heat the gas of the expansion and compression spaces, gas
+    spring and bounce space exchanges with its wall by the complex Nusselt number
+    (docs/physics.md, "Wall heat transfer in the gas spaces"; the springs' entropy factors
+    become states; only with ``thermal`` normal).
     ``None`` (each): on in full physics where the file gives the geometry, off in matched
     physics.
     ``extrapolate``: jump the regenerator matrix temperatures to the end of their slow
@@ -131,6 +136,7 @@ class NodalOptions:
     seal_drag: bool | None = None
     shuttle: bool | None = None
     appendix_gap: bool | None = None
+    wall_heat_transfer: bool | None = None
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -224,6 +230,8 @@ class NodalModel:
             if scal[lay.S_ALT_INVC] > 0.0:
                 idx.append(oa + 1)
         idx += self.gas_mass_states()[n:]
+        oss = int(ip[lay.I_OSPS])
+        idx += list(range(oss, oss + int(ip[lay.I_NSPS])))
         return np.array(sorted(idx), dtype=np.int64)
 
     @property
@@ -461,11 +469,43 @@ def build_cells(engine: Engine, opt: NodalOptions, nh: int, nr: int, nk: int) ->
         cell[lay.C_TFACE, 1:n - 2] = ([th] * nh + list(np.linspace(th, tk, nr + 1)[1:-1])
                                       + [tk] * nk)
         cell[lay.C_RECON, 1:n - 1] = 0.0
+    if loss_on(engine, opt, "wall_heat_transfer"):
+        _space_walls(cell, engine, opt.heat_transfer_scale)
     acc = [lay.A_QE] + [lay.A_QH] * nh + [lay.A_QR] * nr + [lay.A_QK] * nk + [lay.A_QC]
     cell[lay.C_ACC] = acc
     if conduction_on(opt):
         cell[lay.C_GAX, nh:nh + nr + 1] = axial_conductances(engine, nr)
     return cell
+
+
+def _space_walls(cell: np.ndarray, engine: Engine, scale: float) -> None:
+    """The expansion and compression spaces' walls (``HT_SPACE``): area, hydraulic diameter,
+    temperature (physics/walls.py); ``scale`` multiplies their film as the exchangers'."""
+    walls = space_walls(engine)
+    for i, name in ((0, "expansion"), (cell.shape[1] - 1, "compression")):
+        wall = walls[name]
+        cell[lay.C_HT, i], cell[lay.C_WALL, i] = lay.HT_SPACE, lay.WALL_FIXED
+        cell[lay.C_AW, i], cell[lay.C_DH, i] = wall.area, wall.hydraulic_diameter
+        cell[lay.C_TWALL, i], cell[lay.C_HTMULT, i] = wall.temperature, scale
+
+
+def _wall_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, freq: float) -> bool:
+    """The correlation's frequency (the prescribed motion's, or the estimate, updated cycle by
+    cycle in a free run) and coefficients, the gas spring's and bounce space's walls; True
+    if either has one (their entropy factors become states)."""
+    scal[lay.S_WALL_OMEGA] = 2.0 * math.pi * freq
+    scal[lay.S_WALL_NU_C] = laws.OSCILLATING_NUSSELT_COEFFICIENT
+    scal[lay.S_WALL_NU_E] = laws.OSCILLATING_NUSSELT_EXPONENT
+    if not loss_on(engine, opt, "wall_heat_transfer"):
+        return False
+    walls = space_walls(engine)
+    for name, slots in (("gas_spring", (lay.S_WGS_A, lay.S_WGS_D, lay.S_WGS_T)),
+                        ("bounce", (lay.S_WB_A, lay.S_WB_D, lay.S_WB_T))):
+        wall = walls[name]
+        if wall is not None:
+            scal[list(slots)] = (opt.heat_transfer_scale * wall.area, wall.hydraulic_diameter,
+                                 wall.temperature)
+    return bool(scal[lay.S_WGS_A] > 0.0 or scal[lay.S_WB_A] > 0.0)
 
 
 def conduction_on(opt: NodalOptions) -> bool:
@@ -474,12 +514,17 @@ def conduction_on(opt: NodalOptions) -> bool:
 
 
 def loss_on(engine: Engine, opt: NodalOptions, name: str) -> bool:
-    """Whether a loss of the seals (``name``: ``seals``, ``seal_drag``) or of the displacer
-    gap (``shuttle``, ``appendix_gap``) is in: the option, else full physics; never without
-    its geometry in the engine file."""
+    """Whether a loss of the seals (``name``: ``seals``, ``seal_drag``), of the displacer
+    gap (``shuttle``, ``appendix_gap``) or the gas spaces' wall heat transfer
+    (``wall_heat_transfer``: with the normal thermal model only) is in: the option, else
+    full physics; never without its geometry in the engine file."""
     value = getattr(opt, name)
-    present = (engine.seals.present if name.startswith("seal")
-               else engine.displacer_gap.width is not None)
+    if name.startswith("seal"):
+        present = engine.seals.present
+    elif name == "wall_heat_transfer":
+        present = effective_thermal(opt) == "normal"
+    else:
+        present = engine.displacer_gap.width is not None
     return present and (opt.physics == "full" if value is None else bool(value))
 
 
@@ -522,8 +567,8 @@ def _mechanics_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions,
     scal[lay.S_AP], scal[lay.S_AD], scal[lay.S_AR] = pis.area, dis.area, dis.rod_area
     scal[lay.S_MP], scal[lay.S_MD] = pis.mass, dis.mass
     scal[lay.S_KP], scal[lay.S_KD] = pis.spring_stiffness, dis.spring_stiffness
-    scal[lay.S_CPD] = pis.damping + engine.bounce_space.hysteresis_damping
-    scal[lay.S_CDD] = dis.damping + engine.gas_spring.hysteresis_damping
+    scal[lay.S_CPD] = pis.damping + engine.bounce_space.damping
+    scal[lay.S_CDD] = dis.damping + engine.gas_spring.damping
     if loss_on(engine, opt, "seal_drag"):
         paths = seal_paths(engine)
         scal[lay.S_CPD] += paths.piston_drag
@@ -646,9 +691,9 @@ def prescribed_motion(engine: Engine, opt: NodalOptions, f_est: float) -> Motion
     return Motion(*(d if g is None else g for g, d in zip(given, default, strict=True)))
 
 
-def offsets(nh: int, nr: int, nk: int, leaks: bool = False) -> np.ndarray:
+def offsets(nh: int, nr: int, nk: int, leaks: bool = False, walls: bool = False) -> np.ndarray:
     """Integer parameters: counts and offsets of the state blocks (``leaks``: the gas-spring and
-    bounce masses are states)."""
+    bounce masses are states; ``walls``: their entropy factors)."""
     n = nh + nr + nk + 2
     ip = np.zeros(lay.NIP, dtype=np.int64)
     ip[lay.I_N], ip[lay.I_NH], ip[lay.I_NR], ip[lay.I_NK] = n, nh, nr, nk
@@ -657,7 +702,9 @@ def offsets(nh: int, nr: int, nk: int, leaks: bool = False) -> np.ndarray:
     ip[lay.I_OALT] = ip[lay.I_OMECH] + lay.NMECH
     ip[lay.I_OSPR] = ip[lay.I_OALT] + lay.NALT
     ip[lay.I_NSPR] = lay.NSPR if leaks else 0
-    ip[lay.I_OACC] = ip[lay.I_OSPR] + ip[lay.I_NSPR]
+    ip[lay.I_OSPS] = ip[lay.I_OSPR] + ip[lay.I_NSPR]
+    ip[lay.I_NSPS] = lay.NSPS if walls else 0
+    ip[lay.I_OACC] = ip[lay.I_OSPS] + ip[lay.I_NSPS]
     ip[lay.I_NPHYS] = ip[lay.I_OACC]
     ip[lay.I_NY] = ip[lay.I_OACC] + lay.NACC
     return ip
@@ -735,7 +782,8 @@ def state_scales(model: NodalModel) -> np.ndarray:
     return scale
 
 
-def names(nh: int, nr: int, nk: int, leaks: bool = False) -> tuple[list[str], list[str]]:
+def names(nh: int, nr: int, nk: int, leaks: bool = False,
+          walls: bool = False) -> tuple[list[str], list[str]]:
     cells = (["expansion"] + [f"heater_{i}" for i in range(nh)]
              + [f"regenerator_{i}" for i in range(nr)] + [f"cooler_{i}" for i in range(nk)]
              + ["compression"])
@@ -744,6 +792,7 @@ def names(nh: int, nr: int, nk: int, leaks: bool = False) -> tuple[list[str], li
               + [f"Tm_regenerator_{i}" for i in range(nr)]
               + ["y_p", "v_p", "y_d", "v_d", "x_c", "v_c", "current", "charge"]
               + (["m_gas_spring", "m_bounce"] if leaks else [])
+              + (["sigma_gas_spring", "sigma_bounce"] if walls else [])
               + list(lay.ACC_NAMES))
     return states, cells
 
@@ -766,7 +815,8 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
     _gap_scalars(scal, engine, opt)
     freq = f_est if opt.mode == "free" else scal[lay.S_OMEGA] / (2.0 * math.pi)
     leaks = _spring_scalars(scal, engine, opt, b)
-    ip = offsets(nh, nr, nk, leaks)
+    walls = _wall_scalars(scal, engine, opt, freq)
+    ip = offsets(nh, nr, nk, leaks, walls)
     mass = total_charge(engine, cell, gas.gas_constant, b)
     mech = initial_mechanics(scal, opt, engine)
     m, u, mdot = initial_gas(cell, mech, mass, gas.gas_constant, b, gas.cv)
@@ -779,7 +829,10 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
         osp = int(ip[lay.I_OSPR])
         y0[osp + lay.SP_GS] = scal[lay.S_RHO_GS0] * engine.gas_spring.mean_volume
         y0[osp + lay.SP_B] = scal[lay.S_RHO_B0] * engine.bounce_space.mean_volume
-    states, cells = names(nh, nr, nk, leaks)
+    if walls:  # the springs' gas starts at its charge's entropy
+        oss = int(ip[lay.I_OSPS])
+        y0[oss:oss + lay.NSPS] = 1.0
+    states, cells = names(nh, nr, nk, leaks, walls)
     model = NodalModel(engine, opt, gas, scal, cell, ip, y0, np.ones_like(y0), states, cells,
                        mass, freq)
     model.scale = state_scales(model)
@@ -794,7 +847,8 @@ def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalMod
                       "port_widths_m": [float(scal[lay.S_PORT_GS]), float(scal[lay.S_PORT_B])],
                       "centering": effective_centering(engine, opt, leaks),
                       **{name: loss_on(engine, opt, name)
-                         for name in ("seals", "seal_drag", "shuttle", "appendix_gap")}}
+                         for name in ("seals", "seal_drag", "shuttle", "appendix_gap",
+                                      "wall_heat_transfer")}}
     if opt.mode != "free":  # the prescribed motion as resolved (a crank's, or the defaults)
         model.settings["motion"] = {
             "frequency_hz": float(freq), "piston_amplitude_m": float(scal[lay.S_XP]),

@@ -47,10 +47,12 @@ from .layout import (
     I_N,
     I_NPHYS,
     I_NSPR,
+    I_NSPS,
     I_OF,
     I_OM,
     I_OMECH,
     I_OSPR,
+    I_OSPS,
     I_OU,
     M_YD,
     M_YP,
@@ -157,6 +159,9 @@ def port_switch(j, theta, h, y0, f0, y1, f1, scal, cell, ip):
         p = scal[S_PGS0] * (ms / (scal[S_VGS0] - scal[S_AR] * yd) / scal[S_RHO_GS0]) ** scal[S_NGS]
     else:
         p = scal[S_PB0] * (ms / (scal[S_VB0] - scal[S_AP] * yp) / scal[S_RHO_B0]) ** scal[S_NB]
+    if ip[I_NSPS] > 0:  # the entropy factor of the spring's wall heat transfer
+        ks = ip[I_OSPS] + j
+        p *= hermite_value(theta, h, y0[ks], f0[ks], y1[ks], f1[ks])
     return p_c - p
 
 

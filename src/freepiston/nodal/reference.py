@@ -48,6 +48,7 @@ def film_conductances(cell: np.ndarray, scal: np.ndarray, mdot: np.ndarray, mu, 
     flow = np.concatenate(([0.0], np.abs(mdot))) + np.concatenate((np.abs(mdot), [0.0]))
     with np.errstate(divide="ignore", invalid="ignore"):
         re = np.abs(0.5 * flow * cell[lay.C_DH] / (cell[lay.C_AFLOW] * mu))
+    re = np.where(cell[lay.C_AFLOW] > 0.0, re, 0.0)  # the working spaces have no passage
     pr = scal[lay.S_PR]
     nu_tube = laws.tube_nusselt(re, pr)
     nu_matrix = laws.matrix_nusselt(re, pr, 1.0, cell[lay.C_NUA], 0.0) * cell[lay.C_NUB]
@@ -148,6 +149,7 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     e_in = np.concatenate((-flux, [0.0])) + np.concatenate(([0.0], flux))
     p_gs, p_b, leak, h_leak, seal_work = _springs(y, scal, ip, yp, yd, p[-1], h[-1], rho[-1],
                                                   temp[-1])
+    _spring_walls(y, scal, ip, dy, (yp, vp, yd, vd), leak)
     dy[oc + lay.A_SEAL] = seal_work
     dm[-1] -= leak.sum()
     e_in[-1] -= np.sum(leak * h_leak)
@@ -156,7 +158,13 @@ def evaluate(t: float, y: np.ndarray, scal: np.ndarray, cell: np.ndarray,
     dy[oc + lay.A_HLEAK] = -np.sum(leak * h_leak)
     dy[oc + lay.A_HREG_H], dy[oc + lay.A_HREG_K] = flux[nh], flux[nh + nr]
     ha = film_conductances(cell, scal, mdot, mu_all, k_all)
+    space = cell[lay.C_HT] == lay.HT_SPACE
+    film = _space_film(scal, k_all, rho, cell[lay.C_AW], cell[lay.C_DH]) * cell[lay.C_HTMULT]
+    ha = np.where(space, film, ha)
     q = _wall_heat(cell, scal, ip, y, ha, temp)
+    lag = space & ~iso
+    q = np.where(lag, laws.lagged_wall_heat(ha, ha / scal[lay.S_WALL_OMEGA], cell[lay.C_TWALL],
+                                            temp, m * cv, e_in - p * dvol - cv * temp * dm), q)
     q = np.where(iso, cv * temp * dm - e_in + p * dvol, q)
     du = e_in - p * dvol + q
     dy[om:om + n], dy[ou:ou + n] = dm, du
@@ -207,6 +215,55 @@ def _gap_heat(scal, cell, dy, oc, rho, temp, vol, dvol, yd, iso) -> None:
     dy[oc + lay.A_APPENDIX] = scal[lay.S_APPENDIX] * p_dot * p_dot
 
 
+def _space_film(scal, k, rho, area, d_h):
+    """``k A_w Nu_r / D_h`` of a gas space's wall (``laws.oscillating_film``)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return laws.oscillating_film(k, rho, scal[lay.S_CP], scal[lay.S_WALL_OMEGA], area, d_h,
+                                     scal[lay.S_WALL_NU_C], scal[lay.S_WALL_NU_E])
+
+
+def _spring_state(y, scal, ip, yp, yd) -> tuple:
+    """``(V, rho, p)`` of gas spring and bounce space (arrays of two)."""
+    vol = np.array([scal[lay.S_VGS0] - scal[lay.S_AR] * yd, scal[lay.S_VB0] - scal[lay.S_AP] * yp])
+    v0 = np.array([scal[lay.S_VGS0], scal[lay.S_VB0]])
+    rho0 = np.array([scal[lay.S_RHO_GS0], scal[lay.S_RHO_B0]])
+    p0 = np.array([scal[lay.S_PGS0], scal[lay.S_PB0]])
+    nx = np.array([scal[lay.S_NGS], scal[lay.S_NB]])
+    osp, oss = int(ip[lay.I_OSPR]), int(ip[lay.I_OSPS])
+    leaks = int(ip[lay.I_NSPR]) > 0
+    rho = (y[osp:osp + lay.NSPR] if leaks else rho0 * v0) / vol
+    p = p0 * (rho / rho0) ** nx if leaks else laws.polytropic_pressure(p0, v0, vol, nx)
+    sigma = y[oss:oss + lay.NSPS] if int(ip[lay.I_NSPS]) else np.ones(2)
+    return vol, rho, p * sigma
+
+
+def _spring_walls(y, scal, ip, dy, motion, leak) -> None:
+    """Wall heat transfer of gas spring and bounce space: the entropy factors' rates and the
+    heats to the walls (``rhs.spring_wall_heat``)."""
+    if int(ip[lay.I_NSPS]) == 0:
+        return
+    yp, vp, yd, vd = motion
+    vol, rho, p = _spring_state(y, scal, ip, yp, yd)
+    dvol = np.array([-scal[lay.S_AR] * vd, -scal[lay.S_AP] * vp])
+    area = np.array([scal[lay.S_WGS_A], scal[lay.S_WB_A]])
+    d_h = np.array([scal[lay.S_WGS_D], scal[lay.S_WB_D]])
+    t_w = np.array([scal[lay.S_WGS_T], scal[lay.S_WB_T]])
+    nx = np.array([scal[lay.S_NGS], scal[lay.S_NB]])
+    r, cv, b = scal[lay.S_R], scal[lay.S_CV], scal[lay.S_B]
+    temp = p / (rho * r * (1.0 + b * rho))
+    k = transport_properties(temp, p, scal)[1]
+    film = _space_film(scal, k, rho, area, np.where(area > 0.0, d_h, 1.0))
+    capacity = rho * vol * cv
+    md = leak if int(ip[lay.I_NSPR]) else np.zeros(2)
+    adiabatic = capacity * temp * (nx - 1.0 - b * rho / (1.0 + b * rho)) * (md - rho * dvol) / (
+        vol * rho)
+    q = np.where(area > 0.0, laws.lagged_wall_heat(film, film / scal[lay.S_WALL_OMEGA], t_w, temp,
+                                                   capacity, adiabatic), 0.0)
+    oss, oc = int(ip[lay.I_OSPS]), int(ip[lay.I_OACC])
+    dy[oss:oss + lay.NSPS] = y[oss:oss + lay.NSPS] * q / (capacity * temp)
+    dy[oc + lay.A_WALL_GS], dy[oc + lay.A_WALL_B] = -q[0], -q[1]
+
+
 def _springs(y, scal, ip, yp, yd, p_c, h_c, rho_c, t_c) -> tuple:
     """``(p_gs, p_b, leak mass flows into the volumes, enthalpies they carry, flow work of
     the clearance seals)``."""
@@ -214,12 +271,10 @@ def _springs(y, scal, ip, yp, yd, p_c, h_c, rho_c, t_c) -> tuple:
     v0 = np.array([scal[lay.S_VGS0], scal[lay.S_VB0]])
     p0 = np.array([scal[lay.S_PGS0], scal[lay.S_PB0]])
     nx = np.array([scal[lay.S_NGS], scal[lay.S_NB]])
-    if int(ip[lay.I_NSPR]) == 0:
+    if int(ip[lay.I_NSPR]) == 0 and int(ip[lay.I_NSPS]) == 0:
         p = laws.polytropic_pressure(p0, v0, vol, nx)
         return p[0], p[1], np.zeros(2), np.zeros(2), 0.0
-    osp = int(ip[lay.I_OSPR])
-    rho = y[osp:osp + lay.NSPR] / vol
-    p = p0 * (rho / np.array([scal[lay.S_RHO_GS0], scal[lay.S_RHO_B0]])) ** nx
+    _, rho, p = _spring_state(y, scal, ip, yp, yd)
     width = np.array([scal[lay.S_PORT_GS], scal[lay.S_PORT_B]])
     pos = np.array([yd, yp])
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -29,6 +29,7 @@ from .layout import (
     A_SHUTTLE,
     A_SPRING,
     A_USEFUL,
+    A_WALL_GS,
     A_WC,
     A_WE,
     C_ACC,
@@ -57,12 +58,14 @@ from .layout import (
     C_V0,
     C_WALL,
     HT_NONE,
+    HT_SPACE,
     HT_TUBE,
     I_N,
     I_NH,
     I_NK,
     I_NR,
     I_NSPR,
+    I_NSPS,
     I_NY,
     I_OACC,
     I_OALT,
@@ -70,6 +73,7 @@ from .layout import (
     I_OM,
     I_OMECH,
     I_OSPR,
+    I_OSPS,
     I_OT,
     I_OU,
     LOAD_ALTERNATOR,
@@ -148,6 +152,15 @@ from .layout import (
     S_VISC_A,
     S_VISC_B,
     S_VISC_KIND,
+    S_WALL_NU_C,
+    S_WALL_NU_E,
+    S_WALL_OMEGA,
+    S_WB_A,
+    S_WB_D,
+    S_WB_T,
+    S_WGS_A,
+    S_WGS_D,
+    S_WGS_T,
     S_XD,
     S_XP,
     SP_GS,
@@ -164,9 +177,9 @@ KERNEL = {**JIT, "_nrt": False}
 
 matrix_nusselt = njit(**KERNEL)(laws.matrix_nusselt)
 
-# work-array rows
-W_P, W_RHO, W_T, W_DV, W_H, W_MU, W_HA, W_Q, W_DM, W_E, W_LNT = range(11)
-NWORK = 11
+# work-array rows (W_LAG: the lag coefficient k A_w Nu_i / (D_h w) of a working space's wall)
+W_P, W_RHO, W_T, W_DV, W_H, W_MU, W_HA, W_Q, W_DM, W_E, W_LNT, W_LAG = range(12)
+NWORK = 12
 
 _viscosity_law = njit(**KERNEL)(laws.viscosity)
 _conductivity_law = njit(**KERNEL)(laws.conductivity)
@@ -176,6 +189,8 @@ TUBE_LAMINAR_NUSSELT = laws.TUBE_LAMINAR_NUSSELT
 _cell_pressure = njit(**KERNEL)(laws.cell_pressure)
 _polytropic_pressure = njit(**KERNEL)(laws.polytropic_pressure)
 _seal_mass_flow = njit(**KERNEL)(laws.seal_mass_flow)
+_oscillating_film = njit(**KERNEL)(laws.oscillating_film)
+_lagged_wall_heat = njit(**KERNEL)(laws.lagged_wall_heat)
 
 
 @njit(**KERNEL)
@@ -317,8 +332,14 @@ def film_conductances(y, scal, cell, ip, wk):
     pr_04 = _prandtl_factor(pr)  # Dittus-Boelter's, once per call
     for i in range(n):
         kind = cell[C_HT, i]
+        wk[W_LAG, i] = 0.0
         if kind == HT_NONE:
             wk[W_HA, i] = 0.0
+            continue
+        if kind == HT_SPACE:
+            wk[W_HA, i], wk[W_LAG, i] = space_film(wk[W_LNT, i], wk[W_P, i], wk[W_MU, i],
+                                                   wk[W_RHO, i], cell[C_AW, i], cell[C_DH, i],
+                                                   cell[C_HTMULT, i], scal)
             continue
         m_in = abs(y[of + i - 1]) if i > 0 else 0.0
         m_out = abs(y[of + i]) if i < n - 1 else 0.0
@@ -331,6 +352,17 @@ def film_conductances(y, scal, cell, ip, wk):
             nu = matrix_nusselt(re, pr, 1.0, cell[C_NUA, i], 0.0) * cell[C_NUB, i]
         k = conductivity(wk[W_LNT, i], wk[W_P, i], mu, scal)
         wk[W_HA, i] = cell[C_HTMULT, i] * nu * k / cell[C_DH, i] * cell[C_AW, i]
+
+
+@njit(**KERNEL)
+def space_film(log_t, pressure, mu, rho, area, d_h, mult, scal):
+    """``(k A_w Nu_r / D_h, k A_w Nu_i / (D_h w))`` of a gas space's wall at the local state
+    (:func:`freepiston.physics.laws.oscillating_film`, ``Nu_i = Nu_r``)."""
+    omega = scal[S_WALL_OMEGA]
+    k = conductivity(log_t, pressure, mu, scal)
+    h = mult * _oscillating_film(k, rho, scal[S_CP], omega, area, d_h, scal[S_WALL_NU_C],
+                                 scal[S_WALL_NU_E])
+    return h, h / omega
 
 
 @njit(**KERNEL)
@@ -372,8 +404,10 @@ def wall_heat(y, scal, cell, ip, wk):
 
 
 @njit(**KERNEL)
-def energy(scal, cell, ip, wk, dy):
-    """Mass and open-system energy equations of the cells, matrix nodes, heat integrals."""
+def energy(y, scal, cell, ip, wk, dy):
+    """Mass and open-system energy equations of the cells, matrix nodes, heat integrals; a
+    working space's wall heat with its ``dT/dt`` term (``W_LAG``) solved algebraically
+    (:func:`freepiston.physics.laws.lagged_wall_heat`)."""
     n, om, ou, ot, oc = ip[I_N], ip[I_OM], ip[I_OU], ip[I_OT], ip[I_OACC]
     cv = scal[S_CV]
     for i in range(n):
@@ -384,6 +418,12 @@ def energy(scal, cell, ip, wk, dy):
             du = cv * wk[W_T, i] * dm
             wk[W_Q, i] = du - wk[W_E, i] + work
         else:
+            if wk[W_LAG, i] > 0.0:  # the wall's dT/dt term, solved with the cell's own balance
+                temp = wk[W_T, i]
+                heat_capacity = cv * y[om + i]
+                wk[W_Q, i] = _lagged_wall_heat(wk[W_HA, i], wk[W_LAG, i], cell[C_TWALL, i],
+                                               temp, heat_capacity,
+                                               wk[W_E, i] - work - cv * temp * dm)
             du = wk[W_E, i] - work + wk[W_Q, i]
         dy[om + i] = dm
         dy[ou + i] = du
@@ -466,52 +506,89 @@ def seal_flow(scal, k, rho_c, t_c, p_c, rho, t, p):
 
 
 @njit(**KERNEL)
-def springs(y, scal, ip, wk, dy, yp, yd):
-    """Gas-spring and bounce pressures ``(p_gs, p_b)`` and the leaks (centering ports) to the
-    compression space; NaN pressures if a volume or mass is not positive.
+def spring_wall_heat(scal, k, rho, p, temp, vol, dvol, md, nx):
+    """``(Q, d sigma/dt / sigma)`` of the gas spring (``k = SP_GS``) or bounce space's wall
+    heat transfer: ``Q`` (W) from the wall into the gas by the complex Nusselt number
+    (:func:`freepiston.physics.laws.lagged_wall_heat`, ``dT/dt`` from the polytrope
+    ``T ~ sigma rho^(n - 1) / (1 + b rho)``), which changes the gas's entropy factor by
+    ``sigma'/sigma = Q / (m c_v T)``; ``(0, 0)`` without the wall."""
+    i_a, i_d, i_t = (S_WGS_A, S_WGS_D, S_WGS_T) if k == SP_GS else (S_WB_A, S_WB_D, S_WB_T)
+    if scal[i_a] == 0.0:
+        return 0.0, 0.0
+    log_t = math.log(temp)
+    mu = viscosity(temp, log_t, scal)
+    film, lag = space_film(log_t, p, mu, rho, scal[i_a], scal[i_d], 1.0, scal)
+    b, cv = scal[S_B], scal[S_CV]
+    heat_capacity = rho * vol * cv
+    rho_rate = (md - rho * dvol) / (vol * rho)  # rho'/rho
+    adiabatic = heat_capacity * temp * (nx - 1.0 - b * rho / (1.0 + b * rho)) * rho_rate
+    q = _lagged_wall_heat(film, lag, scal[i_t], temp, heat_capacity, adiabatic)
+    return q, q / (heat_capacity * temp)
+
+
+@njit(**KERNEL)
+def springs(y, scal, ip, wk, dy, yp, vp, yd, vd):
+    """Gas-spring and bounce pressures ``(p_gs, p_b)``, the leaks (centering ports, seals) to
+    the compression space and the wall heat transfer; NaN pressures if a volume or mass is
+    not positive.
 
     Sealed: ``p = p_0 (V_0/V)^n``. With a leak the volume's mass ``m`` is a state and
     ``p = p_0 (rho/rho_0)^n``, ``rho = m/V``; the leak ``m' = G w(y) (p_c - p)``, plus the
     clearance seal's laminar flow (:func:`seal_flow`), carries the enthalpy of the cell it
-    leaves (docs/nodal.md); the seal's flow work ``m' dp / rho`` is integrated."""
+    leaves (docs/nodal.md); the seal's flow work ``m' dp / rho`` is integrated. With the
+    wall heat transfer (``I_NSPS`` > 0) the entropy factor ``sigma`` is a state,
+    ``p = p_0 sigma (rho/rho_0)^n`` (:func:`spring_wall_heat`)."""
     n, oc = ip[I_N], ip[I_OACC]
     ar, ap_ = scal[S_AR], scal[S_AP]
     v_gs = scal[S_VGS0] - ar * yd
     v_b = scal[S_VB0] - ap_ * yp
     if not (v_gs > 0.0 and v_b > 0.0):
         return np.nan, np.nan
-    if ip[I_NSPR] == 0:
+    leaks, walls = ip[I_NSPR] > 0, ip[I_NSPS] > 0
+    if not (leaks or walls):
         return (_polytropic_pressure(scal[S_PGS0], scal[S_VGS0], v_gs, scal[S_NGS]),
                 _polytropic_pressure(scal[S_PB0], scal[S_VB0], v_b, scal[S_NB]))
-    osp = ip[I_OSPR]
+    osp, oss = ip[I_OSPR], ip[I_OSPS]
     r, cv, b = scal[S_R], scal[S_CV], scal[S_B]
     p_c, h_c = wk[W_P, n - 1], wk[W_H, n - 1]
     p_gs = p_b = 0.0
     for k in range(2):
         if k == 0:
-            vol, p0, rho0, nx = v_gs, scal[S_PGS0], scal[S_RHO_GS0], scal[S_NGS]
+            vol, v0, p0, rho0, nx = v_gs, scal[S_VGS0], scal[S_PGS0], scal[S_RHO_GS0], scal[S_NGS]
             g = scal[S_G_GS] * port_window(yd, scal[S_PORT_GS])
+            dvol = -ar * vd
         else:
-            vol, p0, rho0, nx = v_b, scal[S_PB0], scal[S_RHO_B0], scal[S_NB]
+            vol, v0, p0, rho0, nx = v_b, scal[S_VB0], scal[S_PB0], scal[S_RHO_B0], scal[S_NB]
             g = scal[S_G_B] * port_window(yp, scal[S_PORT_B])
-        m = y[osp + k]
+            dvol = -ap_ * vp
+        m = y[osp + k] if leaks else rho0 * v0
         if not m > 0.0:
             return np.nan, np.nan
         rho = m / vol
-        p = p0 * (rho / rho0) ** nx
+        p = p0 * (rho / rho0) ** nx if leaks else _polytropic_pressure(p0, v0, vol, nx)
+        if walls:
+            p *= y[oss + k]
+            if not p > 0.0:
+                return np.nan, np.nan
         if k == 0:
             p_gs = p
         else:
             p_b = p
         t = p / (rho * r * (1.0 + b * rho))
-        seal = seal_flow(scal, k, wk[W_RHO, n - 1], wk[W_T, n - 1], p_c, rho, t, p)
-        dy[oc + A_SEAL] += seal * (p_c - p) / (0.5 * (wk[W_RHO, n - 1] + rho))
-        md = g * (p_c - p) + seal  # into the volume
-        h = h_c if md >= 0.0 else cv * p / (rho * r * (1.0 + b * rho)) + p / rho
-        dy[osp + k] = md
-        wk[W_DM, n - 1] -= md
-        wk[W_E, n - 1] -= md * h
-        dy[oc + A_HLEAK] -= md * h
+        md = 0.0
+        if leaks:
+            seal = seal_flow(scal, k, wk[W_RHO, n - 1], wk[W_T, n - 1], p_c, rho, t, p)
+            dy[oc + A_SEAL] += seal * (p_c - p) / (0.5 * (wk[W_RHO, n - 1] + rho))
+            md = g * (p_c - p) + seal  # into the volume
+            h = h_c if md >= 0.0 else cv * p / (rho * r * (1.0 + b * rho)) + p / rho
+            dy[osp + k] = md
+            wk[W_DM, n - 1] -= md
+            wk[W_E, n - 1] -= md * h
+            dy[oc + A_HLEAK] -= md * h
+        if walls:
+            q, rate = spring_wall_heat(scal, k, rho, p, t, vol, dvol, md, nx)
+            dy[oss + k] = y[oss + k] * rate
+            dy[oc + A_WALL_GS + k] = -q
     return p_gs, p_b
 
 
@@ -610,13 +687,13 @@ def rhs(t, y, scal, cell, ip, dy, wk):
         fill_nan(dy)
         return
     dy[oc + A_DISS] = flows(y, scal, cell, ip, wk, dy)
-    p_gs, p_b = springs(y, scal, ip, wk, dy, yp, yd)
+    p_gs, p_b = springs(y, scal, ip, wk, dy, yp, vp, yd, vd)
     if not (p_gs > 0.0 and p_b > 0.0):
         fill_nan(dy)
         return
     film_conductances(y, scal, cell, ip, wk)
     wall_heat(y, scal, cell, ip, wk)
-    energy(scal, cell, ip, wk, dy)
+    energy(y, scal, cell, ip, wk, dy)
     axial_conduction(y, scal, cell, ip, dy)
     gap_heat(scal, cell, ip, wk, dy, yd)
     mechanics(t, y, scal, ip, wk, dy, yp, vp, yd, vd, xc, vc, app, add, p_gs, p_b)
@@ -641,7 +718,7 @@ def diagnostics(ts, ys, scal, cell, ip):
         for i in range(n):
             p[k, i], temp[k, i] = wk[W_P, i], wk[W_T, i]
             vol[k, i] = cell[C_V0, i] + cell[C_DVP, i] * yp + cell[C_DVD, i] * yd
-        spr[k, 0], spr[k, 1] = springs(y, scal, ip, wk, dy, yp, yd)
+        spr[k, 0], spr[k, 1] = springs(y, scal, ip, wk, dy, yp, vp, yd, vd)
     return p, vol, temp, spr, pos
 
 

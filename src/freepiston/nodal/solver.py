@@ -283,6 +283,8 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             progress(summary, time.perf_counter() - clock)
         if model.recentres:
             recentre(model, summary)
+        if opt.mode == "free":  # the wall correlation at the cycle's own frequency
+            model.scal[lay.S_WALL_OMEGA] = 2.0 * math.pi * summary.frequency_hz
         if extrapolate is not None and extrapolate(run):
             steady.reset(min_ratio=extrapolate.ratio)
             run.jumped.append(summary.index)

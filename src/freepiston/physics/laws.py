@@ -21,8 +21,11 @@ Transport laws (``docs/physics.md``, section 1):
 Heat transfer and friction (``docs/physics.md``, section 2): the tube Nusselt number
 ``max(3.66, 0.023 Re^0.8 Pr^0.4)`` with its laminar kink, the Gedeon-Wood matrix
 Nusselt number and the two-term Darcy friction factor. Gas laws: the cell pressure
-``p = rho R T (1 + b rho)`` and the polytropic spring ``p = p0 (V0/V)^n``. Loads: the
-alternator's mechanical impedance and the turbulent dissipation of seed 000.
+``p = rho R T (1 + b rho)`` and the polytropic spring ``p = p0 (V0/V)^n``. Wall heat
+transfer of a gas space (``docs/physics.md``, "Wall heat transfer in the gas spaces"):
+Kornhauser and Smith's complex Nusselt number and the heat flow it gives, with its
+``dT/dt`` term solved algebraically. Loads: the alternator's mechanical impedance and the
+turbulent dissipation of seed 000.
 """
 
 from __future__ import annotations
@@ -106,6 +109,31 @@ def cell_pressure(density, gas_constant, temperature, covolume):
 def polytropic_pressure(p0, v0, volume, exponent):
     """Pressure of a sealed polytropic spring, ``p0 (V0/V)^n``."""
     return p0 * (v0 / volume) ** exponent
+
+
+# --- wall heat transfer of a gas space ----------------------------------------------------
+# Kornhauser and Smith (1994): Nu_r = Nu_i = 0.56 Pe_w^0.69, Pe_w = w D_h^2 / (4 alpha)
+OSCILLATING_NUSSELT_COEFFICIENT = 0.56
+OSCILLATING_NUSSELT_EXPONENT = 0.69
+
+
+def oscillating_film(conductivity, density, cp, omega, wall_area, hydraulic_diameter,
+                     coefficient, exponent):
+    """``k A_w Nu_r / D_h`` (W/K) of a gas space's wall at angular frequency ``omega``:
+    ``Nu_r = c Pe_w^e`` with ``Pe_w = omega D_h^2 rho c_p / (4 k)``. The lag term of the
+    complex Nusselt number, ``k A_w Nu_i / (D_h omega)``, is this over ``omega``
+    (``Nu_i = Nu_r``)."""
+    pe = omega * hydraulic_diameter * hydraulic_diameter * density * cp / (4.0 * conductivity)
+    return coefficient * pe**exponent * conductivity * wall_area / hydraulic_diameter
+
+
+def lagged_wall_heat(film, lag, wall_temperature, temperature, heat_capacity, rate_adiabatic):
+    """Heat flow (W) from the wall into the gas, ``Q = film (T_w - T) - lag dT/dt``, with the
+    gas's own ``C dT/dt = rate_adiabatic + Q`` (``C`` its heat capacity ``m c_v``,
+    ``rate_adiabatic`` the rest of its energy balance) solved for ``Q``:
+    ``Q = (film (T_w - T) - lag rate_adiabatic / C) / (1 + lag / C)``."""
+    return ((film * (wall_temperature - temperature) - lag * rate_adiabatic / heat_capacity)
+            / (1.0 + lag / heat_capacity))
 
 
 def linear_conductivity(k_300, slope, temperature):
