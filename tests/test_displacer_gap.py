@@ -101,7 +101,8 @@ def test_appendix_profile_integrals_solve_the_transverse_conduction():
 def test_linearized_gap_heats_are_leaks_past_the_gas(engine):
     on = steady(engine)
     off = steady(engine, elements="gas,gas_spring,bounce,pressure_drop,load,adiabatic,"
-                 "heat_transfer,gas_inertia,thermal_lag,conduction,seal_leakage,seal_drag")
+                 "heat_transfer,gas_inertia,thermal_lag,conduction,seal_leakage,seal_drag,"
+                 "wall_heat_transfer")
     gaps = gap_coefficients(engine)
     assert on.heat_shuttle == pytest.approx(gaps.shuttle_heat(on.displacer_amplitude), rel=1e-12)
     assert on.heat_appendix_gap > 0

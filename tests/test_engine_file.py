@@ -40,8 +40,10 @@ mount_stiffness = "1e5 N/m"
 mount_damping = "50 N*s/m"
 [expansion_space]
 mid_stroke_volume = "40 cm^3"
+wall_area = "90 cm^2"
 [compression_space]
 mid_stroke_length = "20 mm"
+hydraulic_diameter = "15 mm"
 [heater]
 tube_count = 40
 inner_diameter = "2 mm"
@@ -89,6 +91,8 @@ polytropic_index = 1.3
 hysteresis_damping = "2 N*s/m"
 temperature = "330 K"
 leak_time_constant = "0.5 s"
+wall_area = "80 cm^2"
+hydraulic_diameter = "12 mm"
 [bounce_space]
 mean_volume = "2 L"
 model = "isothermal"
@@ -122,14 +126,15 @@ def full_raw() -> dict:
 def test_every_field_of_the_schema_is_set_in_the_full_example_or_an_alternative():
     raw = full_raw()
     alternatives = {"piston": {"diameter"}, "displacer": {"area", "rod_area"},
-                    "expansion_space": {"mid_stroke_length"},
-                    "compression_space": {"mid_stroke_volume"},
+                    "expansion_space": {"mid_stroke_length", "hydraulic_diameter"},
+                    "compression_space": {"mid_stroke_volume", "wall_area"},
                     "heater": {"free_flow_area", "hydraulic_diameter", "wetted_area"},
                     "cooler": {"tube_count", "inner_diameter", "wetted_area"},
                     "regenerator": {"housing_area"},
                     "gas": {"charge_mass", "cycle_mean_pressure"},  # the crank engines' own
                     "gas_spring": set(),
-                    "bounce_space": {"polytropic_index", "temperature", "leak_time_constant"},
+                    "bounce_space": {"polytropic_index", "temperature", "leak_time_constant",
+                                     "wall_area", "hydraulic_diameter"},
                     "load": {"damping", "damping_exponent", "stiffness", "stiffness_exponent"}}
     for section, fields in SECTIONS.items():
         if section == "kinematic":  # a crank-driven engine: tests/test_kinematic_engine.py
@@ -150,6 +155,10 @@ def test_full_example_converts_every_field_to_si():
     assert e.mu_pc == pytest.approx(5 / 40) and e.mu_dc == pytest.approx(0.4 / 40)
     assert e.expansion_space.mid_stroke_volume == pytest.approx(40e-6)
     assert e.compression_space.mid_stroke_volume == pytest.approx(30e-4 * 0.02)
+    assert e.expansion_space.wall_area == pytest.approx(90e-4)
+    assert e.compression_space.hydraulic_diameter == pytest.approx(0.015)
+    assert e.gas_spring.wall_area == pytest.approx(80e-4)
+    assert e.bounce_space.hysteresis_damping == pytest.approx(0.5)
     assert e.heater.free_flow_area == pytest.approx(40 * math.pi * 0.002**2 / 4)
     assert e.heater.fluid_heat_capacity_rate == 50.0
     assert e.cooler.tube_count == pytest.approx(2e-4 / (math.pi * 0.0015**2 / 4))

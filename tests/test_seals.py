@@ -163,7 +163,7 @@ def test_seals_switched_off_reproduce_the_engine_without_seals(sealed_re1000):
         assert plain[key] == off[key]
     assert off["power_seal_leakage_w"] == off["power_seal_drag_w"] == 0.0
     names = ("gas,gas_spring,bounce,pressure_drop,load,adiabatic,heat_transfer,gas_inertia,"
-             "thermal_lag,conduction")
+             "thermal_lag,conduction,shuttle,appendix_gap,wall_heat_transfer")
     lin_plain, lin_off = steady(load_engine("re1000")), steady(sealed_re1000, elements=names)
     assert lin_plain.to_dict()["piston_amplitude_m"] == lin_off.to_dict()["piston_amplitude_m"]
     assert lin_plain.power_useful == lin_off.power_useful
@@ -228,15 +228,16 @@ def flexure_cycles():
 
 
 def test_seals_set_the_mean_positions_without_ideal_centering(flexure_cycles):
-    """Sealed, the heated working gas holds the piston ~5 mm out on its flexure; with the
+    """Sealed, the heated working gas holds the piston ~4 mm out on its flexure; with the
     seals the spring charges follow the working gas and the bodies oscillate within
-    ~1.5 mm of their centres (the residue is the seals' pumping: docs/nodal.md), the
-    periodic state closes its energy balance and is stable."""
+    ~2 mm of their centres (the residue is the seals' pumping, which the working spaces'
+    wall heat transfer raises from ~1.5 mm: docs/nodal.md), the periodic state closes its
+    energy balance and is stable."""
     seals, sealed = flexure_cycles
     assert seals.status == sealed.status == "ok"
     s, t = seals.summary, sealed.summary
-    assert t.piston_mean_position_m > 4e-3
-    assert abs(s.piston_mean_position_m) < 0.3 * t.piston_mean_position_m
+    assert t.piston_mean_position_m > 3e-3
+    assert abs(s.piston_mean_position_m) < 0.5 * t.piston_mean_position_m
     assert abs(s.displacer_mean_position_m) < 1e-3
     assert s.bounce_pressure_mean_pa == pytest.approx(s.pressure_mean_pa, rel=3e-3)
     assert abs(s.energy_closure) < 1e-4

@@ -18,7 +18,7 @@ from ..engine.model import Engine
 from ..errors import EngineInputError
 from ..nodal.cycles import CycleSummary, summarize
 from ..nodal.driver import PeriodMap, Stepper, derivative, jacobians
-from ..nodal.model import NodalModel, NodalOptions, build_model
+from ..nodal.model import NodalModel, NodalOptions, build_model, set_wall_frequency
 from ..values import json_safe
 
 __all__ = ["ADV_COLLISION", "ADV_CYCLE", "ADV_TIMEOUT", "CycleSummary", "FreeRun",
@@ -165,6 +165,7 @@ class FreeRun:
         period = t_cross - self.last.t if self.last is not None else math.nan
         if math.isfinite(period) and seg.status == ADV_CYCLE:
             self.period = period
+            set_wall_frequency(self.system.model, 1.0 / period)
         self.last = Cycle(seg.status, period, seg.y_event, t_cross)
         return self.last
 

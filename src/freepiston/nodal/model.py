@@ -508,6 +508,13 @@ def _wall_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, freq: flo
     return bool(scal[lay.S_WGS_A] > 0.0 or scal[lay.S_WB_A] > 0.0)
 
 
+def set_wall_frequency(model: NodalModel, frequency: float) -> None:
+    """Take the wall heat transfer's correlation at ``frequency`` (Hz): a free run's last
+    cycle, so that its periodic state carries its own frequency."""
+    if math.isfinite(frequency) and frequency > 0.0:
+        model.scal[lay.S_WALL_OMEGA] = 2.0 * math.pi * frequency
+
+
 def conduction_on(opt: NodalOptions) -> bool:
     """Whether the static conduction paths are in (default: full physics)."""
     return opt.physics == "full" if opt.conduction is None else bool(opt.conduction)

@@ -27,7 +27,7 @@ from ..results import PERIODIC
 from . import layout as lay
 from .cycles import CycleSummary, positions, scaled_change, summarize
 from .driver import Segment, Stepper
-from .model import NodalModel, NodalOptions, build_model
+from .model import NodalModel, NodalOptions, build_model, set_wall_frequency
 from .results import NodalResult, build_series
 from .steady import SteadyTest
 
@@ -283,8 +283,8 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             progress(summary, time.perf_counter() - clock)
         if model.recentres:
             recentre(model, summary)
-        if opt.mode == "free":  # the wall correlation at the cycle's own frequency
-            model.scal[lay.S_WALL_OMEGA] = 2.0 * math.pi * summary.frequency_hz
+        if opt.mode == "free":
+            set_wall_frequency(model, summary.frequency_hz)
         if extrapolate is not None and extrapolate(run):
             steady.reset(min_ratio=extrapolate.ratio)
             run.jumped.append(summary.index)
