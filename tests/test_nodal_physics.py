@@ -86,7 +86,8 @@ def test_mass_conserved_to_round_off(re1000, tau, method, rtol):
 
 @pytest.mark.parametrize(("method", "rtol"), [("dopri5", None), ("rosenbrock", 1e-5)])
 def test_first_law_closure_at_steady_state(re1000, method, rtol):
-    """Kinematic run to periodic steady state: heat in - heat out - work below 1e-4 of heat in.
+    """Kinematic run to periodic steady state: heat in - heat out - work below 1e-4 of heat in,
+    with the working spaces' wall heat transfer (full physics) in it.
 
     The matrix heat capacity is cut 100 times so that its thermal lag settles in ~50 cycles."""
     reg = re1000.regenerator
@@ -96,6 +97,7 @@ def test_first_law_closure_at_steady_state(re1000, method, rtol):
                                         steady_tolerance=1e-5, method=method, rtol=rtol))
     assert result.status == "ok"
     assert abs(result.final.energy_closure) < 1e-4
+    assert result.final.heat_wall_expansion_w > 0.01 * result.final.heat_in_w
     first = result.cycles[0]
     assert abs(first.energy_closure) > 1e-2  # the closure is not trivially zero
 

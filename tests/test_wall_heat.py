@@ -14,6 +14,7 @@ thin-layer Nusselt number ``(1 + i) sqrt(2 Pe)`` gives the boundary-layer estima
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -26,6 +27,7 @@ from freepiston.linearized.parameters import EB, EGS
 from freepiston.linearized.solver import machine
 from freepiston.nodal import NodalOptions, build_model, simulate
 from freepiston.nodal import layout as lay
+from freepiston.nodal.reference import evaluate as reference_rhs
 from freepiston.nodal.results import build_series
 from freepiston.nodal.rhs import rhs_into
 from freepiston.nodal.solver import integrate
@@ -228,3 +230,29 @@ def test_wall_fields_override_the_derived_geometry(engine):
     assert walls["expansion"].hydraulic_diameter == pytest.approx(0.01)
     load_refused("re1000", {"compression_space.wall_area": "-1 cm^2"},
                  r"compression_space\.wall_area")
+
+
+@pytest.mark.parametrize("tau", [None, 0.02])
+def test_kernel_is_its_numpy_transcription_and_leaks_conserve_mass(engine, tau):
+    """Sealed or leaking springs with walls: the compiled right-hand side equals
+    ``nodal.reference`` at a state off the charge (entropy factors, temperatures, motion),
+    and with leaks the gas mass of working gas and springs is conserved over two cycles."""
+    e = engine.with_changes(
+        gas_spring=replace(engine.gas_spring, leak_time_constant=tau),
+        bounce_space=replace(engine.bounce_space, leak_time_constant=tau))
+    model = build_model(e, NodalOptions(**CELLS))
+    assert model.leaks == (tau is not None) and model.ip[lay.I_NSPS] == lay.NSPS
+    y = model.y0.copy()
+    y[model.n_cells:2 * model.n_cells] *= 1.0 + 0.01 * np.linspace(-1.0, 1.0, model.n_cells)
+    y[[model.body_index("y_p"), model.body_index("v_p")]] = 3e-3, -1.5
+    y[[model.body_index("y_d"), model.body_index("v_d")]] = -2e-3, 2.0
+    oss = int(model.ip[lay.I_OSPS])
+    y[oss:oss + lay.NSPS] = 1.004, 0.997
+    fast = rhs_into(0.0, y, model.scal, model.cell, model.ip)
+    slow = reference_rhs(0.0, y, model.scal, model.cell, model.ip)[0]
+    assert np.allclose(fast, slow, rtol=1e-11, atol=1e-13 * np.abs(fast).max())
+    assert np.all(fast[oss:oss + lay.NSPS] != 0.0)
+    if tau is not None:
+        run = simulate(e, NodalOptions(max_cycles=2, stop_at_steady=False, **CELLS))
+        assert model.total_mass(run.final_state) == pytest.approx(model.total_mass(model.y0),
+                                                                  rel=1e-13, abs=0)
