@@ -74,7 +74,7 @@ class EnergyCheck:
     gas_nl_w: float  # nodal P_ind + its flow dissipation: the same quantity
     flow_lin_w: float  # Psi_wl V_max^2 / 2
     flow_nl_w: float
-    other_lin_w: float  # hysteresis and mechanical dampers
+    other_lin_w: float  # hysteresis (dampers or wall heat transfer) and mechanical dampers
     other_nl_w: float
 
     @property
@@ -119,7 +119,8 @@ def energy_check(engine: str, param: str, value: float, elements: str, physics: 
     return EnergyCheck(value, d["power_useful_w"], d["power_indicated_w"],
                        nodal.power_indicated_w + nodal.power_dissipated_w, flow_lin,
                        nodal.power_dissipated_w, d["power_dissipated_w"] - flow_lin,
-                       nodal.power_mechanical_loss_w)
+                       nodal.power_mechanical_loss_w + nodal.power_hysteresis_gas_spring_w
+                       + nodal.power_hysteresis_bounce_w)
 
 
 def energy_table(checks: list[EnergyCheck]) -> list[str]:
