@@ -222,14 +222,18 @@ def test_wall_fields_override_the_derived_geometry(engine):
     length = engine.bounce_space.mean_volume / engine.piston.area
     assert bounce.area == pytest.approx(math.pi * d * length + 2 * engine.piston.area)
     assert bounce.hydraulic_diameter == pytest.approx(4 * bounce.volume / bounce.area)
-    given = load_engine("re1000", overrides={"bounce_space.wall_area": "0.05 m^2",
+    given = load_engine("re1000", overrides={"bounce_space.wall_area": "0.3 m^2",
                                              "expansion_space.hydraulic_diameter": "10 mm"})
     walls = space_walls(given)
-    assert walls["bounce"].area == pytest.approx(0.05)
-    assert walls["bounce"].hydraulic_diameter == pytest.approx(4 * bounce.volume / 0.05)
+    assert walls["bounce"].area == pytest.approx(0.3)
+    assert walls["bounce"].hydraulic_diameter == pytest.approx(4 * bounce.volume / 0.3)
     assert walls["expansion"].hydraulic_diameter == pytest.approx(0.01)
     load_refused("re1000", {"compression_space.wall_area": "-1 cm^2"},
                  r"compression_space\.wall_area")
+    load_refused("re1000", {"bounce_space.wall_area": "500 cm^2"},  # a 2.6 L sphere: 918 cm^2
+                 r"bounce_space\.wall_area.*at least 0\.0917")
+    load_refused("re1000", {"gas_spring.hydraulic_diameter": "5 cm"},
+                 r"gas_spring\.hydraulic_diameter.*at most")
 
 
 @pytest.mark.parametrize("tau", [None, 0.02])

@@ -106,6 +106,7 @@ def check_plausibility(e: Engine) -> None:
     _geometry(e)
     _seals(e)
     _displacer_gap(e)
+    _space_walls(e)
     if e.drive is None:  # a crank-driven engine's bodies are nominal
         _frequency(e)
 
@@ -162,6 +163,27 @@ def _displacer_gap(e: Engine) -> None:
                                f"an annular gap around a displacer of diameter {d:.6g} m needs "
                                f"a width below {GAP_WIDTH_FRACTION * d:.6g} m "
                                f"({GAP_WIDTH_FRACTION:g} of the diameter)")
+
+
+def _space_walls(e: Engine) -> None:
+    """A gas space's given wall no smaller than the sphere's that holds its volume (the least
+    surface around a volume; refused otherwise)."""
+    spaces = (("expansion_space", e.expansion_space, e.expansion_space.mid_stroke_volume),
+              ("compression_space", e.compression_space, e.compression_space.mid_stroke_volume),
+              ("gas_spring", e.gas_spring, e.gas_spring.mean_volume),
+              ("bounce_space", e.bounce_space, e.bounce_space.mean_volume))
+    for name, space, volume in spaces:
+        area, d_h = space.wall_area, space.hydraulic_diameter
+        if (area is None and d_h is None) or not volume > 0.0:
+            continue
+        least = (36.0 * math.pi * volume**2) ** (1.0 / 3.0)
+        field, value, unit = ((f"{name}.wall_area", area, "m^2") if area is not None
+                              else (f"{name}.hydraulic_diameter", d_h, "m"))
+        if (area if area is not None else 4.0 * volume / d_h) < least:
+            bound = (f"a wall area of at least {least:.6g} m^2" if area is not None
+                     else f"a hydraulic diameter of at most {4.0 * volume / least:.6g} m")
+            raise EngineInputError(field, _shown(value, unit),
+                                   f"a space of {volume:.6g} m^3 has {bound} (the sphere's)")
 
 
 def _frequency(e: Engine) -> None:
