@@ -225,9 +225,7 @@ def test_no_friction_on_the_linearized_commands(capsys):
     by_hand = json.loads(run_cli(capsys, "steady", "spre", "--set", "pressure_drop.laminar=0",
                                  "--set", "pressure_drop.turbulent=0", "--json")[1])
     assert data == by_hand
-    hysteresis = data["power_hysteresis_gas_spring_w"] + data["power_hysteresis_bounce_w"]
-    assert data["power_indicated_w"] > 0.0 and hysteresis > 0.0  # the gas spring's walls
-    assert data["power_dissipated_w"] == pytest.approx(hysteresis, rel=1e-9)
+    assert data["power_dissipated_w"] == 0.0 and data["power_indicated_w"] > 0.0
     with_friction = json.loads(run_cli(capsys, "steady", "spre", "--json")[1])
     assert with_friction["power_dissipated_w"] > 0.0
     code, _, err = run_cli(capsys, "steady", "spre", "--no-friction", "--set",

@@ -120,7 +120,8 @@ def test_matched_powers_balance_and_centre(matched_steady):
 
 def test_centering_port_centres_the_piston(re1000):
     """Full physics, 45 cycles from rest: sealed, the heated working gas pushes the piston
-    ~7 mm off-centre (its mean pressure rises above the bounce charge); with centering ports
+    ~4 mm off-centre (~7 mm without the working spaces' wall heat transfer: its mean
+    pressure rises above the bounce charge); with centering ports
     (tau = 0.1 s) the bodies stay centred, the bounce-space and working-gas mean pressures
     equalize, and the total gas mass is conserved."""
     runs = {}
@@ -132,7 +133,7 @@ def test_centering_port_centres_the_piston(re1000):
                      build_model(engine))
     sealed, (ported, model) = runs[None][0].final, runs[0.1]
     c = ported.final
-    assert sealed.piston_mean_position_m > 5e-3
+    assert sealed.piston_mean_position_m > 3e-3
     assert abs(c.piston_mean_position_m) < 3e-4 and abs(c.displacer_mean_position_m) < 3e-4
     assert c.bounce_pressure_mean_pa == pytest.approx(c.pressure_mean_pa, rel=2e-4)
     assert c.gas_spring_pressure_mean_pa == pytest.approx(c.pressure_mean_pa, rel=2e-3)

@@ -134,13 +134,18 @@ def test_stall_test_separates_decay_from_slow_decline(values, stalled):
 def test_heavy_load_settles_on_the_small_limit_cycle_shooting_finds(re1000):
     """At 6000 N s/m (one regenerator cell) the strokes fall from 7.5 mm for hundreds of
     cycles; the plain run's stall test once read that as a decay to rest. Shooting finds a
-    stable small limit cycle there, and the extrapolated run settles on it."""
+    stable small limit cycle there, and the extrapolated run settles on it. Without the
+    working spaces' wall heat transfer: with it the run from rest comes to rest at this
+    load (by 1.1 s) while shooting still finds a stable small cycle, so the slow decay this
+    test is about is not there."""
     from dataclasses import replace
 
     heavy = re1000.with_changes(load=replace(re1000.load, damping=6000.0))
-    shot = find_limit_cycle(heavy, options=LimitCycleOptions(regenerator_cells=1))
+    shot = find_limit_cycle(heavy, options=LimitCycleOptions(regenerator_cells=1,
+                                                             wall_heat_transfer=False))
     assert shot.status == "ok" and shot.stable
-    run = simulate(heavy, NodalOptions(regenerator_cells=1, max_cycles=1500))
+    run = simulate(heavy, NodalOptions(regenerator_cells=1, max_cycles=1500,
+                                       wall_heat_transfer=False))
     assert run.status == "ok", run.message
     assert run.final.displacer_amplitude_m == pytest.approx(
         shot.summary.displacer_amplitude_m, rel=1e-3)

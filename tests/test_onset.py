@@ -15,6 +15,7 @@ import pytest
 
 from engine_files import RE1000_2019
 from freepiston import load_engine
+from freepiston.linearized.elements import ELEMENT_NAMES
 from freepiston.linearized.solver import critical
 from freepiston.nodal import NodalOptions
 from freepiston.studies.onset import compare_onset, nodal_critical, nodal_onset
@@ -83,11 +84,15 @@ def test_thermal_lag_brings_the_full_models_together_at_rest(engine):
     """Full physics at rest: the nodal model's finite gas-to-matrix heat transfer (16
     regenerator cells, converged) shifts frequency, phase and growth; the linearized
     thermal_lag element (regenerator lag, exchanger gas relaxation) follows it, the seed's
-    model (isothermal exchanger gas, ideal regenerator at first order) does not."""
+    model (isothermal exchanger gas, ideal regenerator at first order) does not. The gas
+    spaces' wall heat transfer is off in both (the linearized model has it for the springs
+    only, at the eigenvalue's frequency: docs/linearized.md, Section 4d)."""
     eng = load_engine(engine)
-    nodal = nodal_onset(eng, NodalOptions(regenerator_cells=16))
-    best = compare_onset(eng, "all", NodalOptions(regenerator_cells=16))
-    seed = compare_onset(eng, "seed", NodalOptions(regenerator_cells=16))
+    grid = NodalOptions(regenerator_cells=16, wall_heat_transfer=False)
+    every = ",".join(name for name in ELEMENT_NAMES if name != "wall_heat_transfer")
+    nodal = nodal_onset(eng, grid)
+    best = compare_onset(eng, every, grid)
+    seed = compare_onset(eng, "seed", grid)
     assert abs(best.frequency_difference) < 0.05  # measured -3.4 % (re1000), -2.4 % (spre)
     assert abs(best.linearized.phase_deg - nodal.phase_deg) < 3.0  # 1.9, 2.1 deg
     assert abs(seed.frequency_difference) > 0.10  # +12.8 %, +46 %

@@ -18,7 +18,7 @@ from ..engine.model import Engine
 from ..errors import EngineInputError
 from ..nodal.cycles import CycleSummary, summarize
 from ..nodal.driver import PeriodMap, Stepper, derivative, jacobians
-from ..nodal.model import NodalModel, NodalOptions, build_model, set_wall_frequency
+from ..nodal.model import NodalModel, NodalOptions, build_model
 from ..values import json_safe
 
 __all__ = ["ADV_COLLISION", "ADV_CYCLE", "ADV_TIMEOUT", "CycleSummary", "FreeRun",
@@ -93,16 +93,19 @@ class NodalSystem:
 
 def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None] = (None,) * 3,
                  thermal: str = "normal", rtol: float | None = None,
-                 face_temperature: str = "limited") -> NodalSystem:
+                 face_temperature: str = "limited",
+                 wall_heat_transfer: bool | None = None) -> NodalSystem:
     """Free-mode nodal model of ``engine`` with ``(heater, regenerator, cooler)`` cells, the
-    nodal thermal model ``thermal`` (``normal``, ``isothermal``, ``adiabatic``) and the
-    face-temperature scheme of the flows (``limited`` or the smooth ``upwind``)."""
+    nodal thermal model ``thermal`` (``normal``, ``isothermal``, ``adiabatic``), the
+    face-temperature scheme of the flows (``limited`` or the smooth ``upwind``) and the gas
+    spaces' wall heat transfer (``None``: on in full physics, ``NodalOptions``)."""
     if not isinstance(engine, Engine):
         raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     nh, nr, nk = cells
     model = build_model(engine, NodalOptions(mode="free", heater_cells=nh, regenerator_cells=nr,
                                              cooler_cells=nk, thermal=thermal, rtol=rtol,
-                                             face_temperature=face_temperature))
+                                             face_temperature=face_temperature,
+                                             wall_heat_transfer=wall_heat_transfer))
     active = model.active_states()
     gas = model.gas_mass_states()  # all conserved gas mass
     mass = np.array([int(np.flatnonzero(active == k)[0]) for k in gas], dtype=np.int64)
@@ -165,7 +168,6 @@ class FreeRun:
         period = t_cross - self.last.t if self.last is not None else math.nan
         if math.isfinite(period) and seg.status == ADV_CYCLE:
             self.period = period
-            set_wall_frequency(self.system.model, 1.0 / period)
         self.last = Cycle(seg.status, period, seg.y_event, t_cross)
         return self.last
 

@@ -39,7 +39,8 @@ def steady_by_integration(engine: Engine, options: LimitCycleOptions | None = No
                                "tolerance > 0 and at least 3 cycles")
     opt = options or LimitCycleOptions()
     clock = time.perf_counter()
-    system = build_system(engine, opt.cells, opt.thermal, face_temperature=opt.face_temperature)
+    system = build_system(engine, opt.cells, opt.thermal, face_temperature=opt.face_temperature,
+                          wall_heat_transfer=opt.wall_heat_transfer)
     run = FreeRun(system, samples=SAMPLES_PER_CYCLE)
     act, scale = system.active, system.scale[system.active]
     previous = run.cycle()

@@ -125,6 +125,8 @@ class LimitCycleOptions:
     of its stroke limit is reported as a stall (the equilibrium). ``thermal``: the
     nodal thermal model (``normal``; ``isothermal``: the Schmidt limit, no thermal
     states). ``face_temperature``: the nodal face scheme (``limited``, or ``upwind``).
+    ``wall_heat_transfer``: the gas spaces' walls (``None``: on, as in the nodal model's
+    full physics; docs/physics.md, "Wall heat transfer in the gas spaces").
     """
 
     heater_cells: int | None = None
@@ -147,6 +149,7 @@ class LimitCycleOptions:
     derivatives: str = "tangent"
     thermal: str = "normal"
     face_temperature: str = "limited"
+    wall_heat_transfer: bool | None = None
 
     def __post_init__(self) -> None:
         for name in ("tolerance", "fd_step", "step_stability", "switch_stability",
@@ -506,7 +509,8 @@ def find_limit_cycle(engine: Engine, guess: LimitCycle | Mapping | None = None,
     if not isinstance(opt, LimitCycleOptions):
         raise EngineInputError("options", type(opt).__name__, "a LimitCycleOptions or None")
     clock = time.perf_counter()
-    system = build_system(engine, opt.cells, opt.thermal, face_temperature=opt.face_temperature)
+    system = build_system(engine, opt.cells, opt.thermal, face_temperature=opt.face_temperature,
+                          wall_heat_transfer=opt.wall_heat_transfer)
     shooting = Shooting(system, opt)
     name = engine.name
 

@@ -213,7 +213,8 @@ class NodalModel:
     def active_states(self) -> np.ndarray:
         """Indices of the physical states that evolve, sorted: states with an identically zero
         derivative (the energies and matrix temperatures of an isothermal model, the casing
-        of a fixed engine, the circuit of a dashpot load or its absent parts) left out."""
+        of a fixed engine, the circuit of a dashpot load or its absent parts, the entropy
+        factor of a spring without a wall) left out."""
         ip, scal = self.ip, self.scal
         n, nr = self.n_cells, int(ip[lay.I_NR])
         om, ou, of, ot = (self.offset(k) for k in ("mass", "energy", "flow", "matrix"))
@@ -230,8 +231,9 @@ class NodalModel:
             if scal[lay.S_ALT_INVC] > 0.0:
                 idx.append(oa + 1)
         idx += self.gas_mass_states()[n:]
-        oss = int(ip[lay.I_OSPS])
-        idx += list(range(oss, oss + int(ip[lay.I_NSPS])))
+        oss = int(ip[lay.I_OSPS])  # the entropy factor of a spring with a wall
+        idx += [oss + k for k, area in enumerate((lay.S_WGS_A, lay.S_WB_A))
+                if int(ip[lay.I_NSPS]) and scal[area] > 0.0]
         return np.array(sorted(idx), dtype=np.int64)
 
     @property
@@ -490,9 +492,10 @@ def _space_walls(cell: np.ndarray, engine: Engine, scale: float) -> None:
 
 
 def _wall_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, freq: float) -> bool:
-    """The correlation's frequency (the prescribed motion's, or the estimate, updated cycle by
-    cycle in a free run) and coefficients, the gas spring's and bounce space's walls; True
-    if either has one (their entropy factors become states)."""
+    """The correlation's frequency (the prescribed motion's, or in a free engine the
+    estimate of its piston's natural frequency: one model for every solver) and
+    coefficients, the gas spring's and bounce space's walls; True if either has one (their
+    entropy factors become states)."""
     scal[lay.S_WALL_OMEGA] = 2.0 * math.pi * freq
     scal[lay.S_WALL_NU_C] = laws.OSCILLATING_NUSSELT_COEFFICIENT
     scal[lay.S_WALL_NU_E] = laws.OSCILLATING_NUSSELT_EXPONENT
@@ -506,13 +509,6 @@ def _wall_scalars(scal: np.ndarray, engine: Engine, opt: NodalOptions, freq: flo
             scal[list(slots)] = (opt.heat_transfer_scale * wall.area, wall.hydraulic_diameter,
                                  wall.temperature)
     return bool(scal[lay.S_WGS_A] > 0.0 or scal[lay.S_WB_A] > 0.0)
-
-
-def set_wall_frequency(model: NodalModel, frequency: float) -> None:
-    """Take the wall heat transfer's correlation at ``frequency`` (Hz): a free run's last
-    cycle, so that its periodic state carries its own frequency."""
-    if math.isfinite(frequency) and frequency > 0.0:
-        model.scal[lay.S_WALL_OMEGA] = 2.0 * math.pi * frequency
 
 
 def conduction_on(opt: NodalOptions) -> bool:

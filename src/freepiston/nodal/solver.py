@@ -27,7 +27,7 @@ from ..results import PERIODIC
 from . import layout as lay
 from .cycles import CycleSummary, positions, scaled_change, summarize
 from .driver import Segment, Stepper
-from .model import NodalModel, NodalOptions, build_model, set_wall_frequency
+from .model import NodalModel, NodalOptions, build_model
 from .results import NodalResult, build_series
 from .steady import SteadyTest
 
@@ -283,8 +283,6 @@ def simulate(engine: Engine, options: NodalOptions | None = None,
             progress(summary, time.perf_counter() - clock)
         if model.recentres:
             recentre(model, summary)
-        if opt.mode == "free":
-            set_wall_frequency(model, summary.frequency_hz)
         if extrapolate is not None and extrapolate(run):
             steady.reset(min_ratio=extrapolate.ratio)
             run.jumped.append(summary.index)

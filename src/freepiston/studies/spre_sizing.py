@@ -307,7 +307,9 @@ def _similar_engine(ref, scale, a_p, d_p, r_coil, l_coil, k_emf) -> dict:
                         "matrix": regen.matrix, "wire_diameter": regen.wire_diameter,
                         "porosity": regen.porosity, "material": regen.material.name},
         "cooler": exchanger(ref.cooler, COLD),
-        "gas_spring": {"mean_volume": 1.0, "model": "adiabatic"},
+        # seed 000's design mode takes the hysteresis damping as an input: none (the
+        # override, so the wall heat transfer is not in the sizing; docs/spre-sizing.md)
+        "gas_spring": {"mean_volume": 1.0, "model": "adiabatic", "hysteresis_damping": 0.0},
         "bounce_space": {"mean_volume": BOUNCE_VOLUME, "model": "isothermal"},
         "pressure_drop": {"turbulent": PSI_TR},
         "load": {"type": "alternator", "emf_constant": k_emf, "coil_resistance": r_coil,
