@@ -137,7 +137,8 @@ def test_centering_port_centres_the_piston(re1000):
     assert abs(c.piston_mean_position_m) < 3e-4 and abs(c.displacer_mean_position_m) < 3e-4
     assert c.bounce_pressure_mean_pa == pytest.approx(c.pressure_mean_pa, rel=2e-4)
     assert c.gas_spring_pressure_mean_pa == pytest.approx(c.pressure_mean_pa, rel=2e-3)
-    assert c.pressure_mean_pa > re1000.gas.mean_pressure * 1.005  # the heated working gas
+    assert c.pressure_mean_pa > re1000.gas.mean_pressure * 1.002  # the heated working gas
+    # (+0.36 %; +0.5 % and more without the working spaces' walls)
     assert model.total_mass(ported.final_state) == pytest.approx(model.total_mass(model.y0),
                                                                  rel=1e-13)
 
