@@ -257,7 +257,10 @@ def test_limited_face_temperature(re1000, profile):
 
 def test_collision_and_stall_are_results(re1000):
     """A light load lets the strokes grow into a stop; a one-cell regenerator with a heavy
-    load cannot sustain the oscillation. Both are results with their status, not errors."""
+    load cannot sustain the oscillation. Both are results with their status, not errors.
+    The heavy case without the working spaces' wall heat transfer: with it the displacer
+    keeps a 0.5 mm oscillation at this load (300 cycles, not converged) instead of coming to
+    rest."""
     light = re1000.with_changes(load=replace(re1000.load, damping=150.0))
     result = simulate(light, NodalOptions(max_cycles=60))
     assert result.status == "collision"
@@ -265,7 +268,8 @@ def test_collision_and_stall_are_results(re1000):
     assert abs(result.event["position_m"]) == pytest.approx(limit[result.event["body"]])
     assert 0.0 < result.event["time_s"] < 60 / result.final.frequency_hz
     heavy = re1000.with_changes(load=replace(re1000.load, damping=20000.0))
-    stalled = simulate(heavy, NodalOptions(max_cycles=300, regenerator_cells=1))
+    stalled = simulate(heavy, NodalOptions(max_cycles=300, regenerator_cells=1,
+                                           wall_heat_transfer=False))
     assert stalled.status == "stall"
     amps = [c.displacer_amplitude_m for c in stalled.cycles]
     assert all(b < a for a, b in zip(amps[-6:-1], amps[-5:], strict=True))  # decaying
