@@ -72,7 +72,9 @@ DISPLAY_UNITS = (("_per_s", "1/s", 1.0), ("_hz", "Hz", 1.0), ("_deg", "deg", 1.0
 # labels that the key does not spell out
 # the loss figures every solver's text output gives on their own lines (docs/physics.md)
 LOSS_KEYS = ("heat_shuttle_w", "heat_appendix_gap_w", "heat_body_seal_w",
-             "power_seal_leakage_w", "power_seal_drag_w")
+             "power_seal_leakage_w", "power_seal_drag_w", "heat_wall_expansion_w",
+             "heat_wall_compression_w", "power_hysteresis_gas_spring_w",
+             "power_hysteresis_bounce_w")
 # the exchangers' gas-side wall temperatures, shown with their drop from the source (sink)
 # where the file gives the wall (a zero drop: the wall held at its temperature)
 WALL_KEYS = ("temperature_heater_wall_k", "temperature_drop_heater_wall_k",
@@ -85,7 +87,11 @@ LABELS = {"T_wh_k": "heater gas temperature", "T_wk_k": "cooler gas temperature"
           "temperature_heater_wall_k": "heater wall temperature",
           "temperature_drop_heater_wall_k": "source to heater wall",
           "temperature_cooler_wall_k": "cooler wall temperature",
-          "temperature_drop_cooler_wall_k": "cooler wall to sink"}
+          "temperature_drop_cooler_wall_k": "cooler wall to sink",
+          "heat_wall_expansion_w": "expansion wall heat",
+          "heat_wall_compression_w": "compression wall heat",
+          "power_hysteresis_gas_spring_w": "gas spring hysteresis",
+          "power_hysteresis_bounce_w": "bounce hysteresis"}
 
 
 def quantity_line(label: str, value: object, unit: str = "") -> str:

@@ -14,7 +14,7 @@ from ..errors import EngineInputError
 ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
     "gas_inertia", "thermal_lag", "conduction", "seal_leakage", "seal_drag",
-    "shuttle", "appendix_gap", "exchanger_walls", "body_seal",
+    "shuttle", "appendix_gap", "exchanger_walls", "body_seal", "wall_heat_transfer",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -53,7 +53,11 @@ class Elements:
     * ``body_seal``: the laminar leak past the displacer body from the expansion to the
       compression space, driven by the pressure drop of the exchangers: the enthalpy it
       carries past the regenerator adds to the heater's and cooler's heat
-      (docs/linearized.md, section 7).
+      (docs/linearized.md, section 7);
+    * ``wall_heat_transfer``: the gas spring's and bounce space's heat exchange with their
+      walls by the complex Nusselt number, the describing function of the nodal law: a
+      complex stiffness, whose imaginary part is the hysteresis loss (docs/linearized.md,
+      "Wall heat transfer"); off for a volume whose ``hysteresis_damping`` the file gives.
 
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
@@ -77,6 +81,7 @@ class Elements:
     appendix_gap: bool = True
     exchanger_walls: bool = True
     body_seal: bool = True
+    wall_heat_transfer: bool = True
 
     @classmethod
     def all(cls) -> Elements:

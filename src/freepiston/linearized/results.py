@@ -54,6 +54,8 @@ class LinearizedResult:
     T_wall_k: float = math.nan
     T_source_h: float = math.nan  # the source's and the sink's
     T_source_k: float = math.nan
+    power_hysteresis_gas_spring: float = 0.0  # wall heat transfer, part of power_dissipated
+    power_hysteresis_bounce: float = 0.0  # the same, bounce space
     regenerator_heat: float = 0.0
     growth_rate: float = 0.0
     collision_body: str | None = None
@@ -121,6 +123,10 @@ class LinearizedResult:
             "temperature_cooler_wall_k": self.T_wall_k,
             "temperature_drop_heater_wall_k": self.T_source_h - self.T_wall_h,
             "temperature_drop_cooler_wall_k": self.T_wall_k - self.T_source_k,
+            "heat_wall_expansion_w": 0.0,  # the working spaces' walls: nodal model only
+            "heat_wall_compression_w": 0.0,
+            "power_hysteresis_gas_spring_w": self.power_hysteresis_gas_spring,
+            "power_hysteresis_bounce_w": self.power_hysteresis_bounce,
             "growth_rate_per_s": self.growth_rate,
             "collision_body": self.collision_body,
             "hurwitz_ok": self.hurwitz_ok,
