@@ -22,9 +22,8 @@ JSON_KEYS = (
     "power_useful_w", "power_dissipated_w", "power_mechanical_loss_w", "heat_heater_w",
     "heat_regenerator_w", "heat_cooler_w", "heat_in_w", "heat_out_w", "heat_conduction_w",
     "power_seal_leakage_w", "power_seal_drag_w", "heat_shuttle_w", "heat_appendix_gap_w",
-    "heat_body_seal_w", "heat_wall_expansion_w", "heat_wall_compression_w", "power_hysteresis_gas_spring_w",
-    "power_hysteresis_bounce_w",
-    "efficiency",
+    "heat_body_seal_w", "heat_wall_expansion_w", "heat_wall_compression_w",
+    "power_hysteresis_gas_spring_w", "power_hysteresis_bounce_w", "efficiency",
     "energy_closure", "pressure_mean_pa", "pressure_amplitude_pa", "power_springs_w",
     "heat_leak_w", "gas_spring_pressure_mean_pa", "bounce_pressure_mean_pa",
 )
