@@ -360,15 +360,27 @@ def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
         if sol.ok or opt.mode != "free":
             return sol.status, sol.message, sol
     if opt.mode != "free":
-        c0 = (system.y_initial[system.active] / system.scale[system.active])[None, :]
-        sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system))
-        tried.append(f"Newton from the gas at rest: {sol.message}")
-        return sol.status, sol.message, sol
+        return _newton_from_rest(system, hb, opt, tried)
     sol = _newton_from_onset(system, hb, opt, tried)
     if sol is not None and sol.ok and _amplitude(hb, sol) >= opt.stall_fraction * \
             system.displacer_limit:
         return sol.status, sol.message, sol
     return _newton_from_free_run(system, hb, opt, tried)
+
+
+def _newton_from_rest(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+                      tried: list[str]) -> tuple[str, str, Solution]:
+    """A prescribed motion from the gas at rest: Newton by steps in N from three harmonics,
+    and if that fails from one (the one-harmonic balance is the easier problem from rest,
+    and its solution starts the higher ones close to theirs)."""
+    c0 = (system.y_initial[system.active] / system.scale[system.active])[None, :]
+    for first in (3, 1):
+        sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system), first=first)
+        tried.append(f"Newton from the gas at rest from N = {min(first, opt.harmonics)}: "
+                     f"{sol.message}")
+        if sol.ok:
+            break
+    return sol.status, sol.message, sol
 
 
 def _amplitude(hb: HarmonicBalance, sol: Solution) -> float:

@@ -125,11 +125,12 @@ def space_masses(model: NodalModel, ys: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def wall_leak(model: NodalModel) -> float:
-    """Heat (W) the cylinder and displacer walls conduct past the gas, hot to cold."""
+    """Heat (W) the regenerator housing and the cylinder and displacer walls conduct past the
+    gas, hot to cold."""
     if not conduction_on(model.options):
         return 0.0
     e = model.engine
-    return conduction_paths(e).walls * (e.hot_temperature - e.cold_temperature)
+    return conduction_paths(e).bypass * (e.hot_temperature - e.cold_temperature)
 
 
 def output_power(model: NodalModel, acc: np.ndarray) -> float:

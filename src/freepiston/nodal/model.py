@@ -484,27 +484,28 @@ def loss_on(engine: Engine, opt: NodalOptions, name: str) -> bool:
 
 
 def axial_conductances(engine: Engine, nr: int) -> np.ndarray:
-    """Solid conductances (W/K) of the ``nr + 1`` links hot wall - matrix nodes - cold wall.
+    """Matrix conductances (W/K) of the ``nr + 1`` links hot wall - matrix nodes - cold wall.
 
-    Half a cell at each end, whole cells between. The links' conductivity is taken at the
-    temperatures of the exact steady profile of a rod of the matrix material between the
-    wall temperatures (Kirchhoff's transform: ``theta = int k dT`` is linear along the
-    rod), so that at steady state the chain conducts exactly ``(A/L) int k dT``.
+    The end links are open (zero): the matrix touches the heater and cooler at points and
+    exchanges heat with the gas over a fin length of a fraction of a millimetre, so a link
+    from a wall at ``T_h`` to the first node over half a cell would carry a heat that grows
+    with the cell count without limit (docs/nodal.md, section 10). Between nodes, whole
+    cells, the conductivity taken at the temperatures of the exact steady profile of a rod
+    of the matrix material between the wall temperatures (Kirchhoff's transform:
+    ``theta = int k dT`` is linear along the rod), so that a matrix on that profile
+    conducts exactly ``(A/L) int k dT`` through every link. The housing bypasses the gas
+    (:attr:`~freepiston.physics.conduction.ConductionPaths.bypass`).
     """
     th, tk = engine.hot_temperature, engine.cold_temperature
-    c, regen = engine.conduction, engine.regenerator
+    regen = engine.regenerator
     x = np.concatenate(([0.0], (np.arange(nr) + 0.5) / nr, [1.0]))  # node positions / L
     temps = kirchhoff_profile(regen.material, th, tk, x)
     t_link = 0.5 * (temps[:-1] + temps[1:])
-    paths = conduction_paths(engine)
     k_matrix = laws.linear_conductivity(regen.material.conductivity,
                                         regen.material.conductivity_slope, t_link)
-    ka = k_matrix * paths.matrix_area
-    if paths.housing_area > 0.0:
-        mat = c.housing_material
-        ka = ka + laws.linear_conductivity(mat.conductivity, mat.conductivity_slope,
-                                           t_link) * paths.housing_area
-    return ka / (np.diff(x) * regen.length)
+    links = k_matrix * conduction_paths(engine).matrix_area / (np.diff(x) * regen.length)
+    links[[0, -1]] = 0.0
+    return links
 
 
 def frequency_estimate(engine: Engine, gas: GasProperties) -> float:

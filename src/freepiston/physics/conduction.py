@@ -9,8 +9,8 @@ is ``Q = (A/L) int_{T_k}^{T_h} k dT``, which for the linear conductivity law of
   the solid fraction as parallel slabs (``F = 1``, an upper bound: contacts between
   screen layers or fibres lower it);
 * **regenerator housing**: a tube of the housing diameter and the given wall thickness
-  ``t``, ``A = pi (D + t) t``, in contact with the matrix (the nodal model conducts the two
-  together along the matrix nodes);
+  ``t``, ``A = pi (D + t) t``, bonded to the heater and cooler at its ends: a static leak
+  past the gas, like the walls below (the screens touch it at points only);
 * **cylinder and displacer walls**: tubes around and of the displacer, ``A = pi (D_d + t) t``
   and ``pi (D_d - t) t``, over ``conduction.wall_length``: a static leak past the gas.
 """
@@ -54,8 +54,14 @@ class ConductionPaths:
 
     @property
     def walls(self) -> float:
-        """Cylinder and displacer walls: the leak past the gas."""
+        """Cylinder and displacer walls."""
         return self.cylinder + self.displacer
+
+    @property
+    def bypass(self) -> float:
+        """Housing and walls: the solids bonded to the hot and cold ends, a leak past the gas
+        (the matrix alone conducts along the matrix nodes of the nodal model)."""
+        return self.housing + self.walls
 
     @property
     def total(self) -> float:
