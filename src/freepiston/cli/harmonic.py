@@ -126,11 +126,11 @@ def run_convergence(args: argparse.Namespace) -> int:
         print_json(study.to_dict())
     else:
         _print_convergence(study)
-    failed = [r for r in study.rows if r.status in FAILED_STATUSES]
+    failed = [r for r in study.rows if r.status in FAILED_STATUSES or not r.solved]
     if failed:
-        print("freepiston: error: harmonic balance failed on "
+        print("freepiston: error: harmonic balance found no periodic state on "
               + ", ".join(f"{'/'.join(map(str, r.cells))} cells at N = {r.harmonics} "
-                          f"({r.status})" for r in failed), file=sys.stderr)
+                          f"({r.status}: {r.message})" for r in failed), file=sys.stderr)
         return 2
     return 0
 
@@ -142,8 +142,9 @@ def _print_convergence(study) -> None:
     for r in study.rows:
         f, d = r.figures, r.differences
         grid = "/".join(map(str, r.cells))
-        if not f or any(v is None for v in f.values()):
-            print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} {r.seconds:69.1f} s")
+        if not r.solved:
+            print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s}  no periodic state: "
+                  f"{r.message} ({r.seconds:.1f} s)")
             continue
         print(f"{grid:8s} {r.harmonics:2d}  {r.status:9s} "
               f"{f['power_indicated_w']:10.2f} {f['heat_in_w']:10.1f} "

@@ -24,7 +24,7 @@ GRIDS = ((1, 2, 1), (1, 4, 1), (2, 8, 2), (2, 16, 2), (3, 32, 3))
 @dataclass
 class ConvergenceRow:
     """One solve: its grid, ``N``, status, figures and their relative differences to the
-    reference."""
+    reference; ``message``: how the solve ended (what was tried, for one without a cycle)."""
 
     cells: tuple[int, int, int]
     harmonics: int
@@ -32,10 +32,16 @@ class ConvergenceRow:
     seconds: float
     figures: dict[str, float | None] = field(default_factory=dict)
     differences: dict[str, float | None] = field(default_factory=dict)
+    message: str = ""
+
+    @property
+    def solved(self) -> bool:
+        """True if the row has a periodic state (``ok``, or ``collision`` with its cycle)."""
+        return bool(self.figures) and all(v is not None for v in self.figures.values())
 
     def to_dict(self) -> dict:
         return {"cells": list(self.cells), "harmonics": self.harmonics, "status": self.status,
-                "seconds": self.seconds, **self.figures,
+                "message": self.message, "seconds": self.seconds, **self.figures,
                 **{f"{k}_difference": v for k, v in self.differences.items()}}
 
 
@@ -61,7 +67,9 @@ def _row(engine: Engine, opt: HarmonicOptions, cells: tuple[int, int, int]) -> C
     # a cycle beyond a stroke limit is still the model's periodic state on that grid
     figures = {k: data.get(k) for k in FIGURES} if state.summary is not None and \
         state.status in ("ok", "collision") else {}
-    return ConvergenceRow(cells, opt.harmonics, state.status, state.wall_time_s, figures)
+    message = state.message if figures else "; ".join([state.message, *state.tried])
+    return ConvergenceRow(cells, opt.harmonics, state.status, state.wall_time_s, figures,
+                          message=message)
 
 
 def grid_convergence(engine: Engine, grids: Sequence[tuple[int, int, int]] = GRIDS,

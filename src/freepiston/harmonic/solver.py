@@ -24,7 +24,7 @@ from ..errors import EngineInputError
 from ..limit_cycle import FloquetResult, floquet_multipliers
 from ..limit_cycle.orbit import SUMMARY_KEYS, PeriodicOrbit, collision_message
 from ..nodal.onset import dominant_mode
-from . import _nodal
+from . import _nodal, regrid
 from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
 from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve_in_steps
 from .hill import hill_monodromy
@@ -264,14 +264,44 @@ def _free_run_start(system: NodalSystem, basis: FourierBasis, run: _nodal.FreeRu
         2.0 * math.pi / period
 
 
-def _guess_start(guess: PeriodicState | None, hb: HarmonicBalance
+def _guess_start(engine: Engine, system: NodalSystem, guess: PeriodicState | None
                  ) -> tuple[np.ndarray, float] | None:
-    """A previous solution's coefficients, if it has the same states (any ``N``: the steps in
-    ``N`` truncate or pad them)."""
-    if isinstance(guess, PeriodicState) and guess.coefficients is not None and \
-            guess.coefficients.shape[1] == hb.n and math.isfinite(guess.period):
-        return guess.coefficients.copy(), 2.0 * math.pi / guess.period
-    return None
+    """A previous solution's coefficients (any ``N``: the steps in ``N`` truncate or pad
+    them), interpolated onto this grid if it was solved on another
+    (:func:`~freepiston.harmonic.regrid.regrid`)."""
+    if not (isinstance(guess, PeriodicState) and guess.coefficients is not None
+            and math.isfinite(guess.period)):
+        return None
+    omega, nodal = 2.0 * math.pi / guess.period, guess.options.nodal_options()
+    if replace(nodal, heater_cells=None, regenerator_cells=None, cooler_cells=None) != \
+            replace(system.model.options, heater_cells=None, regenerator_cells=None,
+                    cooler_cells=None):
+        return None  # another mode or physics: not a start for this model
+    other = _nodal.build(engine, nodal)
+    if guess.coefficients.shape[1] != other.active.size:
+        return None
+    if regrid.cells_of(other) == regrid.cells_of(system):
+        return guess.coefficients.copy(), omega
+    return regrid.regrid(other, system, guess.coefficients), omega
+
+
+def _coarse_start(engine: Engine, system: NodalSystem, opt: HarmonicOptions,
+                  tried: list[str]) -> tuple[np.ndarray, float] | None:
+    """On a fine grid, the periodic state on a coarser one (:func:`regrid.coarser`, itself
+    solved the same way) interpolated onto this grid; None on a coarse grid or if the
+    coarser solve fails."""
+    cells = regrid.coarser(regrid.cells_of(system))
+    if cells is None:
+        return None
+    coarse = find_periodic_state(engine, replace(opt, heater_cells=cells[0],
+                                                 regenerator_cells=cells[1],
+                                                 cooler_cells=cells[2], stability=False))
+    grid = "/".join(map(str, cells))
+    if coarse.coefficients is None:
+        tried.append(f"the {grid} grid as a start: {coarse.status} ({coarse.message})")
+        return None
+    tried.append(f"the {grid} grid's periodic state ({coarse.status}) as a start")
+    return _guess_start(engine, system, coarse)
 
 
 def solve_from(system: NodalSystem, opt: HarmonicOptions, hb: HarmonicBalance,
@@ -351,13 +381,20 @@ def _newton_from_free_run(system: NodalSystem, hb: HarmonicBalance, opt: Harmoni
         cycles = opt.retry_cycles
 
 
-def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+def _solve(engine: Engine, system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
            guess: PeriodicState | None, tried: list[str]) -> tuple[str, str, Solution | None]:
-    warm = _guess_start(guess, hb)
+    warm = _guess_start(engine, system, guess)
     if warm is not None:
         sol = solve_from(system, opt, hb, *warm)
         tried.append(f"Newton from the given solution: {sol.message}")
         if sol.ok or opt.mode != "free":
+            return sol.status, sol.message, sol
+    coarse = _coarse_start(engine, system, opt, tried) if warm is None else None
+    if coarse is not None:
+        sol = solve_from(system, opt, hb, *coarse)
+        tried.append(f"Newton from it: {sol.message}")
+        if sol.ok and (opt.mode != "free" or _amplitude(hb, sol) >= opt.stall_fraction
+                       * system.displacer_limit):
             return sol.status, sol.message, sol
     if opt.mode != "free":
         return _newton_from_rest(system, hb, opt, tried)
@@ -414,8 +451,8 @@ def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
         state.engine, state.options, state.tried = engine.name, opt, tried
         return state
 
-    status, message, sol = _solve(system, hb, opt, guess if isinstance(guess, PeriodicState)
-                                  else None, tried)
+    status, message, sol = _solve(engine, system, hb, opt,
+                                  guess if isinstance(guess, PeriodicState) else None, tried)
     if sol is None or not sol.ok:
         out = PeriodicState(status, message)
         if sol is not None:
