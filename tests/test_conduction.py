@@ -2,9 +2,9 @@
 
 Closed forms: a rod of linear conductivity between fixed temperatures conducts
 ``k(T_mean) A dT / L`` (Kirchhoff's transform), whatever its cells; the paths add in
-parallel. The nodal chain (matrix and housing along the matrix nodes) is solved for its
-steady state on a motionless engine without gas-to-solid heat transfer; the linearized
-element adds the same static heat to the heat input and leaves the motion alone.
+parallel. The nodal matrix conducts between its nodes (its end faces touch no wall), the
+housing and walls past the gas; the linearized element adds the same static heat to the
+heat input and leaves the motion alone.
 """
 
 from __future__ import annotations
@@ -68,27 +68,30 @@ def test_kirchhoff_profile_is_the_steady_rod():
 
 
 @pytest.mark.parametrize("cells", [1, 3, 8])
-def test_nodal_chain_at_steady_state_conducts_the_closed_form(engine, cells):
-    """Motionless, no gas-to-solid heat transfer: the matrix nodes settle where the chain
-    conducts ``(matrix + housing) dT`` at both ends, for any number of cells."""
+def test_nodal_matrix_on_the_steady_profile_conducts_the_closed_form(engine, cells):
+    """Motionless, no gas-to-solid heat transfer, the matrix nodes on the Kirchhoff profile:
+    every link between nodes carries ``G_matrix dT``, so the inner nodes hold and the end
+    nodes lose and gain exactly that (the end faces touch no wall); the housing and walls
+    conduct ``G_bypass dT`` past the gas, for any number of cells."""
     opt = NodalOptions(mode="kinematic", piston_amplitude=0.0, displacer_amplitude=0.0,
                        frequency=30.0, thermal="adiabatic", regenerator_cells=cells)
     model = build_model(engine, opt)
     ot, oc = model.offset("matrix"), model.offset("acc")
+    th, tk = engine.hot_temperature, engine.cold_temperature
     y = model.y0.copy()
-
-    def rates(tm):
-        y[ot:ot + cells] = tm
-        return kern.rhs_into(0.0, y, model.scal, model.cell, model.ip)
-
-    base = rates(np.zeros(cells))[ot:ot + cells]  # the network is linear in the node temps
-    jac = np.column_stack([rates(np.eye(cells)[j])[ot:ot + cells] - base for j in range(cells)])
-    f = rates(np.linalg.solve(jac, -base))
-    dt = engine.hot_temperature - engine.cold_temperature
-    expected = conduction_paths(engine).regenerator * dt
-    assert np.abs(f[ot:ot + cells]).max() < 1e-12 * abs(base).max()
-    assert f[oc + lay.A_QCOND_H] == pytest.approx(expected, rel=1e-10)
-    assert f[oc + lay.A_QCOND_K] == pytest.approx(expected, rel=1e-10)
+    y[ot:ot + cells] = kirchhoff_profile(engine.regenerator.material, th, tk,
+                                         (np.arange(cells) + 0.5) / cells)
+    f = kern.rhs_into(0.0, y, model.scal, model.cell, model.ip)
+    paths = conduction_paths(engine)
+    heat = f[ot:ot + cells] * model.cell[lay.C_CM, 1 + model.settings["cells"]["heater"]]
+    expected = np.zeros(cells)
+    if cells > 1:
+        expected[[0, -1]] = [-paths.matrix * (th - tk), paths.matrix * (th - tk)]
+    assert heat == pytest.approx(expected, rel=1e-10, abs=1e-12 * paths.matrix * (th - tk))
+    assert f[oc + lay.A_QCOND_H] == f[oc + lay.A_QCOND_K] == 0.0
+    summary = simulate(engine, NodalOptions(**{**opt.to_dict(), "max_cycles": 1,
+                                               "stop_at_steady": False})).cycles[-1]
+    assert summary.heat_conduction_w == pytest.approx(paths.bypass * (th - tk), rel=1e-12)
 
 
 def test_linearized_conduction_is_a_static_leak(engine):
@@ -118,20 +121,21 @@ def test_switched_off_reproduces_the_engine_without_paths():
 
 def test_steady_run_with_conduction_closes_its_balances(engine):
     """At the periodic state the gas's first law closes, and the matrix's own balance holds:
-    what the solid conducts in at the hot end less what it delivers at the cold end is the
-    heat the matrix gives the gas."""
+    its end faces touch no wall, so over the cycle it gives the gas as much heat as it takes
+    (what it conducts from its hot to its cold end reaches it through the gas)."""
     opt = NodalOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1,
                        steady_tolerance=1e-5)
     result = simulate(engine, opt)
     s = result.cycles[-1]
     assert result.status == "ok"
     assert abs(s.energy_closure) < 1e-4
-    walls = conduction_paths(engine).walls * (engine.hot_temperature - engine.cold_temperature)
-    hot = s.heat_conduction_w - walls
-    assert hot > 0 and s.heat_in_w == pytest.approx(s.heat_expansion_w + s.heat_heater_w
-                                                    + s.heat_conduction_w, rel=1e-12)
-    cold = s.heat_out_w + s.heat_cooler_w + s.heat_compression_w - walls
-    assert hot - cold == pytest.approx(s.heat_regenerator_w, abs=2e-3 * hot)
+    walls = conduction_paths(engine).bypass * (engine.hot_temperature - engine.cold_temperature)
+    assert s.heat_conduction_w == pytest.approx(walls, rel=1e-12)
+    assert s.heat_in_w == pytest.approx(s.heat_expansion_w + s.heat_heater_w
+                                        + s.heat_conduction_w, rel=1e-12)
+    assert s.heat_out_w == pytest.approx(-(s.heat_cooler_w + s.heat_compression_w) + walls,
+                                         rel=1e-12)
+    assert abs(s.heat_regenerator_w) < 2e-3 * walls
 
 
 def test_walls_need_a_length():

@@ -1,0 +1,108 @@
+"""Grid convergence of the nodal model (docs/nodal.md, section 10; docs/harmonic.md, section 5).
+
+At a prescribed motion (thermodynamics without the dynamics' feedback) the periodic state
+must converge as the regenerator is refined: the heat that static conduction brings to the
+gas is the closed form of the solids bonded to the hot and cold ends whatever the cells,
+and the power's changes shrink at least as fast as first order. A start interpolated from
+another grid (``harmonic/regrid.py``) changes how Newton gets there, not where.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import freepiston as fp
+from freepiston.cli import harmonic as cli_harmonic
+from freepiston.cli import main
+from freepiston.harmonic import HarmonicOptions, find_periodic_state
+from freepiston.harmonic import _nodal, regrid
+from freepiston.harmonic.convergence import ConvergenceRow, ConvergenceStudy
+from freepiston.physics.conduction import conduction_paths
+
+KINEMATIC = dict(harmonics=3, stability=False, mode="kinematic", frequency=38.84,
+                 piston_amplitude=0.014, displacer_amplitude=0.0123, phase=math.radians(40.0))
+REGENERATOR = (2, 4, 8, 16, 32)
+
+
+@pytest.fixture(scope="module")
+def re1000() -> fp.Engine:
+    return fp.load_engine("re1000")
+
+
+@pytest.fixture(scope="module")
+def ladder(re1000):
+    """Kinematic periodic states on 1/n/1 cells, n = 2 to 32."""
+    states = [find_periodic_state(re1000, HarmonicOptions(
+        **KINEMATIC, heater_cells=1, regenerator_cells=n, cooler_cells=1)) for n in REGENERATOR]
+    assert [s.status for s in states] == ["ok"] * len(states), [s.tried for s in states]
+    return states
+
+
+def test_static_conduction_to_the_gas_does_not_grow_with_the_cells(re1000, ladder):
+    """The gas holds the matrix near its own temperature, which at the hot end is below the
+    heater wall's; a link from the wall to the first node over half a cell carried that
+    difference over a length shrinking with the cell count (172 W on 4 cells, 688 W on 32
+    before). The heat conducted from the source is the bypass's closed form on every grid."""
+    bypass = conduction_paths(re1000).bypass * (re1000.hot_temperature
+                                                 - re1000.cold_temperature)
+    for state in ladder:
+        assert state.summary.heat_conduction_w == pytest.approx(bypass, rel=1e-12)
+
+
+def test_power_and_heat_converge_in_the_regenerator_cells(ladder):
+    """Each doubling changes the indicated power and heat in by at most half the previous
+    change (first order or better), and the last change is below 1 %."""
+    for key in ("power_indicated_w", "heat_in_w"):
+        values = np.array([getattr(s.summary, key) for s in ladder])
+        steps = np.abs(np.diff(values))
+        assert np.all(steps[1:] <= 0.5 * steps[:-1]), (key, values)
+        assert steps[-1] < 0.01 * abs(values[-1]), (key, values)
+
+
+def test_regrid_onto_the_same_grid_is_the_identity(re1000, ladder):
+    state = ladder[1]
+    system = _nodal.build(re1000, state.options.nodal_options())
+    assert np.array_equal(regrid.regrid(system, system, state.coefficients),
+                          state.coefficients)
+
+
+def test_a_start_from_another_grid_reaches_the_same_state(re1000, ladder):
+    """The 1/4/1 solution interpolated onto 1/8/1 (and the 1/16/1 one onto 1/8/1, coarsening)
+    as the guess: Newton converges from it to the cold solve's state."""
+    cold = ladder[2]
+    opt = cold.options
+    for guess in (ladder[1], ladder[3]):
+        warm = find_periodic_state(re1000, opt, guess=guess)
+        assert warm.tried == ["Newton from the given solution: converged"]
+        assert warm.summary.power_indicated_w == pytest.approx(
+            cold.summary.power_indicated_w, rel=1e-7)
+        assert warm.summary.heat_in_w == pytest.approx(cold.summary.heat_in_w, rel=1e-7)
+
+
+def test_coarser_grids_of_a_cold_start():
+    assert regrid.coarser((1, 4, 1)) is None
+    assert regrid.coarser((3, 32, 3)) == (1, 16, 1)
+    assert regrid.coarser((8, 4, 8)) == (4, 4, 4)
+    assert regrid.coarser((1, 5, 1)) == (1, 4, 1)
+
+
+def test_a_grid_without_a_cycle_says_why_and_fails(monkeypatch, capsys):
+    """A row with no periodic state (here: the start's free run hit a stop) prints what was
+    tried instead of blank figures, and the command exits 2."""
+    figures = {"power_indicated_w": 2500.0, "heat_in_w": 7000.0, "piston_amplitude_m": 0.014,
+               "displacer_amplitude_m": 0.012, "frequency_hz": 38.8}
+    ok = ConvergenceRow((1, 4, 1), 8, "ok", 0.1, figures,
+                        {k: 0.0 for k in figures})
+    failed = ConvergenceRow((1, 64, 1), 8, "collision", 31.6, message=(
+        "stroke limit reached in the free run (cycle 3); Newton from the onset mode from "
+        "N = 3: residual 0.2 after 30 Newton iterations (at N = 3)"))
+    study = ConvergenceStudy([ok, failed], ok, 0.01, None)
+    monkeypatch.setattr(cli_harmonic, "grid_convergence", lambda *a, **k: study)
+    assert main(["convergence", "re1000", "--grids", "1/4/1,1/64/1"]) == 2
+    out, err = capsys.readouterr()
+    row = next(line for line in out.splitlines() if line.startswith("1/64/1"))
+    assert "no periodic state: stroke limit reached in the free run" in row
+    assert "1/64/1 cells at N = 8 (collision: stroke limit" in err and "Traceback" not in err
