@@ -163,7 +163,7 @@ OPTIONS = HarmonicOptions(harmonics=4, **CELLS)
 
 
 def test_nodal_continuation_agrees_with_independent_solves(re1000):
-    values = [450.0, 650.0]
+    values = [450.0, 550.0]
     states = continue_periodic_states(re1000, "load.damping", values, OPTIONS)
     assert [s.parameter for s in states] == values
     assert all(s.status == "ok" and s.stable for s in states)

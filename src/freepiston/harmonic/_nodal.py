@@ -92,8 +92,10 @@ def signals(system: NodalSystem, ts: np.ndarray, ys: np.ndarray) -> dict[str, np
 
 
 def summarize(system: NodalSystem, times: np.ndarray, traj: np.ndarray) -> CycleSummary:
-    """The nodal package's summary of one period sampled at ``times`` (0 to the period)."""
-    return summarize_cycle(system, times, traj)
+    """The nodal package's summary of one period sampled at ``times`` (0 to the period); a
+    prescribed motion's bodies (not states here) at their sinusoids."""
+    return summarize_cycle(system, times, driver.with_prescribed_bodies(system.model, times,
+                                                                        traj))
 
 
 def prescribed_omega(system: NodalSystem) -> float:

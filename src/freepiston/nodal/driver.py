@@ -126,6 +126,19 @@ def jacobians(model: NodalModel, ts: np.ndarray, ys: np.ndarray, states: np.ndar
     return out
 
 
+def with_prescribed_bodies(model: NodalModel, ts: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """``ys`` with the body states (``y_p, v_p, y_d, v_d``) of a prescribed motion set to
+    the motion at ``ts``, for a solver that does not carry them as states; unchanged in
+    the free mode."""
+    if not model.mode_is_prescribed:
+        return ys
+    out = np.array(ys, dtype=float)
+    cols = [model.body_index(k) for k in ("y_p", "v_p", "y_d", "v_d")]
+    for j, t in enumerate(ts):
+        out[j, cols] = compiled.body_motion(float(t), out[j], model.scal, model.ip)[:4]
+    return out
+
+
 def signals(model: NodalModel, ts: np.ndarray, ys: np.ndarray) -> dict[str, np.ndarray]:
     """Body positions (m, relative to the casing; the prescribed motions included) and the
     expansion, compression, gas-spring and bounce pressures (Pa) at the samples."""
