@@ -1,6 +1,7 @@
 """Harmonic balance against shooting and brute-force stepping on re1000.
 
     python benchmarks/harmonic.py [--harmonics 10 --table 1,2,4,8,10,16] [--cells H/R/K]
+                                  [--converged-grid 8/32/8 | none] [--only-grid]
                                   [--points 50] [--sample 5] [--no-sweep] [--json]
 
 In one process, after a warm-up of both solvers (Numba caches loaded):
@@ -17,6 +18,9 @@ In one process, after a warm-up of both solvers (Numba caches loaded):
    ``--sample`` evenly spaced points, its time scaled to all points
    (``brute_force_extrapolated``).
 
+3. on a converged grid (``--converged-grid``), the cold solve against the solver's former
+   start and ordering in the same process (``converged_grid_speedup``), and a warm start.
+
 ``speedup_vs_shooting`` compares the periodic state at ``--harmonics`` without the
 multipliers (``speedup_with_stability``: with them); ``max_relative_difference`` is the
 largest of the differences at ``--harmonics``.
@@ -30,6 +34,7 @@ import shutil
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 PARAM, LOW, HIGH = "load.damping", 450.0, 750.0
@@ -93,6 +98,46 @@ def periodic_table(harmonics: int, table: list[int], cells: dict[str, int]
         "multipliers_hill": [float(abs(m)) for m in full.floquet.nontrivial[:5]] if full.floquet
         else [],
         "table": rows,
+    }
+
+
+def converged_grid(cells: str, harmonics: int) -> dict[str, object]:
+    """The periodic state on a converged grid (``cells``, docs/harmonic.md section 5) from a
+    cold start: the solver as it is (a coarser grid's state as the start, COLAMD ordering)
+    against its former path in the same process (the onset mode as the start, the
+    minimum-degree ordering of ``A^T + A``); then a warm start from it at a load 2 % higher
+    (a sweep's next point)."""
+    from freepiston import load_engine
+    from freepiston.harmonic import HarmonicOptions, core, find_periodic_state
+
+    engine = load_engine("re1000")
+    grid = dict(zip(("heater_cells", "regenerator_cells", "cooler_cells"),
+                    map(int, cells.split("/")), strict=True))
+    opt = HarmonicOptions(harmonics=harmonics, stability=False, **grid)
+
+    def timed(options, engine=engine, guess=None):
+        clock = time.perf_counter()
+        state = find_periodic_state(engine, options, guess=guess)
+        return time.perf_counter() - clock, state
+
+    ordering = core.ORDERING
+    core.ORDERING = "MMD_AT_PLUS_A"
+    try:
+        base_s, base = timed(replace(opt, coarse_start=False))
+    finally:
+        core.ORDERING = ordering
+    new_s, new = timed(opt)
+    moved = load_engine("re1000", overrides={PARAM: 1.02 * engine.load.damping})
+    warm_s, warm = timed(opt, moved, new)
+    return {
+        "converged_grid": cells, "converged_grid_status": new.status,
+        "converged_grid_s": new_s, "converged_grid_baseline_s": base_s,
+        "converged_grid_baseline_status": base.status,
+        "converged_grid_speedup": base_s / new_s,
+        "converged_grid_power_difference": new.summary.power_indicated_w
+        / base.summary.power_indicated_w - 1.0 if new.summary and base.summary else None,
+        "converged_grid_tried": new.tried,
+        "converged_grid_warm_start_s": warm_s, "converged_grid_warm_start_status": warm.status,
     }
 
 
@@ -162,6 +207,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cells", metavar="H/R/K",
                         help="heater/regenerator/cooler cells of the periodic-state table "
                         "(default: the engine file's; the sweep always uses those)")
+    parser.add_argument("--converged-grid", metavar="H/R/K", default="8/32/8",
+                        help="grid of the converged-grid timing (default %(default)s: the "
+                        "1 %% grid of docs/harmonic.md, section 5; 'none' to skip)")
+    parser.add_argument("--only-grid", action="store_true",
+                        help="only the converged-grid timing (no shooting, no sweep)")
     parser.add_argument("--no-sweep", action="store_true")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
@@ -170,6 +220,12 @@ def main(argv: list[str] | None = None) -> int:
     cells = dict(zip(names, map(int, args.cells.split("/")), strict=True)) if args.cells else {}
     report: dict[str, object] = {"engine": "re1000", "harmonics": args.harmonics,
                                  "cells": args.cells or "engine file"}
+    if args.converged_grid != "none":
+        report.update(converged_grid(args.converged_grid, args.harmonics))
+    if args.only_grid:
+        print(json.dumps(report, indent=2) if args.json else
+              "\n".join(f"{k}: {v}" for k, v in report.items()))
+        return 0
     report.update(periodic_table(args.harmonics, [int(n) for n in args.table.split(",")],
                                  cells))
     if not args.no_sweep:

@@ -261,12 +261,16 @@ class HarmonicBalance:
                                         np.concatenate(q))), shape=(size, size))
 
 
+ORDERING = "COLAMD"  # SuperLU's column ordering of the Newton matrix (see factor)
+
+
 def factor(a: scipy.sparse.spmatrix):
-    """LU factors (SuperLU, minimum-degree ordering of ``A^T + A``) of the sparse ``a`` as a
-    ``solve(b)`` function. Raises ``LinAlgError`` if ``a`` is singular."""
+    """LU factors (SuperLU, COLAMD column ordering) of the sparse ``a`` as a ``solve(b)``
+    function. Raises ``LinAlgError`` if ``a`` is singular. (COLAMD leaves 0.6 times the
+    fill of the minimum-degree ordering of ``A^T + A`` on re1000's 8/32/8 grid and factors
+    twice as fast, 1.1 times on 1/4/1: ``docs/harmonic.md``, section 6.)"""
     try:
-        return scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(a),
-                                        permc_spec="MMD_AT_PLUS_A").solve
+        return scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(a), permc_spec=ORDERING).solve
     except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
         raise np.linalg.LinAlgError(str(exc)) from exc
 

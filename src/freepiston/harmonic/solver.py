@@ -52,7 +52,10 @@ class HarmonicOptions:
     (``driven``, ``kinematic``) with ``frequency`` (Hz), ``piston_amplitude``,
     ``displacer_amplitude`` (m) and ``phase`` (rad) as in
     :class:`~freepiston.nodal.NodalOptions`, like ``thermal``, ``face_temperature``,
-    ``friction_scale``, ``inertance_scale`` and ``conduction``.
+    ``friction_scale``, ``inertance_scale`` and ``conduction``. ``coarse_start``: a cold
+    solve on a grid finer than 1/4/1 starts from the periodic state of a coarser grid,
+    interpolated (:mod:`freepiston.harmonic.regrid`); False: from the onset mode (free)
+    or the gas at rest (prescribed motion) directly.
     """
 
     harmonics: int = 10
@@ -78,6 +81,7 @@ class HarmonicOptions:
     displacer_amplitude: float | None = None
     phase: float | None = None
     conduction: bool | None = None
+    coarse_start: bool = True
 
     def __post_init__(self) -> None:
         n = self.harmonics
@@ -291,7 +295,7 @@ def _coarse_start(engine: Engine, system: NodalSystem, opt: HarmonicOptions,
     solved the same way) interpolated onto this grid; None on a coarse grid or if the
     coarser solve fails."""
     cells = regrid.coarser(regrid.cells_of(system))
-    if cells is None:
+    if cells is None or not opt.coarse_start:
         return None
     coarse = find_periodic_state(engine, replace(opt, heater_cells=cells[0],
                                                  regenerator_cells=cells[1],
@@ -390,8 +394,8 @@ def _solve(engine: Engine, system: NodalSystem, hb: HarmonicBalance, opt: Harmon
         if sol.ok or opt.mode != "free":
             return sol.status, sol.message, sol
     coarse = _coarse_start(engine, system, opt, tried) if warm is None else None
-    if coarse is not None:
-        sol = solve_from(system, opt, hb, *coarse)
+    if coarse is not None:  # every harmonic of the start is the coarse grid's: Newton at N
+        sol = solve_from(system, opt, hb, *coarse, first=opt.harmonics)
         tried.append(f"Newton from it: {sol.message}")
         if sol.ok and (opt.mode != "free" or _amplitude(hb, sol) >= opt.stall_fraction
                        * system.displacer_limit):
