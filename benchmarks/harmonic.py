@@ -103,10 +103,10 @@ def periodic_table(harmonics: int, table: list[int], cells: dict[str, int]
 
 def converged_grid(cells: str, harmonics: int) -> dict[str, object]:
     """The periodic state on a converged grid (``cells``, docs/harmonic.md section 5) from a
-    cold start: the solver as it is (a coarser grid's state as the start, COLAMD ordering)
-    against its former path in the same process (the onset mode as the start, the
-    minimum-degree ordering of ``A^T + A``); then a warm start from it at a load 2 % higher
-    (a sweep's next point)."""
+    cold start: the solver as it is (a coarser grid's state as the start, forward
+    differences, COLAMD ordering) against its former path in the same process (the onset
+    mode as the start, central differences, the minimum-degree ordering of ``A^T + A``);
+    then a warm start from it at a load 2 % higher (a sweep's next point)."""
     from freepiston import load_engine
     from freepiston.harmonic import HarmonicOptions, core, find_periodic_state
 
@@ -122,7 +122,7 @@ def converged_grid(cells: str, harmonics: int) -> dict[str, object]:
 
     ordering = core.ORDERING
     core.ORDERING = "MMD_AT_PLUS_A"
-    try:
+    try:  # without the coarse start, every Jacobian is by central differences
         base_s, base = timed(replace(opt, coarse_start=False))
     finally:
         core.ORDERING = ordering

@@ -17,8 +17,7 @@ import pytest
 import freepiston as fp
 from freepiston.cli import harmonic as cli_harmonic
 from freepiston.cli import main
-from freepiston.harmonic import HarmonicOptions, find_periodic_state
-from freepiston.harmonic import _nodal, regrid
+from freepiston.harmonic import HarmonicOptions, _nodal, find_periodic_state, regrid
 from freepiston.harmonic.convergence import ConvergenceRow, ConvergenceStudy
 from freepiston.physics.conduction import conduction_paths
 

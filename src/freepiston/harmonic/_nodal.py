@@ -46,6 +46,7 @@ class NodalProblem:
         self.base[system.i_acc:] = 0.0
         self.steps = fd_step * self.s
         self.prescribed = system.model.mode_is_prescribed
+        self.central = True
 
     def full(self, z: np.ndarray) -> np.ndarray:
         """Full nodal states (``M x ny``) of scaled active states (``M x n``)."""
@@ -61,8 +62,10 @@ class NodalProblem:
         return self.derivatives(t, z)[:, self.system.active] / self.s
 
     def jacobian(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``df/dz`` at every sample: central differences, or forward ones (half the
+        right-hand sides) with ``central`` False (docs/harmonic.md, section 1)."""
         jac = driver.jacobians(self.system.model, t, self.full(z), self.system.active,
-                               self.steps)
+                               self.steps, central=self.central)
         return jac * self.s[None, None, :] / self.s[None, :, None]
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -389,13 +389,13 @@ def _solve(engine: Engine, system: NodalSystem, hb: HarmonicBalance, opt: Harmon
            guess: PeriodicState | None, tried: list[str]) -> tuple[str, str, Solution | None]:
     warm = _guess_start(engine, system, guess)
     if warm is not None:
-        sol = solve_from(system, opt, hb, *warm)
+        sol = _newton_near(hb, lambda: solve_from(system, opt, hb, *warm))
         tried.append(f"Newton from the given solution: {sol.message}")
         if sol.ok or opt.mode != "free":
             return sol.status, sol.message, sol
     coarse = _coarse_start(engine, system, opt, tried) if warm is None else None
-    if coarse is not None:  # every harmonic of the start is the coarse grid's: Newton at N
-        sol = solve_from(system, opt, hb, *coarse, first=opt.harmonics)
+    if coarse is not None:
+        sol = _newton_from_coarse(system, hb, opt, coarse)
         tried.append(f"Newton from it: {sol.message}")
         if sol.ok and (opt.mode != "free" or _amplitude(hb, sol) >= opt.stall_fraction
                        * system.displacer_limit):
@@ -422,6 +422,25 @@ def _newton_from_rest(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOpt
         if sol.ok:
             break
     return sol.status, sol.message, sol
+
+
+def _newton_near(hb: HarmonicBalance, newton: Callable[[], Solution]) -> Solution:
+    """``newton()`` with the samples' Jacobians by forward differences: from a close start
+    (a neighbouring solution, a coarser grid's) they serve Newton as well as central ones
+    at half the right-hand sides; from a far one (the onset mode, the gas at rest) they do
+    not, and Hill's matrix takes central ones."""
+    problem: NodalProblem = hb.system
+    problem.central = False
+    try:
+        return newton()
+    finally:
+        problem.central = True
+
+
+def _newton_from_coarse(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+                        start: tuple[np.ndarray, float]) -> Solution:
+    """Newton at ``N`` directly: every harmonic of the start is the coarse grid's."""
+    return _newton_near(hb, lambda: solve_from(system, opt, hb, *start, first=opt.harmonics))
 
 
 def _amplitude(hb: HarmonicBalance, sol: Solution) -> float:

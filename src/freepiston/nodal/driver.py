@@ -113,16 +113,18 @@ def derivatives(model: NodalModel, ts: np.ndarray, ys: np.ndarray) -> np.ndarray
 
 
 def jacobians(model: NodalModel, ts: np.ndarray, ys: np.ndarray, states: np.ndarray,
-              steps: np.ndarray) -> np.ndarray:
+              steps: np.ndarray, central: bool = True) -> np.ndarray:
     """``out[j, r, c] = d(dy/dt)[states[r]] / dy[states[c]]`` at every sample, by central
     differences of step ``steps[c]`` (at a kink of the right-hand side: the mean of the
-    two one-sided slopes, the describing-function linearization of the switch)."""
+    two one-sided slopes, the describing-function linearization of the switch), or by
+    forward differences (``central`` False: half the right-hand sides, an error of the
+    order of the step)."""
     ts = np.ascontiguousarray(ts, dtype=float)
     out = np.empty((ts.size, len(states), len(states)))
     compiled.jacobian_batch(ts, np.ascontiguousarray(ys, dtype=float),
                             np.ascontiguousarray(states, dtype=np.int64),
                             np.ascontiguousarray(steps, dtype=float), model.scal, model.cell,
-                            model.ip, out)
+                            model.ip, out, central)
     return out
 
 

@@ -663,21 +663,26 @@ def rhs_batch(ts, ys, scal, cell, ip, out):
 
 
 @njit(**JIT)
-def jacobian_batch(ts, ys, active, steps, scal, cell, ip, out):
+def jacobian_batch(ts, ys, active, steps, scal, cell, ip, out, central):
     """``out[j, :, l] = d(dy/dt)[active] / dy[active[l]]`` at each sample, by central
-    differences of step ``steps[l]`` (at a kink: the mean of the two one-sided slopes)."""
+    differences of step ``steps[l]`` (at a kink: the mean of the two one-sided slopes), or
+    (``central`` False) forward differences from the sample: half the right-hand sides."""
     m = active.shape[0]
     wk = np.empty((NWORK, ip[I_N]))
     up, down = np.empty(ys.shape[1]), np.empty(ys.shape[1])
     y = np.empty(ys.shape[1])
     for j in range(ts.shape[0]):
         y[:] = ys[j]
+        if not central:
+            rhs(ts[j], y, scal, cell, ip, down, wk)
         for col in range(m):
             k, h = active[col], steps[col]
             y[k] = ys[j, k] + h
             rhs(ts[j], y, scal, cell, ip, up, wk)
-            y[k] = ys[j, k] - h
-            rhs(ts[j], y, scal, cell, ip, down, wk)
+            if central:
+                y[k] = ys[j, k] - h
+                rhs(ts[j], y, scal, cell, ip, down, wk)
             y[k] = ys[j, k]
+            width = 2.0 * h if central else h
             for row in range(m):
-                out[j, row, col] = (up[active[row]] - down[active[row]]) / (2.0 * h)
+                out[j, row, col] = (up[active[row]] - down[active[row]]) / width
