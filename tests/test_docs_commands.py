@@ -32,15 +32,19 @@ TIMING = re.compile(r"elapsed|\d s\b|wall")  # a line with a wall time is not co
 # points per curve; the brute-force integration of a thousand cycles next to shooting;
 # shooting after a free run of some 700 cycles with centering ports; continuation through
 # the spre's fold at N = 12; the RE-1000 test section of the validation report, four solves
-# by operating targets and a stroke series)
+# by operating targets and a stroke series; the grid-convergence tables up to 16/64/16 cells)
 REFERENCE = "src/freepiston/engines/reference/re1000_2019.toml"
+GRIDS = "1/4/1,2/8/2,2/16/2,4/16/4,4/32/4,8/32/8,8/64/8,16/64/16"
 SLOW = ("spre-study --out out/spre-study --figures docs/figures",
         f"limit-cycle {REFERENCE} --compare",
         f"limit-cycle {REFERENCE} --set gas_spring.leak_time_constant=0.1 "
         "--set bounce_space.leak_time_constant=0.1",
         "periodic spre --continue load.resistance --from 1.5 --to 0.8 --points 8 "
         "--harmonics 12",
-        "validate --section re1000-test --out out/validation")
+        "validate --section re1000-test --out out/validation",
+        "convergence re1000 --mode kinematic --frequency 38.84Hz --piston-amplitude 14mm "
+        f"--displacer-amplitude 12.27mm --phase 40 --grids {GRIDS} --harmonics 8",
+        f"convergence re1000 --grids {GRIDS} --harmonics 8,16")
 
 
 @dataclass(frozen=True)
