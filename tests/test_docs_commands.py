@@ -32,7 +32,8 @@ TIMING = re.compile(r"elapsed|\d s\b|wall")  # a line with a wall time is not co
 # points per curve; the brute-force integration of a thousand cycles next to shooting;
 # shooting after a free run of some 700 cycles with centering ports; continuation through
 # the spre's fold at N = 12; the RE-1000 test section of the validation report, four solves
-# by operating targets and a stroke series; the grid-convergence tables up to 16/64/16 cells)
+# by operating targets and a stroke series; the grid-convergence tables up to 16/64/16 cells
+# and the calibration on the converged grid)
 REFERENCE = "src/freepiston/engines/reference/re1000_2019.toml"
 GRIDS = "1/4/1,2/8/2,2/16/2,4/16/4,4/32/4,8/32/8,8/64/8,16/64/16"
 SLOW = ("spre-study --out out/spre-study --figures docs/figures",
@@ -44,7 +45,12 @@ SLOW = ("spre-study --out out/spre-study --figures docs/figures",
         "validate --section re1000-test --out out/validation",
         "convergence re1000 --mode kinematic --frequency 38.84Hz --piston-amplitude 14mm "
         f"--displacer-amplitude 12.27mm --phase 40 --grids {GRIDS} --harmonics 8",
-        f"convergence re1000 --grids {GRIDS} --harmonics 8,16")
+        f"convergence re1000 --grids {GRIDS} --harmonics 8,16",
+        "periodic re1000 --harmonics 8 --no-stability --set solver.heater_cells=8 --set "
+        "solver.regenerator_cells=32 --set solver.cooler_cells=8 --set "
+        "'displacer.damping=62 N*s/m' --set 'load.damping=500 N*s/m' --target "
+        "'piston_amplitude=14 mm' --target 'displacer_amplitude=12.27 mm' --vary load.damping "
+        "--vary displacer.damping")
 
 
 @dataclass(frozen=True)
