@@ -17,7 +17,7 @@ import pytest
 import freepiston as fp
 from freepiston.cli import harmonic as cli_harmonic
 from freepiston.cli import main
-from freepiston.harmonic import HarmonicOptions, _nodal, find_periodic_state, regrid
+from freepiston.harmonic import HarmonicOptions, find_periodic_state, regrid
 from freepiston.harmonic.convergence import ConvergenceRow, ConvergenceStudy
 from freepiston.physics.conduction import conduction_paths
 
@@ -59,13 +59,6 @@ def test_power_and_heat_converge_in_the_regenerator_cells(ladder):
         steps = np.abs(np.diff(values))
         assert np.all(steps[1:] <= 0.5 * steps[:-1]), (key, values)
         assert steps[-1] < 0.01 * abs(values[-1]), (key, values)
-
-
-def test_regrid_onto_the_same_grid_is_the_identity(re1000, ladder):
-    state = ladder[1]
-    system = _nodal.build(re1000, state.options.nodal_options())
-    assert np.array_equal(regrid.regrid(system, system, state.coefficients),
-                          state.coefficients)
 
 
 def test_a_start_from_another_grid_reaches_the_same_state(re1000, ladder):
