@@ -98,3 +98,9 @@ def test_a_grid_without_a_cycle_says_why_and_fails(monkeypatch, capsys):
     row = next(line for line in out.splitlines() if line.startswith("1/64/1"))
     assert "no periodic state: stroke limit reached in the free run" in row
     assert "1/64/1 cells at N = 8 (collision: stroke limit" in err and "Traceback" not in err
+
+
+def test_motion_options_need_the_kinematic_mode(capsys):
+    assert main(["convergence", "re1000", "--frequency", "30 Hz"]) == 2
+    err = capsys.readouterr().err
+    assert "--frequency" in err and "--mode kinematic" in err and "Traceback" not in err
