@@ -37,6 +37,7 @@ from .common import (
     result_status,
 )
 from .limit_cycle import KEYS, print_multipliers
+from .nodal import add_motion_arguments, motion_settings
 
 UNITS = {"piston_m": ("mm", 1e3), "displacer_m": ("mm", 1e3),
          "pressure_expansion_pa": ("kPa", 1e-3), "pressure_compression_pa": ("kPa", 1e-3)}
@@ -76,7 +77,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--to", dest="stop", metavar="B", help="last value of --continue")
     p.add_argument("--points", type=int, default=11, metavar="K",
                    help="values of --continue reported, evenly spaced (default %(default)s)")
-    add_physics_arguments(p, choices=("full", "ideal", "adiabatic"))
+    add_physics_arguments(p, choices=("full", "matched", "ideal", "adiabatic"))
+    add_motion_arguments(p)
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
     register_convergence(subparsers)
@@ -199,6 +201,10 @@ def report(state: PeriodicState) -> None:
     print(f"harmonic balance (N = {data['harmonics']}, M = {data['samples']}): {state.status} "
           f"in {state.wall_time_s:.2f} s ({state.message})")
     print_result(data, [key for key in KEYS[1:] if data.get(key) is not None])
+    if state.spring_charges:
+        print(quantity_line("spring charges", ", ".join(
+            f"{name.replace('_', ' ')} {p * 1e-3:.6g} kPa"
+            for name, p in state.spring_charges.items()) + " (ideal centering)"))
     if state.floquet is not None:
         print_multipliers(state.floquet, digits=6, others=6)
     if state.content:
@@ -217,8 +223,10 @@ def report(state: PeriodicState) -> None:
 
 def run(args: argparse.Namespace) -> int:
     physics = physics_settings(args, tuple(f.name for f in fields(HarmonicOptions)))
+    engine = engine_from_args(args)
     options = HarmonicOptions(harmonics=args.harmonics, samples=args.samples,
-                              stability=not args.no_stability, **physics)
+                              stability=not args.no_stability, **physics,
+                              **motion_settings(args, engine))
     if args.field or args.start is not None or args.stop is not None:
         return run_continuation(args, options)
     clock = time.perf_counter()
@@ -229,7 +237,7 @@ def run(args: argparse.Namespace) -> int:
         solution = solve_from_args(args, harmonic_run(options))
         state = solution.state
     else:
-        state = find_periodic_state(engine_from_args(args), options)
+        state = find_periodic_state(engine, options)
     seconds = time.perf_counter() - clock
     if args.json:
         out = {"harmonic_balance": state.to_dict(), "harmonic_balance_s": seconds}

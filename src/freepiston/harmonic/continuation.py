@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -28,8 +28,8 @@ from ..errors import EngineInputError
 from ..limit_cycle.orbit import note_changes
 from ..values import finite_float
 from . import _nodal
-from .arclength import Arc, ArcOptions, ArcPoint, crossings, interpolate, trace
-from .core import HarmonicBalance, Solution, solve
+from .arclength import Arc, ArcOptions, ArcPoint, Branch, crossings, interpolate, trace
+from .core import HarmonicBalance, Solution, factor, solve
 from .solver import (
     HarmonicOptions,
     PeriodicState,
@@ -39,6 +39,7 @@ from .solver import (
 )
 
 Progress = Callable[[int, float, PeriodicState], None]
+HOPF_FRACTION = 1e-6  # a branch's cycle below this share of the stroke limit is at rest
 
 
 class FieldProblem:
@@ -75,8 +76,11 @@ class FieldProblem:
         return replace(system, scale=self.first.scale)
 
     def state(self, value: float, sol: Solution) -> PeriodicState:
+        """The state of a solution on the branch: a cycle down to ``HOPF_FRACTION`` of the
+        stroke limit (a point of the branch is no rest state found by a solve)."""
         system, hb = self.at(value)
-        state = state_from_solution(system, hb, sol, self.opt)
+        state = state_from_solution(system, hb, sol,
+                                    replace(self.opt, stall_fraction=HOPF_FRACTION))
         state.parameter, state.engine, state.options = value, self.name, self.opt
         return state
 
@@ -160,7 +164,21 @@ def _continue(engine: Engine, path: str, values: np.ndarray, opt: HarmonicOption
     problem = FieldProblem(engine, path, float(values[0]), opt)
     hb = problem(float(values[0]))
     u0 = hb.pack(start.coefficients, 2.0 * math.pi / start.period)
-    floor = opt.stall_fraction * problem.first.displacer_limit
+    branch = _trace(problem, u0, values, arc_options)
+    return (*_states_on(problem, branch, values, start), branch.status == "step_too_small")
+
+
+def _trace(problem: FieldProblem, u0: np.ndarray, values: np.ndarray,
+           arc_options: ArcOptions | None) -> Arc:
+    """The branch from ``u0`` at ``values[0]`` towards ``values[-1]`` over their range, ended
+    where the cycle shrinks into the rest state (free mode): where the displacer's
+    fundamental changes sign (the event), or its amplitude falls below ``HOPF_FRACTION``
+    of the stroke limit. Not at ``stall_fraction`` (1e-3), which tells a solve that
+    converged to the rest state: a branch approaches its Hopf point so flatly that it
+    still runs on for a tenth of an ohm on spre below that amplitude (docs/harmonic.md,
+    section 7)."""
+    opt, path = problem.opt, problem.path
+    floor = HOPF_FRACTION * problem.first.displacer_limit
     free = opt.mode == "free"
 
     def stop(u: np.ndarray, value: float) -> str | None:
@@ -169,11 +187,103 @@ def _continue(engine: Engine, path: str, values: np.ndarray, opt: HarmonicOption
                     f"{value:.6g} (a Hopf point; the continuation stops)")
         return None
 
-    branch = trace(problem, u0, float(values[0]), (float(values.min()), float(values.max())),
-                   float(values[-1] - values[0]),
-                   arc_options or ArcOptions(tolerance=opt.tolerance), stop,
-                   problem.fundamental if free else None)
-    return (*_states_on(problem, branch, values, start), branch.status == "step_too_small")
+    return trace(problem, u0, float(values[0]), (float(values.min()), float(values.max())),
+                 float(values[-1] - values[0]),
+                 arc_options or ArcOptions(tolerance=opt.tolerance), stop,
+                 problem.fundamental if free else None)
+
+
+@dataclass
+class SweepStep:
+    """The periodic state at the next value of a sweep, whether it lies on the branch of the
+    previous one (``same_branch``), the ``events`` between the two (folds passed, the
+    branch turning back, a Hopf point) and the ``folds`` (the states at the turning
+    points, with their ``parameter``)."""
+
+    state: PeriodicState
+    same_branch: bool
+    events: list[str]
+    folds: list[PeriodicState]
+
+
+def next_on_branch(engine: Engine, path: str, previous: PeriodicState, previous_value: float,
+                   value: float, options: HarmonicOptions | None = None,
+                   jump: float = 0.5) -> SweepStep:
+    """The state at ``value`` from ``previous`` (a cycle at ``previous_value``), with the
+    folds between them found and reported.
+
+    Newton from the branch's tangent predictor (``u + du/dp dp``, ``du/dp`` from the
+    Jacobian at ``previous``); accepted if it converges near the prediction (its distance
+    to it below ``jump`` times the step from ``previous``, in the scaled unknowns of the
+    continuation: on a smooth branch the predictor's error is of second order in the
+    step). Otherwise (no convergence: a fold between the values; or a solution far from
+    the prediction: another sheet), the branch is traced by pseudo-arclength from
+    ``previous`` over ``[previous_value, value]``: its folds become events, and if it
+    reaches ``value`` (after an even number of folds) the state there is on it; if it
+    turns back (an odd number) or ends at a Hopf point, ``value`` is on another branch
+    and is solved from a cold start (``same_branch`` False)."""
+    opt = options or HarmonicOptions()
+    problem = FieldProblem(engine, path, previous_value, opt)
+    u0 = problem(previous_value).pack(previous.coefficients, 2.0 * math.pi / previous.period)
+    state = _predicted(problem, u0, previous_value, value, jump)
+    if state is not None:
+        return SweepStep(state, True, [], [])
+    return _traced(problem, u0, previous_value, value)
+
+
+def _predicted(problem: FieldProblem, u0: np.ndarray, previous_value: float, value: float,
+               jump: float) -> PeriodicState | None:
+    """The state at ``value`` by Newton from the tangent predictor, if it converges within
+    ``jump`` times the step of the prediction; else None."""
+    hb = problem(value)
+    predicted = u0 + _rate(problem, u0, previous_value) * (value - previous_value)
+    sol = solve(hb, *hb.unpack(predicted), problem.opt.tolerance, problem.opt.max_iterations)
+    if not sol.ok:
+        return None
+    unit = Branch(problem, u0, previous_value, 1.0, ArcOptions()).unit
+    u = hb.pack(sol.coefficients, sol.omega)
+    if np.linalg.norm((u - predicted) / unit) > jump * np.linalg.norm((u - u0) / unit):
+        return None  # another sheet
+    state = problem.state(value, sol)
+    state.tried = ["Newton from the branch's tangent at the previous point: converged"]
+    return state
+
+
+def _traced(problem: FieldProblem, u0: np.ndarray, previous_value: float, value: float
+            ) -> SweepStep:
+    """The branch traced from ``u0`` over ``[previous_value, value]``: the state at
+    ``value`` on it if it gets there, else from a cold start; its folds and events."""
+    opt, path, hb = problem.opt, problem.path, problem(value)
+    values = np.array([previous_value, value])
+    arc = _trace(problem, u0, values, None)
+    events = [_point_event(problem, p) for p in arc.points if p.kind]
+    folds = [problem.state(p.parameter, _solution(problem, p.u, p.parameter))
+             for p in arc.points if p.fold]
+    passes = [i for i, v in crossings(arc.points, values) if v == value]
+    if passes:
+        c, omega = hb.unpack(interpolate(arc.points, passes[0], value))
+        sol = solve(hb, c, omega, opt.tolerance, opt.max_iterations)
+        if sol.ok:
+            state = problem.state(value, sol)
+            state.tried = ["pseudo-arclength continuation from the previous point: converged"]
+            return SweepStep(state, True, events, folds)
+    if arc.status in ("stopped", "step_too_small"):
+        events.append(arc.message)
+    events.append(f"the branch of {path} = {previous_value:.6g} does not reach "
+                  f"{value:.6g}: this point from a cold start, on another branch")
+    engine = load_engine(problem.raw, overrides={path: value})
+    return SweepStep(find_periodic_state(engine, opt), False, events, folds)
+
+
+def _rate(problem: FieldProblem, u: np.ndarray, value: float) -> np.ndarray:
+    """``du/dp = -(dR/du)^-1 dR/dp`` at a solution (zero if the Jacobian is singular)."""
+    hb = problem(value)
+    h = 1e-6 * max(abs(value), 1e-12)
+    rate = (problem(value + h).residual(u) - problem(value - h).residual(u)) / (2.0 * h)
+    try:
+        return -factor(hb.jacobian(u))(rate)
+    except (np.linalg.LinAlgError, ValueError):
+        return np.zeros_like(u)
 
 
 def _states_on(problem: FieldProblem, branch: Arc, values: np.ndarray,
