@@ -58,6 +58,7 @@ class NodalProblem:
         self.fd_step = fd_step
         self.steps = fd_step * self.s
         self.prescribed = system.model.mode_is_prescribed
+        self.central = True
 
     def full(self, z: np.ndarray) -> np.ndarray:
         """Full nodal states (``M x ny``) of scaled states (``M x n``)."""
@@ -99,9 +100,11 @@ class NodalProblem:
         return np.hstack((f, np.zeros((z.shape[0], len(self.centred)))))
 
     def jacobian(self, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``df/dz`` at every sample: central differences, or forward ones (half the
+        right-hand sides) with ``central`` False (docs/harmonic.md, section 1)."""
         na = self.n_active
         jac = driver.jacobians(self.system_at(z).model, t, self.full(z), self.system.active,
-                               self.steps)
+                               self.steps, central=self.central)
         jac = jac * self.s[None, None, :] / self.s[None, :, None]
         if not self.centred:
             return jac

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -25,7 +25,7 @@ from ..limit_cycle import FloquetResult, floquet_multipliers
 from ..limit_cycle.orbit import SUMMARY_KEYS, PeriodicOrbit, collision_message
 from ..nodal import layout as lay
 from ..nodal.onset import dominant_mode
-from . import _nodal
+from . import _nodal, regrid
 from ._nodal import CycleSummary, NodalOptions, NodalProblem, NodalSystem
 from .core import Constraint, FourierBasis, HarmonicBalance, Solution, solve_in_steps
 from .hill import hill_monodromy
@@ -58,6 +58,9 @@ class HarmonicOptions:
     :class:`~freepiston.nodal.NodalOptions`, like ``thermal``, ``face_temperature``,
     ``friction_scale``, ``inertance_scale``, ``conduction`` and ``physics`` (``matched``:
     ideal centering as the constraint that the free bodies' mean positions are zero).
+    ``coarse_start``: a cold solve on a grid finer than 1/4/1 starts from the periodic state
+    of a coarser grid, interpolated (:mod:`freepiston.harmonic.regrid`); False: from the
+    onset mode (free) or the gas at rest (prescribed motion) directly.
     """
 
     harmonics: int = 10
@@ -85,6 +88,7 @@ class HarmonicOptions:
     conduction: bool | None = None
     drive_pressure: float = 0.0
     physics: str = "full"
+    coarse_start: bool = True
 
     def __post_init__(self) -> None:
         n = self.harmonics
@@ -289,14 +293,47 @@ def _free_run_start(system: NodalSystem, basis: FourierBasis, run: _nodal.FreeRu
         2.0 * math.pi / period  # the caller pads the spring charges (NodalProblem.padded)
 
 
-def _guess_start(guess: PeriodicState | None, hb: HarmonicBalance
-                 ) -> tuple[np.ndarray, float] | None:
-    """A previous solution's coefficients, if it has the same states (any ``N``: the steps in
-    ``N`` truncate or pad them)."""
-    if isinstance(guess, PeriodicState) and guess.coefficients is not None and \
-            guess.coefficients.shape[1] == hb.n and math.isfinite(guess.period):
-        return guess.coefficients.copy(), 2.0 * math.pi / guess.period
-    return None
+def _guess_start(engine: Engine, system: NodalSystem, hb: HarmonicBalance,
+                 guess: PeriodicState | None) -> tuple[np.ndarray, float] | None:
+    """A previous solution's coefficients (any ``N``: the steps in ``N`` truncate or pad
+    them), interpolated onto this grid if it was solved on another
+    (:func:`~freepiston.harmonic.regrid.regrid`; the centred springs' charges of matched
+    physics carried over)."""
+    if not (isinstance(guess, PeriodicState) and guess.coefficients is not None
+            and math.isfinite(guess.period)):
+        return None
+    omega, nodal = 2.0 * math.pi / guess.period, guess.options.nodal_options()
+    if replace(nodal, heater_cells=None, regenerator_cells=None, cooler_cells=None) != \
+            replace(system.model.options, heater_cells=None, regenerator_cells=None,
+                    cooler_cells=None):
+        return None  # another mode or physics: not a start for this model
+    other = _nodal.build(engine, nodal)
+    states = other.active.size
+    if guess.coefficients.shape[1] != states + hb.n - system.active.size:
+        return None
+    if regrid.cells_of(other) == regrid.cells_of(system):
+        return guess.coefficients.copy(), omega
+    moved = regrid.regrid(other, system, guess.coefficients[:, :states])
+    return np.hstack((moved, guess.coefficients[:, states:])), omega
+
+
+def _coarse_start(engine: Engine, system: NodalSystem, hb: HarmonicBalance,
+                  opt: HarmonicOptions, tried: list[str]) -> tuple[np.ndarray, float] | None:
+    """On a fine grid, the periodic state on a coarser one (:func:`regrid.coarser`, itself
+    solved the same way) interpolated onto this grid; None on a coarse grid or if the
+    coarser solve fails."""
+    cells = regrid.coarser(regrid.cells_of(system))
+    if cells is None or not opt.coarse_start:
+        return None
+    coarse = find_periodic_state(engine, replace(opt, heater_cells=cells[0],
+                                                 regenerator_cells=cells[1],
+                                                 cooler_cells=cells[2], stability=False))
+    grid = "/".join(map(str, cells))
+    if coarse.coefficients is None:
+        tried.append(f"the {grid} grid as a start: {coarse.status} ({coarse.message})")
+        return None
+    tried.append(f"the {grid} grid's periodic state ({coarse.status}) as a start")
+    return _guess_start(engine, system, hb, coarse)
 
 
 def solve_from(system: NodalSystem, opt: HarmonicOptions, hb: HarmonicBalance,
@@ -396,13 +433,20 @@ def _newton_from_free_run(system: NodalSystem, hb: HarmonicBalance, opt: Harmoni
         cycles = opt.retry_cycles
 
 
-def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+def _solve(engine: Engine, system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
            guess: PeriodicState | None, tried: list[str]) -> tuple[str, str, Solution | None]:
-    warm = _guess_start(guess, hb)
+    warm = _guess_start(engine, system, hb, guess)
     if warm is not None:
-        sol = solve_from(system, opt, hb, *warm)
+        sol = _newton_near(hb, lambda: solve_from(system, opt, hb, *warm))
         tried.append(f"Newton from the given solution: {sol.message}")
         if sol.ok or opt.mode != "free":
+            return sol.status, sol.message, sol
+    coarse = _coarse_start(engine, system, hb, opt, tried) if warm is None else None
+    if coarse is not None:
+        sol = _newton_from_coarse(system, hb, opt, coarse)
+        tried.append(f"Newton from it: {sol.message}")
+        if sol.ok and (opt.mode != "free" or _amplitude(hb, sol) >= opt.stall_fraction
+                       * system.displacer_limit):
             return sol.status, sol.message, sol
     if opt.mode == "driven_pressure":
         sol = solve_from(system, opt, hb, linear_response_start(system, hb),
@@ -410,16 +454,47 @@ def _solve(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
         tried.append(f"Newton from the linear response at rest: {sol.message}")
         return sol.status, sol.message, sol
     if opt.mode != "free":
-        c0 = (system.y_initial[system.active] / system.scale[system.active])[None, :]
-        sol = solve_from(system, opt, hb, hb.system.padded(c0),
-                         _nodal.prescribed_omega(system))
-        tried.append(f"Newton from the gas at rest: {sol.message}")
-        return sol.status, sol.message, sol
+        return _newton_from_rest(system, hb, opt, tried)
     sol = _newton_from_onset(system, hb, opt, tried)
     if sol is not None and sol.ok and _amplitude(hb, sol) >= opt.stall_fraction * \
             system.displacer_limit:
         return sol.status, sol.message, sol
     return _newton_from_free_run(system, hb, opt, tried)
+
+
+def _newton_from_rest(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+                      tried: list[str]) -> tuple[str, str, Solution]:
+    """A prescribed motion from the gas at rest: Newton by steps in N from three harmonics,
+    and if that fails from one (the one-harmonic balance is the easier problem from rest,
+    and its solution starts the higher ones close to theirs)."""
+    c0 = hb.system.padded((system.y_initial[system.active]
+                           / system.scale[system.active])[None, :])
+    for first in (3, 1):
+        sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system), first=first)
+        tried.append(f"Newton from the gas at rest from N = {min(first, opt.harmonics)}: "
+                     f"{sol.message}")
+        if sol.ok:
+            break
+    return sol.status, sol.message, sol
+
+
+def _newton_near(hb: HarmonicBalance, newton: Callable[[], Solution]) -> Solution:
+    """``newton()`` with the samples' Jacobians by forward differences: from a close start
+    (a neighbouring solution, a coarser grid's) they serve Newton as well as central ones
+    at half the right-hand sides; from a far one (the onset mode, the gas at rest) they do
+    not, and Hill's matrix takes central ones."""
+    problem: NodalProblem = hb.system
+    problem.central = False
+    try:
+        return newton()
+    finally:
+        problem.central = True
+
+
+def _newton_from_coarse(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOptions,
+                        start: tuple[np.ndarray, float]) -> Solution:
+    """Newton at ``N`` directly: every harmonic of the start is the coarse grid's."""
+    return _newton_near(hb, lambda: solve_from(system, opt, hb, *start, first=opt.harmonics))
 
 
 def _amplitude(hb: HarmonicBalance, sol: Solution) -> float:
@@ -453,8 +528,8 @@ def find_periodic_state(engine: Engine, options: HarmonicOptions | None = None,
         state.engine, state.options, state.tried = engine.name, opt, tried
         return state
 
-    status, message, sol = _solve(system, hb, opt, guess if isinstance(guess, PeriodicState)
-                                  else None, tried)
+    status, message, sol = _solve(engine, system, hb, opt,
+                                  guess if isinstance(guess, PeriodicState) else None, tried)
     if sol is None or not sol.ok:
         out = PeriodicState(status, message)
         if sol is not None:
