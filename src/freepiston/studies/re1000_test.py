@@ -536,7 +536,7 @@ def section(out: Path, figures: Path, workers: int | None = None,
     return [head, "", *lines]
 
 
-BARE_LOADS = (38.1, 381.0, 3810.0, 19050.0)  # N s/m: the file's load / 10 ... x 50
+BARE_LOADS = (38.4, 384.0, 3840.0, 19200.0)  # N s/m: the file's load / 10 ... x 50
 
 
 def bare_scan(overrides: Mapping[str, object] | None = None) -> list[str]:
