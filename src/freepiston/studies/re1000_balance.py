@@ -154,5 +154,5 @@ def _reading(runs: Sequence[tuple], engine, isothermal: dict) -> list[str]:
             f"larger swing). More unswept volume lowers it, but even {added:.0f} cm^3 more on "
             f"the cold side (the file's working gas has {unswept:.0f} cm^3 of unswept volume; "
             f"below) leaves the piston needing {still:.2f} times its mass, and perfect heat "
-            "transfer to the walls (every cell isothermal, the limit of the wall heat "
-            f"transfer the model's working spaces lack, issue 11) {iso:.2f} times."]
+            "transfer to the walls (every cell isothermal, the limit of the working spaces' "
+            f"wall heat transfer, whose correlation the model has) {iso:.2f} times."]

@@ -576,10 +576,11 @@ def balance_notes(p: Prediction, engine) -> list[str]:
             "cooler rejects; the temperature drops are a loss of power, not a heat flow, "
             "given above against a Carnot cycle between the walls. Conduction through the "
             "matrix, the regenerator housing and the cylinder and displacer walls is in the "
-            "file (`[conduction]`); the shuttle and appendix-gap losses and the seals are in "
-            "the models but not in the file (section 4.4 adds them); the heater's losses to "
-            "its surroundings and the working spaces' wall heat transfer are not modelled "
-            "(issue 11)."]
+            "file (`[conduction]`), and so is the working spaces' wall heat transfer (from "
+            "their geometry); the shuttle and appendix-gap losses, the seals, the leak past "
+            "the displacer body and the heater's and cooler's tube walls are in the models "
+            "but not in the file (section 4.4 adds them); the heater's losses to its "
+            "surroundings are not modelled."]
 
 
 def reading(base: Mapping[str, Prediction], engine) -> list[str]:
@@ -601,7 +602,8 @@ def reading(base: Mapping[str, Prediction], engine) -> list[str]:
         f"- Heat input {errors['heat_in_w']:+.0f} %, power {errors['power_useful_w']:+.0f} %, "
         f"efficiency {errors['efficiency']:+.0f} %: the model's engine takes {more} heat than "
         "the test's. The losses the file lacks (shuttle and appendix-gap losses, seal "
-        "leakage: section 4.4; the heater's losses to its surroundings) all add to the heat "
+        "leakage, the body leak, the tube walls: section 4.4; the heater's losses to its "
+        "surroundings) all add to the heat "
         "input and lower the efficiency; they account for the efficiency error only in part "
         "and cannot account for a heat input or a power above the test's.",
         f"- Frequency {errors['frequency_hz']:+.0f} % and phase "
