@@ -237,7 +237,7 @@ def test_sweep_reports_folds_and_branches(spre_step, tmp_path):
     assert all(p.stat().st_size > 0 for p in paths)
 
 
-def test_hopf_point_of_the_branch_against_the_onset_at_rest(spre_step):
+def test_hopf_point_of_the_branch_against_the_onset_at_rest():
     """spre's small cycles (past the fold) shrink into the rest state at the branch's Hopf
     point, below the onset's critical resistance (1.289 ohm). Measured reasons
     (docs/harmonic.md, section 7): the rest state is not unique (no static conduction in
@@ -251,12 +251,15 @@ def test_hopf_point_of_the_branch_against_the_onset_at_rest(spre_step):
     from freepiston.harmonic.continuation import HOPF_FRACTION
     from freepiston.nodal.onset import dominant_mode, mode_at_rest
 
-    start, _ = spre_step
-    problem = FieldProblem(fp.load_engine("spre", overrides={"load.resistance": 1.0}),
-                           "load.resistance", 1.0, SPRE)
+    # from the large cycle at 0.99 ohm, down through the fold (0.959 ohm at N = 4) and up
+    # the small cycles' branch (from 1.0 ohm the tracer's first steps straddle the fold)
+    engine = fp.load_engine("spre", overrides={"load.resistance": 0.99})
+    start = find_periodic_state(engine, SPRE)
+    assert start.status == "ok", start.message
+    problem = FieldProblem(engine, "load.resistance", 0.99, SPRE)
     floor = HOPF_FRACTION * problem.first.displacer_limit
-    u0 = problem(1.0).pack(start.coefficients, 2.0 * math.pi / start.period)
-    arc = trace(problem, u0, 1.0, (0.9, 1.4), -1.0, ArcOptions(tolerance=SPRE.tolerance),
+    u0 = problem(0.99).pack(start.coefficients, 2.0 * math.pi / start.period)
+    arc = trace(problem, u0, 0.99, (0.9, 1.4), -1.0, ArcOptions(tolerance=SPRE.tolerance),
                 lambda u, p: "rest" if problem.amplitude(u, p) < floor else None,
                 problem.fundamental)
     assert [p.kind for p in arc.points if p.kind] == ["fold", "event"], arc.message

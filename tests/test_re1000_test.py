@@ -47,14 +47,14 @@ def test_measured_volumes_follow_from_the_measured_motions(engine):
 
 
 def test_the_readme_job_converges_near_the_test_stroke(engine):
-    """``freepiston limit-cycle re1000``: a stable cycle at the file's load, near 14 mm (the
-    file's 382 N s/m was set before the gas spaces' wall heat transfer: with it, 14.08 mm;
-    383.3 N s/m gives 14.0 mm)."""
+    """``freepiston limit-cycle re1000``: a stable cycle at the file's load, at 14 mm (the
+    file's 384 N s/m rounds the 383.98 N s/m that the documented calibration solves for the
+    test's stroke)."""
     from freepiston.limit_cycle import find_limit_cycle
 
     cycle = find_limit_cycle(engine)
     assert cycle.status == "ok" and cycle.stable
-    assert cycle.summary.piston_amplitude_m == pytest.approx(0.0140, rel=1e-2)
+    assert cycle.summary.piston_amplitude_m == pytest.approx(0.0140, rel=2e-3)
     assert abs(cycle.summary.energy_closure) < 1e-3
     te, tc = cycle.summary.temperature_expansion_k, cycle.summary.temperature_compression_k
     assert engine.cooler.wall_temperature < tc < te < engine.heater.wall_temperature

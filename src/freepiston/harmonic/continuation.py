@@ -216,8 +216,8 @@ def next_on_branch(engine: Engine, path: str, previous: PeriodicState, previous_
     Jacobian at ``previous``); accepted if it converges near the prediction (its distance
     to it below ``jump`` times the step from ``previous``, in the scaled unknowns of the
     continuation: on a smooth branch the predictor's error is of second order in the
-    step). Otherwise (no convergence: a fold between the values; or a solution far from
-    the prediction: another sheet), the branch is traced by pseudo-arclength from
+    step). Otherwise (no convergence: a fold between the values; a solution far from
+    the prediction: another sheet; or the rest state), the branch is traced by pseudo-arclength from
     ``previous`` over ``[previous_value, value]``: its folds become events, and if it
     reaches ``value`` (after an even number of folds) the state there is on it; if it
     turns back (an odd number) or ends at a Hopf point, ``value`` is on another branch
@@ -245,6 +245,8 @@ def _predicted(problem: FieldProblem, u0: np.ndarray, previous_value: float, val
     if np.linalg.norm((u - predicted) / unit) > jump * np.linalg.norm((u - u0) / unit):
         return None  # another sheet
     state = problem.state(value, sol)
+    if state.status == "stall":
+        return None  # the rest state: a branch of cycles reaches it only at a Hopf point
     state.tried = ["Newton from the branch's tangent at the previous point: converged"]
     return state
 
