@@ -81,6 +81,11 @@ class NodalProblem:
         extra[0] = 1.0
         return np.hstack((c, extra))
 
+    def at_rest(self) -> np.ndarray:
+        """Scaled states (one row) of the system at rest, the charges at the file's."""
+        system = self.system
+        return self.padded((system.y_initial[system.active] / self.s)[None, :])
+
     def system_at(self, z: np.ndarray) -> NodalSystem:
         """The nodal system with the spring charges of ``z`` (itself without centering)."""
         if not self.centred:

@@ -34,6 +34,7 @@ STATUSES = ("ok", "not_converged", "collision", "stall")
 MODES = ("free", "driven", "driven_pressure", "kinematic")
 PHYSICS = ("full", "matched")
 SPRINGS = {lay.S_PGS0: "gas_spring", lay.S_PB0: "bounce_space"}  # names of the charges
+WARM_START = "Newton from the given solution"  # how ``tried`` names a warm start
 SIGNALS = ("piston_m", "displacer_m", "pressure_expansion_pa", "pressure_compression_pa")
 
 
@@ -360,7 +361,7 @@ def onset_start(system: NodalSystem, hb: HarmonicBalance, amplitude: float
     fundamental, scaled to a displacer amplitude ``amplitude`` (m) at the section phase;
     ``(coefficients, omega)``, or None if there is no such mode."""
     problem: NodalProblem = hb.system
-    rest = problem.padded((system.y_initial[system.active] / problem.s)[None, :])[0]
+    rest = problem.at_rest()[0]
     rest[system.position(system.i_yd)] = 0.0
     jac = problem.jacobian(np.zeros(1), rest[None, :])[0]
     if not np.all(np.isfinite(jac)):
@@ -385,7 +386,7 @@ def linear_response_start(system: NodalSystem, hb: HarmonicBalance) -> np.ndarra
     Jacobian); the response's flows make them regular."""
     problem: NodalProblem = hb.system
     omega = _nodal.prescribed_omega(system)
-    rest = problem.padded((system.y_initial[system.active] / problem.s)[None, :])[0]
+    rest = problem.at_rest()[0]
     samples = np.repeat(rest[None, :], hb.basis.samples, axis=0)
     jac = problem.jacobian(np.zeros(1), rest[None, :])[0]
     g = hb.p[1:3] @ problem.rhs(hb.times(omega), samples)  # the drive's a_1, b_1
@@ -438,7 +439,7 @@ def _solve(engine: Engine, system: NodalSystem, hb: HarmonicBalance, opt: Harmon
     warm = _guess_start(engine, system, hb, guess)
     if warm is not None:
         sol = _newton_near(hb, lambda: solve_from(system, opt, hb, *warm))
-        tried.append(f"Newton from the given solution: {sol.message}")
+        tried.append(f"{WARM_START}: {sol.message}")
         if sol.ok or opt.mode != "free":
             return sol.status, sol.message, sol
     coarse = _coarse_start(engine, system, hb, opt, tried) if warm is None else None
@@ -467,8 +468,7 @@ def _newton_from_rest(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOpt
     """A prescribed motion from the gas at rest: Newton by steps in N from three harmonics,
     and if that fails from one (the one-harmonic balance is the easier problem from rest,
     and its solution starts the higher ones close to theirs)."""
-    c0 = hb.system.padded((system.y_initial[system.active]
-                           / system.scale[system.active])[None, :])
+    c0 = hb.system.at_rest()
     for first in (3, 1):
         sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system), first=first)
         tried.append(f"Newton from the gas at rest from N = {min(first, opt.harmonics)}: "

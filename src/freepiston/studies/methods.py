@@ -235,6 +235,7 @@ class HarmonicMethod:
                  ) -> dict[str, object]:
         from ..harmonic import find_periodic_state
         from ..harmonic.continuation import next_on_branch
+        from ..harmonic.solver import WARM_START
 
         previous = warm.get("state") if warm else None
         path = str(warm.get("parameter")) if warm else ""
@@ -248,7 +249,7 @@ class HarmonicMethod:
         else:  # no cycle before, or no field to continue in: a warm start at most
             guess = previous if _on_a_cycle(previous) else None
             state = find_periodic_state(point.engine, self.options, guess=guess)
-            same = guess is not None and state.tried[:1] == [WARM_CONVERGED]
+            same = guess is not None and state.tried[:1] == [f"{WARM_START}: converged"]
         data = row_of(state)
         branch = int(warm["branch"]) if warm and warm.get("branch") is not None else None
         if state.status in ("ok", "collision"):
@@ -260,9 +261,6 @@ class HarmonicMethod:
         if state.coefficients is not None:
             data["state"] = state  # the next point's warm start (saved with the row)
         return data
-
-
-WARM_CONVERGED = "Newton from the given solution: converged"
 
 
 def _on_a_cycle(state: object) -> bool:
