@@ -32,8 +32,8 @@ from freepiston.nodal.results import build_series
 from freepiston.nodal.rhs import rhs_into
 from freepiston.nodal.solver import integrate
 from freepiston.physics.gas import gas_properties
+from freepiston.physics.laws import complex_index
 from freepiston.physics.walls import (
-    complex_index,
     hysteresis_power,
     peclet,
     space_epsilon,

@@ -133,6 +133,8 @@ _tube_nu = njit(cache=True)(laws.tube_nusselt)
 _matrix_nu = njit(cache=True)(laws.matrix_nusselt)
 _alternator_impedance = njit(cache=True)(laws.alternator_impedance)
 _turbulent_dissipation = njit(cache=True)(laws.turbulent_dissipation)
+_series_conductance = njit(cache=True)(laws.series_conductance)
+_complex_index = njit(cache=True)(laws.complex_index)
 
 
 # --- nonlinear coefficients (Appendix A) ----------------------------------------------
@@ -620,7 +622,7 @@ def spring_wall_terms(par, omega: float, out) -> tuple:
         e, stiffness, n, p = rows[i]
         if e > 0.0:
             eps = e * omega ** (laws.OSCILLATING_NUSSELT_EXPONENT - 1.0) * (1.0 + 1.0j) / p
-            index = 1.0 + (par[GAMMA] - 1.0) / (1.0 - 1.0j * eps)
+            index = _complex_index(par[GAMMA], eps)
             dk[i, i] = stiffness * (index.real / n - 1.0)
             dc[i, i] = stiffness * index.imag / (n * omega)
     return dk, dc
@@ -776,9 +778,7 @@ def _heat(par, omega, twh, twk, out):
 @njit(cache=True, error_model="numpy")
 def _with_wall(ua: float, g_wall: float, on: bool) -> float:
     """The gas-side film ``UA`` in series with the source-to-wall conductance (0: none)."""
-    if not on or g_wall <= 0.0 or ua <= 0.0:
-        return ua
-    return ua * g_wall / (ua + g_wall)
+    return _series_conductance(ua, g_wall) if on else ua
 
 
 @njit(cache=True, error_model="numpy")

@@ -194,6 +194,7 @@ _polytropic_pressure = njit(**KERNEL)(laws.polytropic_pressure)
 _seal_mass_flow = njit(**KERNEL)(laws.seal_mass_flow)
 _oscillating_film = njit(**KERNEL)(laws.oscillating_film)
 _lagged_wall_heat = njit(**KERNEL)(laws.lagged_wall_heat)
+_series_conductance = njit(**KERNEL)(laws.series_conductance)
 
 
 @njit(**KERNEL)
@@ -392,10 +393,7 @@ def source_conductance(cell, wk, i):
     """Conductance (W/K) from the source or sink at ``C_TWALL`` to the gas of cell ``i``: its
     film ``h A_w`` alone (the wall held at ``C_TWALL``), or in series with the tube wall and
     outside film ``C_GWALL`` (quasi-steady wall, docs/physics.md, "Heater and cooler walls")."""
-    ha, g = wk[W_HA, i], cell[C_GWALL, i]
-    if g == 0.0 or ha == 0.0:
-        return ha
-    return ha * g / (ha + g)
+    return _series_conductance(wk[W_HA, i], cell[C_GWALL, i])
 
 
 @njit(**KERNEL)

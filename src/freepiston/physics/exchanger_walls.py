@@ -33,15 +33,6 @@ def wall_conductance(hx: HeatExchanger) -> float:
     return math.inf if resistance == 0.0 else 1.0 / resistance
 
 
-def series(a: float, b: float) -> float:
-    """Conductance of ``a`` and ``b`` in series (``inf`` stands for no resistance)."""
-    if math.isinf(a):
-        return b
-    if math.isinf(b):
-        return a
-    return a * b / (a + b)
-
-
 def _outer_radius(hx: HeatExchanger, wall: ExchangerWall) -> float:
     return 0.5 * hx.inner_diameter + (wall.thickness or 0.0)
 

@@ -136,6 +136,23 @@ def lagged_wall_heat(film, lag, wall_temperature, temperature, heat_capacity, ra
             / (1.0 + lag / heat_capacity))
 
 
+def complex_index(gamma, epsilon):
+    """``n* = 1 + (gamma - 1)/(1 - i eps)``: the complex polytropic index of a closed gas
+    space whose wall exchanges heat with it (``eps``: the wall's heat capacity rate against
+    the gas's compression work, :mod:`freepiston.physics.walls`); ``gamma`` at ``eps = 0``,
+    1 (isothermal) as ``eps`` grows."""
+    return 1.0 + (gamma - 1.0) / (1.0 - 1j * epsilon)
+
+
+def series_conductance(film, wall):
+    """A film conductance ``film`` (W/K) in series with a wall's ``wall``:
+    ``film wall / (film + wall)``; ``film`` itself where either is zero (no wall given, or
+    no film to be in series with)."""
+    if wall <= 0.0 or film <= 0.0:
+        return film
+    return film * wall / (film + wall)
+
+
 def linear_conductivity(k_300, slope, temperature):
     """Conductivity of a solid, ``k(T) = k_300 + slope (T - 300 K)``, W/(m K).
 

@@ -112,11 +112,6 @@ def peclet(engine: Engine, wall: SpaceWall, omega: float) -> float:
     return omega * wall.hydraulic_diameter**2 * rho * gas.cp / (4.0 * k)
 
 
-def complex_index(gamma: float, epsilon: complex) -> complex:
-    """``n* = 1 + (gamma - 1)/(1 - i eps)`` of a closed gas space (module docstring)."""
-    return 1.0 + (gamma - 1.0) / (1.0 - 1j * epsilon)
-
-
 def space_epsilon(gamma: float, pressure: float, wall: SpaceWall, film_real: float,
                   omega: float) -> complex:
     """``eps = (gamma - 1) T H (1 + i) / (p V w)`` with ``H = k A_w Nu_r / D_h`` (the film,
@@ -138,4 +133,4 @@ def spring_describing(engine: Engine, wall: SpaceWall, omega: float,
     gas = gas_properties(engine.gas.species)
     p = engine.gas.mean_pressure if pressure is None else pressure
     h = film(engine, wall, omega, p)
-    return complex_index(gas.gamma, space_epsilon(gas.gamma, p, wall, h, omega))
+    return laws.complex_index(gas.gamma, space_epsilon(gas.gamma, p, wall, h, omega))
