@@ -16,7 +16,6 @@ any grid: the table is still printed), as every command (``freepiston.cli``).
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from dataclasses import fields
@@ -29,7 +28,6 @@ from .common import (
     add_engine_arguments,
     add_physics_arguments,
     engine_from_args,
-    option_quantity,
     physics_settings,
     print_json,
     print_result,
@@ -133,8 +131,10 @@ def run_convergence(args: argparse.Namespace) -> int:
     harmonics = _int_list(args.harmonics, "--harmonics")
     if not 0.0 < args.tolerance < 1.0:
         raise EngineInputError("--tolerance", args.tolerance, "a number between 0 and 1")
-    options = HarmonicOptions(harmonics=harmonics[0], **_motion(args))  # checks N first
-    study = grid_convergence(engine_from_args(args), grids, harmonics, args.tolerance, options)
+    engine = engine_from_args(args)
+    options = HarmonicOptions(harmonics=harmonics[0],  # checks N before any solve
+                              **motion_settings(args, engine, modes=("free", "kinematic")))
+    study = grid_convergence(engine, grids, harmonics, args.tolerance, options)
     if args.json:
         print_json(study.to_dict())
     else:
@@ -146,22 +146,6 @@ def run_convergence(args: argparse.Namespace) -> int:
                           f"({r.status}: {r.message})" for r in failed), file=sys.stderr)
         return 2
     return 0
-
-
-def _motion(args: argparse.Namespace) -> dict[str, object]:
-    """``mode`` and, kinematic, the prescribed motion of ``convergence`` (units parsed)."""
-    names = ("frequency", "piston_amplitude", "displacer_amplitude", "phase")
-    if args.mode == "free":
-        given = [n for n in names if getattr(args, n) is not None]
-        if given:
-            raise EngineInputError("--" + given[0].replace("_", "-"), getattr(args, given[0]),
-                                   "used only with --mode kinematic")
-        return {"mode": "free"}
-    phase = option_quantity(args, "phase", "deg")
-    return {"mode": "kinematic", "frequency": option_quantity(args, "frequency", "Hz"),
-            "piston_amplitude": option_quantity(args, "piston_amplitude", "m"),
-            "displacer_amplitude": option_quantity(args, "displacer_amplitude", "m"),
-            "phase": None if phase is None else math.radians(phase)}
 
 
 def _print_convergence(study) -> None:

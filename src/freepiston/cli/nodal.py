@@ -94,18 +94,22 @@ def add_motion_arguments(parser: argparse.ArgumentParser, modes=tuple(MODES)) ->
                         "(driven_pressure; default 0.1%% of the mean pressure)")
 
 
-def motion_settings(args: argparse.Namespace, engine: Engine) -> dict[str, object]:
-    """``mode``, ``frequency``, the amplitudes, ``phase`` (rad) and ``drive_pressure`` (Pa)
-    from the command line (units parsed; an option the mode does not use is refused)."""
+def motion_settings(args: argparse.Namespace, engine: Engine,
+                    modes: tuple[str, ...] = tuple(MODES)) -> dict[str, object]:
+    """``mode``, ``frequency``, the amplitudes, ``phase`` (rad) and, where ``modes`` (the
+    command's) has ``driven_pressure``, ``drive_pressure`` (Pa) from the command line (units
+    parsed; an option the mode does not use is refused)."""
     mode = args.mode or ("kinematic" if engine.drive is not None else "free")
-    _check_mode_options(args, mode)
-    drive = option_quantity(args, "drive_pressure", "Pa")
+    _check_mode_options(args, mode, modes)
     phase = option_quantity(args, "phase", "deg")  # None: the engine's crank phase, else 60
-    return {"mode": mode, "frequency": option_quantity(args, "frequency", "Hz"),
-            "piston_amplitude": option_quantity(args, "piston_amplitude", "m"),
-            "displacer_amplitude": option_quantity(args, "displacer_amplitude", "m"),
-            "phase": None if phase is None else math.radians(phase),
-            "drive_pressure": 1e-3 * engine.gas.mean_pressure if drive is None else drive}
+    out = {"mode": mode, "frequency": option_quantity(args, "frequency", "Hz"),
+           "piston_amplitude": option_quantity(args, "piston_amplitude", "m"),
+           "displacer_amplitude": option_quantity(args, "displacer_amplitude", "m"),
+           "phase": None if phase is None else math.radians(phase)}
+    if "driven_pressure" in modes:
+        drive = option_quantity(args, "drive_pressure", "Pa")
+        out["drive_pressure"] = 1e-3 * engine.gas.mean_pressure if drive is None else drive
+    return out
 
 
 # the motion options each mode uses (the others would be silently ignored: refused)
@@ -114,16 +118,16 @@ MODE_OPTIONS = {"free": (), "driven": ("frequency", "displacer_amplitude"),
                 "kinematic": ("frequency", "piston_amplitude", "displacer_amplitude", "phase")}
 
 
-def _check_mode_options(args: argparse.Namespace, mode: str) -> None:
+def _check_mode_options(args: argparse.Namespace, mode: str, modes: tuple[str, ...]) -> None:
     used = MODE_OPTIONS[mode]
     for name in ("frequency", "piston_amplitude", "displacer_amplitude", "phase",
                  "drive_pressure"):
         value = getattr(args, name, None)
         if value is not None and name not in used:
-            modes = [m for m, names in MODE_OPTIONS.items() if name in names]
+            users = [m for m in modes if name in MODE_OPTIONS[m]]
             raise EngineInputError("--" + name.replace("_", "-"), value,
                                    f"not used by --mode {mode}; only by --mode "
-                                   + " or ".join(modes))
+                                   + " or ".join(users))
 
 
 def options_from_args(args: argparse.Namespace, engine: Engine) -> NodalOptions:
