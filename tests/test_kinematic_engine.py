@@ -14,6 +14,7 @@ from freepiston import EngineInputError, load_engine
 from freepiston.cli import main
 from freepiston.engine import engine_to_raw, read_engine_file
 from freepiston.engine.kinematic import check_motion, crank_motion
+from freepiston.harmonic import HarmonicOptions, find_periodic_state
 from freepiston.linearized.adiabatic import ideal_adiabatic_cycle
 from freepiston.nodal import NodalOptions, build_model, simulate
 from freepiston.nodal import layout as lay
@@ -240,6 +241,26 @@ def test_nodal_ideal_run_of_the_gpu3_is_the_ideal_adiabatic_cycle(gpu3):
     assert cyc.efficiency == pytest.approx(ref["work"] / ref["work_expansion"], rel=1e-3)
     assert cyc.temperature_expansion_k == pytest.approx(ref["T_e"], rel=1e-3)
     assert cyc.temperature_compression_k == pytest.approx(ref["T_c"], rel=1e-3)
+
+
+@pytest.mark.parametrize("thermal", ["isothermal", "ideal"])
+def test_harmonic_balance_of_the_crank_driven_gpu3_is_the_ideal_cycle(gpu3, thermal):
+    """Harmonic balance at the crank's own motion (it builds no free-mode model first): the
+    Schmidt cycle for isothermal cells, the ideal adiabatic cycle for ideal exchangers."""
+    m = crank_motion(gpu3)
+    state = find_periodic_state(gpu3, HarmonicOptions(
+        harmonics=8, mode="kinematic", thermal=thermal, friction_scale=0.0,
+        inertance_scale=1e-2, regenerator_cells=2, stability=False))
+    assert state.status == "ok", state.message
+    s = state.summary
+    assert state.frequency == pytest.approx(41.7, rel=1e-12)
+    if thermal == "isothermal":
+        ref = schmidt_cycle(gpu3, m.piston_amplitude, m.displacer_amplitude, m.phase, 41.7)
+        assert s.power_indicated_w / 41.7 == pytest.approx(ref.net_work, rel=1e-3)
+    else:
+        ref = ideal_adiabatic_cycle(gpu3, m.piston_amplitude, m.displacer_amplitude, m.phase)
+        assert s.power_indicated_w / 41.7 == pytest.approx(ref["work"], rel=1e-3)
+        assert s.heat_in_w / 41.7 == pytest.approx(ref["work_expansion"], rel=1e-3)
 
 
 def test_editing_a_crank_field_derives_the_geometry_again():

@@ -9,6 +9,7 @@ samples by the nodal driver (:func:`freepiston.nodal.driver.derivatives`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -139,7 +140,7 @@ def build(engine: Engine, options: NodalOptions) -> NodalSystem:
     is not read from them, so they would only integrate the mass flow)."""
     cells = (options.heater_cells, options.regenerator_cells, options.cooler_cells)
     system = build_system(engine, cells, options.thermal,
-                          face_temperature=options.face_temperature)
+                          face_temperature=options.face_temperature, mode=options.mode)
     model = build_model(engine, options)
     fixed = [model.body_index(k) for k in PRESCRIBED_BODIES[options.mode]] + \
         held_states(model)
@@ -196,6 +197,23 @@ def signals(system: NodalSystem, ts: np.ndarray, ys: np.ndarray) -> dict[str, np
 def summarize(system: NodalSystem, times: np.ndarray, traj: np.ndarray) -> CycleSummary:
     """The nodal package's summary of one period sampled at ``times`` (0 to the period)."""
     return summarize_cycle(system, times, traj)
+
+
+def prescribed_run(system: NodalSystem, cycles: int, samples: int
+                   ) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(theta, states)``: the last of ``cycles`` periods of the prescribed motion stepped
+    from rest (adaptive DOPRI5), sampled at ``samples + 1`` phases from 0 to ``2 pi``;
+    None if the run fails (a collision, an unphysical state)."""
+    period = 2.0 * math.pi / prescribed_omega(system)
+    y = system.y_initial
+    y[system.i_acc:] = 0.0
+    seg = driver.Stepper(system.model, samples + 8, 10**8).advance(
+        y, 0.0, 1e-3 * period, cycles * period, 0.05 * period,
+        sample_start=(cycles - 1) * period, sample_step=period / samples)
+    if seg.status != "cycle" or seg.times.size < samples + 1:
+        return None
+    ts, ys = seg.times[: samples + 1], seg.states[: samples + 1]
+    return 2.0 * math.pi * (ts / period - (cycles - 1)), ys
 
 
 def prescribed_omega(system: NodalSystem) -> float:

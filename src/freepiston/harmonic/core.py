@@ -305,7 +305,8 @@ def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: fl
     largest residual, and refreshed otherwise. A step is halved until the Euclidean norm
     of the residual falls (Armijo, at most 10 halvings; none on stale factors, which
     are refreshed instead); convergence is decided on the largest residual. A fresh step
-    that cannot be reduced, or ``stagnation`` steps that together cut the largest
+    that cannot be reduced (converged if the step itself is below ``tolerance``: the
+    residual is then at its round-off floor), or ``stagnation`` steps that together cut the largest
     residual by less than half (a start outside Newton's basin), end the iteration as
     ``not_converged``. The frequency unknown is scaled by its start value.
     """
@@ -334,6 +335,11 @@ def solve(problem: HarmonicBalance, c0: np.ndarray, omega0: float, tolerance: fl
         step = -lu(r) * unit
         found = _line_search(problem, u, step, float(np.linalg.norm(r)), 10 if fresh else 0)
         if found is None:
+            if fresh and float(np.max(np.abs(step / unit))) < tolerance:
+                # the residual is at its round-off floor (a pressure difference over a
+                # small inertance) and the solution moves by less than the tolerance
+                return stop("ok", f"converged (Newton step below {tolerance:.0e}; residual "
+                            f"{norm:.3g} at its round-off floor)", it)
             if fresh:
                 return stop("not_converged", f"no descent step at iteration {it} (residual "
                             f"{norm:.3g})", it)

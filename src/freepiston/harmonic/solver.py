@@ -469,10 +469,35 @@ def _newton_from_rest(system: NodalSystem, hb: HarmonicBalance, opt: HarmonicOpt
     and if that fails from one (the one-harmonic balance is the easier problem from rest,
     and its solution starts the higher ones close to theirs)."""
     c0 = hb.system.at_rest()
+    omega = _nodal.prescribed_omega(system)
     for first in (3, 1):
-        sol = solve_from(system, opt, hb, c0, _nodal.prescribed_omega(system), first=first)
+        sol = solve_from(system, opt, hb, c0, omega, first=first)
         tried.append(f"Newton from the gas at rest from N = {min(first, opt.harmonics)}: "
                      f"{sol.message}")
+        if sol.ok:
+            return sol.status, sol.message, sol
+    return _newton_from_prescribed_run(system, hb, opt, tried) or (sol.status, sol.message, sol)
+
+
+def _newton_from_prescribed_run(system: NodalSystem, hb: HarmonicBalance,
+                                opt: HarmonicOptions, tried: list[str]
+                                ) -> tuple[str, str, Solution] | None:
+    """Newton from the last period of the prescribed motion stepped from rest
+    (``warmup_cycles`` periods, then ``retry_cycles`` more): from rest Newton can reach a
+    spurious state of the adiabatic spaces (their gas emptied or cooled to nothing), from
+    a stepped period it starts next to the physical one. None if no run succeeds."""
+    sol = None
+    for cycles in (opt.warmup_cycles, opt.warmup_cycles + opt.retry_cycles):
+        run = _nodal.prescribed_run(system, cycles, 4 * hb.basis.samples)
+        if run is None:
+            tried.append(f"stepping the prescribed motion for {cycles} periods: failed")
+            return None
+        theta, ys = run
+        c0 = hb.basis.fit(theta, ys[:, system.active] / system.scale[system.active])
+        sol = solve_from(system, opt, hb, hb.system.padded(c0),
+                         _nodal.prescribed_omega(system))
+        tried.append(f"Newton from period {cycles} of the prescribed motion stepped from "
+                     f"rest: {sol.message}")
         if sol.ok:
             break
     return sol.status, sol.message, sol

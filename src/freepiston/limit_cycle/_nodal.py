@@ -94,15 +94,16 @@ class NodalSystem:
 def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None] = (None,) * 3,
                  thermal: str = "normal", rtol: float | None = None,
                  face_temperature: str = "limited",
-                 wall_heat_transfer: bool | None = None) -> NodalSystem:
-    """Free-mode nodal model of ``engine`` with ``(heater, regenerator, cooler)`` cells, the
+                 wall_heat_transfer: bool | None = None, mode: str = "free") -> NodalSystem:
+    """Nodal model of ``engine`` (free mode unless ``mode`` says otherwise: a crank-driven
+    engine has only its prescribed motion) with ``(heater, regenerator, cooler)`` cells, the
     nodal thermal model ``thermal`` (``normal``, ``isothermal``, ``adiabatic``), the
     face-temperature scheme of the flows (``limited`` or the smooth ``upwind``) and the gas
     spaces' wall heat transfer (``None``: on in full physics, ``NodalOptions``)."""
     if not isinstance(engine, Engine):
         raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     nh, nr, nk = cells
-    model = build_model(engine, NodalOptions(mode="free", heater_cells=nh, regenerator_cells=nr,
+    model = build_model(engine, NodalOptions(mode=mode, heater_cells=nh, regenerator_cells=nr,
                                              cooler_cells=nk, thermal=thermal, rtol=rtol,
                                              face_temperature=face_temperature,
                                              wall_heat_transfer=wall_heat_transfer))
