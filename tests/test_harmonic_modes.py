@@ -284,3 +284,32 @@ def test_hopf_point_of_the_branch_against_the_onset_at_rest():
     assert abs(at_mean) < 0.7 * abs(onset.eigenvalue.real)
     rest = np.linalg.eigvals(jac)  # the degenerate rest: zero eigenvalues
     assert np.sum(np.abs(rest) < 1e-9 * np.max(np.abs(rest))) >= 1
+
+
+# --- every mode and physics on the bundled engine, whose full model has more states -------
+
+@pytest.mark.parametrize("settings", [
+    dict(physics="matched"),
+    dict(mode="kinematic", thermal="isothermal", friction_scale=0.0, inertance_scale=1e-2,
+         conduction=False),
+    dict(mode="kinematic", thermal="ideal", friction_scale=0.0, inertance_scale=1e-2,
+         conduction=False),
+    dict(mode="driven_pressure", drive_pressure=2.1e5),
+], ids=["matched", "isothermal", "ideal", "driven_pressure"])
+def test_every_mode_of_the_bundled_engine_closes_its_energy(settings):
+    """The bundled re1000 has wall heat transfer in its springs (their entropy factors are
+    states of the full model, not of these): each mode's periodic state is read in its own
+    model's layout, so its cycle integrals close the gas's first law (they read a
+    neighbouring state's when the full model's layout was used: matched physics then
+    reported no indicated power)."""
+    cold = {"heater.wall_temperature": 450.0} if settings.get("mode") == "driven_pressure" \
+        else {}
+    engine = fp.load_engine("re1000", overrides={"load.damping": 700.0, **cold})
+    state = find_periodic_state(engine, HarmonicOptions(harmonics=4, stability=False,
+                                                        **CELLS, **settings))
+    assert state.status == "ok", state.message
+    s = state.summary
+    assert abs(s.energy_closure) < 1e-6
+    assert abs(s.power_indicated_w) > 1.0
+    assert s.power_indicated_w == pytest.approx(s.power_expansion_w + s.power_compression_w,
+                                                rel=1e-12)

@@ -15,14 +15,15 @@ from dataclasses import replace
 import numpy as np
 
 from ..engine.model import Engine
+from ..errors import EngineInputError
 from ..limit_cycle._nodal import (
     ADV_COLLISION,
     ADV_CYCLE,
     CycleSummary,
     FreeRun,
     NodalSystem,
-    build_system,
     summarize_cycle,
+    system_of,
 )
 from ..nodal import driver
 from ..nodal import layout as lay
@@ -138,17 +139,15 @@ def build(engine: Engine, options: NodalOptions) -> NodalSystem:
     ``kinematic``: both bodies) and less the energy and matrix states of the cells held at
     their nominal temperature (``thermal = ideal``, ``isothermal``: the cell's temperature
     is not read from them, so they would only integrate the mass flow)."""
-    cells = (options.heater_cells, options.regenerator_cells, options.cooler_cells)
-    system = build_system(engine, cells, options.thermal,
-                          face_temperature=options.face_temperature, mode=options.mode)
+    if not isinstance(engine, Engine):
+        raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     model = build_model(engine, options)
     fixed = [model.body_index(k) for k in PRESCRIBED_BODIES[options.mode]] + \
         held_states(model)
     active = model.active_states()
     active = active[~np.isin(active, fixed)]
     mass = np.flatnonzero(np.isin(active, model.gas_mass_states()))
-    return replace(system, model=model, scale=np.asarray(model.scale, dtype=float),
-                   active=active, mass=mass,
+    return replace(system_of(model), active=active, mass=mass,
                    charge_mass=float(np.sum(model.y0[active[mass]])))
 
 

@@ -94,23 +94,27 @@ class NodalSystem:
 def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None] = (None,) * 3,
                  thermal: str = "normal", rtol: float | None = None,
                  face_temperature: str = "limited",
-                 wall_heat_transfer: bool | None = None, mode: str = "free") -> NodalSystem:
-    """Nodal model of ``engine`` (free mode unless ``mode`` says otherwise: a crank-driven
-    engine has only its prescribed motion) with ``(heater, regenerator, cooler)`` cells, the
+                 wall_heat_transfer: bool | None = None) -> NodalSystem:
+    """Free-mode nodal model of ``engine`` with ``(heater, regenerator, cooler)`` cells, the
     nodal thermal model ``thermal`` (``normal``, ``isothermal``, ``adiabatic``), the
     face-temperature scheme of the flows (``limited`` or the smooth ``upwind``) and the gas
     spaces' wall heat transfer (``None``: on in full physics, ``NodalOptions``)."""
     if not isinstance(engine, Engine):
         raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     nh, nr, nk = cells
-    model = build_model(engine, NodalOptions(mode=mode, heater_cells=nh, regenerator_cells=nr,
-                                             cooler_cells=nk, thermal=thermal, rtol=rtol,
-                                             face_temperature=face_temperature,
-                                             wall_heat_transfer=wall_heat_transfer))
+    return system_of(build_model(engine, NodalOptions(
+        mode="free", heater_cells=nh, regenerator_cells=nr, cooler_cells=nk, thermal=thermal,
+        rtol=rtol, face_temperature=face_temperature, wall_heat_transfer=wall_heat_transfer)))
+
+
+def system_of(model: NodalModel) -> NodalSystem:
+    """The :class:`NodalSystem` of a built model: its active states, conserved gas masses,
+    body and accumulator indices (all from this model's own layout)."""
     active = model.active_states()
     gas = model.gas_mass_states()  # all conserved gas mass
     mass = np.array([int(np.flatnonzero(active == k)[0]) for k in gas], dtype=np.int64)
     i_yp, i_vp, i_yd, i_vd = (model.body_index(k) for k in ("y_p", "v_p", "y_d", "v_d"))
+    engine = model.engine
     return NodalSystem(
         model=model, active=active, scale=np.asarray(model.scale, dtype=float), mass=mass,
         i_yp=i_yp, i_vp=i_vp, i_yd=i_yd, i_vd=i_vd, i_acc=model.accumulators.start,
