@@ -245,11 +245,12 @@ def test_nodal_ideal_run_of_the_gpu3_is_the_ideal_adiabatic_cycle(gpu3):
 
 @pytest.mark.parametrize("thermal", ["isothermal", "ideal"])
 def test_harmonic_balance_of_the_crank_driven_gpu3_is_the_ideal_cycle(gpu3, thermal):
-    """Harmonic balance at the crank's own motion (it builds no free-mode model first): the
+    """Harmonic balance at the crank's own motion (no free-mode model is built first; the
+    crank's throw is the stroke limit, which its series reaches to round-off: no collision): the
     Schmidt cycle for isothermal cells, the ideal adiabatic cycle for ideal exchangers."""
     m = crank_motion(gpu3)
     state = find_periodic_state(gpu3, HarmonicOptions(
-        harmonics=8, mode="kinematic", thermal=thermal, friction_scale=0.0,
+        harmonics=16, mode="kinematic", thermal=thermal, friction_scale=0.0,
         inertance_scale=1e-2, regenerator_cells=2, stability=False))
     assert state.status == "ok", state.message
     s = state.summary

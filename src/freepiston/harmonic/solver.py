@@ -262,7 +262,13 @@ def _classify(system: NodalSystem, summary: CycleSummary, reach: tuple[float, fl
     if opt.mode == "free" and \
             summary.displacer_amplitude_m < opt.stall_fraction * system.displacer_limit:
         return "stall", "the harmonic balance converged to the rest state (no oscillation)"
-    collided = collision_message(reach, (system.piston_limit, system.displacer_limit))
+    # a prescribed motion was checked against the stroke limits when the model was built
+    # (a crank's throw is its limit: its series reaches it to round-off); the free bodies
+    # can pass theirs
+    prescribed = _nodal.PRESCRIBED_BODIES[opt.mode]
+    limits = tuple(0.0 if f"y_{body}" in prescribed else limit  # 0: no stop
+                   for body, limit in (("p", system.piston_limit), ("d", system.displacer_limit)))
+    collided = collision_message(reach, limits)
     return ("collision", collided) if collided else ("ok", "converged")
 
 
