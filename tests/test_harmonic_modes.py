@@ -313,3 +313,33 @@ def test_every_mode_of_the_bundled_engine_closes_its_energy(settings):
     assert abs(s.power_indicated_w) > 1.0
     assert s.power_indicated_w == pytest.approx(s.power_expansion_w + s.power_compression_w,
                                                 rel=1e-12)
+
+
+def test_matched_physics_along_a_branch_and_at_a_target(capsys):
+    """Matched physics (the spring charges unknowns) through continuation and operating
+    targets: each continued state is the independent solve at its load, and the load
+    solved for a stroke gives that stroke, with the charges that centre the bodies."""
+    from freepiston.harmonic import continue_periodic_states
+    engine = fp.load_engine("re1000")
+    opt = HarmonicOptions(harmonics=4, physics="matched", stability=False, **CELLS)
+    states = continue_periodic_states(engine, "load.damping", [650.0, 750.0], opt)
+    assert [s.status for s in states] == ["ok", "ok"]
+    for state in states:
+        alone = find_periodic_state(fp.load_engine(
+            "re1000", overrides={"load.damping": state.parameter}), opt)
+        for key in ("power_indicated_w", "piston_amplitude_m", "frequency_hz"):
+            assert getattr(state.summary, key) == pytest.approx(getattr(alone.summary, key),
+                                                                rel=1e-6), key
+        assert state.spring_charges == pytest.approx(alone.spring_charges, rel=1e-6)
+    x_p = states[1].summary.piston_amplitude_m  # a stroke the branch reaches
+    assert main(["periodic", "re1000", "--physics", "matched", "--harmonics", "4",
+                 "--no-stability", "--set", "solver.regenerator_cells=2",
+                 "--set", "load.damping=650 N*s/m",  # the file's load collides when matched
+                 "--target", f"piston_amplitude={x_p * 1e3:.6f} mm",
+                 "--vary", "load.damping", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    state = out["harmonic_balance"]
+    assert state["piston_amplitude_m"] == pytest.approx(x_p, rel=2e-4)
+    assert out["targets"]["solved"]["load.damping"]["value"] == pytest.approx(750.0, rel=2e-3)
+    assert abs(state["piston_mean_position_m"]) < 1e-12
+    assert set(state["spring_charge_pressures_pa"]) == {"gas_spring", "bounce_space"}
