@@ -48,6 +48,8 @@ SLOW = ("spre-study --out out/spre-study --figures docs/figures",
         "convergence re1000 --mode kinematic --frequency 38.84Hz --piston-amplitude 14mm "
         f"--displacer-amplitude 12.27mm --phase 40 --grids {GRIDS} --harmonics 8",
         f"convergence re1000 --grids {GRIDS} --harmonics 8,16",
+        f"convergence spre --grids {GRIDS} --harmonics 8,16",
+        f"convergence gpu3 --mode kinematic --grids {GRIDS} --harmonics 8,16",
         "periodic re1000 --harmonics 8 --no-stability --set solver.heater_cells=8 --set "
         "solver.regenerator_cells=32 --set solver.cooler_cells=8 --set "
         "'displacer.damping=62 N*s/m' --set 'load.damping=500 N*s/m' --target "
