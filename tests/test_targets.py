@@ -72,6 +72,24 @@ def test_collision_before_the_target():
         solve_targets(_square, [A], [Target("y", "36 m")], {"x.a": 1.0})
 
 
+def test_a_start_without_output_probes_next_to_it():
+    """A start whose solve gives no output (a collision without a cycle) is replaced by the
+    nearest probe beside it that gives one; the target is then met from there."""
+    def blind_above_5(fields, warm):
+        a = fields["x.a"]
+        return ({"status": "collision", "y_m": None} if a > 5.0 else
+                {"status": "ok", "y_m": a * a}), None
+
+    sol = solve_targets(blind_above_5, [A], [Target("y", "4 m")], {"x.a": 6.0},
+                        tolerance=1e-9)
+    assert abs(sol.fields["x.a"] - 2.0) <= 2e-9
+    first = [f["x.a"] for f, _ in sol.history[:2]]
+    assert first[0] == 6.0 and first[1] != 6.0  # the start, then a probe beside it
+    with pytest.raises(TargetError, match=r"^collision before the target"):  # none helps
+        solve_targets(lambda f, w: ({"status": "collision", "y_m": None}, None), [A],
+                      [Target("y", "4 m")], {"x.a": 6.0})
+
+
 def test_input_errors():
     with pytest.raises(EngineInputError, match=r"known numeric outputs: y_m, z$"):
         solve_targets(_square, [A], [Target("power", "1 W")], {"x.a": 1.0})

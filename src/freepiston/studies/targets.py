@@ -342,11 +342,7 @@ def _secant(search: _Search, u0: float) -> None:
         return None if r is None else float(r[0])
 
     try:
-        r0 = at(u0)
-        if r0 is None:
-            if search.history[-1][1].get("status") in ("collision", "stall"):
-                raise search.fail_status()
-            raise TargetError("no usable output at the starting value; " + search.seen())
+        u0, r0 = _usable_start(search, at, u0, lo, hi, step)
         good.append((u0, r0))
         u1 = u0 + (0.1 * step if u0 + 0.1 * step <= hi else -0.1 * step)
         while True:
@@ -373,6 +369,24 @@ def _secant(search: _Search, u0: float) -> None:
             u1 = nxt
     except _TargetMet:
         return
+
+
+def _usable_start(search: _Search, at: Callable[[float], float | None], u0: float, lo: float,
+                  hi: float, step: float) -> tuple[float, float]:
+    """The starting value and its residual, or, if the solver gives no output there (a
+    collision or stall without a cycle), the nearest of up to six probes on either side
+    (half a step, one step, one and a half) that gives one."""
+    r0 = at(u0)
+    if r0 is not None:
+        return u0, r0
+    for k in (0.5, 1.0, 1.5):
+        for sign in (1.0, -1.0):
+            u = u0 + sign * k * step
+            if lo <= u <= hi and (r := at(u)) is not None:
+                return u, r
+    if any(r.get("status") in ("collision", "stall") for _, r in search.history):
+        raise search.fail_status()
+    raise TargetError("no usable output at the starting value or next to it; " + search.seen())
 
 
 def _bracket(good: list[tuple[float, float]]) -> tuple[float, float, float, float] | None:
