@@ -83,3 +83,26 @@ def test_one_section_keeps_the_others(tmp_path, monkeypatch):
     assert "solver part" in text and "new test" in text and "old test" not in text
     with pytest.raises(Exception, match="allowed: solvers, re1000-test"):
         validation.run_validation(["re1000"], 3, report, tmp_path, sections=("bogus",))
+
+
+def test_where_the_pistons_balance_closes_is_interpolated_between_the_runs(engine):
+    """Section 4.5's diagnosis: the mid-stroke length at which the piston's mass needed
+    equals the file's, by linear interpolation between the two runs that bracket it, with
+    the heat flows interpolated there (runs of a made-up piston: 2x, 1.5x, 0.5x its mass)."""
+    from types import SimpleNamespace
+
+    from freepiston.results import PERIODIC
+    from freepiston.studies.re1000_balance import balance_closes
+
+    def run(factor, heat_in, heat_out):
+        piston = SimpleNamespace(required_mass_kg=factor * engine.piston.mass)
+        return {"status": PERIODIC, "balance": {"piston": piston},
+                "cycle": SimpleNamespace(heat_in_w=heat_in, heat_out_w=heat_out)}
+
+    runs = [(0.02, run(2.0, 8000.0, 5000.0)), (0.04, run(1.5, 6000.0, 4000.0)),
+            (0.06, run(0.5, 4000.0, 3000.0))]
+    closes = balance_closes(runs, engine)
+    assert closes["length_m"] == pytest.approx(0.05, rel=1e-12)
+    assert closes["added_m3"] == pytest.approx(engine.piston.area * 0.03, rel=1e-12)
+    assert (closes["heat_in_w"], closes["heat_out_w"]) == pytest.approx((5000.0, 3500.0))
+    assert balance_closes(runs[:2], engine) is None  # not bracketed: no closure claimed

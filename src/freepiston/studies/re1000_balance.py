@@ -12,6 +12,7 @@ the test's own gas temperatures, is the closed-form reference of the gas circuit
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -24,7 +25,7 @@ from .re1000_test import MEASURED, STROKE
 
 PHASE = math.radians(MEASURED["phase_deg"])
 # more unswept volume on the cold side: compression-space lengths at mid-stroke, m (file: 18.30 mm)
-LENGTHS = (0.0283, 0.040, 0.055)
+LENGTHS = (0.0283, 0.040, 0.055, 0.070, 0.085, 0.100)
 FIELD = "compression_space.mid_stroke_length"
 
 
@@ -93,16 +94,17 @@ def dead_volume_rows(engine, runs: Sequence[tuple]) -> list[str]:
     area, base = engine.piston.area, runs[0][0]
     lines = ["| compression space at mid-stroke (mm) | unswept volume added (cm^3) | piston mass "
              "needed (kg) | displacer damping needed (N s/m) | pressure amplitude (MPa) | "
-             "indicated power (W) | heat input (W) |", "|---|---|---|---|---|---|---|"]
+             "indicated power (W) | heat input (W) | heat rejected (W) |",
+             "|---|---|---|---|---|---|---|---|"]
     for length, run in runs:
         if run["status"] != PERIODIC:
-            lines.append(f"| {1e3 * length:.1f} | - | {run['status']} | | | | |")
+            lines.append(f"| {1e3 * length:.1f} | - | {run['status']} | | | | | |")
             continue
         p, d, c = run["balance"]["piston"], run["balance"]["displacer"], run["cycle"]
         lines.append(f"| {1e3 * length:.1f} | {1e6 * area * (length - base):.1f} | "
                      f"{p.required_mass_kg:.3g} | {d.required_damping_n_s_per_m:.1f} | "
                      f"{1e-6 * c.pressure_amplitude_pa:.3g} | {c.power_indicated_w:.0f} | "
-                     f"{c.heat_in_w:.0f} |")
+                     f"{c.heat_in_w:.0f} | {c.heat_out_w:.0f} |")
     return lines
 
 
@@ -127,17 +129,32 @@ def section_lines(engine) -> list[str]:
     return lines
 
 
+def balance_closes(runs: Sequence[tuple], engine) -> dict[str, float] | None:
+    """Where the piston's balance closes (its mass needed equals the file's), interpolated
+    linearly between the two runs that bracket it: the mid-stroke length (m), the unswept
+    volume added (m^3) and the heat in and rejected there (W); None if no pair brackets."""
+    rows = [(length, run["balance"]["piston"].required_mass_kg / engine.piston.mass,
+             run["cycle"]) for length, run in runs if run["status"] == PERIODIC]
+    for (la, ma, ca), (lb, mb, cb) in itertools.pairwise(rows):
+        if (ma - 1.0) * (mb - 1.0) <= 0.0 and ma != mb:
+            f = (ma - 1.0) / (ma - mb)
+            length = la + f * (lb - la)
+            return {"length_m": length,
+                    "added_m3": engine.piston.area * (length - runs[0][0]),
+                    "heat_in_w": ca.heat_in_w + f * (cb.heat_in_w - ca.heat_in_w),
+                    "heat_out_w": ca.heat_out_w + f * (cb.heat_out_w - ca.heat_out_w)}
+    return None
+
+
 def _reading(runs: Sequence[tuple], engine, isothermal: dict) -> list[str]:
-    (base, run), (last, most) = runs[0], runs[-1]
-    if any(r["status"] != PERIODIC for r in (run, most, isothermal)):
+    run = runs[0][1]
+    if any(r["status"] != PERIODIC for r in (run, isothermal)):
         return []
     iso = isothermal["balance"]["piston"].required_mass_kg / engine.piston.mass
     p, d = run["balance"]["piston"], run["balance"]["displacer"]
     unswept = 1e6 * engine.working_gas_volume
-    added = 1e6 * engine.piston.area * (last - base)
-    still = most["balance"]["piston"].required_mass_kg / engine.piston.mass
     stiffer = p.gas_stiffness_n_per_m / (engine.piston.mass * (2 * math.pi * p.frequency_hz) ** 2)
-    return [f"The displacer's balance closes: at the test's motion it needs "
+    text = (f"The displacer's balance closes: at the test's motion it needs "
             f"{d.required_mass_kg:.3g} kg to resonate, against its {engine.displacer.mass:g} "
             "kg: with the test's motion, the gas spring, the rod and the working-gas forces on "
             "it give the test's frequency. The piston's does not: it would need "
@@ -150,9 +167,24 @@ def _reading(runs: Sequence[tuple], engine, isothermal: dict) -> list[str]:
             "above the test's. A pressure swing that is too large at the test's own "
             "motion and gas temperatures points at the gas circuit's inputs (the unswept "
             "volume), not at the solvers (the Schmidt column is the closed form at the same "
-            f"motion; the model's spaces are closer to adiabatic than Schmidt's, hence its "
-            f"larger swing). More unswept volume lowers it, but even {added:.0f} cm^3 more on "
-            f"the cold side (the file's working gas has {unswept:.0f} cm^3 of unswept volume; "
-            f"below) leaves the piston needing {still:.2f} times its mass, and perfect heat "
-            "transfer to the walls (every cell isothermal, the limit of the working spaces' "
-            f"wall heat transfer, whose correlation the model has) {iso:.2f} times."]
+            "motion; the model's spaces are closer to adiabatic than Schmidt's, hence its "
+            "larger swing). Perfect heat transfer to the walls (every cell isothermal, the "
+            "limit of the working spaces' wall heat transfer, whose correlation the model "
+            f"has) leaves the piston needing {iso:.2f} times its mass.")
+    closes = balance_closes(runs, engine)
+    if closes is None:
+        return [text]
+    heat_in, heat_out = closes["heat_in_w"], closes["heat_out_w"]
+    return [text, "", "More unswept volume lowers the swing (table below). The piston's "
+            f"balance closes with the compression space {1e3 * closes['length_m']:.0f} mm "
+            f"long at mid-stroke, {1e6 * closes['added_m3']:.0f} cm^3 added (interpolated "
+            f"between the rows), against the {unswept:.0f} cm^3 of unswept volume the file's "
+            "working gas has. There, at the test's motion, the model takes "
+            f"{heat_in:.0f} W of heat ({heat_in / MEASURED['heat_in_w'] - 1:+.0%} from the "
+            f"test's {MEASURED['heat_in_w']:.0f} W) and rejects {heat_out:.0f} W "
+            f"({heat_out / MEASURED['heat_out_w'] - 1:+.0%} from "
+            f"{MEASURED['heat_out_w']:.0f} W): one missing volume of the size of all the "
+            "unswept volume the tabulated geometry lists accounts for the frequency and the "
+            "heat flows together. It is a diagnosis, not an input: no source gives such a "
+            "volume (headers, manifolds, ducts, where it sits changes the figures), and the "
+            "test engine's one calibrated input is the displacer damping."]

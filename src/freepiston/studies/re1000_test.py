@@ -615,8 +615,9 @@ def reading(base: Mapping[str, Prediction], engine) -> list[str]:
         "seals of the engine's class move the power by less than a tenth (section 4.4). "
         "Section 4.5 separates "
         "the two questions: at the test's own motion the displacer's balance closes and the "
-        "piston's does not (it would need about twice its mass); more unswept volume moves "
-        "it the right way, but not far enough even at half as much again as the file's.",
+        "piston's does not (it would need about twice its mass); about as much unswept "
+        "volume again as the file's closes the piston's balance and brings the heat in and "
+        "rejected near the test's (a diagnosis: no source gives that volume).",
         "- The calibrated displacer damping stands in for losses of another form: a leak "
         "past the rod into the gas spring also changes the spring's stiffness and mean "
         "pressure, and so the displacer's phase.",
