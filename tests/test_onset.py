@@ -113,7 +113,8 @@ def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
     # no heat exchange with the matrix: most of the displacer's drive k_d vanishes (82 %)
     th, tk = 2.0 * 300.0, 300.0
     kd = par[P.AD] / th - (par[P.AD] - par[P.AR]) / tk
-    dkp, dkd, _ = regenerator_lag_terms(par, 1.0 + 0j, th, tk, th, tk, par[P.GAMMA])
+    dkp, dkd, _ = regenerator_lag_terms(par, 1.0 + 0j, th, tk, th, tk, par[P.GAMMA],
+                                       par[P.GAMMA])
     assert abs((kd + dkd).real) < 0.25 * abs(kd) and dkp.real < 0.0
 
 

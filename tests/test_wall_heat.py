@@ -21,10 +21,11 @@ import pytest
 
 from engine_files import load_refused
 from freepiston import load_engine
+from freepiston.linearized import parameters as P  # noqa: N812
 from freepiston.linearized.kernel import O
 from freepiston.linearized.losses import hysteresis_damping
 from freepiston.linearized.parameters import EB, EGS
-from freepiston.linearized.solver import machine
+from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, build_model, simulate
 from freepiston.nodal import layout as lay
 from freepiston.nodal.reference import evaluate as reference_rhs
@@ -34,6 +35,7 @@ from freepiston.nodal.solver import integrate
 from freepiston.physics.gas import gas_properties
 from freepiston.physics.laws import complex_index
 from freepiston.physics.walls import (
+    film,
     hysteresis_power,
     peclet,
     space_epsilon,
@@ -260,3 +262,128 @@ def test_kernel_is_its_numpy_transcription_and_leaks_conserve_mass(engine, tau):
         run = simulate(e, NodalOptions(max_cycles=2, stop_at_steady=False, **CELLS))
         assert model.total_mass(run.final_state) == pytest.approx(model.total_mass(model.y0),
                                                                   rel=1e-13, abs=0)
+
+
+# --- the working spaces' walls in the linearized model ---------------------------------
+SPACE_XP, SPACE_FILMS = 4e-3, 100.0  # stroke of the comparison; exchangers' films x 100
+
+
+@pytest.fixture(scope="module")
+def nodal_working_spaces(engine):
+    """The nodal working spaces at a 4 mm prescribed motion (60 deg, 30.1 Hz), with and
+    without their walls, other losses off, upwind faces (the linearized model's
+    switching) and nearly isothermal exchangers (films x 100, the spaces' walls at the
+    correlation's own): ``{on: (T_e, T_c, Q_we, Q_wc, T_heater gas, T_cooler gas)}``,
+    cycle means of the 20th cycle."""
+    runs = {}
+    for on in (True, False):
+        options = kinematic(piston_amplitude=SPACE_XP, displacer_amplitude=SPACE_XP,
+                            heat_transfer_scale=SPACE_FILMS, face_temperature="upwind",
+                            wall_heat_transfer=on, conduction=False, seals=False,
+                            seal_drag=False, shuttle=False, appendix_gap=False,
+                            exchanger_walls=False, body_seal=False)
+        model = build_model(engine, options)
+        model.cell[lay.C_HTMULT, [0, -1]] = 1.0
+        y = model.y0.copy()
+        for k in range(20):
+            y0 = y
+            y, ts, ys = integrate(model, y, k / FREQ, (k + 1) / FREQ, samples=200)
+        series = build_series(model, ts, ys)
+        names = model.cell_names
+        mean = [float(series.columns[f"temperature_{names[i]}_k"].mean())
+                for i in (0, -1, 1, -2)]
+        acc = model.offset("acc")
+        heats = ((y[acc + lay.A_QE] - y0[acc + lay.A_QE]) * FREQ,
+                 -(y[acc + lay.A_QC] - y0[acc + lay.A_QC]) * FREQ)
+        runs[on] = (*mean[:2], *heats, *mean[2:])
+    return runs
+
+
+def test_working_space_walls_agree_with_the_nodal_model(engine, nodal_working_spaces):
+    """At the nodal exchangers' gas temperatures, the linearized mean heats through the
+    expansion and compression spaces' walls and the shifts of the spaces' mean
+    temperatures are the nodal ones (docs/linearized.md, "Wall heat transfer")."""
+    omega = 2 * math.pi * FREQ
+    lin = {}
+    for on, elements in ((True, "adiabatic,wall_heat_transfer"), (False, "adiabatic")):
+        twh, twk = nodal_working_spaces[on][4:]
+        out = machine(engine, elements).evaluate(SPACE_XP, 1.0, PHI, omega, twh, twk)
+        lin[on] = (out[O.T_e], out[O.T_c], out[O.Q_we], out[O.Q_wc])
+    on, off = nodal_working_spaces[True], nodal_working_spaces[False]
+    assert lin[True][2] == pytest.approx(on[2], rel=0.02)  # 151 W into the expansion gas
+    assert lin[True][3] == pytest.approx(on[3], rel=0.07)  # 57 W out of the compression gas
+    assert lin[False][2] == lin[False][3] == 0.0
+    for i in (0, 1):  # the walls pull each space's mean temperature toward them
+        assert lin[True][i] - lin[False][i] == pytest.approx(on[i] - off[i], rel=0.06)
+        assert lin[True][i] == pytest.approx(on[i], abs=0.5)
+
+
+def test_closed_working_space_is_the_closed_form(engine):
+    """An expansion space alone (no dead volume, the compression space's volume swing
+    cancelled by the piston) is a closed space: the gas's work is the hysteresis loss
+    ``w p |V_1|^2 Im(n*)/(2 V)`` of the complex index at its gas's mean state, and the
+    heat it gives its wall over a cycle is that work (its first law; taken, as the mean
+    temperatures are, on the pressure at the exchangers' temperatures)."""
+    m = machine(engine, "adiabatic,wall_heat_transfer")
+    m.par[[P.VH, P.VR, P.VK]] = 0.0
+    m.par[P.VC0] *= 1e-9
+    ratio = engine.piston.area / (engine.displacer.area - engine.displacer.rod_area)
+    omega = 2 * math.pi * FREQ
+    out = m.evaluate(SPACE_XP, ratio, 0.0, omega)
+    gas = gas_properties(engine.gas.species)
+    wall = space_walls(engine)["expansion"]
+    h = film(engine, wall, omega)
+    swing = engine.displacer.area * ratio * SPACE_XP
+
+    def loss(pressure: float, temperature: float) -> float:
+        at = replace(wall, temperature=temperature)
+        index = complex_index(gas.gamma, space_epsilon(gas.gamma, pressure, at, h, omega))
+        return hysteresis_power(pressure, wall.volume, index, swing, omega)
+
+    th, tk = m.par[P.THS], m.par[P.TKS]
+    p_exchangers = m.par[P.MR] / (m.par[P.VE0] / th + m.par[P.VC0] / tk)
+    assert out[O.T_e] > th  # the loss heats the gas above its wall
+    assert -out[O.W_e] == pytest.approx(loss(out[O.p_w0], out[O.T_e]), rel=1e-6)
+    assert abs(out[O.W_c]) < 1e-6 * abs(out[O.W_e])
+    assert -out[O.Q_we] == pytest.approx(loss(p_exchangers, th), rel=1e-6)
+    assert out[O.T_e] - th == pytest.approx(-out[O.Q_we] / h, rel=1e-6)
+
+
+def test_vanishing_working_space_nusselt_is_the_element_off(engine):
+    """Nu -> 0 in the working spaces and the springs: every kernel output is that of the
+    element off, to round-off; a small Nu moves them continuously."""
+    omega = 2 * math.pi * FREQ
+    off = machine(engine, "all").par.copy()
+    off[P.F_WALL_HEAT_TRANSFER] = 0.0
+    m = machine(engine, "all")
+    reference = m.evaluate(14e-3, 0.9, math.radians(40), omega, 830.0, 340.0).copy()
+    m.par[:] = off
+    expected = m.evaluate(14e-3, 0.9, math.radians(40), omega, 830.0, 340.0).copy()
+    for scale, tol in ((0.0, 1e-12), (1e-7, 1e-5)):
+        m.par[:] = machine(engine, "all").par
+        m.par[[P.HWE, P.HWC, P.EGS, P.EB]] *= scale
+        got = m.evaluate(14e-3, 0.9, math.radians(40), omega, 830.0, 340.0)
+        assert np.allclose(got, expected, rtol=tol, atol=tol * np.nanmax(np.abs(expected)),
+                           equal_nan=True)
+    assert abs(reference[O.Q_we]) > 100.0 and not np.allclose(reference, expected)
+
+
+def test_steady_state_reports_where_the_heat_goes(engine):
+    """The linearized steady state's heat in is the heater's, the expansion wall's and the
+    leaks past the gas; the heater's alone closes Eq. (43), the cooler's Eq. (44)."""
+    result = steady(engine)
+    d = result.to_dict()
+    assert d["heat_wall_expansion_w"] > 0.0 and d["heat_wall_compression_w"] > 0.0
+    leaks = d["heat_conduction_w"] + d["heat_shuttle_w"] + d["heat_appendix_gap_w"]
+    assert d["heat_heater_w"] + d["heat_wall_expansion_w"] + leaks == pytest.approx(
+        d["heat_in_w"], rel=1e-12)
+    assert d["heat_cooler_w"] + d["heat_wall_compression_w"] + leaks == pytest.approx(
+        d["heat_out_w"], rel=1e-12)
+    assert d["heat_in_w"] - d["heat_out_w"] == pytest.approx(d["power_indicated_w"], rel=1e-9)
+    m = machine(engine)
+    m.evaluate(result.piston_amplitude_abs, result.amplitude_ratio_abs, result.phase_abs,
+               result.omega, result.T_wh, result.T_wk)
+    assert m.out[O.G_h] * (m.par[P.THS] - result.T_wh) == pytest.approx(d["heat_heater_w"],
+                                                                         rel=1e-6)
+    assert m.out[O.G_k] * (result.T_wk - m.par[P.TKS]) == pytest.approx(d["heat_cooler_w"],
+                                                                         rel=1e-6)

@@ -60,6 +60,8 @@ from .parameters import (
     GSGS,
     GWH,
     GWK,
+    HWC,
+    HWE,
     IW,
     KAH,
     KAK,
@@ -102,6 +104,8 @@ from .parameters import (
     RLOAD,
     THS,
     TKS,
+    TWC,
+    TWE,
     VB,
     VC0,
     VE0,
@@ -119,7 +123,7 @@ OUT_NAMES = (
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
     "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond", "dpdm_w", "W_seal", "W_drag",
-    "Q_shu", "Q_app", "Q_bs", "T_wall_h", "T_wall_k", "I_w", "W_hgs", "W_hb",
+    "Q_shu", "Q_app", "Q_bs", "T_wall_h", "T_wall_k", "I_w", "W_hgs", "W_hb", "Q_we", "Q_wc",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -315,26 +319,96 @@ def gas_state(par, te: float, tc: float, twh: float, twk: float, gamma: float) -
 
 
 @njit(cache=True, error_model="numpy")
-def adiabatic_mean_temperatures(par, yph: complex, ydh: complex, twh: float,
-                                twk: float) -> tuple:
-    """Cycle-mean ``T_e``, ``T_c`` of the ideal-adiabatic cycle, first order in stroke.
+def wall_index(gamma: float, coefficient: float, pressure: float, omega: float) -> complex:
+    """``n* = 1 + (gamma - 1)/(1 - i eps)`` of a gas space whose wall exchanges heat with it
+    by the complex Nusselt number, ``eps = E w^(e - 1) (1 + i) / p`` with
+    ``E = (gamma - 1) T H_1 / V`` (``H_1`` the wall's film at 1 rad/s; physics/walls.py)."""
+    eps = coefficient * omega ** (laws.OSCILLATING_NUSSELT_EXPONENT - 1.0) * (1.0 + 1.0j) / pressure
+    return _complex_index(gamma, eps)
 
-    ``T_e = T_wh [1 - (gamma-1) W_e / (4 gamma |p0 V_e + V_e0 p/gamma|)]`` and
+
+@njit(cache=True, error_model="numpy")
+def working_space_walls_on(par, omega: float) -> bool:
+    """Whether the expansion and compression spaces exchange heat with their walls: the
+    element ``wall_heat_transfer`` with adiabatic spaces (isothermal ones state their
+    heat exchange themselves), at a frequency."""
+    return (par[F_WALL_HEAT_TRANSFER] == 1.0 and par[F_ADIABATIC] == 1.0 and omega > 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def space_indices(par, te: float, tc: float, p0: float, omega: float, gam: float) -> tuple:
+    """``(n*_e, n*_c)``: the working spaces' complex polytropic indices at their gas
+    temperatures ``te``, ``tc`` and the pressure ``p0`` (docs/linearized.md, "Wall heat
+    transfer"); ``gam`` (the spaces' own index) without walls."""
+    n_e, n_c = complex(gam, 0.0), complex(gam, 0.0)
+    if working_space_walls_on(par, omega):
+        g1 = par[GAMMA] - 1.0
+        if par[HWE] > 0.0:
+            n_e = wall_index(par[GAMMA], g1 * te * par[HWE] / par[VE0], p0, omega)
+        if par[HWC] > 0.0:
+            n_c = wall_index(par[GAMMA], g1 * tc * par[HWC] / par[VC0], p0, omega)
+    return n_e, n_c
+
+
+@njit(cache=True, error_model="numpy")
+def space_compliance(par, te: float, tc: float, n_e: complex, n_c: complex) -> complex:
+    """``V_e0/(n_e T_e) + V_c0/(n_c T_c)``: the working spaces' share of ``-dS/d ln p``
+    (``S_s0/gamma`` for adiabatic spaces without walls)."""
+    return par[VE0] / (n_e * te) + par[VC0] / (n_c * tc)
+
+
+@njit(cache=True, error_model="numpy")
+def space_mean_temperature(par, tx: float, tw: float, film_1: float, p0: float, v0: float,
+                           vh: complex, ph: complex, n: complex, omega: float) -> tuple:
+    """``(T, Q)``: cycle-mean temperature of a working space's gas and the mean heat its wall
+    gives it, first order in stroke (docs/linearized.md, section 3 and "Wall heat
+    transfer").
+
+    Gas enters at the exchanger's ``tx`` and leaves at its own ``T = tx + tau1 + c``,
+    ``tau1 = tx (1 - 1/n*) p1/p0``; the mass in the space swings by
+    ``m = (p0 V + V0 p/n*)/(R tx)``. Over a cycle the enthalpy carried out in excess,
+    the wall's heat ``H (T_w - T)`` and the work balance:
+    ``c (C + H) = H (T_w - tx) - P + (w/4) c_p Im(tau1 conj(m))``, ``C = c_p w |m|/pi`` the
+    capacity rate of the gas the space breathes, ``P = (w/2) Im(p conj(V))`` its power.
+    Without a wall (``H = 0``, ``n* = gamma``) this is the ideal-adiabatic
+    ``c = -P/(2 C)``. Per unit frequency here, so that ``w = 0`` is the limit."""
+    h_w = 0.0
+    if working_space_walls_on(par, omega) and film_1 > 0.0:
+        h_w = film_1 * omega ** (laws.OSCILLATING_NUSSELT_EXPONENT - 1.0)  # H/w
+    m = (p0 * vh + v0 * ph / n) / (par[RGAS] * tx)
+    tau = tx * (1.0 - 1.0 / n) * ph / p0
+    cp = par[CP]
+    num = (h_w * (tw - tx) - 0.5 * (ph * vh.conjugate()).imag
+           + 0.25 * cp * (tau * m.conjugate()).imag)
+    den = cp * abs(m) / math.pi + h_w
+    c = num / den if den > 0.0 else 0.0
+    return tx + c, h_w * omega * (tw - tx - c)
+
+
+@njit(cache=True, error_model="numpy")
+def adiabatic_mean_temperatures(par, yph: complex, ydh: complex, omega: float, twh: float,
+                                twk: float) -> tuple:
+    """``(T_e, T_c, Q_we, Q_wc)``: cycle-mean temperatures of the adiabatic working spaces,
+    first order in stroke, and the mean heats through their walls (into the expansion
+    space's gas, out of the compression space's; zero without the walls).
+
+    Without walls ``T_e = T_wh [1 - (gamma-1) W_e / (4 gamma |p0 V_e + V_e0 p/gamma|)]`` and
     ``T_c = T_wk [1 + (gamma-1) W_c / (4 gamma |p0 V_c + V_c0 p/gamma|)]`` (phasors;
-    works per cycle, ``W_c`` rejected > 0). Derivation in docs/linearized.md.
+    works per cycle, ``W_c`` rejected > 0), from the linear pressure at the exchanger
+    temperatures (:func:`space_mean_temperature`; derivation in docs/linearized.md).
     """
     gam = par[GAMMA]
-    p0, _, _, _, _, pp, pd, _ = gas_state(par, twh, twk, twh, twk, gam)
-    ph = pp * yph + pd * ydh
+    p0, _, ss0, kp, kd, _, _, _ = gas_state(par, twh, twk, twh, twk, gam)
+    n_e, n_c = space_indices(par, twh, twk, p0, omega, gam)
+    sd = par[MR] / p0 - ss0
+    ph = -p0 / (space_compliance(par, twh, twk, n_e, n_c) + sd) * (kp * yph + kd * ydh)
     ve = par[AD] * ydh
     vc = par[AP] * yph - (par[AD] - par[AR]) * ydh
-    we = math.pi * (ph * ve.conjugate()).imag
-    wc = -math.pi * (ph * vc.conjugate()).imag
-    me = abs(p0 * ve + par[VE0] * ph / gam)
-    mc = abs(p0 * vc + par[VC0] * ph / gam)
-    te = twh if me == 0.0 else twh * (1.0 - (gam - 1.0) * we / (4.0 * gam * me))
-    tc = twk if mc == 0.0 else twk * (1.0 + (gam - 1.0) * wc / (4.0 * gam * mc))
-    return te, tc
+    te, q_e = space_mean_temperature(par, twh, par[TWE], par[HWE], p0, par[VE0], ve, ph, n_e,
+                                     omega)
+    tc, q_c = space_mean_temperature(par, twk, par[TWC], par[HWC], p0, par[VC0], vc, ph, n_c,
+                                     omega)
+    return te, tc, q_e, -q_c
 
 
 # --- load -----------------------------------------------------------------------------
@@ -444,7 +518,7 @@ def dead_volume(par, p0: float, vmax: float, omega: float, twh: float, twk: floa
 
 @njit(cache=True, error_model="numpy")
 def regenerator_lag_terms(par, g: complex, te: float, tc: float, twh: float, twk: float,
-                          gam: float) -> tuple:
+                          n_e: complex, n_c: complex) -> tuple:
     """``(dk_p, dk_d, dS)``: additions to ``k_p``, ``k_d`` and to the compliance
     ``S_s0/gamma + S_d`` from gas carried along the regenerator's gradient.
 
@@ -455,16 +529,17 @@ def regenerator_lag_terms(par, g: complex, te: float, tc: float, twh: float, twk
     ``-g L dm`` more gas than the isothermal one, ``L = ln(T_wh/T_wk)``. ``dm`` is the mean
     of what crosses its two faces: at the cold face the gas pushed out of compression
     space and cooler, ``R dm_k/p0 = V_c/T_wk + (p'/p0) S_k``, at the hot face
-    ``R dm_h/p0 = -V_e/T_wh - (p'/p0) S_h`` (``S_k = V_c0/(gamma T_c) + V_k/T_wk``,
-    ``S_h = V_e0/(gamma T_e) + V_h/T_wh``). Mass conservation then adds
+    ``R dm_h/p0 = -V_e/T_wh - (p'/p0) S_h`` (``S_k = V_c0/(n_c T_c) + V_k/T_wk``,
+    ``S_h = V_e0/(n_e T_e) + V_h/T_wh``, ``n`` the spaces' indices, ``gamma`` without
+    walls). Mass conservation then adds
     ``-g L A_p/(2 T_wk)`` to ``k_p``, ``g L ((A_d - A_r)/T_wk + A_d/T_wh)/2`` to ``k_d`` and
     ``-g L (S_k - S_h)/2`` to the compliance. At ``g = 1`` (no heat exchange with the
     matrix) ``dk_d`` cancels most of the displacer's drive: the gas shuttles without
     being heated or cooled. Derivation in docs/linearized.md, Section 4b.
     """
     lg = g * math.log(twh / twk) * 0.5
-    s_cold = par[VC0] / (gam * tc) + par[VK] / twk
-    s_hot = par[VE0] / (gam * te) + par[VH] / twh
+    s_cold = par[VC0] / (n_c * tc) + par[VK] / twk
+    s_hot = par[VE0] / (n_e * te) + par[VH] / twh
     return (-lg * par[AP] / twk, lg * ((par[AD] - par[AR]) / twk + par[AD] / twh),
             -lg * (s_cold - s_hot))
 
@@ -472,20 +547,23 @@ def regenerator_lag_terms(par, g: complex, te: float, tc: float, twh: float, twk
 @njit(cache=True, error_model="numpy")
 def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, out):
     """Working-gas pressure: mean state, the complex first derivatives ``P_p``, ``P_d``
-    (complex with finite heat transfer in the exchangers) and ``b_w``, ``a_w``."""
+    (complex with finite heat transfer in the exchangers or the working spaces' walls)
+    and ``b_w``, ``a_w``; the mean heats through the working spaces' walls."""
     adiabatic = par[F_ADIABATIC] == 1.0
     gam = par[GAMMA] if adiabatic else 1.0
-    te, tc = twh, twk
+    te, tc, q_we, q_wc = twh, twk, 0.0, 0.0
     if adiabatic:
-        te, tc = adiabatic_mean_temperatures(par, yph, ydh, twh, twk)
+        te, tc, q_we, q_wc = adiabatic_mean_temperatures(par, yph, ydh, omega, twh, twk)
     p0, a, ss0, kp, kd, _, _, tr = gas_state(par, te, tc, twh, twk, gam)
+    n_e, n_c = space_indices(par, te, tc, p0, omega, gam)
     sd, g = dead_volume(par, p0, out[O.Vdot_max], omega, twh, twk, tr)
-    dkp, dkd, dsd = regenerator_lag_terms(par, g, te, tc, twh, twk, gam)
-    dpdu = -p0 / (ss0 / gam + sd + dsd)
+    dkp, dkd, dsd = regenerator_lag_terms(par, g, te, tc, twh, twk, n_e, n_c)
+    dpdu = -p0 / (space_compliance(par, te, tc, n_e, n_c) + sd + dsd)
     b_w, a_w = 1.0, 1.0
     if par[F_GAS] == 1.0:
         b_w, a_w = gas_b_a(a, gam, kp, kd, ss0, yp, yd, theta, par[AP], par[AR], series, order)
     out[O.T_e], out[O.T_c], out[O.T_r], out[O.p_w0] = te, tc, tr, p0
+    out[O.Q_we], out[O.Q_wc] = q_we, q_wc
     pp, pd = dpdu * (kp + dkp), dpdu * (kd + dkd)
     out[O.P_p], out[O.P_d], out[O.P_p_im], out[O.P_d_im] = pp.real, pd.real, pp.imag, pd.imag
     out[O.dpdm_w] = -par[RGAS] * dpdu.real / p0  # pressure per unit mass added, R / S
@@ -621,8 +699,7 @@ def spring_wall_terms(par, omega: float, out) -> tuple:
     for i in range(2):
         e, stiffness, n, p = rows[i]
         if e > 0.0:
-            eps = e * omega ** (laws.OSCILLATING_NUSSELT_EXPONENT - 1.0) * (1.0 + 1.0j) / p
-            index = _complex_index(par[GAMMA], eps)
+            index = wall_index(par[GAMMA], e, p, omega)
             dk[i, i] = stiffness * (index.real / n - 1.0)
             dc[i, i] = stiffness * index.imag / (n * omega)
     return dk, dc
@@ -768,11 +845,19 @@ def _heat(par, omega, twh, twk, out):
     out[O.Q_h] = out[O.W_e] + loss
     out[O.Q_k] = out[O.W_c] + loss
     on = walls and par[F_HEAT_TRANSFER] == 1.0
-    out[O.T_wall_h] = par[THS] - (out[O.Q_h] / par[GWH] if on and par[GWH] > 0.0 else 0.0)
-    out[O.T_wall_k] = par[TKS] + (out[O.Q_k] / par[GWK] if on and par[GWK] > 0.0 else 0.0)
+    q_heater, q_cooler = exchanger_heats(out)
+    out[O.T_wall_h] = par[THS] - (q_heater / par[GWH] if on and par[GWH] > 0.0 else 0.0)
+    out[O.T_wall_k] = par[TKS] + (q_cooler / par[GWK] if on and par[GWK] > 0.0 else 0.0)
     # static conduction, source to sink past the gas (the exchangers' gas side does not see it)
     on = par[F_CONDUCTION] == 1.0
     out[O.Q_cond] = par[GCOND] * (par[THS] - par[TKS]) if on else 0.0
+
+
+@njit(cache=True)
+def exchanger_heats(out) -> tuple:
+    """``(Q_h - Q_we, Q_k - Q_wc)``: the heat the heater gives and the cooler takes, the hot
+    and cold sides' heats (Eqs. 43-44) less what the working spaces' walls carry."""
+    return out[O.Q_h] - out[O.Q_we], out[O.Q_k] - out[O.Q_wc]
 
 
 @njit(cache=True, error_model="numpy")
@@ -824,9 +909,11 @@ def rows(out, s: complex, r: float, phi: float, w_ref: float, res) -> None:
 
 @njit(cache=True, error_model="numpy")
 def heat_balance(par, out, twh: float, twk: float) -> tuple:
-    """Eqs. (43)-(44) as temperature residuals scaled by the source temperatures."""
+    """Eqs. (43)-(44) as temperature residuals scaled by the source temperatures (the
+    exchangers' heats: :func:`exchanger_heats`)."""
     th, tk = par[THS], par[TKS]
-    return (th - twh - out[O.Q_h] / out[O.G_h]) / th, (twk - tk - out[O.Q_k] / out[O.G_k]) / tk
+    q_h, q_k = exchanger_heats(out)
+    return (th - twh - q_h / out[O.G_h]) / th, (twk - tk - q_k / out[O.G_k]) / tk
 
 
 @njit(cache=True, error_model="numpy")

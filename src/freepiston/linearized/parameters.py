@@ -56,6 +56,9 @@ _NAMES = (
     # wall heat transfer of gas spring and bounce space: (gamma - 1) T_w H_1 / V (W/m^3) with
     # H_1 the wall's film k A_w Nu_r / D_h at w = 1 rad/s (0: no wall heat transfer)
     "EGS", "EB",
+    # wall heat transfer of the expansion and compression spaces: the wall's film
+    # k A_w Nu_r / D_h at w = 1 rad/s (W/K; 0: none) and the wall's temperature (K)
+    "HWE", "HWC", "TWE", "TWC",
     # switches (1.0 on), coefficient method (0 quadrature, 1 series) and series order
     *(f"F_{name.upper()}" for name in ELEMENT_NAMES), "METHOD", "ORDER",
 )
@@ -65,7 +68,7 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
     NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, GWH, GWK,
-    QBS, EGS, EB, F_GAS, F_GAS_SPRING, F_BOUNCE,
+    QBS, EGS, EB, HWE, HWC, TWE, TWC, F_GAS, F_GAS_SPRING, F_BOUNCE,
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
     F_SHUTTLE, F_APPENDIX_GAP, F_EXCHANGER_WALLS, F_BODY_SEAL, F_WALL_HEAT_TRANSFER, METHOD,
@@ -158,9 +161,14 @@ def _fill_load(p: np.ndarray, engine: Engine) -> None:
 
 def _fill_spring_walls(p: np.ndarray, engine: Engine) -> None:
     """``(gamma - 1) T_w H_1 / V`` of gas spring and bounce space (physics/walls.py), whose
-    ``eps = EGS w^(e - 1) (1 + i) / p`` the kernel takes at its frequency."""
+    ``eps = EGS w^(e - 1) (1 + i) / p`` the kernel takes at its frequency; the film ``H_1``
+    and the wall temperature of the expansion and compression spaces (the kernel takes
+    ``eps`` at their gas's temperature and pressure)."""
     gamma = gas_properties(engine.gas.species).gamma
     walls = space_walls(engine)
+    for name, (i_h, i_t) in (("expansion", (HWE, TWE)), ("compression", (HWC, TWC))):
+        wall = walls[name]
+        p[[i_h, i_t]] = film(engine, wall, 1.0), wall.temperature
     for name, slot in (("gas_spring", EGS), ("bounce", EB)):
         wall = walls[name]
         if wall is not None:

@@ -54,6 +54,8 @@ class LinearizedResult:
     T_wall_k: float = math.nan
     T_source_h: float = math.nan  # the source's and the sink's
     T_source_k: float = math.nan
+    heat_wall_expansion: float = 0.0  # the expansion space's wall into its gas, in heat_in
+    heat_wall_compression: float = 0.0  # the compression space's gas to its wall, in heat_out
     power_hysteresis_gas_spring: float = 0.0  # wall heat transfer, part of power_dissipated
     power_hysteresis_bounce: float = 0.0  # the same, bounce space
     regenerator_heat: float = 0.0
@@ -79,6 +81,22 @@ class LinearizedResult:
     def power_indicated(self) -> float:
         """``W_t = W_e - W_c`` (Eq. 35)."""
         return self.power_expansion - self.power_compression
+
+    @property
+    def heat_heater(self) -> float:
+        """Heat the heater gives the gas: the hot side's (Eq. 43) less the expansion wall's."""
+        return self.heat_in - self.heat_leaks - self.heat_wall_expansion
+
+    @property
+    def heat_cooler(self) -> float:
+        """Heat the cooler takes from the gas: the cold side's (Eq. 44) less the compression
+        wall's."""
+        return self.heat_out - self.heat_leaks - self.heat_wall_compression
+
+    @property
+    def heat_leaks(self) -> float:
+        """Heat from source to sink past the gas: conduction, shuttle, appendix gap."""
+        return self.heat_conduction + self.heat_shuttle + self.heat_appendix_gap
 
     @property
     def efficiency(self) -> float:
@@ -123,8 +141,10 @@ class LinearizedResult:
             "temperature_cooler_wall_k": self.T_wall_k,
             "temperature_drop_heater_wall_k": self.T_source_h - self.T_wall_h,
             "temperature_drop_cooler_wall_k": self.T_wall_k - self.T_source_k,
-            "heat_wall_expansion_w": 0.0,  # the working spaces' walls: nodal model only
-            "heat_wall_compression_w": 0.0,
+            "heat_heater_w": self.heat_heater,
+            "heat_cooler_w": self.heat_cooler,
+            "heat_wall_expansion_w": self.heat_wall_expansion,
+            "heat_wall_compression_w": self.heat_wall_compression,
             "power_hysteresis_gas_spring_w": self.power_hysteresis_gas_spring,
             "power_hysteresis_bounce_w": self.power_hysteresis_bounce,
             "growth_rate_per_s": self.growth_rate,

@@ -22,7 +22,7 @@ from ..engine.fields import field_value
 from ..engine.model import Engine
 from ..errors import EngineInputError, SolverError
 from .elements import Elements, parse_elements
-from .kernel import O, scan_residual, steady_residual, track_mode
+from .kernel import O, exchanger_heats, scan_residual, steady_residual, track_mode
 from .parameters import THS, TKS
 from .results import CriticalResult, DesignResult, LinearizedResult, SweepResult
 from .system import Machine, characteristic
@@ -133,8 +133,9 @@ def _quick_bracket(m: Machine, lam: complex, r: float, phi: float) -> tuple[str,
         for _ in range(2):
             m.evaluate(xp, r, phi, omega, twh, twk)
             if m.heat:
-                twh = m.t_hot - m.out[O.Q_h] / m.out[O.G_h]
-                twk = m.t_cold + m.out[O.Q_k] / m.out[O.G_k]
+                q_h, q_k = exchanger_heats(m.out)
+                twh = m.t_hot - q_h / m.out[O.G_h]
+                twk = m.t_cold + q_k / m.out[O.G_k]
                 m.evaluate(xp, r, phi, omega, twh, twk)
             lam, ratio, ok = track_mode(m.out, lam)
             if not ok:
@@ -270,7 +271,8 @@ def _zero_motion(res: LinearizedResult) -> None:
                  "power_expansion", "power_compression", "power_useful", "power_electric",
                  "power_dissipated", "heat_in", "heat_out", "regenerator_heat",
                  "power_seal_leakage", "power_seal_drag", "heat_shuttle",
-                 "heat_appendix_gap", "heat_body_seal", "power_hysteresis_gas_spring",
+                 "heat_appendix_gap", "heat_body_seal", "heat_wall_expansion",
+                 "heat_wall_compression", "power_hysteresis_gas_spring",
                  "power_hysteresis_bounce"):
         setattr(res, name, 0.0)
 
@@ -300,6 +302,7 @@ def _build(m: Machine, status: str, message: str, state: tuple, growth: float,
         T_source_k=m.par[TKS],
         power_seal_leakage=o[O.W_seal], power_seal_drag=o[O.W_drag],
         power_hysteresis_gas_spring=o[O.W_hgs], power_hysteresis_bounce=o[O.W_hb],
+        heat_wall_expansion=o[O.Q_we], heat_wall_compression=o[O.Q_wc],
         regenerator_heat=o[O.Q_rg], growth_rate=growth,
         hurwitz=characteristic(sp, dp), eigenvalues=list(m.eigen()[0]),
         coefficients={k: float(o[getattr(O, k)]) for k in COEFFICIENT_KEYS}, residual=err,
