@@ -97,7 +97,7 @@ def test_nodal_matrix_on_the_steady_profile_conducts_the_closed_form(engine, cel
 def test_linearized_conduction_is_a_static_leak(engine):
     on = steady(engine, elements="all")
     off = steady(engine, elements="gas,gas_spring,bounce,pressure_drop,load,adiabatic,"
-                 "heat_transfer,gas_inertia,thermal_lag")
+                 "heat_transfer,gas_inertia,thermal_lag,wall_heat_transfer")
     leak = conduction_paths(engine).total * (engine.hot_temperature - engine.cold_temperature)
     assert on.status == off.status == "ok"
     assert on.heat_conduction == pytest.approx(leak, rel=1e-12)

@@ -98,7 +98,7 @@ def _json_of(*argv: str) -> dict:
 
 @pytest.fixture(scope="module")
 def steady_target():
-    return _json_of("steady", OLD, "--target", "piston_amplitude=5 mm", "--vary",
+    return _json_of("steady", OLD, "--target", "piston_amplitude=7.5 mm", "--vary",
                     "load.damping", "--json")
 
 
@@ -106,11 +106,11 @@ def test_steady_target_met_and_reproduced(steady_target, capsys):
     t = steady_target["targets"]
     damping = t["solved"]["load.damping"]["value"]
     assert t["solved"]["load.damping"]["unit"] == "N*s/m"
-    assert abs(t["achieved"]["piston_amplitude_m"]["value"] / 0.005 - 1) <= t["tolerance"]
+    assert abs(t["achieved"]["piston_amplitude_m"]["value"] / 0.0075 - 1) <= t["tolerance"]
     code, out, _ = _run(capsys, "steady", OLD, "--set", f"load.damping={damping!r}", "--json")
     free = json.loads(out)
     assert code == 0 and free["status"] == "ok"
-    assert abs(free["piston_amplitude_m"] / 0.005 - 1) <= t["tolerance"]
+    assert abs(free["piston_amplitude_m"] / 0.0075 - 1) <= t["tolerance"]
     for key in ("frequency_hz", "power_useful_w", "phase_deg"):
         assert math.isclose(free[key], steady_target[key], rel_tol=1e-6)
 
@@ -118,7 +118,7 @@ def test_steady_target_met_and_reproduced(steady_target, capsys):
 @pytest.mark.parametrize("argv, message", [
     (["--target", "piston_amplitude=5 mm"], "1 target(s), 0 varied field(s)"),
     (["--target", "bogus=5", "--vary", "load.damping"], "known numeric outputs: frequency_hz"),
-    (["--target", "piston_amplitude=40 mm", "--vary", "load.damping"],
+    (["--target", "piston_amplitude=40 mm", "--vary", "load.damping=1000..1500"],
      "not reachable: searched load.damping"),
     (["--target", "piston_amplitude=5 mm", "--vary", "load.colour"], "load.colour"),
 ])
@@ -151,7 +151,7 @@ def test_limit_cycle_target_met_and_reproduced(cycle_target, capsys):
 # --- sweeps of a target -------------------------------------------------------------------
 def test_sweep_of_a_target(tmp_path, capsys):
     code, out, _ = _run(capsys, "sweep", OLD, "--target", "piston_amplitude", "--vary",
-                        "load.damping", "--from", "5 mm", "--to", "6 mm", "--points", "2",
+                        "load.damping", "--from", "7.2 mm", "--to", "7.8 mm", "--points", "2",
                         "--out", str(tmp_path), "--no-plots", "--quiet", "--workers", "1",
                         "--json")
     assert code == 0

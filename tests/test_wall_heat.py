@@ -268,54 +268,81 @@ def test_kernel_is_its_numpy_transcription_and_leaks_conserve_mass(engine, tau):
 SPACE_XP, SPACE_FILMS = 4e-3, 100.0  # stroke of the comparison; exchangers' films x 100
 
 
+def nodal_spaces(engine, stroke: float, on: bool) -> dict:
+    """The nodal working spaces at a prescribed motion (``stroke`` both bodies, 60 deg,
+    30.1 Hz), with or without their walls, other losses off, upwind faces (the linearized
+    model's switching) and nearly isothermal exchangers (films x 100, the spaces' walls at
+    the correlation's own): cycle means of the 20th cycle and the first harmonic of the
+    compression space's pressure in the linearized phasor convention."""
+    options = kinematic(piston_amplitude=stroke, displacer_amplitude=stroke,
+                        heat_transfer_scale=SPACE_FILMS, face_temperature="upwind",
+                        wall_heat_transfer=on, conduction=False, seals=False, seal_drag=False,
+                        shuttle=False, appendix_gap=False, exchanger_walls=False,
+                        body_seal=False)
+    model = build_model(engine, options)
+    model.cell[lay.C_HTMULT, [0, -1]] = 1.0
+    y = model.y0.copy()
+    for k in range(20):
+        y0 = y
+        y, ts, ys = integrate(model, y, k / FREQ, (k + 1) / FREQ, samples=200)
+    series = build_series(model, ts[:-1], ys[:-1])
+    names = model.cell_names
+
+    def mean(i: int) -> float:
+        return float(series.columns[f"temperature_{names[i]}_k"].mean())
+
+    acc = model.offset("acc")
+    p = series.columns["pressure_compression_pa"]
+    return {"T_e": mean(0), "T_c": mean(-1), "T_wh": mean(1), "T_wk": mean(-2),
+            "Q_we": (y[acc + lay.A_QE] - y0[acc + lay.A_QE]) * FREQ,
+            "Q_wc": -(y[acc + lay.A_QC] - y0[acc + lay.A_QC]) * FREQ,
+            "p1": 2j * np.mean(p * np.exp(-2j * math.pi * FREQ * series.time))}
+
+
+def linearized_spaces(engine, stroke: float, on: bool, nodal: dict) -> dict:
+    """The linearized working spaces at the same motion and the nodal exchangers' gas
+    temperatures."""
+    elements = "adiabatic,wall_heat_transfer" if on else "adiabatic"
+    out = machine(engine, elements).evaluate(stroke, 1.0, PHI, 2 * math.pi * FREQ,
+                                             nodal["T_wh"], nodal["T_wk"])
+    p_p, p_d = complex(out[O.P_p], out[O.P_p_im]), complex(out[O.P_d], out[O.P_d_im])
+    p1 = out[O.b_w] * (p_p * stroke * complex(math.cos(PHI), -math.sin(PHI)) + p_d * stroke)
+    return {"T_e": out[O.T_e], "T_c": out[O.T_c], "Q_we": out[O.Q_we], "Q_wc": out[O.Q_wc],
+            "p1": p1}
+
+
 @pytest.fixture(scope="module")
 def nodal_working_spaces(engine):
-    """The nodal working spaces at a 4 mm prescribed motion (60 deg, 30.1 Hz), with and
-    without their walls, other losses off, upwind faces (the linearized model's
-    switching) and nearly isothermal exchangers (films x 100, the spaces' walls at the
-    correlation's own): ``{on: (T_e, T_c, Q_we, Q_wc, T_heater gas, T_cooler gas)}``,
-    cycle means of the 20th cycle."""
-    runs = {}
-    for on in (True, False):
-        options = kinematic(piston_amplitude=SPACE_XP, displacer_amplitude=SPACE_XP,
-                            heat_transfer_scale=SPACE_FILMS, face_temperature="upwind",
-                            wall_heat_transfer=on, conduction=False, seals=False,
-                            seal_drag=False, shuttle=False, appendix_gap=False,
-                            exchanger_walls=False, body_seal=False)
-        model = build_model(engine, options)
-        model.cell[lay.C_HTMULT, [0, -1]] = 1.0
-        y = model.y0.copy()
-        for k in range(20):
-            y0 = y
-            y, ts, ys = integrate(model, y, k / FREQ, (k + 1) / FREQ, samples=200)
-        series = build_series(model, ts, ys)
-        names = model.cell_names
-        mean = [float(series.columns[f"temperature_{names[i]}_k"].mean())
-                for i in (0, -1, 1, -2)]
-        acc = model.offset("acc")
-        heats = ((y[acc + lay.A_QE] - y0[acc + lay.A_QE]) * FREQ,
-                 -(y[acc + lay.A_QC] - y0[acc + lay.A_QC]) * FREQ)
-        runs[on] = (*mean[:2], *heats, *mean[2:])
-    return runs
+    return {on: nodal_spaces(engine, SPACE_XP, on) for on in (True, False)}
 
 
 def test_working_space_walls_agree_with_the_nodal_model(engine, nodal_working_spaces):
-    """At the nodal exchangers' gas temperatures, the linearized mean heats through the
-    expansion and compression spaces' walls and the shifts of the spaces' mean
-    temperatures are the nodal ones (docs/linearized.md, "Wall heat transfer")."""
-    omega = 2 * math.pi * FREQ
-    lin = {}
-    for on, elements in ((True, "adiabatic,wall_heat_transfer"), (False, "adiabatic")):
-        twh, twk = nodal_working_spaces[on][4:]
-        out = machine(engine, elements).evaluate(SPACE_XP, 1.0, PHI, omega, twh, twk)
-        lin[on] = (out[O.T_e], out[O.T_c], out[O.Q_we], out[O.Q_wc])
-    on, off = nodal_working_spaces[True], nodal_working_spaces[False]
-    assert lin[True][2] == pytest.approx(on[2], rel=0.02)  # 151 W into the expansion gas
-    assert lin[True][3] == pytest.approx(on[3], rel=0.07)  # 57 W out of the compression gas
-    assert lin[False][2] == lin[False][3] == 0.0
-    for i in (0, 1):  # the walls pull each space's mean temperature toward them
-        assert lin[True][i] - lin[False][i] == pytest.approx(on[i] - off[i], rel=0.06)
-        assert lin[True][i] == pytest.approx(on[i], abs=0.5)
+    """The linearized mean heats through the expansion and compression spaces' walls and
+    the shifts of the spaces' mean temperatures are the nodal ones (docs/linearized.md,
+    "Wall heat transfer")."""
+    nodal = nodal_working_spaces
+    lin = {on: linearized_spaces(engine, SPACE_XP, on, nodal[on]) for on in (True, False)}
+    assert lin[True]["Q_we"] == pytest.approx(nodal[True]["Q_we"], rel=0.02)  # 151 W in
+    assert lin[True]["Q_wc"] == pytest.approx(nodal[True]["Q_wc"], rel=0.07)  # 57 W out
+    assert lin[False]["Q_we"] == lin[False]["Q_wc"] == 0.0
+    for key in ("T_e", "T_c"):  # the walls pull each space's mean temperature toward them
+        assert lin[True][key] - lin[False][key] == pytest.approx(
+            nodal[True][key] - nodal[False][key], rel=0.06)
+        assert lin[True][key] == pytest.approx(nodal[True][key], abs=0.5)
+
+
+def test_working_space_walls_move_the_pressure_as_in_the_nodal_model(engine):
+    """At a 0.25 mm stroke, where the describing function is exact, the walls' change of
+    the working gas's first harmonic (smaller, and leading: the hysteresis of the complex
+    index) is the nodal one to 10 %; at 4 mm the nodal change is twice the linearized
+    (the mixing of the entering gas, second order, shifts with the mean temperatures)."""
+    stroke = 0.25e-3
+    nodal = {on: nodal_spaces(engine, stroke, on) for on in (True, False)}
+    lin = {on: linearized_spaces(engine, stroke, on, nodal[on]) for on in (True, False)}
+    change = [run[True]["p1"] / run[False]["p1"] - 1.0 for run in (nodal, lin)]
+    nodal, lin = change
+    assert nodal.real < -0.005 and nodal.imag > 0.005  # 1 % smaller, 0.47 deg ahead
+    assert abs(lin - nodal) < 0.1 * abs(nodal)
 
 
 def test_closed_working_space_is_the_closed_form(engine):

@@ -45,7 +45,9 @@ the rounded results (a test keeps the two in agreement).
    the displacer, ``N_dd = I_w (2 A_d - A_r)^2/4``, is the RE-1000's fraction of the
    displacer mass.
 7. Stroke limits at 90 % of the mid-stroke lengths (as for the bundled RE-1000).
-8. Design mode with every element on (``all``): 12.5 kWe into 1.66 ohm at 105 Hz,
+8. Design mode with every element on but the working spaces' wall heat transfer
+   (:data:`DESIGN_ELEMENTS`; the element came after the sizing): 12.5 kWe into
+   1.66 ohm at 105 Hz,
    with the stroke ratio 1.2 and the phase 45 deg as design targets, for the four
    least-known estimates: the EMF constant, the piston mass, the gas-spring volume
    and the rod area. The steps above give its starting point; the checks solve the
@@ -66,6 +68,7 @@ from scipy.optimize import brentq
 
 from ..engine import load_engine
 from ..engine.model import Engine, circle_area
+from ..linearized.elements import ELEMENT_NAMES
 from ..physics.correlations import MATRIX_NUSSELT, lumped_inertance, regenerator_passage
 from ..physics.gas import gas_properties
 from ..physics.laws import matrix_nusselt, tube_nusselt
@@ -88,7 +91,11 @@ DESIGN_UNKNOWNS = ("load.emf_constant", "piston.mass", "gas_spring.mean_volume",
                    "displacer.rod_area")
 DESIGN_STROKE_RATIO = 1.2
 DESIGN_PHASE_DEG = 45.0
-DESIGN_ELEMENTS = "all"
+# the elements the file was sized with: every element but the working spaces' wall heat
+# transfer, which came after the sizing (its gas spring keeps its given damping, so the
+# element's springs' part is off in it anyway); with it the design load runs hotter and
+# stronger (docs/spre-sizing.md, "The walls of the working spaces")
+DESIGN_ELEMENTS = ",".join(name for name in ELEMENT_NAMES if name != "wall_heat_transfer")
 
 # The RE-1000 as tabulated in shared/data/engines.md (Majidniya et al. 2019, Table 2),
 # with the stroke limits at 90 % of its mid-stroke lengths: the reference of the
@@ -268,12 +275,12 @@ def _design_refinement(raw: dict, note) -> dict:
     note("8. gas-spring volume / rod volume at stroke limit", engine.gas_spring.mean_volume
          / (engine.displacer.rod_area * engine.displacer.stroke_limit), "")
     run = steady(engine, DESIGN_ELEMENTS).to_dict()
-    note("8. check (steady, all): frequency", run["frequency_hz"], "Hz")
-    note("8. check (steady, all): piston amplitude", run["piston_amplitude_m"], "m")
-    note("8. check (steady, all): displacer amplitude", run["displacer_amplitude_m"], "m")
-    note("8. check (steady, all): electric power", run["power_electric_w"], "W")
-    note("8. check (steady, all): efficiency", run["efficiency"], "")
-    for label, elements in (("all", DESIGN_ELEMENTS), ("linear", "none")):
+    note("8. check (steady, sizing): frequency", run["frequency_hz"], "Hz")
+    note("8. check (steady, sizing): piston amplitude", run["piston_amplitude_m"], "m")
+    note("8. check (steady, sizing): displacer amplitude", run["displacer_amplitude_m"], "m")
+    note("8. check (steady, sizing): electric power", run["power_electric_w"], "W")
+    note("8. check (steady, sizing): efficiency", run["efficiency"], "")
+    for label, elements in (("sizing", DESIGN_ELEMENTS), ("linear", "none")):
         check = critical(engine, "load.resistance", elements).to_dict()
         note(f"8. check: critical load ({label})", check["critical_value"], "ohm")
     return raw
