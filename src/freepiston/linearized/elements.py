@@ -54,10 +54,13 @@ class Elements:
       compression space, driven by the pressure drop of the exchangers: the enthalpy it
       carries past the regenerator adds to the heater's and cooler's heat
       (docs/linearized.md, section 7);
-    * ``wall_heat_transfer``: the gas spring's and bounce space's heat exchange with their
-      walls by the complex Nusselt number, the describing function of the nodal law: a
-      complex stiffness, whose imaginary part is the hysteresis loss (docs/linearized.md,
-      "Wall heat transfer"); off for a volume whose ``hysteresis_damping`` the file gives.
+    * ``wall_heat_transfer``: the gas spaces' heat exchange with their walls by the
+      complex Nusselt number, the describing function of the nodal law: in the gas spring
+      and bounce space a complex stiffness, whose imaginary part is the hysteresis loss
+      (off for a volume whose ``hysteresis_damping`` the file gives); in the adiabatic
+      expansion and compression spaces a complex index in the working gas's compliance
+      and the cycle-mean heat through each wall, in parallel with heater and cooler
+      (docs/linearized.md, "Wall heat transfer").
 
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
