@@ -16,8 +16,10 @@ from freepiston.engine.model import AlternatorLoad, Casing
 from freepiston.linearized import kernel as k
 from freepiston.linearized import parameters as P  # noqa: N812
 from freepiston.linearized.adiabatic import ideal_adiabatic_cycle
+from freepiston.linearized.elements import Elements
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine
+from freepiston.physics.correlations import pressure_drop_coefficients
 from freepiston.physics.loads import equivalent_load
 from freepiston.physics.schmidt import schmidt_cycle
 
@@ -253,3 +255,41 @@ def test_stiffness_and_damping_per_unit_mass_follow_appendix_b(re1000):
     }
     for name, value in {**expected_s, **expected_d}.items():
         assert o[getattr(O, name)] == pytest.approx(value, rel=1e-12), name
+
+
+@pytest.mark.parametrize("name", ["re1000", "spre"])
+def test_friction_at_the_gas_state_is_the_nodal_cells_sum(name):
+    """``friction_state``: the lumped ``Psi_lm``, ``Psi_tr`` at a gas state are what the nodal
+    model's cells (full physics, their own viscosity and density) sum to for one mass flow
+    along the circuit, referred to ``V = m'/rho(p, T_ref)``; at the nominal state they are
+    the file's (or the geometry's) values, and off they stay those."""
+    from freepiston.nodal import NodalOptions
+    from freepiston.nodal import layout as lay
+    from freepiston.nodal.model import build_cells
+    from freepiston.physics.gas import gas_properties
+
+    eng = load_engine(name)
+    par = P.engine_parameters(eng, Elements.all())
+    p, twh = 1.13 * eng.gas.mean_pressure, 0.94 * eng.hot_temperature
+    twk = 1.2 * eng.cold_temperature
+    tr = (twh - twk) / math.log(twh / twk)
+    psi_lm, psi_tr = k.state_friction(par, p, twh, tr, twk)
+    nh, nr, nk = 2, 5, 3
+    cell = build_cells(eng, NodalOptions(), nh, nr, nk)
+    temps = [twh] * nh + [tr] * nr + [twk] * nk
+    gas = gas_properties(eng.gas.species)
+    t_ref = 0.5 * (twh + twk)
+    rho_ref = p / (gas.gas_constant * t_ref)
+    lam = tur = 0.0
+    for i, t in enumerate(temps, start=1):  # two half cells each: dp = (C_l mu m + C_t m^2)/rho
+        rho = p / (gas.gas_constant * t)
+        lam += 2 * cell[lay.C_FLAM, i] * float(gas.viscosity(t)) / rho * rho_ref
+        tur += 2 * cell[lay.C_FTUR, i] / rho * rho_ref**2
+    assert psi_lm == pytest.approx(lam, rel=1e-12)
+    assert psi_tr == pytest.approx(tur, rel=1e-12)
+    nominal = pressure_drop_coefficients(eng)
+    t0r = eng.regenerator_temperature
+    assert k.state_friction(par, eng.gas.mean_pressure, eng.hot_temperature, t0r,
+                            eng.cold_temperature) == pytest.approx(nominal, rel=1e-12)
+    off = P.engine_parameters(eng, Elements.seed())
+    assert k.state_friction(off, p, twh, tr, twk) == pytest.approx(nominal, rel=0)

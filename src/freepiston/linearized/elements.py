@@ -15,6 +15,7 @@ ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
     "gas_inertia", "thermal_lag", "conduction", "seal_leakage", "seal_drag",
     "shuttle", "appendix_gap", "exchanger_walls", "body_seal", "wall_heat_transfer",
+    "friction_state",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -58,6 +59,10 @@ class Elements:
       walls by the complex Nusselt number, the describing function of the nodal law: a
       complex stiffness, whose imaginary part is the hysteresis loss (docs/linearized.md,
       "Wall heat transfer"); off for a volume whose ``hysteresis_damping`` the file gives.
+    * ``friction_state``: the pressure-drop coefficients ``Psi_lm``, ``Psi_tr`` (Eq. 9) at the
+      gas's own state, its cycle-mean pressure and the exchangers' gas temperatures
+      ``T_wh``, ``T_r``, ``T_wk``, as the nodal model's cells take their friction, instead of
+      the file's mean pressure and the source temperatures (docs/linearized.md, section 4).
 
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
@@ -82,6 +87,7 @@ class Elements:
     exchanger_walls: bool = True
     body_seal: bool = True
     wall_heat_transfer: bool = True
+    friction_state: bool = True
 
     @classmethod
     def all(cls) -> Elements:

@@ -43,6 +43,7 @@ from .parameters import (
     F_BOUNCE,
     F_CONDUCTION,
     F_EXCHANGER_WALLS,
+    F_FRICTION_STATE,
     F_GAS,
     F_GAS_INERTIA,
     F_GAS_SPRING,
@@ -54,6 +55,12 @@ from .parameters import (
     F_SHUTTLE,
     F_THERMAL_LAG,
     F_WALL_HEAT_TRANSFER,
+    FLH,
+    FLK,
+    FLR,
+    FTH,
+    FTK,
+    FTR,
     GAMMA,
     GCOND,
     GSB,
@@ -80,8 +87,13 @@ from .parameters import (
     METHOD,
     MP,
     MR,
+    MUA,
+    MUB,
     MUD,
+    MUKIND,
     MUP,
+    MUS,
+    MUT0,
     NB,
     NGS,
     NUA,
@@ -119,7 +131,8 @@ OUT_NAMES = (
     "W_e", "W_c", "W_u", "W_dis", "W_el", "Q_rg", "eps_rg", "G_h", "G_k", "Q_h", "Q_k",
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
     "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond", "dpdm_w", "W_seal", "W_drag",
-    "Q_shu", "Q_app", "Q_bs", "T_wall_h", "T_wall_k", "I_w", "W_hgs", "W_hb",
+    "Q_shu", "Q_app", "Q_bs", "T_wall_h", "T_wall_k", "I_w", "W_hgs", "W_hb", "Psi_lm",
+    "Psi_tr",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -135,6 +148,8 @@ _alternator_impedance = njit(cache=True)(laws.alternator_impedance)
 _turbulent_dissipation = njit(cache=True)(laws.turbulent_dissipation)
 _series_conductance = njit(cache=True)(laws.series_conductance)
 _complex_index = njit(cache=True)(laws.complex_index)
+_viscosity = njit(cache=True)(laws.viscosity)
+_referred_pressure_drop = njit(cache=True)(laws.referred_pressure_drop)
 
 
 # --- nonlinear coefficients (Appendix A) ----------------------------------------------
@@ -367,8 +382,9 @@ def evaluate(par, xp, r, phi, omega, twh, twk, out):
     theta = math.atan2((ydh * yph.conjugate()).imag, (ydh * yph.conjugate()).real)
     out[O.Yp], out[O.Yd], out[O.theta] = yp, yd, theta
     out[O.phi_yd] = -math.atan2(ydh.imag, ydh.real)
-    _pressure_drop(par, yph, ydh, omega, out)
+    out[O.Vdot_max] = 0.5 * omega * abs(par[AP] * yph - (2.0 * par[AD] - par[AR]) * ydh)
     _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, out)
+    _pressure_drop(par, omega, twh, twk, out)
     _springs(par, yp, yd, series, order, out)
     _load(par, yp, omega, out)
     _matrices(par, omega, out)
@@ -516,15 +532,39 @@ def _springs(par, yp, yd, series, order, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _pressure_drop(par, yph, ydh, omega, out):
-    """``b_wD = 8/(3 pi) V_max`` (Eq. 11), ``Psi_wl = Psi_lm + b_wD Psi_tr`` (Eq. 12) and the
-    gas inertance ``I_w``; with the leak past the displacer body (conductance ``K/mu``) in
-    parallel, the real and imaginary parts of ``Z/(1 + Z K/mu)``, ``Z = Psi_wl + i w I_w``
-    (docs/linearized.md, section 7)."""
+def state_friction(par, p_mean: float, twh: float, tr: float, twk: float) -> tuple:
+    """``(Psi_lm, Psi_tr)`` of Eq. (9) at the gas state: each passage's coefficients at its
+    gas temperature (heater ``T_wh``, regenerator ``T_r``, cooler ``T_wk``) and the mean
+    pressure, laminar ``~ mu(T)`` and turbulent ``~ rho = p/(R T)``, referred to the volume
+    flow at ``T_ref = (T_wh + T_wk)/2`` (:func:`freepiston.physics.laws.referred_pressure_drop`);
+    the file's (or the geometry's) values at the nominal state, which they scale. With
+    ``friction_state`` off, those nominal values."""
+    if par[F_FRICTION_STATE] != 1.0:
+        return par[PSILM], par[PSITR]
+    t_ref = 0.5 * (twh + twk)
+    lam, tur = 0.0, 0.0
+    for t, fl, ft in ((twh, par[FLH], par[FTH]), (tr, par[FLR], par[FTR]),
+                      (twk, par[FLK], par[FTK])):
+        mu = _viscosity(t, math.log(t), par[MUKIND], par[MUA], par[MUB], par[MUT0], par[MUS])
+        lm, tb = _referred_pressure_drop(fl * mu, ft * p_mean / t, t, t_ref)
+        lam += lm
+        tur += tb
+    return par[PSILM] * lam, par[PSITR] * tur
+
+
+@njit(cache=True, error_model="numpy")
+def _pressure_drop(par, omega, twh, twk, out):
+    """``b_wD = 8/(3 pi) V_max`` (Eq. 11), ``Psi_wl = Psi_lm + b_wD Psi_tr`` (Eq. 12,
+    :func:`state_friction`) and the gas inertance ``I_w``; with the leak past the displacer
+    body (conductance ``K/mu``) in parallel, the real and imaginary parts of
+    ``Z/(1 + Z K/mu)``, ``Z = Psi_wl + i w I_w`` (docs/linearized.md, section 7). Reads
+    ``V_max`` and the gas state (:func:`_working_gas`) from ``out``."""
     ap, ad, ar = par[AP], par[AD], par[AR]
-    vmax = 0.5 * omega * abs(ap * yph - (2.0 * ad - ar) * ydh)
+    vmax = out[O.Vdot_max]
     b_wd = 8.0 / (3.0 * math.pi) * vmax if par[F_PRESSURE_DROP] == 1.0 else 0.0
-    psi = par[PSILM] + b_wd * par[PSITR]
+    psi_lm, psi_tr = state_friction(par, out[O.p_w0] * out[O.a_w], twh, out[O.T_r], twk)
+    out[O.Psi_lm], out[O.Psi_tr] = psi_lm, psi_tr
+    psi = psi_lm + b_wd * psi_tr
     iw = par[IW] if par[F_GAS_INERTIA] == 1.0 else 0.0
     if par[F_BODY_SEAL] == 1.0 and par[QBS] > 0.0:  # the leak in parallel: Z / (1 + Z K/mu)
         z = complex(psi, omega * iw)
@@ -736,7 +776,7 @@ def _powers(par, yph, ydh, omega, out):
     out[O.W_hb], out[O.W_hgs] = w2 * dc[0, 0] * abs(yph) ** 2, w2 * dc[1, 1] * abs(ydh) ** 2
     out[O.W_dis] = _quadratic_power(c, yph, ydh, omega) + leak + out[O.W_hb] + out[O.W_hgs]
     on = par[F_PRESSURE_DROP] == 1.0  # b_wD Psi_tr V_max^2 / 2 with b_wD = 8/(3 pi) V_max
-    out[O.W_dis_tr] = _turbulent_dissipation(par[PSITR], out[O.Vdot_max]) if on else 0.0
+    out[O.W_dis_tr] = _turbulent_dissipation(out[O.Psi_tr], out[O.Vdot_max]) if on else 0.0
 
 
 @njit(cache=True, error_model="numpy")

@@ -19,6 +19,8 @@ from ..physics.correlations import (
     MATRIX_NUSSELT,
     engine_passages,
     lumped_inertance,
+    lumped_pressure_drop,
+    passage_temperatures,
     pressure_drop_coefficients,
 )
 from ..physics.exchanger_walls import wall_conductance
@@ -39,6 +41,9 @@ _NAMES = (
     "PM", "VGS", "NGS", "DGS", "VB", "NB", "DBH",
     # pressure drop (Eq. 9), gas inertance of the circuit
     "PSILM", "PSITR", "IW",
+    # the pressure drop at the gas state: heater, regenerator and cooler weights of the
+    # laminar and turbulent terms, the viscosity law (kind, a, b, t0, s)
+    "FLH", "FLR", "FLK", "FTH", "FTR", "FTK", "MUKIND", "MUA", "MUB", "MUT0", "MUS",
     # load: kind (0 dashpot, 1 alternator), dashpot S, nS, D, nD, alternator K, Rc, Lc, R, C
     "LKIND", "LS", "LNS", "LD", "LND", "KEMF", "RCOIL", "LCOIL", "RLOAD", "CTUNE",
     # heat transfer: Re per unit mass flow, k A_w / d_h, Pr, fluid capacity rate (0: wall held)
@@ -62,14 +67,15 @@ _NAMES = (
 INDEX = {name: i for i, name in enumerate(_NAMES)}
 (
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
-    GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW, LKIND, LS, LNS,
+    GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW,
+    FLH, FLR, FLK, FTH, FTR, FTK, MUKIND, MUA, MUB, MUT0, MUS, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
     NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, GWH, GWK,
     QBS, EGS, EB, F_GAS, F_GAS_SPRING, F_BOUNCE,
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
-    F_SHUTTLE, F_APPENDIX_GAP, F_EXCHANGER_WALLS, F_BODY_SEAL, F_WALL_HEAT_TRANSFER, METHOD,
-    ORDER,
+    F_SHUTTLE, F_APPENDIX_GAP, F_EXCHANGER_WALLS, F_BODY_SEAL, F_WALL_HEAT_TRANSFER,
+    F_FRICTION_STATE, METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -129,6 +135,7 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     _fill_spring_walls(p, engine)
     p[[PSILM, PSITR]] = pressure_drop_coefficients(engine)
     p[IW] = lumped_inertance(engine)
+    _fill_friction_state(p, engine)
     p[GCOND] = conduction_paths(engine).total
     _fill_seals(p, engine)
     gaps = gap_coefficients(engine)
@@ -140,6 +147,22 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[METHOD] = METHODS.index(method)
     p[ORDER] = int(order)
     return p
+
+
+def _fill_friction_state(p: np.ndarray, engine: Engine) -> None:
+    """Weights that give ``Psi_lm``, ``Psi_tr`` at a gas state (``kernel.state_friction``):
+    each passage's share of the nominal coefficients (file mean pressure, source
+    temperatures) over its nominal ``mu(T) T/T_ref`` and ``p T/T_ref^2``, so that the
+    weighted sums at the nominal state are 1."""
+    gas = gas_properties(engine.gas.species)
+    per = lumped_pressure_drop(engine)
+    t_ref = 0.5 * (engine.hot_temperature + engine.cold_temperature)
+    lam, tur = (sum(v[k] for v in per.values()) for k in (0, 1))
+    for (lm, tr), t, fl, ft in zip(per.values(), passage_temperatures(engine),
+                                   (FLH, FLR, FLK), (FTH, FTR, FTK), strict=True):
+        p[fl] = lm / lam / (float(gas.viscosity(t)) * t / t_ref) if lam > 0.0 else 0.0
+        p[ft] = tr / tur / (engine.gas.mean_pressure * t / t_ref**2) if tur > 0.0 else 0.0
+    p[[MUKIND, MUA, MUB, MUT0, MUS]] = gas.viscosity_law.coefficients
 
 
 def _fill_load(p: np.ndarray, engine: Engine) -> None:

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 from ..engine.model import Engine, HeatExchanger, Regenerator
 from .gas import gas_properties
-from .laws import matrix_nusselt, tube_nusselt
+from .laws import matrix_nusselt, referred_pressure_drop, tube_nusselt
 
 MATRIX_FRICTION = {"woven_screen": (175.0, 1.60), "random_fiber": (192.0, 3.31)}
 MATRIX_NUSSELT = {"woven_screen": (0.99, 1.79), "random_fiber": (1.16, 2.61)}
@@ -131,9 +131,8 @@ def lumped_pressure_drop(engine: Engine) -> dict[str, tuple[float, float]]:
     for passage, t in zip(engine_passages(engine), passage_temperatures(engine), strict=True):
         mu = float(gas.viscosity(t))
         rho = float(gas.density(engine.gas.mean_pressure, t))
-        psi_lm, psi_tr = passage.pressure_drop_coefficients(mu, rho)
-        scale = t / t_ref
-        out[passage.name] = (psi_lm * scale, psi_tr * scale**2)
+        out[passage.name] = referred_pressure_drop(*passage.pressure_drop_coefficients(mu, rho),
+                                                   t, t_ref)
     return out
 
 

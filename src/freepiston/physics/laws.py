@@ -100,6 +100,14 @@ def friction_factor(reynolds, c_lam, c_tr):
     return c_lam / np.maximum(reynolds, 1e-12) + c_tr
 
 
+def referred_pressure_drop(psi_lm, psi_tr, temperature, reference_temperature):
+    """``(psi_lm, psi_tr)`` of a passage at gas temperature ``T``, referred from its own volume
+    flow ``Q`` to the circuit's ``V = Q T_ref/T`` (one mass flow along the circuit, seed 000
+    Eq. 10): ``(psi_lm T/T_ref, psi_tr (T/T_ref)^2)``."""
+    scale = temperature / reference_temperature
+    return psi_lm * scale, psi_tr * scale * scale
+
+
 # --- gas laws -------------------------------------------------------------------------
 def cell_pressure(density, gas_constant, temperature, covolume):
     """Pressure of a gas cell, ``rho R T (1 + b rho)`` (``b`` = 0: ideal gas)."""

@@ -1,0 +1,158 @@
+"""Where the lumped and the nodal model part, one law at a time, at one motion.
+
+Both solvers are evaluated at the same prescribed motion, the lumped model's own steady
+state (``freepiston steady ENGINE``, elements ``all``): the nodal model driven
+kinematically through it (time domain, to its periodic state), the lumped model
+evaluated there (its exchanger balance, Eqs. 43-44, solved for the gas temperatures at
+that motion). From matched physics to full physics one law is switched on per rung, in
+both solvers where both have it, so each row's change of the gap is that law's lumping.
+
+Columns: heat in; the gas's indicated power at the working spaces (lumped: ``W_t`` less
+its flow dissipation ``Psi_wl V_max^2/2``, the work the space pressures ``p_w +- dp/2``
+do; nodal: ``oint p_e dV_e + oint p_c dV_c``); the flow dissipation; their ratio; the
+mean pressure and the pressure amplitude of the fundamental (lumped: ``|p_hat|`` of the
+circuit-mean pressure; nodal: the mean of the expansion and compression spaces'
+fundamentals); the mean gas temperatures of heater, cooler and working spaces (nodal:
+time means of the cells, averaged over the exchanger's cells; lumped: ``T_wh``, ``T_wk``,
+``T_e``, ``T_c``).
+
+    PYTHONPATH=src python benchmarks/lumping_ladder.py [ENGINE ...] [--fine]
+
+``--fine`` adds full physics on the nodal grids 1/16/1, 3/32/3 and 8/64/8 (minutes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+from scipy.optimize import root
+
+from freepiston import load_engine
+from freepiston.linearized.kernel import O
+from freepiston.linearized.solver import machine, steady
+from freepiston.nodal import NodalOptions, simulate
+
+MATCHED = "gas,gas_spring,bounce,pressure_drop,load,adiabatic,gas_inertia"
+HEAT = MATCHED + ",heat_transfer,thermal_lag"
+OFF = dict(conduction=False, seals=False, seal_drag=False, shuttle=False, appendix_gap=False,
+           exchanger_walls=False, body_seal=False, wall_heat_transfer=False)
+# label, lumped elements, nodal options
+RUNGS = (
+    ("matched (ideal exchangers, lumped dp law)", MATCHED, dict(physics="matched")),
+    ("+ per-cell friction", MATCHED, dict(thermal="ideal", **OFF)),
+    ("+ finite heat transfer", HEAT, dict(OFF)),
+    ("+ lumped friction at the gas state", HEAT + ",friction_state", dict(OFF)),
+    ("+ static conduction", HEAT + ",friction_state,conduction", {**OFF, "conduction": None}),
+    ("full (nodal: + working-space walls)", "all", {}),
+)
+FINE = tuple((f"full, nodal grid {h}/{r}/{k}", "all",
+              dict(heater_cells=h, regenerator_cells=r, cooler_cells=k))
+             for h, r, k in ((1, 16, 1), (3, 32, 3), (8, 64, 8)))
+
+
+def lumped_at(engine, elements: str, state: tuple) -> dict:
+    """The lumped model at the motion ``state = (X_p, r, phi, omega)``: its exchanger
+    temperatures from Eqs. (43)-(44) at that motion."""
+    m = machine(engine, elements)
+    xp, r, phi, omega = state
+    twh, twk = m.t_hot, m.t_cold
+    if m.heat:
+        def residual(u):
+            m.evaluate(xp, r, phi, omega, u[0] * m.t_hot, u[1] * m.t_cold)
+            return m.heat_balance(u[0] * m.t_hot, u[1] * m.t_cold)
+        sol = root(residual, [0.95, 1.05], tol=1e-12)
+        twh, twk = sol.x[0] * m.t_hot, sol.x[1] * m.t_cold
+    o = m.evaluate(xp, r, phi, omega, twh, twk).copy()
+    flow = 0.5 * o[O.Psi_wl] * o[O.Vdot_max] ** 2
+    yph = o[O.Yp] * complex(math.cos(o[O.theta]), -math.sin(o[O.theta]))
+    p_hat = o[O.b_w] * (complex(o[O.P_p], o[O.P_p_im]) * yph
+                        + complex(o[O.P_d], o[O.P_d_im]) * o[O.Yd])
+    return dict(heat_in=o[O.Q_h] + o[O.Q_cond] + o[O.Q_shu] + o[O.Q_app],
+                expansion=o[O.W_e], regenerator=o[O.Q_rg] * (1.0 - o[O.eps_rg]),
+                indicated=o[O.W_e] - o[O.W_c] - flow, flow=flow,
+                p_mean=o[O.p_w0] * o[O.a_w], p_amp=abs(p_hat),
+                t_h=twh, t_k=twk, t_e=o[O.T_e], t_c=o[O.T_c])
+
+
+def nodal_at(engine, options: dict, motion: dict) -> dict:
+    """The nodal model driven through ``motion`` to its periodic state."""
+    res = simulate(engine, NodalOptions(mode="kinematic", max_cycles=400, **motion, **options))
+    if res.status != "ok":
+        raise RuntimeError(f"nodal run: {res.status}: {res.message}")
+    f = res.final
+    t, col = res.series.time, res.series.columns
+    w = 2 * math.pi * motion["frequency"]
+    last = t >= t[-1] - 1.0 / motion["frequency"]
+    tt = t[last]
+
+    def mean(name):
+        return float(np.trapezoid(col[name][last], tt) / (tt[-1] - tt[0]))
+
+    def fundamental(name):
+        return 2 * np.trapezoid(col[name][last] * np.exp(-1j * w * tt), tt) / (tt[-1] - tt[0])
+
+    p_amp = abs(fundamental("pressure_expansion_pa") + fundamental("pressure_compression_pa")) / 2
+
+    def exchanger(kind):  # the mean over the exchanger's cells
+        return float(np.mean([mean(k) for k in col if k.startswith(f"temperature_{kind}_")]))
+
+    return dict(heat_in=f.heat_in_w, expansion=f.power_expansion_w,
+                regenerator=f.enthalpy_regenerator_hot_w, indicated=f.power_indicated_w,
+                flow=f.power_dissipated_w, p_mean=f.pressure_mean_pa, p_amp=float(p_amp),
+                t_h=exchanger("heater"), t_k=exchanger("cooler"),
+                t_e=f.temperature_expansion_k, t_c=f.temperature_compression_k)
+
+
+COLUMNS = (("heat_in", "Q_in W", 1.0, "pct"), ("expansion", "W_e W", 1.0, "pct"),
+           ("regenerator", "H_reg W", 1.0, "pct"), ("indicated", "W_ind W", 1.0, "pct"),
+           ("flow", "W_flow W", 1.0, "pct"), ("eff", "W_ind/Q_in", 1.0, "pct"),
+           ("p_mean", "p_mean MPa", 1e-6, "pct"), ("p_amp", "p_amp MPa", 1e-6, "pct"),
+           ("t_h", "T_heater K", 1.0, "abs"), ("t_k", "T_cooler K", 1.0, "abs"),
+           ("t_e", "T_e K", 1.0, "abs"), ("t_c", "T_c K", 1.0, "abs"))
+
+
+def _row(label: str, lin: dict, nl: dict) -> str:
+    cells = [label]
+    for key, _, scale, kind in COLUMNS:
+        a, b = lin[key] * scale, nl[key] * scale
+        diff = f"{100 * (a / b - 1):+.1f} %" if kind == "pct" else f"{a - b:+.0f}"
+        cells.append(f"{a:.4g} / {b:.4g} ({diff})")
+    return "| " + " | ".join(cells) + " |"
+
+
+def ladder(name: str, fine: bool) -> list[str]:
+    engine = load_engine(name)
+    s = steady(engine, "all")
+    state = (s.piston_amplitude_abs, s.amplitude_ratio_abs, s.phase_abs, s.omega)
+    motion = dict(frequency=s.omega / (2 * math.pi), piston_amplitude=s.piston_amplitude,
+                  displacer_amplitude=s.displacer_amplitude, phase=s.phase)
+    lines = [f"### {name} at {motion['frequency']:.4g} Hz, X_p {1e3 * s.piston_amplitude:.4g} "
+             f"mm, X_d {1e3 * s.displacer_amplitude:.4g} mm, {math.degrees(s.phase):.4g} deg",
+             "", "lumped / nodal (lumped - nodal)", "",
+             "| rung | " + " | ".join(c[1] for c in COLUMNS) + " |",
+             "|---|" + "---|" * len(COLUMNS)]
+    for label, elements, options in (*RUNGS, *(FINE if fine else ())):
+        clock = time.perf_counter()
+        lin, nl = lumped_at(engine, elements, state), nodal_at(engine, options, motion)
+        for d in (lin, nl):
+            d["eff"] = d["indicated"] / d["heat_in"]
+        lines.append(_row(label, lin, nl))
+        print(f"  [{name}: {label}: {time.perf_counter() - clock:.0f} s]", flush=True)
+    return [*lines, ""]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("engines", nargs="*", default=["re1000", "spre"])
+    ap.add_argument("--fine", action="store_true",
+                    help="add the nodal grids 1/16/1, 3/32/3, 8/64/8")
+    args = ap.parse_args()
+    for name in args.engines:
+        print("\n".join(ladder(name, args.fine)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
