@@ -3,8 +3,9 @@
 Closed forms: a rod of linear conductivity between fixed temperatures conducts
 ``k(T_mean) A dT / L`` (Kirchhoff's transform), whatever its cells; the paths add in
 parallel. The nodal matrix conducts between its nodes (its end faces touch no wall), the
-housing and walls past the gas; the linearized element adds the same static heat to the
-heat input and leaves the motion alone.
+housing and walls past the gas; the linearized element splits them the same way: the
+walls' leak past the gas, the matrix's between the exchangers' gas temperatures through
+the exchangers.
 """
 
 from __future__ import annotations
@@ -94,17 +95,25 @@ def test_nodal_matrix_on_the_steady_profile_conducts_the_closed_form(engine, cel
     assert summary.heat_conduction_w == pytest.approx(paths.bypass * (th - tk), rel=1e-12)
 
 
-def test_linearized_conduction_is_a_static_leak(engine):
+def test_linearized_conduction_is_the_nodal_models_split(engine):
+    """The walls bypass the gas between the sources, ``G_b (T_h - T_k)`` (the nodal model's
+    ``wall_leak``, reported as ``heat_conduction_w`` by both); the matrix conducts between its
+    ends, held by the gas at ``T_wh``, ``T_wk``, so the exchangers carry its
+    ``G_m (T_wh - T_wk)`` beside the expansion work and the regenerator loss (Eq. 43)."""
+    from freepiston.nodal.cycles import wall_leak
+
     on = steady(engine, elements="all")
-    off = steady(engine, elements="gas,gas_spring,bounce,pressure_drop,load,adiabatic,"
-                 "heat_transfer,gas_inertia,thermal_lag")
-    leak = conduction_paths(engine).total * (engine.hot_temperature - engine.cold_temperature)
-    assert on.status == off.status == "ok"
-    assert on.heat_conduction == pytest.approx(leak, rel=1e-12)
-    assert on.heat_in - off.heat_in == pytest.approx(leak, rel=1e-9)
-    assert on.heat_out - off.heat_out == pytest.approx(leak, rel=1e-9)
-    assert on.piston_amplitude == off.piston_amplitude  # the motion does not see it
-    assert on.to_dict()["heat_conduction_w"] == pytest.approx(leak, rel=1e-12)
+    paths = conduction_paths(engine)
+    bypass = paths.bypass * (engine.hot_temperature - engine.cold_temperature)
+    assert on.status == "ok"
+    assert on.heat_conduction == pytest.approx(bypass, rel=1e-12)
+    assert bypass == pytest.approx(wall_leak(build_model(engine, NodalOptions())), rel=1e-12)
+    d = on.to_dict()
+    c = d["coefficients"]
+    matrix = d["heat_in_w"] - bypass - on.power_expansion - on.regenerator_heat * (1 - c["eps_rg"])
+    assert matrix == pytest.approx(paths.matrix * (on.T_wh - on.T_wk), rel=1e-9)
+    assert d["heat_out_w"] - bypass - on.power_compression - on.regenerator_heat * (
+        1 - c["eps_rg"]) == pytest.approx(matrix, rel=1e-9)
 
 
 def test_switched_off_reproduces_the_engine_without_paths():

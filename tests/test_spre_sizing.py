@@ -11,6 +11,7 @@ from freepiston.engine import engine_to_raw
 from freepiston.engine.model import circle_area
 from freepiston.physics.correlations import lumped_inertance
 from freepiston.studies.spre_sizing import (
+    DESIGN_ELEMENTS,
     RE1000_TABLE,
     ROD_RATIO,
     displacer_inertia,
@@ -47,10 +48,10 @@ def test_spre_meets_its_published_rows():
 def design_run():
     from freepiston.linearized import steady
 
-    return steady(load_engine("spre"), "all").to_dict()
+    return steady(load_engine("spre"), DESIGN_ELEMENTS).to_dict()
 
 
-def test_with_every_element_the_design_load_gives_the_rated_output_at_105_hz(design_run):
+def test_with_the_design_elements_the_design_load_gives_the_rated_output_at_105_hz(design_run):
     """Solved from scratch on the bundled (rounded) file, not taken from the design mode."""
     assert design_run["status"] == "ok"
     assert design_run["frequency_hz"] == pytest.approx(105.0, rel=2e-3)

@@ -63,6 +63,7 @@ from .parameters import (
     FTR,
     GAMMA,
     GCOND,
+    GCONDM,
     GSB,
     GSGS,
     GWH,
@@ -787,6 +788,9 @@ def _heat(par, omega, twh, twk, out):
     cycle-mean mass flow ``2 m_max/pi``; ``Q_rg = c_p m_max (T_wh - T_wk)/pi``;
     regenerator ``eps = NTU/(1+NTU)`` with the matrix-capacity correction
     ``1 - 1/(9 C_r^1.93)``; exchanger ``G = C (1 - exp(-UA/C))`` or ``UA`` if the wall is held.
+    With ``conduction``, the matrix's ``G_m (T_wh - T_wk)`` joins the regenerator loss (the
+    nodal matrix's end faces touch the gas only) and the walls' ``G (T_h - T_k)`` bypasses
+    the gas (``Q_cond``).
     """
     cp = par[CP]
     mmax, mmean = mean_mass_flow(par, out[O.p_w0], out[O.Vdot_max], twh, twk)
@@ -801,7 +805,10 @@ def _heat(par, omega, twh, twk, out):
     walls = par[F_EXCHANGER_WALLS] == 1.0
     g_h, eps_h = _conductance(_with_wall(ua_h, par[GWH], walls), par[CH])
     g_k, eps_k = _conductance(_with_wall(ua_k, par[GWK], walls), par[CK])
-    loss = q_rg * (1.0 - eps_rg) + _body_seal_heat(par, omega, out)
+    conduction = par[F_CONDUCTION] == 1.0
+    # the matrix conducts between its ends, which the gas holds: the exchangers carry it
+    matrix = par[GCONDM] * (twh - twk) if conduction else 0.0
+    loss = q_rg * (1.0 - eps_rg) + _body_seal_heat(par, omega, out) + matrix
     out[O.Q_rg], out[O.eps_rg] = q_rg, eps_rg
     out[O.UA_h], out[O.UA_k], out[O.G_h], out[O.G_k] = ua_h, ua_k, g_h, g_k
     out[O.eps_h], out[O.eps_k] = eps_h, eps_k
@@ -810,9 +817,8 @@ def _heat(par, omega, twh, twk, out):
     on = walls and par[F_HEAT_TRANSFER] == 1.0
     out[O.T_wall_h] = par[THS] - (out[O.Q_h] / par[GWH] if on and par[GWH] > 0.0 else 0.0)
     out[O.T_wall_k] = par[TKS] + (out[O.Q_k] / par[GWK] if on and par[GWK] > 0.0 else 0.0)
-    # static conduction, source to sink past the gas (the exchangers' gas side does not see it)
-    on = par[F_CONDUCTION] == 1.0
-    out[O.Q_cond] = par[GCOND] * (par[THS] - par[TKS]) if on else 0.0
+    # the walls' static conduction, source to sink past the gas (the exchangers do not see it)
+    out[O.Q_cond] = par[GCOND] * (par[THS] - par[TKS]) if conduction else 0.0
 
 
 @njit(cache=True, error_model="numpy")

@@ -48,8 +48,8 @@ _NAMES = (
     "LKIND", "LS", "LNS", "LD", "LND", "KEMF", "RCOIL", "LCOIL", "RLOAD", "CTUNE",
     # heat transfer: Re per unit mass flow, k A_w / d_h, Pr, fluid capacity rate (0: wall held)
     "REH", "KAH", "CH", "REK", "KAK", "CK", "RER", "KAR", "POR", "NUA", "NUB", "CMAT", "PR",
-    # static conduction from the hot to the cold end (W/K)
-    "GCOND",
+    # static conduction from the hot to the cold end (W/K): the walls past the gas, the matrix
+    "GCOND", "GCONDM",
     # clearance seals: leak conductances kg/(s Pa) and m^3/(s Pa) to bounce space and gas
     # spring, their volumes' dp/dm (Pa/kg), Couette drags of piston and rod (N s/m)
     "GSB", "GSGS", "QSB", "QSGS", "KAPB", "KAPGS", "CSP", "CSR",
@@ -70,7 +70,8 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW,
     FLH, FLR, FLK, FTH, FTR, FTK, MUKIND, MUA, MUB, MUT0, MUS, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
-    NUB, CMAT, PR, GCOND, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, GWH, GWK,
+    NUB, CMAT, PR, GCOND, GCONDM, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, GWH,
+    GWK,
     QBS, EGS, EB, F_GAS, F_GAS_SPRING, F_BOUNCE,
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
@@ -136,7 +137,8 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     p[[PSILM, PSITR]] = pressure_drop_coefficients(engine)
     p[IW] = lumped_inertance(engine)
     _fill_friction_state(p, engine)
-    p[GCOND] = conduction_paths(engine).total
+    paths = conduction_paths(engine)
+    p[[GCOND, GCONDM]] = paths.bypass, paths.matrix
     _fill_seals(p, engine)
     gaps = gap_coefficients(engine)
     p[[CSHU, KAPP]] = gaps.shuttle, gaps.appendix

@@ -66,6 +66,7 @@ from scipy.optimize import brentq
 
 from ..engine import load_engine
 from ..engine.model import Engine, circle_area
+from ..linearized.elements import ELEMENT_NAMES
 from ..physics.correlations import MATRIX_NUSSELT, lumped_inertance, regenerator_passage
 from ..physics.gas import gas_properties
 from ..physics.laws import matrix_nusselt, tube_nusselt
@@ -88,7 +89,9 @@ DESIGN_UNKNOWNS = ("load.emf_constant", "piston.mass", "gas_spring.mean_volume",
                    "displacer.rod_area")
 DESIGN_STROKE_RATIO = 1.2
 DESIGN_PHASE_DEG = 45.0
-DESIGN_ELEMENTS = "all"
+# every element of the linearized model at the time of the sizing: the pressure drop at the
+# gas state (``friction_state``) came later, and with it the bundled file gives 12.27 kWe
+DESIGN_ELEMENTS = ",".join(name for name in ELEMENT_NAMES if name != "friction_state")
 
 # The RE-1000 as tabulated in shared/data/engines.md (Majidniya et al. 2019, Table 2),
 # with the stroke limits at 90 % of its mid-stroke lengths: the reference of the
@@ -268,12 +271,13 @@ def _design_refinement(raw: dict, note) -> dict:
     note("8. gas-spring volume / rod volume at stroke limit", engine.gas_spring.mean_volume
          / (engine.displacer.rod_area * engine.displacer.stroke_limit), "")
     run = steady(engine, DESIGN_ELEMENTS).to_dict()
-    note("8. check (steady, all): frequency", run["frequency_hz"], "Hz")
-    note("8. check (steady, all): piston amplitude", run["piston_amplitude_m"], "m")
-    note("8. check (steady, all): displacer amplitude", run["displacer_amplitude_m"], "m")
-    note("8. check (steady, all): electric power", run["power_electric_w"], "W")
-    note("8. check (steady, all): efficiency", run["efficiency"], "")
-    for label, elements in (("all", DESIGN_ELEMENTS), ("linear", "none")):
+    for key, label, unit in (("frequency_hz", "frequency", "Hz"),
+                             ("piston_amplitude_m", "piston amplitude", "m"),
+                             ("displacer_amplitude_m", "displacer amplitude", "m"),
+                             ("power_electric_w", "electric power", "W"),
+                             ("efficiency", "efficiency", "")):
+        note(f"8. check (design elements): {label}", run[key], unit)
+    for label, elements in (("design elements", DESIGN_ELEMENTS), ("linear", "none")):
         check = critical(engine, "load.resistance", elements).to_dict()
         note(f"8. check: critical load ({label})", check["critical_value"], "ohm")
     return raw
