@@ -104,7 +104,7 @@ def test_linearized_gap_heats_are_leaks_past_the_gas(engine):
     on = steady(engine)
     off = steady(engine, elements="gas,gas_spring,bounce,pressure_drop,load,adiabatic,"
                  "heat_transfer,gas_inertia,thermal_lag,conduction,seal_leakage,seal_drag,"
-                 "exchanger_walls,body_seal,wall_heat_transfer")
+                 "exchanger_walls,body_seal,wall_heat_transfer,friction_state")
     gaps = gap_coefficients(engine)
     assert on.heat_shuttle == pytest.approx(gaps.shuttle_heat(on.displacer_amplitude), rel=1e-12)
     assert on.heat_appendix_gap > 0

@@ -165,7 +165,7 @@ def test_seals_switched_off_reproduce_the_engine_without_seals(sealed_re1000):
         assert plain[key] == off[key]
     assert off["power_seal_leakage_w"] == off["power_seal_drag_w"] == 0.0
     names = ("gas,gas_spring,bounce,pressure_drop,load,adiabatic,heat_transfer,gas_inertia,"
-             "thermal_lag,conduction,shuttle,appendix_gap,wall_heat_transfer")
+             "thermal_lag,conduction,shuttle,appendix_gap,wall_heat_transfer,friction_state")
     lin_plain, lin_off = steady(load_engine("re1000")), steady(sealed_re1000, elements=names)
     assert lin_plain.to_dict()["piston_amplitude_m"] == lin_off.to_dict()["piston_amplitude_m"]
     assert lin_plain.power_useful == lin_off.power_useful
