@@ -63,10 +63,11 @@ def test_the_table_ranks_elements_by_reach_beyond_the_critical_load():
 
 
 def test_turbulent_dissipation_matches_the_linearized_coefficient():
+    from freepiston.linearized.elements import ELEMENT_NAMES
     from freepiston.linearized.solver import steady
 
-    engine = load_engine("spre")
-    result = steady(engine, "all")
+    engine = load_engine("spre")  # the nominal Psi_tr: without the pressure drop at the gas state
+    result = steady(engine, ",".join(n for n in ELEMENT_NAMES if n != "friction_state"))
     assert turbulent_power(engine, result.to_dict()) == pytest.approx(
         result.coefficients["W_dis_tr"], rel=1e-9)
     assert turbulent_power(engine, {"frequency_hz": math.nan}) is None

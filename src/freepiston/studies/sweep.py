@@ -216,7 +216,9 @@ def turbulent_power(engine: Engine, result: Mapping[str, object]) -> float | Non
     ``V_w = (A_p y_p' - (2 A_d - A_r) y_d')/2`` (seed 000 Eq. 10) with
     ``y_d = X_d sin wt``, ``y_p = X_p sin(wt - phi)``: amplitude
     ``V_max = (w/2) |A_p X_p e^{-i phi} - (2 A_d - A_r) X_d|`` and mean
-    ``Psi_tr <|V|^3> = Psi_tr (4/(3 pi)) V_max^3``.
+    ``Psi_tr <|V|^3> = Psi_tr (4/(3 pi)) V_max^3``, with the nominal ``Psi_tr`` (the file's
+    mean pressure and the source temperatures: the linearized element ``friction_state``
+    takes it at the gas state instead).
     """
     from ..physics.correlations import pressure_drop_coefficients
     from ..physics.laws import turbulent_dissipation
