@@ -54,7 +54,8 @@ def design_run():
 def test_with_the_sizing_elements_the_design_load_gives_the_rated_output_at_105_hz(
         design_run):
     """Solved from scratch on the bundled (rounded) file, not taken from the design mode,
-    with the elements the file was sized with (every one but the working spaces' walls)."""
+    with the elements the file was sized with (every one but the working spaces' walls and the
+    pressure drop at the gas state)."""
     assert design_run["status"] == "ok"
     assert design_run["frequency_hz"] == pytest.approx(105.0, rel=2e-3)
     assert design_run["power_electric_w"] == pytest.approx(12.5e3, rel=5e-3)

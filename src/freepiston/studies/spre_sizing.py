@@ -91,11 +91,12 @@ DESIGN_UNKNOWNS = ("load.emf_constant", "piston.mass", "gas_spring.mean_volume",
                    "displacer.rod_area")
 DESIGN_STROKE_RATIO = 1.2
 DESIGN_PHASE_DEG = 45.0
-# the elements the file was sized with: every element but the working spaces' wall heat
-# transfer, which came after the sizing (its gas spring keeps its given damping, so the
-# element's springs' part is off in it anyway); with it the design load runs hotter and
-# stronger (docs/spre-sizing.md, "The walls of the working spaces")
-DESIGN_ELEMENTS = ",".join(name for name in ELEMENT_NAMES if name != "wall_heat_transfer")
+# the elements the file was sized with: every element but two that came after the sizing,
+# the working spaces' wall heat transfer (its gas spring keeps its given damping, so the
+# element's springs' part is off in it anyway) and the pressure drop at the gas state
+# (``friction_state``); with them the design load runs otherwise (docs/spre-sizing.md)
+DESIGN_ELEMENTS = ",".join(name for name in ELEMENT_NAMES
+                           if name not in ("wall_heat_transfer", "friction_state"))
 
 # The RE-1000 as tabulated in shared/data/engines.md (Majidniya et al. 2019, Table 2),
 # with the stroke limits at 90 % of its mid-stroke lengths: the reference of the
@@ -275,12 +276,13 @@ def _design_refinement(raw: dict, note) -> dict:
     note("8. gas-spring volume / rod volume at stroke limit", engine.gas_spring.mean_volume
          / (engine.displacer.rod_area * engine.displacer.stroke_limit), "")
     run = steady(engine, DESIGN_ELEMENTS).to_dict()
-    note("8. check (steady, sizing): frequency", run["frequency_hz"], "Hz")
-    note("8. check (steady, sizing): piston amplitude", run["piston_amplitude_m"], "m")
-    note("8. check (steady, sizing): displacer amplitude", run["displacer_amplitude_m"], "m")
-    note("8. check (steady, sizing): electric power", run["power_electric_w"], "W")
-    note("8. check (steady, sizing): efficiency", run["efficiency"], "")
-    for label, elements in (("sizing", DESIGN_ELEMENTS), ("linear", "none")):
+    for key, label, unit in (("frequency_hz", "frequency", "Hz"),
+                             ("piston_amplitude_m", "piston amplitude", "m"),
+                             ("displacer_amplitude_m", "displacer amplitude", "m"),
+                             ("power_electric_w", "electric power", "W"),
+                             ("efficiency", "efficiency", "")):
+        note(f"8. check (design elements): {label}", run[key], unit)
+    for label, elements in (("design elements", DESIGN_ELEMENTS), ("linear", "none")):
         check = critical(engine, "load.resistance", elements).to_dict()
         note(f"8. check: critical load ({label})", check["critical_value"], "ohm")
     return raw
