@@ -46,7 +46,9 @@ RUNGS = (
     ("+ finite heat transfer", HEAT, dict(OFF)),
     ("+ lumped friction at the gas state", HEAT + ",friction_state", dict(OFF)),
     ("+ static conduction", HEAT + ",friction_state,conduction", {**OFF, "conduction": None}),
-    ("full (nodal: + working-space walls)", "all", {}),
+    ("+ working-space walls", HEAT + ",friction_state,conduction,wall_heat_transfer",
+     {**OFF, "conduction": None, "wall_heat_transfer": None}),
+    ("full (every element)", "all", {}),
 )
 FINE = tuple((f"full, nodal grid {h}/{r}/{k}", "all",
               dict(heater_cells=h, regenerator_cells=r, cooler_cells=k))

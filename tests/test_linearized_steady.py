@@ -177,3 +177,22 @@ def test_quadratic_dashpot_stabilizes_and_its_power_follows_b_ld_d(re1000):
         amplitudes.append(y)
     # the frozen machine is the same at equal b_ld,D D, so Y scales as 1/D
     assert amplitudes[0] / amplitudes[1] == pytest.approx(loads[1] / loads[0], rel=1e-6)
+
+
+def test_a_weak_cooler_beside_a_walled_compression_space_reaches_its_steady_state():
+    """The RE-1000's tabulated cooler row (gas-side NTU near 0.2) with the working spaces'
+    walls: the compression space's wall heat changes with the cooler gas temperature more
+    than the weak cooler's does, so the quick pass's fixed point on that temperature
+    diverged (below absolute zero, a NaN in the kernel); the solver now leaves it for the
+    careful pass, which finds the steady state and closes the heat balances."""
+    from freepiston.engine import read_engine_file
+    raw = read_engine_file("re1000")[0]
+    for key in ("tube_count", "inner_diameter"):
+        raw["cooler"].pop(key)
+    raw["cooler"].update(free_flow_area="2.6163 cm^2", wetted_area="115.2 cm^2")
+    engine = load_engine(raw)
+    result = steady(engine, "all")
+    assert result.status == "ok", result.message
+    d = result.to_dict()
+    assert engine.cold_temperature < d["T_wk_k"] < d["T_wh_k"] < engine.hot_temperature
+    assert d["heat_in_w"] - d["heat_out_w"] == pytest.approx(d["power_indicated_w"], rel=1e-6)

@@ -136,6 +136,10 @@ def _quick_bracket(m: Machine, lam: complex, r: float, phi: float) -> tuple[str,
                 q_h, q_k = exchanger_heats(m.out)
                 twh = m.t_hot - q_h / m.out[O.G_h]
                 twk = m.t_cold + q_k / m.out[O.G_k]
+                if not m.t_cold <= twk < twh <= m.t_hot:
+                    # the fixed point diverges where a wall's heat outweighs a weak
+                    # exchanger's (gain H/G > 1): the careful pass solves them with the motion
+                    return "none", None
                 m.evaluate(xp, r, phi, omega, twh, twk)
             lam, ratio, ok = track_mode(m.out, lam)
             if not ok:

@@ -45,8 +45,9 @@ the rounded results (a test keeps the two in agreement).
    the displacer, ``N_dd = I_w (2 A_d - A_r)^2/4``, is the RE-1000's fraction of the
    displacer mass.
 7. Stroke limits at 90 % of the mid-stroke lengths (as for the bundled RE-1000).
-8. Design mode with every element on but the working spaces' wall heat transfer
-   (:data:`DESIGN_ELEMENTS`; the element came after the sizing): 12.5 kWe into
+8. Design mode with every element on but the working spaces' wall heat transfer and
+   the pressure drop at the gas state (:data:`DESIGN_ELEMENTS`; they came after the
+   sizing): 12.5 kWe into
    1.66 ohm at 105 Hz,
    with the stroke ratio 1.2 and the phase 45 deg as design targets, for the four
    least-known estimates: the EMF constant, the piston mass, the gas-spring volume
