@@ -489,9 +489,10 @@ def _newton_from_prescribed_run(system: NodalSystem, hb: HarmonicBalance,
                                 opt: HarmonicOptions, tried: list[str]
                                 ) -> tuple[str, str, Solution] | None:
     """Newton from the last period of the prescribed motion stepped from rest
-    (``warmup_cycles`` periods, then ``retry_cycles`` more): from rest Newton can reach a
-    spurious state of the adiabatic spaces (their gas emptied or cooled to nothing), from
-    a stepped period it starts next to the physical one. None if no run succeeds."""
+    (``warmup_cycles`` periods; if that fails, a run of ``warmup_cycles + retry_cycles``
+    periods): from rest Newton can reach a spurious state of the adiabatic spaces (their
+    gas emptied or cooled to nothing), from a stepped period it starts next to the
+    physical one. None if no run succeeds."""
     sol = None
     for cycles in (opt.warmup_cycles, opt.warmup_cycles + opt.retry_cycles):
         run = _nodal.prescribed_run(system, cycles, 4 * hb.basis.samples)
