@@ -15,7 +15,6 @@ from dataclasses import replace
 import numpy as np
 
 from ..engine.model import Engine
-from ..errors import EngineInputError
 from ..limit_cycle._nodal import (
     ADV_COLLISION,
     ADV_CYCLE,
@@ -133,14 +132,12 @@ PRESCRIBED_BODIES = {"free": (), "driven_pressure": ("y_p", "v_p"),
 
 
 def build(engine: Engine, options: NodalOptions) -> NodalSystem:
-    """The nodal system of ``engine`` with ``options``: the limit-cycle package's free-mode
-    system with the model of ``options``, its active states those of that model less the
+    """The nodal system of ``engine`` with ``options``: the limit-cycle package's system of
+    the model of ``options`` (its own layout), its active states those of that model less the
     bodies a prescribed motion moves (``driven_pressure``: the locked piston; ``driven``,
     ``kinematic``: both bodies) and less the energy and matrix states of the cells held at
     their nominal temperature (``thermal = ideal``, ``isothermal``: the cell's temperature
     is not read from them, so they would only integrate the mass flow)."""
-    if not isinstance(engine, Engine):
-        raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     model = build_model(engine, options)
     fixed = [model.body_index(k) for k in PRESCRIBED_BODIES[options.mode]] + \
         held_states(model)

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..engine.model import Engine
-from ..errors import EngineInputError
 from ..nodal.cycles import CycleSummary, summarize
 from ..nodal.driver import PeriodMap, Stepper, derivative, jacobians
 from ..nodal.model import NodalModel, NodalOptions, build_model
@@ -99,8 +98,6 @@ def build_system(engine: Engine, cells: tuple[int | None, int | None, int | None
     nodal thermal model ``thermal`` (``normal``, ``isothermal``, ``adiabatic``), the
     face-temperature scheme of the flows (``limited`` or the smooth ``upwind``) and the gas
     spaces' wall heat transfer (``None``: on in full physics, ``NodalOptions``)."""
-    if not isinstance(engine, Engine):
-        raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     nh, nr, nk = cells
     return system_of(build_model(engine, NodalOptions(
         mode="free", heater_cells=nh, regenerator_cells=nr, cooler_cells=nk, thermal=thermal,

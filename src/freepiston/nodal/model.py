@@ -829,6 +829,8 @@ def names(nh: int, nr: int, nk: int, leaks: bool = False,
 
 def build_model(engine: Engine, options: NodalOptions | None = None) -> NodalModel:
     """Assemble the nodal model of an engine (docs/nodal.md lists the equations)."""
+    if not isinstance(engine, Engine):
+        raise EngineInputError("engine", type(engine).__name__, "an Engine (load_engine(...))")
     opt = options or NodalOptions()
     _check_options(engine, opt)
     nh, nr, nk = (int(_cells(engine, opt, f"{k}_cells")) for k in ("heater", "regenerator",
