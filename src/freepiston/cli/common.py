@@ -11,9 +11,11 @@ from ..results import FAILED_STATUSES  # a result that is no result: exit status
 
 def add_engine_arguments(parser: argparse.ArgumentParser,
                          default: str | list[str] | None = None,
-                         what: str = "bundled engine name or path to a TOML file") -> None:
+                         what: str = "bundled engine name or path to a TOML file",
+                         cells: bool = False) -> None:
     """The ENGINE argument and ``--set`` overrides every engine command takes (ENGINE
-    optional with a ``default``; several ENGINEs with a list as default)."""
+    optional with a ``default``; several ENGINEs with a list as default), and with
+    ``cells`` the nodal grid's ``--cells H/R/K``."""
     if default is None:
         parser.add_argument("engine", metavar="ENGINE", help=what)
     else:
@@ -25,13 +27,36 @@ def add_engine_arguments(parser: argparse.ArgumentParser,
         "--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
         help='override a field, e.g. --set load.resistance="2 ohm" (repeatable)',
     )
+    if cells:
+        parser.add_argument(
+            "--cells", metavar="H/R/K",
+            help="the nodal grid: heater/regenerator/cooler gas cells, e.g. 1/4/1 for a quick "
+            "coarse look (default: the engine's [solver] table; the bundled engines' grids are "
+            "converged to 1 %% in power and heat in, docs/harmonic.md section 5)")
 
 
 def overrides_from_args(args: argparse.Namespace) -> dict[str, object]:
-    """The ``--set`` overrides as ``{dotted path: value}``."""
+    """The ``--set`` overrides (and ``--cells``) as ``{dotted path: value}``."""
     from ..engine import parse_overrides
 
-    return parse_overrides(args.overrides)
+    return {**parse_overrides(args.overrides), **cell_overrides(getattr(args, "cells", None))}
+
+
+CELL_FIELDS = ("solver.heater_cells", "solver.regenerator_cells", "solver.cooler_cells")
+
+
+def cell_overrides(text: str | None) -> dict[str, int]:
+    """``--cells H/R/K`` as the three ``solver`` overrides (none when not given); the
+    engine's schema checks each count's range."""
+    from ..errors import EngineInputError
+
+    if text is None:
+        return {}
+    parts = text.split("/")
+    if len(parts) != 3 or not all(p.strip().isdigit() for p in parts):
+        raise EngineInputError("--cells", text, "three whole cell counts heater/regenerator/"
+                               "cooler, e.g. 1/4/1 or 4/32/4")
+    return dict(zip(CELL_FIELDS, (int(p) for p in parts), strict=True))
 
 
 def engine_from_args(args: argparse.Namespace, solved: dict[str, float] | None = None):

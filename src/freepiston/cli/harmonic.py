@@ -55,7 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "from the last); with --continue FIELD --from A --to B, the branch is followed "
         "along the field through folds, one row per state with its events (fold, "
         "stability changes, collision, Hopf point).")
-    add_engine_arguments(p)
+    add_engine_arguments(p, cells=True)
     p.add_argument("--harmonics", type=int, default=HarmonicOptions.harmonics, metavar="N",
                    help=f"harmonics retained (1: the equivalent linearization of the nodal "
                    f"model; default {HarmonicOptions.harmonics})")

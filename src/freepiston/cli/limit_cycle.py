@@ -59,7 +59,7 @@ def register(subparsers) -> None:
         description="Newton iteration on the one-period map of the nodal model (slow thermal "
         "states included) after a short free run; prints the cycle, its Floquet multipliers "
         "and the time taken. Cells from the engine's [solver] table.")
-    add_engine_arguments(p)
+    add_engine_arguments(p, cells=True)
     from ..studies.targets import add_target_arguments
 
     add_target_arguments(p)

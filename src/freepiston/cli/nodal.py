@@ -45,7 +45,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "status 0 with the run's status in the output; 2 on bad input, numerical failure or no "
         "steady state within the cycles.",
     )
-    add_engine_arguments(p)
+    add_engine_arguments(p, cells=True)
     p.add_argument("--cycles", type=int, help="maximum number of cycles (default: "
                    "engine solver.max_cycles)")
     add_motion_arguments(p)

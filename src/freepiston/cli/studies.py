@@ -6,7 +6,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..engine.loading import parse_overrides
 from ..units import parse_quantity
 from .common import add_engine_arguments, overrides_from_args, print_json
 
@@ -19,7 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "point finishes; the same command after an interruption computes only the missing "
         "points. Strokes and powers are plotted to DIR/stroke.png and DIR/power.png.",
     )
-    add_engine_arguments(p)
+    add_engine_arguments(p, cells=True)
     p.add_argument("--param", metavar="PATH",
                    help="dotted engine field, e.g. load.resistance, heater.wall_temperature "
                    "(omit when the swept quantity is a --target without a value)")
@@ -144,7 +143,7 @@ def spec_from_args(args: argparse.Namespace):
     from ..studies.sweep import SweepSpec, linear_values, parse_methods
     from ..studies.targets import swept_output
 
-    overrides = parse_overrides(args.overrides)
+    overrides = overrides_from_args(args)
     targets = tuple((t.output, t.text) for t in map(_target, args.targets))
     param, unit = swept_output(targets, args.param)
     _, start, stop = value_range(param, args.start, args.stop, unit)
