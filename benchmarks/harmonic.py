@@ -1,7 +1,7 @@
 """Harmonic balance against shooting and brute-force stepping on re1000.
 
-    python benchmarks/harmonic.py [--harmonics 10 --table 1,2,4,8,10,16] [--cells H/R/K]
-                                  [--converged-grid 8/32/8 | none] [--only-grid]
+    python benchmarks/harmonic.py [--harmonics 10 --table 1,2,4,8,10,16] [--cells 1/4/1]
+                                  [--converged-grid 4/32/4 | none] [--only-grid]
                                   [--points 50] [--sample 5] [--no-sweep] [--json]
 
 In one process, after a warm-up of both solvers (Numba caches loaded):
@@ -141,13 +141,14 @@ def converged_grid(cells: str, harmonics: int) -> dict[str, object]:
     }
 
 
-def chain(values: tuple[float, ...], stability: bool) -> tuple[float, list[str]]:
+def chain(values: tuple[float, ...], stability: bool, cells: dict[str, int]
+          ) -> tuple[float, list[str]]:
     """Wall time and statuses of the sweep by harmonic balance, each point warm-started
     from the previous one's coefficients (the ``harmonic`` sweep method's chain)."""
     from freepiston import load_engine
     from freepiston.harmonic import HarmonicOptions, find_periodic_state
 
-    opt = HarmonicOptions(stability=stability)
+    opt = HarmonicOptions(stability=stability, **cells)
     clock, previous, statuses = time.perf_counter(), None, []
     for value in values:
         state = find_periodic_state(load_engine("re1000", overrides={PARAM: value}), opt,
@@ -157,13 +158,15 @@ def chain(values: tuple[float, ...], stability: bool) -> tuple[float, list[str]]
     return time.perf_counter() - clock, statuses
 
 
-def brute_force(values: tuple[float, ...]) -> tuple[float, list]:
+def brute_force(values: tuple[float, ...], cells: dict[str, int]) -> tuple[float, list]:
     """Wall time and rows of the serial sweep by the nodal model run to its periodic steady
     state (method ``nodal``: extrapolated stepping)."""
     from freepiston.studies.sweep import SweepSpec, run_sweep
 
     out = Path(tempfile.mkdtemp(prefix="harmonic-bench-"))
-    spec = SweepSpec("re1000", PARAM, values, ("nodal",), batch_size=len(values))
+    grid = tuple((f"solver.{name}", count) for name, count in cells.items())
+    spec = SweepSpec("re1000", PARAM, values, ("nodal",), overrides=grid,
+                     batch_size=len(values))
     clock = time.perf_counter()
     result = run_sweep(spec, out / "nodal", workers=1)
     seconds = time.perf_counter() - clock
@@ -171,14 +174,14 @@ def brute_force(values: tuple[float, ...]) -> tuple[float, list]:
     return seconds, result.rows
 
 
-def sweep(points: int, sample: int) -> dict[str, object]:
+def sweep(points: int, sample: int, cells: dict[str, int]) -> dict[str, object]:
     from freepiston.studies.sweep import linear_values
 
     values = linear_values(LOW, HIGH, points)
-    hb_s, statuses = chain(values, stability=False)
-    hb_stab_s, statuses_stab = chain(values, stability=True)
+    hb_s, statuses = chain(values, False, cells)
+    hb_stab_s, statuses_stab = chain(values, True, cells)
     step = max(1, round(points / sample)) if sample else 1
-    brute_s, brute = brute_force(values[::step])
+    brute_s, brute = brute_force(values[::step], cells)
     brute_total = brute_s * len(values) / len(values[::step])
     return {
         "sweep_param": PARAM, "sweep_range": [LOW, HIGH], "sweep_points": len(statuses),
@@ -204,12 +207,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--points", type=int, default=50)
     parser.add_argument("--sample", type=int, default=5,
                         help="brute-force points (evenly spaced; 0: all)")
-    parser.add_argument("--cells", metavar="H/R/K",
+    parser.add_argument("--cells", metavar="H/R/K", default="1/4/1",
                         help="heater/regenerator/cooler cells of the periodic-state table "
-                        "(default: the engine file's; the sweep always uses those)")
-    parser.add_argument("--converged-grid", metavar="H/R/K", default="8/32/8",
+                        "and the sweep (default %(default)s, where shooting and stepping "
+                        "take seconds a point)")
+    parser.add_argument("--converged-grid", metavar="H/R/K", default="4/32/4",
                         help="grid of the converged-grid timing (default %(default)s: the "
-                        "1 %% grid of docs/harmonic.md, section 5; 'none' to skip)")
+                        "bundled engines' grid, converged to 1 %% in docs/harmonic.md, "
+                        "section 5; 'none' to skip)")
     parser.add_argument("--only-grid", action="store_true",
                         help="only the converged-grid timing (no shooting, no sweep)")
     parser.add_argument("--no-sweep", action="store_true")
@@ -217,9 +222,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     warm_up()
     names = ("heater_cells", "regenerator_cells", "cooler_cells")
-    cells = dict(zip(names, map(int, args.cells.split("/")), strict=True)) if args.cells else {}
+    cells = dict(zip(names, map(int, args.cells.split("/")), strict=True))
     report: dict[str, object] = {"engine": "re1000", "harmonics": args.harmonics,
-                                 "cells": args.cells or "engine file"}
+                                 "cells": args.cells}
     if args.converged_grid != "none":
         report.update(converged_grid(args.converged_grid, args.harmonics))
     if args.only_grid:
@@ -229,7 +234,7 @@ def main(argv: list[str] | None = None) -> int:
     report.update(periodic_table(args.harmonics, [int(n) for n in args.table.split(",")],
                                  cells))
     if not args.no_sweep:
-        report.update(sweep(args.points, args.sample))
+        report.update(sweep(args.points, args.sample, cells))
     if args.json:
         print(json.dumps(report, indent=2))
         return 0

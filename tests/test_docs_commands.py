@@ -40,10 +40,10 @@ SLOW = ("spre-study --out out/spre-study --figures docs/figures",
         f"limit-cycle {REFERENCE} --compare",
         f"limit-cycle {REFERENCE} --set gas_spring.leak_time_constant=0.1 "
         "--set bounce_space.leak_time_constant=0.1",
-        "periodic spre --continue load.resistance --from 1.5 --to 0.8 --points 8 "
-        "--harmonics 12",
-        "sweep spre --param load.resistance --from '1.0 ohm' --to '0.9 ohm' --points 3 "
-        "--method harmonic --out out/spre-fold --quiet",
+        "periodic spre --cells 1/4/1 --continue load.resistance --from 1.5 --to 0.8 "
+        "--points 8 --harmonics 12",
+        "sweep spre --cells 1/4/1 --param load.resistance --from '1.0 ohm' --to '0.9 ohm' "
+        "--points 3 --method harmonic --out out/spre-fold --quiet",
         "validate --section re1000-test --out out/validation",
         "convergence re1000 --mode kinematic --frequency 38.84Hz --piston-amplitude 14mm "
         f"--displacer-amplitude 12.27mm --phase 40 --grids {GRIDS} --harmonics 8",

@@ -37,26 +37,9 @@ def add_engine_arguments(parser: argparse.ArgumentParser,
 
 def overrides_from_args(args: argparse.Namespace) -> dict[str, object]:
     """The ``--set`` overrides (and ``--cells``) as ``{dotted path: value}``."""
-    from ..engine import parse_overrides
+    from ..engine.loading import cell_overrides, parse_overrides
 
     return {**parse_overrides(args.overrides), **cell_overrides(getattr(args, "cells", None))}
-
-
-CELL_FIELDS = ("solver.heater_cells", "solver.regenerator_cells", "solver.cooler_cells")
-
-
-def cell_overrides(text: str | None) -> dict[str, int]:
-    """``--cells H/R/K`` as the three ``solver`` overrides (none when not given); the
-    engine's schema checks each count's range."""
-    from ..errors import EngineInputError
-
-    if text is None:
-        return {}
-    parts = text.split("/")
-    if len(parts) != 3 or not all(p.strip().isdigit() for p in parts):
-        raise EngineInputError("--cells", text, "three whole cell counts heater/regenerator/"
-                               "cooler, e.g. 1/4/1 or 4/32/4")
-    return dict(zip(CELL_FIELDS, (int(p) for p in parts), strict=True))
 
 
 def engine_from_args(args: argparse.Namespace, solved: dict[str, float] | None = None):

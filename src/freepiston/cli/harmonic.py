@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import fields
+from dataclasses import fields, replace
 
 from ..errors import EngineInputError
 from ..harmonic import HarmonicOptions, PeriodicState, find_periodic_state
@@ -205,6 +205,14 @@ def report(state: PeriodicState) -> None:
         print(f"  tried: {line}")
 
 
+def _grid(engine, options: HarmonicOptions) -> str:
+    """``H/R/K``: the cells the solve uses (the options' counts, else the engine file's)."""
+    given = (options.heater_cells, options.regenerator_cells, options.cooler_cells)
+    own = (engine.solver.heater_cells, engine.solver.regenerator_cells, engine.solver.cooler_cells)
+    counts = zip(given, own, strict=True)
+    return "/".join(str(given or own) for given, own in counts)
+
+
 def run(args: argparse.Namespace) -> int:
     physics = physics_settings(args, tuple(f.name for f in fields(HarmonicOptions)))
     engine = engine_from_args(args)
@@ -213,13 +221,21 @@ def run(args: argparse.Namespace) -> int:
                               **motion_settings(args, engine))
     if args.field or args.start is not None or args.stop is not None:
         return run_continuation(args, options)
+    if not args.json and sys.stderr.isatty():  # a solve of seconds or half a minute
+        print(f"harmonic balance on {_grid(engine, options)} cells at N = {options.harmonics}"
+              + (" with the Floquet multipliers (--no-stability: without them, a second or "
+                 "two)" if options.stability else "") + " ...", file=sys.stderr)
     clock = time.perf_counter()
     solution = None
     if args.targets or args.vary:
         from ..studies.targets import harmonic_run, solve_from_args
 
-        solution = solve_from_args(args, harmonic_run(options))
+        # each evaluation without the multipliers; the solved state's once, from itself
+        solution = solve_from_args(args, harmonic_run(replace(options, stability=False)))
         state = solution.state
+        if options.stability and state.coefficients is not None:
+            state = find_periodic_state(engine_from_args(args, solution.fields), options,
+                                        guess=state)
     else:
         state = find_periodic_state(engine, options)
     seconds = time.perf_counter() - clock

@@ -98,7 +98,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "the value of a field (e.g. the load) at which the growth rate changes sign, by "
         "both solvers.",
     )
-    add_engine_arguments(p)
+    add_engine_arguments(p, cells=True)
     p.add_argument("--elements", default="all",
                    help="linearized elements: all, seed, none or a comma list (default all)")
     p.add_argument("--physics", default="full", choices=("full", "matched"),

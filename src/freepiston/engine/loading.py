@@ -98,6 +98,21 @@ def parse_overrides(items: Sequence[str]) -> dict[str, object]:
     return out
 
 
+CELL_FIELDS = ("solver.heater_cells", "solver.regenerator_cells", "solver.cooler_cells")
+
+
+def cell_overrides(text: str | None) -> dict[str, int]:
+    """``"4/32/4"`` (the command line's ``--cells H/R/K``) as the three ``solver``
+    overrides (none for None); the schema checks each count's range."""
+    if text is None:
+        return {}
+    parts = text.split("/")
+    if len(parts) != 3 or not all(p.strip().isdigit() for p in parts):
+        raise EngineInputError("--cells", text, "three whole cell counts heater/regenerator/"
+                               "cooler, e.g. 1/4/1 or 4/32/4")
+    return dict(zip(CELL_FIELDS, (int(p) for p in parts), strict=True))
+
+
 def _literal(text: str) -> object:
     try:
         return tomllib.loads(f"v = {text}")["v"]

@@ -275,9 +275,12 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
         _positive("resistance", "ohm", "load resistance of the alternator", None),
     ),
     "solver": (
-        Field("heater_cells", "gas cells in the heater (nodal model)", "int", None, 1, 1, 50),
+        Field("heater_cells", "gas cells in the heater (nodal model; the default 1/4/1 grid is "
+              "coarse: check a grid with freepiston convergence, override with --cells H/R/K)",
+              "int", None, 1, 1, 50),
         Field("cooler_cells", "gas cells in the cooler (nodal model)", "int", None, 1, 1, 50),
-        Field("regenerator_cells", "gas/matrix cells in the regenerator", "int", None, 4, 1, 100),
+        Field("regenerator_cells", "gas/matrix cells in the regenerator (nodal model)", "int",
+              None, 4, 1, 100),
         _q("rtol", "dimensionless", "relative tolerance of time integration", 1e-7, 0.0, 0.1,
            True),
         _q("atol", "dimensionless", "absolute tolerance (scaled states)", 1e-10, 0.0, 1.0, True),
