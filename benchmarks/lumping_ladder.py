@@ -108,6 +108,31 @@ def nodal_at(engine, options: dict, motion: dict) -> dict:
                 t_e=f.temperature_expansion_k, t_c=f.temperature_compression_k)
 
 
+CONVERGED = ((1, 4, 1), (4, 32, 4), (8, 64, 8))  # the full model by harmonic balance
+
+
+def converged_rows(engine, lin: dict, motion: dict) -> list[str]:
+    """The full nodal model at ``motion`` by harmonic balance (N = 8) on each grid of
+    :data:`CONVERGED` against the lumped model's ``lin``: heat in, indicated power and
+    their ratio (the rungs' stepping takes minutes on the fine grids)."""
+    from freepiston.harmonic import HarmonicOptions, find_periodic_state
+
+    head = ["| nodal grid (full, harmonic balance) | Q_in W | W_ind W | W_ind/Q_in |",
+            "|---|---|---|---|"]
+    rows = []
+    for h, r, k in CONVERGED:
+        state = find_periodic_state(engine, HarmonicOptions(
+            harmonics=8, stability=False, mode="kinematic", heater_cells=h,
+            regenerator_cells=r, cooler_cells=k, **motion))
+        f = state.summary
+        nl = dict(heat_in=f.heat_in_w, indicated=f.power_indicated_w)
+        nl["eff"] = nl["indicated"] / nl["heat_in"]
+        cells = [f"{lin[q]:.4g} / {nl[q]:.4g} ({100 * (lin[q] / nl[q] - 1):+.1f} %)"
+                 for q in ("heat_in", "indicated", "eff")]
+        rows.append(f"| {h}/{r}/{k} ({state.status}) | " + " | ".join(cells) + " |")
+    return [*head, *rows, ""]
+
+
 COLUMNS = (("heat_in", "Q_in W", 1.0, "pct"), ("expansion", "W_e W", 1.0, "pct"),
            ("regenerator", "H_reg W", 1.0, "pct"), ("indicated", "W_ind W", 1.0, "pct"),
            ("flow", "W_flow W", 1.0, "pct"), ("eff", "W_ind/Q_in", 1.0, "pct"),
@@ -125,8 +150,12 @@ def _row(label: str, lin: dict, nl: dict) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
-def ladder(name: str, fine: bool) -> list[str]:
-    engine = load_engine(name)
+def ladder(name: str, fine: bool, cells: str = "1/4/1") -> list[str]:
+    """The rungs on the nodal grid ``cells`` (heater/regenerator/cooler), the fine rungs
+    on theirs."""
+    grid = zip(("solver.heater_cells", "solver.regenerator_cells", "solver.cooler_cells"),
+               map(int, cells.split("/")), strict=True)
+    engine = load_engine(name, overrides=dict(grid))
     s = steady(engine, "all")
     state = (s.piston_amplitude_abs, s.amplitude_ratio_abs, s.phase_abs, s.omega)
     motion = dict(frequency=s.omega / (2 * math.pi), piston_amplitude=s.piston_amplitude,
@@ -143,7 +172,7 @@ def ladder(name: str, fine: bool) -> list[str]:
             d["eff"] = d["indicated"] / d["heat_in"]
         lines.append(_row(label, lin, nl))
         print(f"  [{name}: {label}: {time.perf_counter() - clock:.0f} s]", flush=True)
-    return [*lines, ""]
+    return [*lines, "", *converged_rows(engine, lin, motion)]
 
 
 def main() -> None:
@@ -151,9 +180,12 @@ def main() -> None:
     ap.add_argument("engines", nargs="*", default=["re1000", "spre"])
     ap.add_argument("--fine", action="store_true",
                     help="add the nodal grids 1/16/1, 3/32/3, 8/64/8")
+    ap.add_argument("--cells", default="1/4/1", metavar="H/R/K",
+                    help="the nodal grid of the rungs (default %(default)s: seconds a rung; "
+                    "the bundled engines' own 4/32/4 takes minutes a rung by stepping)")
     args = ap.parse_args()
     for name in args.engines:
-        print("\n".join(ladder(name, args.fine)), flush=True)
+        print("\n".join(ladder(name, args.fine, args.cells)), flush=True)
 
 
 if __name__ == "__main__":

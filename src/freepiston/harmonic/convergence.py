@@ -18,7 +18,8 @@ from .solver import HarmonicOptions, PeriodicState, find_periodic_state
 FIGURES = ("power_indicated_w", "heat_in_w", "piston_amplitude_m", "displacer_amplitude_m",
            "frequency_hz")
 DECIDING = ("power_indicated_w", "heat_in_w")
-GRIDS = ((1, 2, 1), (1, 4, 1), (2, 8, 2), (2, 16, 2), (3, 32, 3))
+# default grids: the coarse 1/4/1, 2/16/2, the bundled engines' 4/32/4 and its refinement 8/64/8
+GRIDS = ((1, 4, 1), (2, 16, 2), (4, 32, 4), (8, 64, 8))
 
 
 @dataclass
