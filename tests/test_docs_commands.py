@@ -106,7 +106,7 @@ def test_the_docs_show_commands():
     """The parser finds the commands (a parser that finds none would pass every test)."""
     sources = {c.source for c in COMMANDS}
     assert {"README.md", "docs/sweeps.md", "docs/linearized.md"} <= sources
-    assert any(c.line == "limit-cycle re1000" for c in COMMANDS)  # the install line's
+    assert any(c.line == "periodic re1000" for c in COMMANDS)  # the install line's
     assert len(COMMANDS) >= 15
 
 
