@@ -186,6 +186,59 @@ def test_progress_redraws_only_on_a_terminal(stream, tty):
         assert text.splitlines() == ["cycle 0", "cycle 1", "cycle 2", "done"]
 
 
+GRID_COMMANDS = ("simulate", "limit-cycle", "periodic", "sweep")
+SWEPT = ("--param", "load.damping", "--from", "300", "--to", "400", "--points", "2")
+
+
+def grid_command(command: str, *argv: str) -> list[str]:
+    """``command`` on re1000 with ``argv`` (and the range a sweep needs)."""
+    return [command, "re1000", *(SWEPT if command == "sweep" else ()), *argv]
+
+
+@pytest.mark.parametrize("command", GRID_COMMANDS)
+def test_cells_sets_the_three_solver_fields(command):
+    """``--cells H/R/K`` on every nodal command: the engine's three ``solver`` cell counts,
+    whatever its ``[solver]`` table holds; with ``--set`` of one of them, ``--cells`` wins."""
+    from freepiston.cli.common import engine_from_args
+
+    parser = build_parser()
+    solver = engine_from_args(parser.parse_args(grid_command(command, "--cells", "2/5/3"))).solver
+    assert (solver.heater_cells, solver.regenerator_cells, solver.cooler_cells) == (2, 5, 3)
+    both = parser.parse_args(grid_command(command, "--set", "solver.regenerator_cells=8",
+                                          "--set", "solver.rtol=1e-6", "--cells", "2/5/3"))
+    solver = engine_from_args(both).solver
+    assert (solver.regenerator_cells, solver.rtol) == (5, 1e-6)
+    file_grid = engine_from_args(parser.parse_args(grid_command(command))).solver
+    assert file_grid.regenerator_cells == load_engine("re1000").solver.regenerator_cells
+
+
+def test_simulate_runs_on_the_cells_given(capsys):
+    """The run's model is built on the ``--cells`` grid (its settings say so)."""
+    code, out, err = run_cli(capsys, "simulate", "re1000", "--cells", "2/5/3", "--cycles", "1",
+                             "--no-steady", "--quiet", "--json")
+    assert code == 0, err
+    assert json.loads(out)["settings"]["cells"] == {"heater": 2, "regenerator": 5, "cooler": 3}
+
+
+@pytest.mark.parametrize("command", GRID_COMMANDS)
+@pytest.mark.parametrize(("cells", "words"), [
+    ("1/4", ["--cells", "'1/4'", "heater/regenerator/cooler"]),
+    ("a/b/c", ["--cells", "'a/b/c'", "heater/regenerator/cooler"]),
+    ("1.5/4/1", ["--cells", "'1.5/4/1'", "whole"]),
+    ("0/4/1", ["solver.heater_cells", "got 0", ">= 1"]),
+    ("1/101/1", ["solver.regenerator_cells", "got 101", "<= 100"]),
+])
+def test_bad_cells_are_refused_by_name(capsys, tmp_path, command, cells, words):
+    """A malformed grid names ``--cells``, a count out of range names its field: exit 2,
+    one error line, no traceback, before any solve."""
+    out = ("--out", str(tmp_path)) if command == "sweep" else ()
+    code, _, err = run_cli(capsys, *grid_command(command, f"--cells={cells}", *out))
+    line = error_line(err)
+    assert code == 2
+    for word in words:
+        assert word in line, (word, line)
+
+
 def test_physics_ideal_is_the_schmidt_limit(capsys):
     """``--physics ideal`` on a kinematic engine: isothermal, frictionless, the works and
     pressure swing of Schmidt's closed form (the limit tests/test_nodal_physics.py checks

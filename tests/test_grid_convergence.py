@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 
 import freepiston as fp
+from engine_files import coarse_engine
+from freepiston import load_engine
 from freepiston.cli import harmonic as cli_harmonic
 from freepiston.cli import main
 from freepiston.harmonic import HarmonicOptions, find_periodic_state, regrid
@@ -104,3 +106,61 @@ def test_motion_options_need_the_kinematic_mode(capsys):
     assert main(["convergence", "re1000", "--frequency", "30 Hz"]) == 2
     err = capsys.readouterr().err
     assert "--frequency" in err and "--mode kinematic" in err and "Traceback" not in err
+
+
+# --- the bundled engines' own grid (their [solver] tables), free engine at the file's load ---
+ON_FILE_GRID = HarmonicOptions(stability=False)  # N = 10, the cells of the engine file
+FINER = dict(heater_cells=8, regenerator_cells=64, cooler_cells=8)
+# the targets of the RE-1000's calibration (docs/re1000-test-engine.md), and half a unit of
+# the last digit of the file's load and displacer damping (418.7 and 66.35 N s/m)
+TEST_STROKES = np.array([0.0140, 0.01227])
+ROUNDING = {"load.damping": 0.05, "displacer.damping": 0.005}
+
+
+def amplitudes(state) -> np.ndarray:
+    return np.array([state.summary.piston_amplitude_m, state.summary.displacer_amplitude_m])
+
+
+@pytest.fixture(scope="module")
+def on_file_grid(re1000):
+    state = find_periodic_state(re1000, ON_FILE_GRID)
+    assert state.status == "ok", state.tried
+    return state
+
+
+@pytest.fixture(scope="module")
+def on_coarse_grid():
+    state = find_periodic_state(coarse_engine("re1000"), ON_FILE_GRID)
+    assert state.status == "ok", state.tried
+    return state
+
+
+def test_re1000_calibration_gives_the_test_strokes_on_the_file_grid(re1000, on_file_grid,
+                                                                    on_coarse_grid):
+    """The file's load and displacer damping are the calibration solved on its own grid:
+    each amplitude misses the test's by no more than the file's rounding of the two dampings
+    moves it (their sensitivities by a step of 1 N s/m each). On the coarse grid the same
+    file misses the piston's stroke by more than 1 %: the calibration belongs to the grid."""
+    base, sensitivity = amplitudes(on_file_grid), []
+    for field, half_digit in ROUNDING.items():
+        value = re1000.load.damping if field == "load.damping" else re1000.displacer.damping
+        moved = find_periodic_state(load_engine("re1000", overrides={field: value + 1.0}),
+                                    ON_FILE_GRID, guess=on_file_grid)
+        assert moved.status == "ok", moved.tried
+        sensitivity.append(half_digit * np.abs(amplitudes(moved) - base))
+    miss = np.abs(base - TEST_STROKES)
+    assert np.all(miss <= np.sum(sensitivity, axis=0)), (base, sensitivity)
+    assert abs(amplitudes(on_coarse_grid)[0] / TEST_STROKES[0] - 1.0) > 0.01
+
+
+def test_re1000_file_grid_is_within_1_percent_of_a_finer_one(re1000, on_file_grid,
+                                                              on_coarse_grid):
+    """At the file's load, 4/32/4 against 8/64/8 cells: indicated power and heat in within
+    1 % (the promise of the file's [solver] table); the schema's 1/4/1 is not."""
+    fine = find_periodic_state(re1000, HarmonicOptions(stability=False, **FINER),
+                               guess=on_file_grid)
+    assert fine.status == "ok", fine.tried
+    for key in ("power_indicated_w", "heat_in_w"):
+        reference = getattr(fine.summary, key)
+        assert getattr(on_file_grid.summary, key) == pytest.approx(reference, rel=0.01), key
+    assert on_coarse_grid.summary.power_indicated_w < 0.95 * fine.summary.power_indicated_w
