@@ -190,8 +190,8 @@ def argv_case(command: str, words: list[str]) -> None:
         if command == "sweep":
             argv += ["--out", tmp, "--quiet", "--no-plots", "--workers", "1"]
         if command == "simulate":
-            argv += ["--cycles", "2", "--quiet", "--mode", "kinematic", "--set",
-                     "solver.regenerator_cells=1", "--no-steady"]
+            argv += ["--cycles", "2", "--quiet", "--mode", "kinematic", "--cells", "1/1/1",
+                     "--no-steady"]
         check(argv)
 
 
@@ -204,7 +204,7 @@ def periodic_case(xp: float, xd: float, phase: float, frequency: float) -> None:
     check(["simulate", "re1000", "--mode", "kinematic", "--json", "--quiet", "--cycles", "400",
            "--piston-amplitude", f"{xp} mm", "--displacer-amplitude", f"{xd} mm",
            "--phase", f"{phase}", "--frequency", f"{frequency} Hz",
-           "--set", "solver.regenerator_cells=1", "--set", "solver.steady_tolerance=1e-4"])
+           "--cells", "1/1/1", "--set", "solver.steady_tolerance=1e-4"])
 
 
 FAST_O, LONG_O = _profile(60, 0.5)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import freepiston as fp
-from engine_files import RE1000_2019
+from engine_files import RE1000_2019, coarse_engine
 from freepiston.cli import main
 from freepiston.harmonic import HarmonicOptions, find_periodic_state
 from freepiston.harmonic.continuation import FieldProblem, next_on_branch
@@ -171,13 +171,13 @@ def test_matched_command_reports_the_charges(capsys):
 # --- folds between the points of a sweep ------------------------------------------------------
 
 
-SPRE = HarmonicOptions(harmonics=4, stability=False, max_warmup_cycles=20)
+SPRE = HarmonicOptions(harmonics=4, stability=False, max_warmup_cycles=20)  # on 1/4/1 cells
 
 
 @pytest.fixture(scope="module")
 def spre_step():
     """spre from 1.0 ohm down to 0.9 ohm: the large cycle turns back at a fold between."""
-    at = lambda r: fp.load_engine("spre", overrides={"load.resistance": r})  # noqa: E731
+    at = lambda r: coarse_engine("spre", {"load.resistance": r})  # noqa: E731
     start = find_periodic_state(at(1.0), SPRE)
     assert start.status == "ok", start.message
     return start, next_on_branch(at(0.9), "load.resistance", start, 1.0, 0.9, SPRE)
@@ -197,8 +197,8 @@ def test_fold_between_sweep_points_is_found_and_is_a_turning_point(spre_step):
     fold = step.folds[0]
     r_fold = fold.parameter
     assert 0.9 < r_fold < 1.0
-    problem = FieldProblem(fp.load_engine("spre", overrides={"load.resistance": 1.0}),
-                           "load.resistance", 1.0, SPRE)
+    problem = FieldProblem(coarse_engine("spre", {"load.resistance": 1.0}), "load.resistance",
+                           1.0, SPRE)
 
     def smallest_singular_value(state) -> float:
         hb = problem(state.parameter if state.parameter is not None else 1.0)
@@ -253,7 +253,7 @@ def test_hopf_point_of_the_branch_against_the_onset_at_rest():
 
     # from the large cycle at 0.99 ohm, down through the fold (0.959 ohm at N = 4) and up
     # the small cycles' branch (from 1.0 ohm the tracer's first steps straddle the fold)
-    engine = fp.load_engine("spre", overrides={"load.resistance": 0.99})
+    engine = coarse_engine("spre", {"load.resistance": 0.99})
     start = find_periodic_state(engine, SPRE)
     assert start.status == "ok", start.message
     problem = FieldProblem(engine, "load.resistance", 0.99, SPRE)
@@ -267,8 +267,7 @@ def test_hopf_point_of_the_branch_against_the_onset_at_rest():
     r_end = end.parameter
     assert problem.amplitude(end.u, r_end) < 1e-3 * problem.first.displacer_limit
     assert 1.15 < r_end < 1.289  # past the 1e-3 amplitude floor, short of the onset
-    onset = mode_at_rest(fp.load_engine("spre", overrides={"load.resistance": r_end}),
-                         NodalOptions())
+    onset = mode_at_rest(coarse_engine("spre", {"load.resistance": r_end}), NodalOptions())
     assert onset.eigenvalue.real < 0.0  # the nominal rest is still stable there
     hb, system = problem(r_end), problem.system(r_end)
     c, _ = hb.unpack(end.u)
@@ -333,7 +332,7 @@ def test_matched_physics_along_a_branch_and_at_a_target(capsys):
         assert state.spring_charges == pytest.approx(alone.spring_charges, rel=1e-6)
     x_p = states[1].summary.piston_amplitude_m  # a stroke the branch reaches
     assert main(["periodic", "re1000", "--physics", "matched", "--harmonics", "4",
-                 "--no-stability", "--set", "solver.regenerator_cells=2",
+                 "--no-stability", "--cells", "1/2/1",
                  "--set", "load.damping=650 N*s/m",  # the file's load collides when matched
                  "--target", f"piston_amplitude={x_p * 1e3:.6f} mm",
                  "--vary", "load.damping", "--json"]) == 0

@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from engine_files import coarse_engine
 from freepiston import EngineInputError, load_engine
 from freepiston.cli import main
 from freepiston.engine import engine_to_raw, read_engine_file
@@ -198,7 +199,8 @@ def test_show_states_the_motion_volumes_work_and_both_ideal_cycles(capsys):
 
 @pytest.fixture(scope="module")
 def gpu3():
-    return load_engine("gpu3")
+    """The bundled gpu3 on the coarse grid (the runs below set their regenerator cells)."""
+    return coarse_engine("gpu3")
 
 
 def test_kinematic_run_defaults_to_the_crank_motion(gpu3):

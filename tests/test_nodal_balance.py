@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from engine_files import RE1000_2019
+from engine_files import RE1000_2019, coarse_engine
 from freepiston import load_engine
 from freepiston.errors import EngineInputError
 from freepiston.nodal import NodalOptions, simulate
@@ -86,6 +86,6 @@ def test_a_free_run_has_no_imposed_motion_to_balance(re1000):
 
 def test_a_crank_engine_has_no_balance():
     """A crank-driven engine's bodies are nominal: no mass or damping to set against them."""
-    gpu3 = load_engine("gpu3")
+    gpu3 = coarse_engine("gpu3")
     result = simulate(gpu3, NodalOptions(mode="kinematic", max_cycles=1, stop_at_steady=False))
     assert result.series is not None and body_balance(gpu3, result) == {}

@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from engine_files import RE1000_COARSE_CALIBRATION, coarse_engine
 from freepiston import load_engine
 from freepiston.studies import re1000_test, validation
 from freepiston.studies.re1000_test import MEASURED, Prediction, volumes
@@ -46,12 +47,13 @@ def test_measured_volumes_follow_from_the_measured_motions(engine):
     assert v["swept_volume_m3"] == pytest.approx(MEASURED["swept_volume_m3"], rel=2e-3)
 
 
-def test_the_readme_job_converges_near_the_test_stroke(engine):
-    """``freepiston limit-cycle re1000``: a stable cycle at the file's load, at 14 mm (the
-    file's 384 N s/m rounds the 383.98 N s/m that the documented calibration solves for the
-    test's stroke)."""
+def test_shooting_converges_at_the_test_stroke_on_the_coarse_grid():
+    """Shooting on 1/4/1 cells with the calibration solved on that grid (384 and 63.97 N s/m,
+    the documented targets): a stable cycle at the test's 14 mm, its first law closed (the
+    file's own grid and calibration: tests/test_grid_convergence.py)."""
     from freepiston.limit_cycle import find_limit_cycle
 
+    engine = coarse_engine("re1000", RE1000_COARSE_CALIBRATION)
     cycle = find_limit_cycle(engine)
     assert cycle.status == "ok" and cycle.stable
     assert cycle.summary.piston_amplitude_m == pytest.approx(0.0140, rel=2e-3)

@@ -16,6 +16,7 @@ import warnings
 import numpy as np
 import pytest
 
+from engine_files import COARSE_CELLS
 from freepiston import load_engine
 from freepiston.cli import main
 from freepiston.errors import EngineInputError, EngineWarning, classify
@@ -56,9 +57,10 @@ SWEEP = ("sweep", "re1000", "--param", "load.damping", "--from", "100", "--to", 
     (("steady", "re1000", "--elements", ""), ("elements", "none")),
     (("onset", "spre", "--physics", "matched", "--critical", "load.resistance", "--from",
       "1 ohm", "--to", "4 ohm"), ("no_sign_change", "load.resistance")),
-    (("simulate", "re1000", "--frequency", "30 Hz", "--cycles", "2", "--quiet"),
+    (("simulate", "re1000", "--frequency", "30 Hz", "--cycles", "2", "--quiet", *COARSE_CELLS),
      ("--frequency", "--mode free")),
-    (("simulate", "re1000", "--mode", "kinematic", "--displacer-amplitude", "30 mm", "--quiet"),
+    (("simulate", "re1000", "--mode", "kinematic", "--displacer-amplitude", "30 mm", "--quiet",
+      *COARSE_CELLS),
      ("nonfinite", "compression space through zero volume before a body reaches its stop")),
     ((*SWEEP, "--points", "1000000000"), ("--points", "1000000000", "100000")),
 ])
@@ -72,8 +74,7 @@ def test_output_paths_that_cannot_be_used(capsys, tmp_path):
     assert_clean_error(*run_cli(capsys, *SWEEP, "--points", "3", "--out", str(a_file))[::2],
                        "--out", "a file")
     code, _, err = run_cli(capsys, "simulate", "re1000", "--mode", "kinematic", "--cycles", "1",
-                           "--no-steady", "--quiet", "--set", "solver.regenerator_cells=1",
-                           "--out", "/proc/nope")
+                           "--no-steady", "--quiet", "--cells", "1/1/1", "--out", "/proc/nope")
     assert_clean_error(code, err, "/proc/nope")
 
 
@@ -95,7 +96,7 @@ def test_numerical_failures_are_classified(capsys, monkeypatch):
 def test_a_failed_solve_exits_2_with_its_output_and_a_result_exits_0(capsys, monkeypatch):
     """not_converged is a failure (2, the output still printed); collision is a result (0)."""
     code, out, err = run_cli(capsys, "simulate", "re1000", "--cycles", "3", "--quiet",
-                             "--set", "solver.regenerator_cells=1")
+                             "--cells", "1/1/1")
     assert code == 2 and "status: not_converged" in out
     assert err.strip().endswith("--cycles, or `freepiston limit-cycle` finds the steady state "
                                 "by shooting)")
@@ -114,12 +115,13 @@ def test_a_failed_solve_exits_2_with_its_output_and_a_result_exits_0(capsys, mon
 def test_a_transient_cycle_is_not_shown_as_the_engine_figures(capsys):
     """The matched RE-1000 collides in its third cycle: the cycle shown is marked as a
     transient, without efficiency and energy closure, and the JSON says not periodic."""
-    code, out, _ = run_cli(capsys, "simulate", "re1000", "--physics", "matched", "--quiet")
+    code, out, _ = run_cli(capsys, "simulate", "re1000", "--physics", "matched", "--quiet",
+                           *COARSE_CELLS)
     assert code == 0 and out.startswith("status: collision")
     assert "a transient, not the periodic state" in out
     assert "efficiency" not in out and "energy closure" not in out
     code, out, _ = run_cli(capsys, "simulate", "re1000", "--physics", "matched", "--quiet",
-                           "--json")
+                           "--json", *COARSE_CELLS)
     data = json.loads(out)
     assert data["status"] == "collision" and data["periodic"] is False
 

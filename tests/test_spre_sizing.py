@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from engine_files import coarse_engine
 from freepiston import load_engine
 from freepiston.engine import engine_to_raw
 from freepiston.engine.model import circle_area
@@ -115,11 +116,12 @@ def test_docs_show_the_procedure_output():
 
 
 def test_the_nodal_limit_cycle_exists_at_the_design_load(design_run):
-    """Full physics, the file's own cells: shooting converges to a stable cycle inside the
-    stroke limits, near the linearized `all` result in frequency and phase."""
+    """Full physics on the coarse grid (1/4/1 cells: shooting on the file's converged grid
+    takes minutes): shooting converges to a stable cycle inside the stroke limits, near the
+    linearized `all` result in frequency and phase."""
     from freepiston.limit_cycle import find_limit_cycle
 
-    e = load_engine("spre")
+    e = coarse_engine("spre")
     cycle = find_limit_cycle(e)
     assert cycle.status == "ok", cycle.message
     d = cycle.to_dict()
