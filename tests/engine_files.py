@@ -12,6 +12,11 @@ RE1000_2019 = str(reference_engine_file("re1000_2019"))
 COARSE = {"solver.heater_cells": 1, "solver.regenerator_cells": 4, "solver.cooler_cells": 1}
 COARSE_CELLS = ("--cells", "1/4/1")  # the same grid on the command line
 
+# The small grid of the tests that compare solvers or switches cell by cell, 1/2/1 cells, as
+# the solvers' options (which win over the engine file's [solver] table) and on the command line
+SMALL_CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
+SMALL_CELLS_ARGS = ("--cells", "1/2/1")
+
 # The RE-1000's calibrated load and displacer damping on the coarse grid (the documented
 # targets of docs/re1000-test-engine.md solved there: the test's 14.0 mm piston and 12.27 mm
 # displacer amplitudes), the file's values before its grid became the converged one.

@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from engine_files import load_refused
+from engine_files import SMALL_CELLS, load_refused
 from freepiston import load_engine
 from freepiston.linearized.elements import ELEMENT_NAMES
 from freepiston.linearized.kernel import O
@@ -30,7 +30,6 @@ from freepiston.physics.gas import gas_properties
 from freepiston.physics.seals import annular_conductance, body_seal_geometry, seal_paths
 
 BODY = {"seals.body_gap": "30 um", "seals.body_length": "20 mm"}
-CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 X, FREQ = 1e-3, 40.0
 NO_BODY = ",".join(n for n in ELEMENT_NAMES if n != "body_seal")  # every other element
 
@@ -60,7 +59,7 @@ def test_nodal_leak_is_annular_poiseuille_at_a_fixed_pressure_difference(leaky):
     space loses ``K rho dp / mu`` (mean density, viscosity at the mean temperature) with its
     own enthalpy, the compression space gains it; the NumPy transcription agrees."""
     model = build_model(leaky, NodalOptions(mode="kinematic", piston_amplitude=0.0,
-                                            displacer_amplitude=0.0, frequency=30.0, **CELLS))
+                                            displacer_amplitude=0.0, frequency=30.0, **SMALL_CELLS))
     y = model.y0.copy()
     n, cv = model.n_cells, model.scal[lay.S_CV]
     p0, dp = leaky.gas.mean_pressure, 2e4
@@ -94,7 +93,7 @@ def kinematic(leaky):
         runs[on] = simulate(leaky, NodalOptions(
             mode="kinematic", piston_amplitude=X, displacer_amplitude=X,
             phase=math.radians(60.0), frequency=FREQ, physics="matched", body_seal=on,
-            max_cycles=6, stop_at_steady=False, record_cycles=1, **CELLS))
+            max_cycles=6, stop_at_steady=False, record_cycles=1, **SMALL_CELLS))
     return runs
 
 
@@ -119,8 +118,8 @@ def test_cycle_leak_is_the_gap_law_on_the_runs_own_states(leaky, kinematic):
 
 def test_leak_conserves_the_gas_mass(leaky):
     """Free run from rest, 3 cycles: the working gas's mass to round-off."""
-    result = simulate(leaky, NodalOptions(max_cycles=3, stop_at_steady=False, **CELLS))
-    model = build_model(leaky, NodalOptions(**CELLS))
+    result = simulate(leaky, NodalOptions(max_cycles=3, stop_at_steady=False, **SMALL_CELLS))
+    model = build_model(leaky, NodalOptions(**SMALL_CELLS))
     assert result.final.heat_body_seal_w != 0.0
     assert model.total_mass(result.final_state) == pytest.approx(model.total_mass(model.y0),
                                                                  rel=1e-13)
@@ -129,7 +128,7 @@ def test_leak_conserves_the_gas_mass(leaky):
 def test_leak_off_reproduces_the_sealed_engine(leaky):
     """Nodal (``body_seal=False``) and linearized (element off): the engine without the leak
     to the bit; on, the leak raises the heat input and lowers the efficiency."""
-    opt = {"max_cycles": 2, "stop_at_steady": False, **CELLS}
+    opt = {"max_cycles": 2, "stop_at_steady": False, **SMALL_CELLS}
     plain = simulate(load_engine("re1000"), NodalOptions(**opt)).final
     off = simulate(leaky, NodalOptions(body_seal=False, **opt)).final
     for key in ("piston_amplitude_m", "power_indicated_w", "heat_in_w", "energy_closure"):

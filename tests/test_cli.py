@@ -186,7 +186,7 @@ def test_progress_redraws_only_on_a_terminal(stream, tty):
         assert text.splitlines() == ["cycle 0", "cycle 1", "cycle 2", "done"]
 
 
-GRID_COMMANDS = ("simulate", "limit-cycle", "periodic", "sweep")
+GRID_COMMANDS = ("simulate", "limit-cycle", "periodic", "sweep", "onset")
 SWEPT = ("--param", "load.damping", "--from", "300", "--to", "400", "--points", "2")
 
 

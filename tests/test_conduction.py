@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from engine_files import RE1000_2019
+from engine_files import RE1000_2019, SMALL_CELLS
 from freepiston import load_engine
 from freepiston.errors import EngineInputError
 from freepiston.linearized.solver import steady
@@ -132,8 +132,7 @@ def test_steady_run_with_conduction_closes_its_balances(engine):
     """At the periodic state the gas's first law closes, and the matrix's own balance holds:
     its end faces touch no wall, so over the cycle it gives the gas as much heat as it takes
     (what it conducts from its hot to its cold end reaches it through the gas)."""
-    opt = NodalOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1,
-                       steady_tolerance=1e-5)
+    opt = NodalOptions(**SMALL_CELLS, steady_tolerance=1e-5)
     result = simulate(engine, opt)
     s = result.cycles[-1]
     assert result.status == "ok"

@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from engine_files import load_refused
+from engine_files import SMALL_CELLS, load_refused
 from freepiston import load_engine
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine, steady
@@ -28,7 +28,6 @@ from freepiston.physics.gaps import (
 from freepiston.physics.gas import gas_properties
 
 GAP = {"displacer_gap.width": "0.3 mm", "displacer_gap.length": "64 mm"}
-CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 X, FREQ = 1e-3, 40.0
 
 
@@ -48,7 +47,7 @@ def kinematic(engine):
                            phase=math.radians(60.0), frequency=FREQ, friction_scale=0.0,
                            shuttle=on, appendix_gap=on, body_seal=False, max_cycles=4,
                            stop_at_steady=False,
-                           record_cycles=1, **CELLS)
+                           record_cycles=1, **SMALL_CELLS)
         runs[on] = simulate(engine, opt)
     return runs
 
@@ -122,7 +121,7 @@ def test_solvers_agree_at_small_stroke_and_off_is_the_engine_without_a_gap(engin
     plain = simulate(load_engine("re1000"), NodalOptions(
         mode="kinematic", piston_amplitude=X, displacer_amplitude=X, phase=math.radians(60.0),
         frequency=FREQ, friction_scale=0.0, max_cycles=4, stop_at_steady=False,
-        **CELLS)).cycles[-1]
+        **SMALL_CELLS)).cycles[-1]
     for key in ("power_indicated_w", "heat_in_w", "energy_closure"):
         assert getattr(plain, key) == getattr(off, key)
     assert on.power_indicated_w == off.power_indicated_w  # the gas does not see them

@@ -17,7 +17,7 @@ import math
 import pytest
 from scipy.optimize import fsolve
 
-from engine_files import load_refused
+from engine_files import SMALL_CELLS, load_refused
 from freepiston import load_engine
 from freepiston.engine.loading import build_engine
 from freepiston.engine.writing import engine_to_raw
@@ -36,7 +36,6 @@ from freepiston.physics.laws import TUBE_LAMINAR_NUSSELT
 
 WALLS = {"heater.wall_thickness": "0.5 mm", "heater.external_film_coefficient": "300 W/(m^2*K)",
          "cooler.wall_thickness": "0.5 mm", "cooler.external_film_coefficient": "300 W/(m^2*K)"}
-CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 NO_WALLS = ",".join(n for n in ELEMENT_NAMES if n != "exchanger_walls")  # every other one
 
 
@@ -79,7 +78,8 @@ def test_motionless_heater_flux_is_the_series_closed_form(walled):
     ``(T_s - T_g)/(1/hA + 1/G)`` with the laminar film ``Nu k A_w / d`` (Nu = 3.66 at rest);
     the NumPy transcription gives the same."""
     model = build_model(walled, NodalOptions(mode="kinematic", piston_amplitude=0.0,
-                                             displacer_amplitude=0.0, frequency=30.0, **CELLS))
+                                             displacer_amplitude=0.0, frequency=30.0,
+                                             **SMALL_CELLS))
     y = model.y0.copy()
     n, ts = model.n_cells, walled.hot_temperature
     t_gas = ts - 40.0
@@ -101,7 +101,7 @@ def test_motionless_heater_flux_is_the_series_closed_form(walled):
 def test_walls_off_reproduce_the_held_wall(walled):
     """Nodal (``exchanger_walls=False``) and linearized (element off): the held-wall engine
     to the bit; a 1e9 W/K outside conductance: to the conductance ratio."""
-    opt = {"max_cycles": 2, "stop_at_steady": False, **CELLS}
+    opt = {"max_cycles": 2, "stop_at_steady": False, **SMALL_CELLS}
     plain = simulate(load_engine("re1000"), NodalOptions(**opt)).final
     off = simulate(walled, NodalOptions(exchanger_walls=False, **opt)).final
     stiff = simulate(load_engine("re1000", overrides={"heater.external_conductance": "1e9 W/K",
@@ -126,7 +126,7 @@ def walled_cycle():
     """Limit cycle of the RE-1000 with its walls and a leaking displacer body seal."""
     e = load_engine("re1000", overrides={**WALLS, "seals.body_gap": "30 um",
                                          "seals.body_length": "20 mm"})
-    return find_limit_cycle(e, options=LimitCycleOptions(**CELLS))
+    return find_limit_cycle(e, options=LimitCycleOptions(**SMALL_CELLS))
 
 
 def test_limit_cycle_with_walls_closes_its_energy_balance(walled_cycle):

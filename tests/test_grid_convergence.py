@@ -153,14 +153,35 @@ def test_re1000_calibration_gives_the_test_strokes_on_the_file_grid(re1000, on_f
     assert abs(amplitudes(on_coarse_grid)[0] / TEST_STROKES[0] - 1.0) > 0.01
 
 
-def test_re1000_file_grid_is_within_1_percent_of_a_finer_one(re1000, on_file_grid,
-                                                              on_coarse_grid):
-    """At the file's load, 4/32/4 against 8/64/8 cells: indicated power and heat in within
-    1 % (the promise of the file's [solver] table); the schema's 1/4/1 is not."""
-    fine = find_periodic_state(re1000, HarmonicOptions(stability=False, **FINER),
+def finer_state(engine, on_file_grid):
+    """The periodic state on 8/64/8 cells, from the file grid's (interpolated)."""
+    fine = find_periodic_state(engine, HarmonicOptions(stability=False, **FINER),
                                guess=on_file_grid)
     assert fine.status == "ok", fine.tried
+    return fine
+
+
+def assert_within_1_percent(on_file_grid, fine) -> None:
     for key in ("power_indicated_w", "heat_in_w"):
         reference = getattr(fine.summary, key)
         assert getattr(on_file_grid.summary, key) == pytest.approx(reference, rel=0.01), key
+
+
+def test_re1000_file_grid_is_within_1_percent_of_a_finer_one(re1000, on_file_grid,
+                                                              on_coarse_grid):
+    """At the file's load, 4/32/4 against 8/64/8 cells: indicated power and heat in within
+    1 % (the promise of the file's [solver] table; measured 0.2 % and 0.4 %); the schema's
+    1/4/1 is not (its power more than 5 % low)."""
+    fine = finer_state(re1000, on_file_grid)
+    assert_within_1_percent(on_file_grid, fine)
     assert on_coarse_grid.summary.power_indicated_w < 0.95 * fine.summary.power_indicated_w
+
+
+@pytest.mark.slow
+def test_spre_file_grid_is_within_1_percent_of_a_finer_one():
+    """The same promise for spre at its design load (measured 0.3 % and 0.1 %; the finer
+    solve takes half a minute)."""
+    spre = load_engine("spre")
+    on_file_grid = find_periodic_state(spre, ON_FILE_GRID)
+    assert on_file_grid.status == "ok", on_file_grid.tried
+    assert_within_1_percent(on_file_grid, finer_state(spre, on_file_grid))

@@ -15,6 +15,7 @@ import pytest
 from scipy.optimize import fsolve
 
 import freepiston as fp
+from engine_files import SMALL_CELLS, SMALL_CELLS_ARGS
 from freepiston.cli import main
 from freepiston.harmonic import (
     FourierBasis,
@@ -28,8 +29,6 @@ from freepiston.harmonic.arclength import ArcOptions, crossings, interpolate, tr
 from freepiston.harmonic.continuation import continue_periodic_states
 from test_harmonic_core import Oscillator
 
-CELLS = dict(heater_cells=1, regenerator_cells=2, cooler_cells=1)
-SET_CELLS = [f"--set=solver.{k}={v}" for k, v in CELLS.items()]
 DELTA, ALPHA, BETA, GAMMA = 0.1, 1.0, 0.5, 0.3  # a hardening response with two folds
 
 
@@ -159,7 +158,7 @@ def re1000() -> fp.Engine:
     return fp.load_engine("re1000")
 
 
-OPTIONS = HarmonicOptions(harmonics=4, **CELLS)
+OPTIONS = HarmonicOptions(harmonics=4, **SMALL_CELLS)
 
 
 def test_nodal_continuation_agrees_with_independent_solves(re1000):
@@ -181,7 +180,7 @@ def test_nodal_continuation_agrees_with_independent_solves(re1000):
 def test_continue_command(capsys):
     argv = ["periodic", "re1000", "--harmonics", "4", "--no-stability", "--continue",
             "load.damping", "--from", "500 N*s/m", "--to", "600", "--points", "2", "--json",
-            *SET_CELLS]
+            *SMALL_CELLS_ARGS]
     assert main(argv) == 0
     data = json.loads(capsys.readouterr().out)["continuation"]
     assert data["field"] == "load.damping" and data["unit"] == "N*s/m"
@@ -203,13 +202,13 @@ def test_continue_command_rejects_incomplete_input(capsys):
 
 def test_target_through_harmonic_balance_is_met_and_reproduced(capsys):
     argv = ["periodic", "re1000", "--harmonics", "4", "--no-stability", "--json",
-            "--target", "piston_amplitude=9 mm", "--vary", "load.damping", *SET_CELLS]
+            "--target", "piston_amplitude=9 mm", "--vary", "load.damping", *SMALL_CELLS_ARGS]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
     damping = out["targets"]["solved"]["load.damping"]["value"]
     assert out["harmonic_balance"]["piston_amplitude_m"] == pytest.approx(9e-3, rel=1e-4)
     plain = find_periodic_state(fp.load_engine("re1000", overrides={"load.damping": damping}),
-                                HarmonicOptions(harmonics=4, stability=False, **CELLS))
+                                HarmonicOptions(harmonics=4, stability=False, **SMALL_CELLS))
     assert plain.summary.piston_amplitude_m == pytest.approx(9e-3, rel=1e-4)
     assert math.isclose(plain.summary.power_indicated_w,
                         out["harmonic_balance"]["power_indicated_w"], rel_tol=1e-6)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import freepiston as fp
-from engine_files import RE1000_2019, coarse_engine
+from engine_files import RE1000_2019, SMALL_CELLS, SMALL_CELLS_ARGS, coarse_engine
 from freepiston.cli import main
 from freepiston.harmonic import HarmonicOptions, find_periodic_state
 from freepiston.harmonic.continuation import FieldProblem, next_on_branch
@@ -24,7 +24,6 @@ from freepiston.physics.correlations import pressure_drop_coefficients
 from freepiston.results import PERIODIC
 from freepiston.studies.validation import MATCHED_ELEMENTS
 
-CELLS = dict(heater_cells=1, regenerator_cells=2, cooler_cells=1)
 FIGURES = ("frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "power_indicated_w",
            "heat_in_w")
 COLD = {"heater.wall_temperature": "450 K"}  # the displacer alone does not run away
@@ -44,10 +43,10 @@ def test_driven_pressure_agrees_with_stepping(cold_re1000):
     default frequency: the forced displacer response by harmonic balance is the periodic
     state the nodal model reaches by stepping in the same mode."""
     state = find_periodic_state(cold_re1000, HarmonicOptions(
-        harmonics=8, mode="driven_pressure", drive_pressure=drive(cold_re1000), **CELLS))
+        harmonics=8, mode="driven_pressure", drive_pressure=drive(cold_re1000), **SMALL_CELLS))
     assert state.status == "ok", state.message
     stepped = simulate(cold_re1000, NodalOptions(mode="driven_pressure",
-                                                 drive_pressure=drive(cold_re1000), **CELLS))
+                                                 drive_pressure=drive(cold_re1000), **SMALL_CELLS))
     assert stepped.status == PERIODIC, stepped.message
     a, b = state.summary, stepped.final
     assert a.frequency_hz == pytest.approx(b.frequency_hz, rel=1e-6)  # the drive's
@@ -64,8 +63,7 @@ def test_driven_pressure_agrees_with_stepping(cold_re1000):
 
 
 def test_driven_pressure_command_has_the_keys_of_the_free_mode(capsys):
-    cells = [a for k, v in CELLS.items() for a in ("--set", f"solver.{k}={v}")]
-    args = ["periodic", "re1000", *cells, "--set", "heater.wall_temperature=450 K",
+    args = ["periodic", "re1000", *SMALL_CELLS_ARGS, "--set", "heater.wall_temperature=450 K",
             "--harmonics", "4", "--no-stability", "--json"]
     assert main([*args, "--mode", "driven_pressure", "--drive-pressure", "210 kPa"]) == 0
     driven = json.loads(capsys.readouterr().out)["harmonic_balance"]
@@ -84,7 +82,7 @@ def test_prescribed_motion_is_in_the_cycle_summary():
     their motion all the same (amplitudes, phase), as the stepping's does."""
     state = find_periodic_state(fp.load_engine("re1000"), HarmonicOptions(
         harmonics=4, mode="kinematic", frequency=30.0, piston_amplitude=0.008,
-        displacer_amplitude=0.007, phase=math.radians(50.0), stability=False, **CELLS))
+        displacer_amplitude=0.007, phase=math.radians(50.0), stability=False, **SMALL_CELLS))
     assert state.status == "ok", state.message
     c = state.summary
     assert c.piston_amplitude_m == pytest.approx(0.008, rel=1e-9)
@@ -305,7 +303,7 @@ def test_every_mode_of_the_bundled_engine_closes_its_energy(settings):
         else {}
     engine = fp.load_engine("re1000", overrides={"load.damping": 700.0, **cold})
     state = find_periodic_state(engine, HarmonicOptions(harmonics=4, stability=False,
-                                                        **CELLS, **settings))
+                                                        **SMALL_CELLS, **settings))
     assert state.status == "ok", state.message
     s = state.summary
     assert abs(s.energy_closure) < 1e-6
@@ -320,7 +318,7 @@ def test_matched_physics_along_a_branch_and_at_a_target(capsys):
     solved for a stroke gives that stroke, with the charges that centre the bodies."""
     from freepiston.harmonic import continue_periodic_states
     engine = fp.load_engine("re1000")
-    opt = HarmonicOptions(harmonics=4, physics="matched", stability=False, **CELLS)
+    opt = HarmonicOptions(harmonics=4, physics="matched", stability=False, **SMALL_CELLS)
     states = continue_periodic_states(engine, "load.damping", [650.0, 750.0], opt)
     assert [s.status for s in states] == ["ok", "ok"]
     for state in states:
@@ -332,7 +330,7 @@ def test_matched_physics_along_a_branch_and_at_a_target(capsys):
         assert state.spring_charges == pytest.approx(alone.spring_charges, rel=1e-6)
     x_p = states[1].summary.piston_amplitude_m  # a stroke the branch reaches
     assert main(["periodic", "re1000", "--physics", "matched", "--harmonics", "4",
-                 "--no-stability", "--cells", "1/2/1",
+                 "--no-stability", *SMALL_CELLS_ARGS,
                  "--set", "load.damping=650 N*s/m",  # the file's load collides when matched
                  "--target", f"piston_amplitude={x_p * 1e3:.6f} mm",
                  "--vary", "load.damping", "--json"]) == 0

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import freepiston as fp
+from engine_files import SMALL_CELLS, SMALL_CELLS_ARGS
 from freepiston.cli import main
 from freepiston.cli.limit_cycle import KEYS
 from freepiston.errors import EngineInputError
@@ -22,8 +23,7 @@ from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
 from freepiston.physics.schmidt import schmidt_cycle
 from freepiston.studies.methods import PointInput, make_method
 
-CELLS = dict(heater_cells=1, regenerator_cells=2, cooler_cells=1)
-SMALL = HarmonicOptions(harmonics=8, **CELLS)
+SMALL = HarmonicOptions(harmonics=8, **SMALL_CELLS)
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,7 @@ def re1000() -> fp.Engine:
 
 @pytest.fixture(scope="module")
 def shooting(re1000):
-    cycle = find_limit_cycle(re1000, options=LimitCycleOptions(**CELLS))
+    cycle = find_limit_cycle(re1000, options=LimitCycleOptions(**SMALL_CELLS))
     assert cycle.status == "ok", cycle.message
     return cycle
 
@@ -50,7 +50,7 @@ def by_harmonics(re1000, balance) -> dict[int, PeriodicState]:
     out = {8: balance}
     for n in (2, 4, 16):
         out[n] = find_periodic_state(re1000, HarmonicOptions(harmonics=n, stability=False,
-                                                             **CELLS))
+                                                             **SMALL_CELLS))
         assert out[n].status == "ok", out[n].message
     return out
 
@@ -105,7 +105,7 @@ def test_converges_in_harmonics(by_harmonics):
 def test_one_harmonic_is_the_equivalent_linearization(re1000, by_harmonics):
     """N = 1: one harmonic in every state (the describing function of each cell's laws);
     a few percent from the converged cycle, the power first (its harmonics carry work)."""
-    one = find_periodic_state(re1000, HarmonicOptions(harmonics=1, stability=False, **CELLS))
+    one = find_periodic_state(re1000, HarmonicOptions(harmonics=1, stability=False, **SMALL_CELLS))
     assert one.status == "ok", one.message
     assert all(len(c["amplitude"]) == 1 for c in one.content.values())
     ref = by_harmonics[16].summary
@@ -118,7 +118,7 @@ def test_approaches_shooting_as_harmonics_and_samples_grow(re1000, balance, shoo
     algebraic and not monotone, a few 1e-4 at N = 8; at N = 24, M = 8N the two solvers'
     cycles agree to the accuracy of shooting's map."""
     fine = find_periodic_state(re1000, HarmonicOptions(harmonics=24, samples=192,
-                                                       stability=False, **CELLS))
+                                                       stability=False, **SMALL_CELLS))
     assert fine.status == "ok", fine.message
     keys = ("power_indicated_w", "heat_in_w", "piston_amplitude_m", "displacer_amplitude_m")
 
@@ -152,7 +152,7 @@ def test_kinematic_isothermal_limit_is_schmidt(re1000):
     opt = HarmonicOptions(harmonics=8, mode="kinematic", thermal="isothermal",
                           friction_scale=0.0, inertance_scale=1e-2, frequency=freq,
                           piston_amplitude=xp, displacer_amplitude=xd, phase=phi,
-                          stability=False, **CELLS)
+                          stability=False, **SMALL_CELLS)
     state = find_periodic_state(re1000, opt)
     assert state.status == "ok", state.message
     ref = schmidt_cycle(re1000, xp, xd, phi, freq)
@@ -186,8 +186,8 @@ def test_bad_options_name_the_field():
 
 
 def test_periodic_command_json(capsys):
-    argv = ["periodic", "re1000", "--harmonics", "4", "--no-stability", "--json"]
-    argv += [f"--set=solver.{k}={v}" for k, v in CELLS.items()]
+    argv = ["periodic", "re1000", "--harmonics", "4", "--no-stability", "--json",
+            *SMALL_CELLS_ARGS]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
     data = out["harmonic_balance"]
@@ -246,7 +246,7 @@ def test_convergence_command_rejects_bad_grids(capsys):
 def test_sweep_method_continues_from_the_previous_point():
     method = make_method("harmonic")
     method.check()
-    small = {f"solver.{k}": v for k, v in CELLS.items()}
+    small = {f"solver.{k}": v for k, v in SMALL_CELLS.items()}
     rows, base = [], fp.load_engine("re1000").load.damping
     for damping in (base, 1.02 * base):
         overrides = {**small, "load.damping": damping}
@@ -266,7 +266,7 @@ def test_engine_that_cannot_run_is_a_stall():
     """A heater at 450 K: the oscillation dies away. Every start is tried and listed, and
     the free run ends at rest."""
     cold = fp.load_engine("re1000", overrides={"heater.wall_temperature": "450 K"})
-    state = find_periodic_state(cold, HarmonicOptions(harmonics=4, **CELLS))
+    state = find_periodic_state(cold, HarmonicOptions(harmonics=4, **SMALL_CELLS))
     assert state.status == "stall" and state.summary is None
     assert state.tried[0].startswith("Newton from the onset mode from N = 3")
     assert state.tried[-1].startswith("free run from rest: the displacer came to rest")
@@ -288,7 +288,7 @@ def test_the_four_solvers_share_one_result_contract(re1000, shooting, balance):
     from freepiston.results import PERIODIC, RESULT_KEYS, SolverResult
     from freepiston.studies.methods import row_of
 
-    nodal = simulate(re1000, NodalOptions(max_cycles=2, stop_at_steady=False, **CELLS))
+    nodal = simulate(re1000, NodalOptions(max_cycles=2, stop_at_steady=False, **SMALL_CELLS))
     results = {"linearized": steady(re1000), "nodal": nodal, "nonlinear_shooting": shooting,
                "harmonic_balance": balance}
     for method, result in results.items():

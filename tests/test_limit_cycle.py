@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import freepiston as fp
-from engine_files import RE1000_2019
+from engine_files import RE1000_2019, SMALL_CELLS
 from freepiston.engine import engine_to_raw
 from freepiston.errors import EngineInputError
 from freepiston.limit_cycle import (
@@ -23,7 +23,7 @@ from freepiston.limit_cycle import (
 )
 from freepiston.limit_cycle.floquet import crossing_kind, fold_test
 
-SMALL = LimitCycleOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1)
+SMALL = LimitCycleOptions(**SMALL_CELLS)
 KEYS = ("status", "frequency_hz", "piston_amplitude_m", "displacer_amplitude_m", "stroke_ratio",
         "phase_deg", "power_indicated_w", "power_useful_w", "power_dissipated_w", "heat_in_w",
         "efficiency", "floquet_max_abs", "stable")
@@ -153,8 +153,7 @@ def test_continuation_follows_the_load(re1000, cycle):
 
 
 def test_failed_newton_is_a_status_not_nan(re1000, cycle):
-    opt = LimitCycleOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1,
-                            tolerance=1e-300, max_iterations=1)
+    opt = LimitCycleOptions(**SMALL_CELLS, tolerance=1e-300, max_iterations=1)
     result = find_limit_cycle(re1000, guess=cycle, options=opt)
     assert result.status == "not_converged"
     assert result.iterations == 1 and math.isfinite(result.residual)
@@ -167,8 +166,8 @@ def test_a_failed_warm_start_restarts_cold(re1000, cycle):
     from freepiston.limit_cycle.continuation import continue_from
     from freepiston.studies.methods import limit_cycle_data
 
-    opt = LimitCycleOptions(heater_cells=1, regenerator_cells=2, cooler_cells=1,
-                            tolerance=1e-300, max_iterations=1, max_warmup_cycles=25)
+    opt = LimitCycleOptions(**SMALL_CELLS, tolerance=1e-300, max_iterations=1,
+                            max_warmup_cycles=25)
     result = continue_from(re1000, cycle, opt)
     assert result.status == "not_converged"
     assert result.events and result.events[0].startswith("branch_lost: ")

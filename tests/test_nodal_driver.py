@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from engine_files import RE1000_2019
+from engine_files import RE1000_2019, SMALL_CELLS
 from freepiston import load_engine
 from freepiston.nodal import (
     NodalOptions,
@@ -23,13 +23,11 @@ from freepiston.nodal import (
 )
 from freepiston.nodal.onset import dominant_mode
 
-CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
-
 
 @pytest.fixture(scope="module")
 def model():
     """The free RE-1000 on 1/2/1 cells (its engine: ``model.engine``)."""
-    return build_model(load_engine(RE1000_2019), NodalOptions(**CELLS))
+    return build_model(load_engine(RE1000_2019), NodalOptions(**SMALL_CELLS))
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +57,7 @@ def test_accessors_name_the_states(model):
 
 def test_active_states_leave_out_what_cannot_move(model):
     free = model
-    iso = build_model(model.engine, NodalOptions(**CELLS, thermal="isothermal"))
+    iso = build_model(model.engine, NodalOptions(**SMALL_CELLS, thermal="isothermal"))
     for m in (free, iso):
         dy = derivative(m, 0.0, m.y0)
         idle = np.setdiff1d(np.arange(m.n_physical), m.active_states())
@@ -105,7 +103,7 @@ def test_jacobian_conserves_mass(model, first_cycle):
 
 def test_signals_at_rest_are_the_uniform_mean_pressure(model):
     engine = model.engine
-    rest = build_model(engine, NodalOptions(**CELLS, initial_displacement=0.0))
+    rest = build_model(engine, NodalOptions(**SMALL_CELLS, initial_displacement=0.0))
     sig = signals(rest, np.zeros(1), rest.y0[None, :])
     p_mean = engine.gas.mean_pressure
     for key in ("pressure_expansion_pa", "pressure_compression_pa", "pressure_gas_spring_pa",

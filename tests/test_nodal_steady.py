@@ -8,14 +8,12 @@ import json
 import numpy as np
 import pytest
 
-from engine_files import RE1000_2019
+from engine_files import RE1000_2019, SMALL_CELLS
 from freepiston import load_engine
 from freepiston.cli import main
 from freepiston.limit_cycle import LimitCycleOptions, find_limit_cycle
 from freepiston.nodal import NodalOptions, build_model, simulate
 from freepiston.nodal.solver import RunState, SlowModeExtrapolation
-
-CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +23,7 @@ def re1000():
 
 @pytest.fixture(scope="module")
 def model(re1000):
-    return build_model(re1000, NodalOptions(**CELLS))
+    return build_model(re1000, NodalOptions(**SMALL_CELLS))
 
 
 def feed(model, starts: np.ndarray) -> tuple[RunState, list[bool]]:
@@ -71,10 +69,10 @@ def test_extrapolated_run_reaches_the_shooting_limit_cycle(re1000):
     ratio, so the stop no longer depends on where the last jump falls (before, a round-off
     change moved one by a cycle and the stop from 195 to 179 cycles, 1.9e-4 off in
     amplitude; measured now: 224 cycles, 5.6e-6)."""
-    run = simulate(re1000, NodalOptions(**CELLS, max_cycles=400))
-    plain = simulate(re1000, NodalOptions(**CELLS, max_cycles=run.final.index,
+    run = simulate(re1000, NodalOptions(**SMALL_CELLS, max_cycles=400))
+    plain = simulate(re1000, NodalOptions(**SMALL_CELLS, max_cycles=run.final.index,
                                           extrapolate=False))
-    shot = find_limit_cycle(re1000, options=LimitCycleOptions(**CELLS))
+    shot = find_limit_cycle(re1000, options=LimitCycleOptions(**SMALL_CELLS))
     assert run.status == "ok" and run.extrapolations >= 1
     jumps = run.to_dict()["extrapolated_after_cycles"]
     assert jumps == sorted(jumps) and len(jumps) == run.extrapolations
@@ -156,7 +154,7 @@ def test_heavy_load_settles_on_the_small_limit_cycle_shooting_finds(re1000):
 def test_fixed_cycle_runs_keep_the_plain_transient(re1000):
     """``stop_at_steady=False`` (``--no-steady``): the asked-for cycles of the transient
     itself, without jumps, even past the point where the steady run would jump."""
-    run = simulate(re1000, NodalOptions(**CELLS, max_cycles=80, stop_at_steady=False))
+    run = simulate(re1000, NodalOptions(**SMALL_CELLS, max_cycles=80, stop_at_steady=False))
     assert run.status == "completed" and run.extrapolations == 0
-    steady = simulate(re1000, NodalOptions(**CELLS, max_cycles=80))
+    steady = simulate(re1000, NodalOptions(**SMALL_CELLS, max_cycles=80))
     assert steady.extrapolations >= 1

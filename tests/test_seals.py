@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from engine_files import load_refused
+from engine_files import SMALL_CELLS, load_refused
 from freepiston import load_engine
 from freepiston.engine.loading import build_engine
 from freepiston.engine.model import Seals
@@ -40,7 +40,6 @@ from freepiston.physics.seals import annular_conductance, couette_damping, seal_
 FLEXURE = str(Path(__file__).parent / "data" / "re1000_flexure_seals.toml")
 SEALS = {"seals.piston_gap": "15 um", "seals.piston_length": "50 mm",
          "seals.rod_gap": "10 um", "seals.rod_length": "30 mm"}
-CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 
 
 @pytest.fixture(scope="module")
@@ -105,7 +104,8 @@ def _at_pressure_difference(engine, dp):
     """A motionless kinematic model with the bounce space ``dp`` below the compression space
     and the gas spring ``dp`` above it; ``(model, y)``."""
     model = build_model(engine, NodalOptions(mode="kinematic", piston_amplitude=0.0,
-                                             displacer_amplitude=0.0, frequency=30.0, **CELLS))
+                                             displacer_amplitude=0.0, frequency=30.0,
+                                             **SMALL_CELLS))
     y = model.y0.copy()
     osp, s = model.offset("springs"), model.scal
     for k, i_rho, i_n, i_v, sign in ((lay.SP_GS, lay.S_RHO_GS0, lay.S_NGS, lay.S_VGS0, 1.0),
@@ -148,8 +148,9 @@ def test_nodal_seal_flow_is_annular_poiseuille(sealed_re1000):
 
 def test_seals_conserve_the_total_gas_mass(sealed_re1000):
     """Free run from rest, 3 cycles: working gas + gas spring + bounce space to round-off."""
-    result = simulate(sealed_re1000, NodalOptions(max_cycles=3, stop_at_steady=False, **CELLS))
-    model = build_model(sealed_re1000, NodalOptions(**CELLS))
+    result = simulate(sealed_re1000, NodalOptions(max_cycles=3, stop_at_steady=False,
+                                                  **SMALL_CELLS))
+    model = build_model(sealed_re1000, NodalOptions(**SMALL_CELLS))
     assert model.leaks and result.final.power_seal_leakage_w > 0
     assert model.total_mass(result.final_state) == pytest.approx(model.total_mass(model.y0),
                                                                  rel=1e-13)
@@ -158,9 +159,9 @@ def test_seals_conserve_the_total_gas_mass(sealed_re1000):
 def test_seals_switched_off_reproduce_the_engine_without_seals(sealed_re1000):
     """Nodal (seals and drag off) and linearized (elements off): the same run to the bit."""
     plain = simulate(load_engine("re1000"), NodalOptions(max_cycles=2, stop_at_steady=False,
-                                                         **CELLS)).to_dict()
+                                                         **SMALL_CELLS)).to_dict()
     off = simulate(sealed_re1000, NodalOptions(max_cycles=2, stop_at_steady=False, seals=False,
-                                               seal_drag=False, **CELLS)).to_dict()
+                                               seal_drag=False, **SMALL_CELLS)).to_dict()
     for key in ("piston_amplitude_m", "power_indicated_w", "heat_in_w", "energy_closure"):
         assert plain[key] == off[key]
     assert off["power_seal_leakage_w"] == off["power_seal_drag_w"] == 0.0
@@ -182,7 +183,7 @@ def kinematic_runs(sealed_re1000):
         opt = NodalOptions(mode="kinematic", piston_amplitude=1e-3, displacer_amplitude=1e-3,
                            phase=math.radians(60.0), frequency=40.0, physics="matched",
                            thermal="ideal", seals=on, seal_drag=on, max_cycles=6,
-                           stop_at_steady=False, **CELLS)
+                           stop_at_steady=False, **SMALL_CELLS)
         runs[on] = simulate(sealed_re1000, opt).cycles[-1]
     return runs
 
@@ -224,7 +225,7 @@ def test_seal_drag_is_couette_and_small(sealed_re1000, kinematic_runs):
 def flexure_cycles():
     """Limit cycles of the flexure engine with its seals and with the springs sealed."""
     e = load_engine(FLEXURE)
-    opt = LimitCycleOptions(**CELLS)
+    opt = LimitCycleOptions(**SMALL_CELLS)
     return find_limit_cycle(e, options=opt), find_limit_cycle(e.with_changes(seals=Seals()),
                                                               options=opt)
 

@@ -19,7 +19,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from engine_files import load_refused
+from engine_files import SMALL_CELLS, load_refused
 from freepiston import load_engine
 from freepiston.linearized import parameters as P  # noqa: N812
 from freepiston.linearized.kernel import O
@@ -44,7 +44,6 @@ from freepiston.physics.walls import (
 )
 
 XP, XD, PHI, FREQ = 2e-3, 2e-3, math.radians(60.0), 30.1
-CELLS = {"heater_cells": 1, "regenerator_cells": 2, "cooler_cells": 1}
 SPRINGS = {"gas_spring": ("pressure_gas_spring_pa", XD), "bounce": ("pressure_bounce_pa", XP)}
 
 
@@ -56,7 +55,7 @@ def engine():
 def kinematic(**kw) -> NodalOptions:
     base = dict(mode="kinematic", piston_amplitude=XP, displacer_amplitude=XD, phase=PHI,
                 frequency=FREQ, friction_scale=0.0, stop_at_steady=False, record_cycles=1,
-                **CELLS)
+                **SMALL_CELLS)
     base.update(kw)
     return NodalOptions(**base)
 
@@ -246,7 +245,7 @@ def test_kernel_is_its_numpy_transcription_and_leaks_conserve_mass(engine, tau):
     e = engine.with_changes(
         gas_spring=replace(engine.gas_spring, leak_time_constant=tau),
         bounce_space=replace(engine.bounce_space, leak_time_constant=tau))
-    model = build_model(e, NodalOptions(**CELLS))
+    model = build_model(e, NodalOptions(**SMALL_CELLS))
     assert model.leaks == (tau is not None) and model.ip[lay.I_NSPS] == lay.NSPS
     y = model.y0.copy()
     y[model.n_cells:2 * model.n_cells] *= 1.0 + 0.01 * np.linspace(-1.0, 1.0, model.n_cells)
@@ -259,7 +258,7 @@ def test_kernel_is_its_numpy_transcription_and_leaks_conserve_mass(engine, tau):
     assert np.allclose(fast, slow, rtol=1e-11, atol=1e-13 * np.abs(fast).max())
     assert np.all(fast[oss:oss + lay.NSPS] != 0.0)
     if tau is not None:
-        run = simulate(e, NodalOptions(max_cycles=2, stop_at_steady=False, **CELLS))
+        run = simulate(e, NodalOptions(max_cycles=2, stop_at_steady=False, **SMALL_CELLS))
         assert model.total_mass(run.final_state) == pytest.approx(model.total_mass(model.y0),
                                                                   rel=1e-13, abs=0)
 
