@@ -177,10 +177,8 @@ def test_re1000_file_grid_is_within_1_percent_of_a_finer_one(re1000, on_file_gri
     assert on_coarse_grid.summary.power_indicated_w < 0.95 * fine.summary.power_indicated_w
 
 
-@pytest.mark.slow
 def test_spre_file_grid_is_within_1_percent_of_a_finer_one():
-    """The same promise for spre at its design load (measured 0.3 % and 0.1 %; the finer
-    solve takes half a minute)."""
+    """The same promise for spre at its design load (measured 0.3 % and 0.1 %)."""
     spre = load_engine("spre")
     on_file_grid = find_periodic_state(spre, ON_FILE_GRID)
     assert on_file_grid.status == "ok", on_file_grid.tried
