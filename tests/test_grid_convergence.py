@@ -4,7 +4,9 @@ At a prescribed motion (thermodynamics without the dynamics' feedback) the perio
 must converge as the regenerator is refined: the heat that static conduction brings to the
 gas is the closed form of the solids bonded to the hot and cold ends whatever the cells,
 and the power's changes shrink at least as fast as first order. A start interpolated from
-another grid (``harmonic/regrid.py``) changes how Newton gets there, not where.
+another grid (``harmonic/regrid.py``) changes how Newton gets there, not where. The bundled
+engines' own grids (their ``[solver]`` tables) keep their promises for the free engine: within
+1 % of a finer grid in power and heat in, and the RE-1000's calibration made on that grid.
 """
 
 from __future__ import annotations
