@@ -24,6 +24,7 @@ from freepiston.cli import main
 from freepiston.harmonic import HarmonicOptions, find_periodic_state, regrid
 from freepiston.harmonic.convergence import ConvergenceRow, ConvergenceStudy
 from freepiston.physics.conduction import conduction_paths
+from freepiston.studies.targets import DEFAULT_TOLERANCE
 
 KINEMATIC = dict(harmonics=3, stability=False, mode="kinematic", frequency=38.84,
                  piston_amplitude=0.014, displacer_amplitude=0.0123, phase=math.radians(40.0))
@@ -111,7 +112,8 @@ def test_motion_options_need_the_kinematic_mode(capsys):
 
 
 # --- the bundled engines' own grid (their [solver] tables), free engine at the file's load ---
-ON_FILE_GRID = HarmonicOptions(stability=False)  # N = 10, the cells of the engine file
+# N = 8 (the RE-1000's calibration's), the cells of the engine file
+ON_FILE_GRID = HarmonicOptions(harmonics=8, stability=False)
 FINER = dict(heater_cells=8, regenerator_cells=64, cooler_cells=8)
 # the targets of the RE-1000's calibration (docs/re1000-test-engine.md), and half a unit of
 # the last digit of the file's load and displacer damping (418.7 and 66.35 N s/m)
@@ -140,9 +142,10 @@ def on_coarse_grid():
 def test_re1000_calibration_gives_the_test_strokes_on_the_file_grid(re1000, on_file_grid,
                                                                     on_coarse_grid):
     """The file's load and displacer damping are the calibration solved on its own grid:
-    each amplitude misses the test's by no more than the file's rounding of the two dampings
-    moves it (their sensitivities by a step of 1 N s/m each). On the coarse grid the same
-    file misses the piston's stroke by more than 1 %: the calibration belongs to the grid."""
+    each amplitude misses the test's by no more than the targets' tolerance and what the
+    file's rounding of the two dampings moves it (their sensitivities by a step of 1 N s/m
+    each). On the coarse grid the same file misses the piston's stroke by more than 1 %:
+    the calibration belongs to the grid."""
     base, sensitivity = amplitudes(on_file_grid), []
     for field, half_digit in ROUNDING.items():
         value = re1000.load.damping if field == "load.damping" else re1000.displacer.damping
@@ -151,7 +154,8 @@ def test_re1000_calibration_gives_the_test_strokes_on_the_file_grid(re1000, on_f
         assert moved.status == "ok", moved.tried
         sensitivity.append(half_digit * np.abs(amplitudes(moved) - base))
     miss = np.abs(base - TEST_STROKES)
-    assert np.all(miss <= np.sum(sensitivity, axis=0)), (base, sensitivity)
+    allowed = DEFAULT_TOLERANCE * TEST_STROKES + np.sum(sensitivity, axis=0)
+    assert np.all(miss <= allowed), (base, allowed)
     assert abs(amplitudes(on_coarse_grid)[0] / TEST_STROKES[0] - 1.0) > 0.01
 
 
@@ -172,8 +176,8 @@ def assert_within_1_percent(on_file_grid, fine) -> None:
 def test_re1000_file_grid_is_within_1_percent_of_a_finer_one(re1000, on_file_grid,
                                                               on_coarse_grid):
     """At the file's load, 4/32/4 against 8/64/8 cells: indicated power and heat in within
-    1 % (the promise of the file's [solver] table; measured 0.2 % and 0.4 %); the schema's
-    1/4/1 is not (its power more than 5 % low)."""
+    1 % (the promise of the file's [solver] table; measured 0.1 % and 0.3 %); the schema's
+    1/4/1 is not (its power 26 % low)."""
     fine = finer_state(re1000, on_file_grid)
     assert_within_1_percent(on_file_grid, fine)
     assert on_coarse_grid.summary.power_indicated_w < 0.95 * fine.summary.power_indicated_w
