@@ -99,7 +99,19 @@ def documented_commands() -> list[Command]:
     return found
 
 
-COMMANDS = documented_commands()
+def unique_commands(commands: list[Command]) -> list[Command]:
+    """One command per distinct line (a command shown in several places runs once), with
+    every place's output lines to check."""
+    merged: dict[str, Command] = {}
+    for c in commands:
+        seen = merged.get(c.line)
+        merged[c.line] = c if seen is None else Command(
+            f"{seen.source}, {c.source}", c.line,
+            seen.expected + tuple(x for x in c.expected if x not in seen.expected))
+    return list(merged.values())
+
+
+COMMANDS = unique_commands(documented_commands())
 
 
 def test_the_docs_show_commands():
