@@ -19,16 +19,19 @@ def solutions(power: dict[str, float], status: dict[str, str]) -> dict[str, lump
             for c in lumping.COLUMNS}
 
 
-POWER = {"lumped": 1500.0, "N = 1": 1200.0, lumping.COLUMNS[2]: 1000.0, "shooting": 1000.0}
+# lumped, N = 1, converged N; converged N and shooting on the coarse grid
+POWER = dict(zip(lumping.COLUMNS, (1500.0, 1200.0, 1000.0, 950.0, 950.0), strict=True))
 
 
 def test_table_separates_lumping_linearization_and_method():
     sols = solutions(POWER, {"N = 1": "collision"})
     rows = lumping.table(sols)
     power = next(r for r in rows if r.startswith("| indicated power"))
-    # lumped against N = 1: +25 %; N = 1 against converged N: +20 %; the method: 0
-    assert power.endswith("| +25.00 % | +20.00 % | +0.00 % |")
-    assert "| status | ok | collision | ok | ok |" in rows[2]
+    # lumped against N = 1: +25 %; N = 1 against converged N: +20 %; the coarse grid
+    # against the default one: -5 %; the method on the coarse grid: 0
+    assert power.endswith("| +25.00 % | +20.00 % | -5.00 % | +0.00 % |")
+    assert rows[2] == "| status | ok | collision | ok | ok | ok | | | | |"
+    assert rows[0].count("|") == rows[2].count("|")  # the status row spans the table
     assert lumping.status_notes(sols) == ["- N = 1: **collision**: why"]
     line = lumping.verdict("engine", sols)
     assert "lumping (lumped against N = 1) up to 25 % in power and heat" in line
@@ -44,7 +47,7 @@ def test_section_replaces_only_its_part_of_the_report(tmp_path, monkeypatch):
     text = report.read_text()
     assert "solver part" in text and "test part" in text and "old table" not in text
     assert text.index(validation.TEST_MARK) < text.index(validation.HARMONIC_MARK)
-    assert "### 5.1 re1000" in text and "| +25.00 % | +20.00 % | +0.00 % |" in text
+    assert "### 5.1 re1000" in text and "| +25.00 % | +20.00 % | -5.00 % | +0.00 % |" in text
     assert validation.kept_part(report, validation.TEST_MARK) == [
         validation.TEST_MARK, "test part"]
     with pytest.raises(Exception, match="allowed: solvers, re1000-test, harmonic"):

@@ -66,18 +66,33 @@ def body_balance(engine: Engine, result: NodalResult) -> dict[str, BodyBalance]:
     dampings are the references (the piston's damping includes a dashpot load). A
     crank-driven engine has none: its bodies are nominal (docs/kinematic-engines.md).
     """
-    if engine.drive is not None:
+    bodies = prescribed_bodies(engine, result.mode)
+    if not bodies:
         return {}
-    bodies = {"kinematic": ("piston", "displacer"), "driven": ("displacer",)}.get(result.mode)
-    if bodies is None:
-        raise EngineInputError("mode", result.mode, "a prescribed motion: kinematic or driven")
     if result.series is None or not result.cycles:
         raise EngineInputError("result", result.status, "a run with a recorded cycle")
     frequency = result.cycles[-1].frequency_hz
-    cols = _last_cycle(result, frequency)
-    forces = _gas_forces(engine, cols)
-    return {b: _balance(engine, b, frequency, cols[f"y_{b[0]}_m"], forces[b]) for b in bodies
-            if np.ptp(cols[f"y_{b[0]}_m"]) > 0.0}
+    return period_balance(engine, bodies, frequency, _last_cycle(result, frequency))
+
+
+def prescribed_bodies(engine: Engine, mode: str) -> tuple[str, ...]:
+    """The bodies whose motion ``mode`` prescribes (none on a crank-driven engine, whose
+    bodies are nominal); any other mode is an input error."""
+    bodies = {"kinematic": ("piston", "displacer"), "driven": ("displacer",)}.get(mode)
+    if bodies is None:
+        raise EngineInputError("mode", mode, "a prescribed motion: kinematic or driven")
+    return () if engine.drive is not None else bodies
+
+
+def period_balance(engine: Engine, bodies: tuple[str, ...], frequency: float,
+                   columns: dict[str, np.ndarray]) -> dict[str, BodyBalance]:
+    """Balance of each of ``bodies`` (``piston``, ``displacer``) over one period given as
+    :data:`COLUMNS` on uniform samples (end point excluded) at ``frequency`` (Hz): the
+    part of :func:`body_balance` that does not care which solver made the period (a
+    stepped run's last cycle, a harmonic-balance series)."""
+    forces = _gas_forces(engine, columns)
+    return {b: _balance(engine, b, frequency, columns[f"y_{b[0]}_m"], forces[b])
+            for b in bodies if np.ptp(columns[f"y_{b[0]}_m"]) > 0.0}
 
 
 def _last_cycle(result: NodalResult, frequency: float) -> dict[str, np.ndarray]:

@@ -7,7 +7,8 @@ each aimed at one question:
   is exact, so the onset eigenvalues of the two solvers (:mod:`.onset`) differ only by
   their linear physics; a ladder of settings shows which physics makes a gap;
 * **at the linearized motion** (:func:`energy_check`): the nodal model driven
-  kinematically through the motion the linearized model predicts for its steady state.
+  kinematically through the motion the linearized model predicts for its steady state
+  (its periodic state by harmonic balance).
   There the load takes the same power from both; the nodal model's gas power minus its
   losses says whether that motion would grow or decay in it, and which term differs
   (the indicated power of the working gas, or the flow friction, whose lumped law acts
@@ -20,6 +21,7 @@ import math
 from dataclasses import dataclass
 
 from ..engine import load_engine
+from ..errors import SolverError
 from .onset import compare_onset
 
 # label, linearized elements, nodal options (as NodalOptions keywords)
@@ -97,23 +99,28 @@ ENERGY_HEAD = ("load", "load power (W)", "gas lin (W)", "gas nl (W)", "flow lin 
 
 
 def energy_check(engine: str, param: str, value: float, elements: str, physics: str,
-                 cycles: int = 60, overrides: tuple[tuple[str, object], ...] = ()
-                 ) -> EnergyCheck | None:
-    """Drive the nodal model (``physics``) through the linearized steady motion at
-    ``param = value`` (with the fixed ``overrides``); None if the linearized model has no
-    steady state there."""
+                 overrides: tuple[tuple[str, object], ...] = ()) -> EnergyCheck | None:
+    """Drive the nodal model (``physics``, the engine's grid) through the linearized steady
+    motion at ``param = value`` (with the fixed ``overrides``), its periodic state by
+    harmonic balance in the kinematic mode; None if the linearized model has no steady
+    state there, :class:`~freepiston.errors.SolverError` if the harmonic balance fails."""
+    from ..harmonic import HarmonicOptions, find_periodic_state
     from ..linearized.solver import steady
-    from ..nodal import NodalOptions, simulate
 
     eng = load_engine(engine, overrides={**dict(overrides), param: value})
     lin = steady(eng, elements)
     if lin.status != "ok":
         return None
     d = lin.to_dict()
-    nodal = simulate(eng, NodalOptions(
+    state = find_periodic_state(eng, HarmonicOptions(
         mode="kinematic", physics=physics, frequency=d["frequency_hz"],
         piston_amplitude=d["piston_amplitude_m"], displacer_amplitude=d["displacer_amplitude_m"],
-        phase=math.radians(d["phase_deg"]), max_cycles=cycles)).final
+        phase=math.radians(d["phase_deg"]), stability=False))
+    if state.summary is None:
+        raise SolverError(f"the nodal model driven through the linearized motion at {param} = "
+                          f"{value:.6g}: {state.status} ({state.message}; tried: "
+                          + "; ".join(state.tried) + ")")
+    nodal = state.summary
     coef = d["coefficients"]
     flow_lin = 0.5 * coef["Psi_wl"] * coef["Vdot_max"] ** 2
     return EnergyCheck(value, d["power_useful_w"], d["power_indicated_w"],

@@ -218,7 +218,10 @@ class HarmonicMethod:
     branch is traced by pseudo-arclength between the two points
     (:func:`freepiston.harmonic.continuation.next_on_branch`), so that folds are found and
     reported (``events``) and every point carries the number of its ``branch``. The whole
-    sweep is one chain (``whole_chain``): a fold between two chains would go unseen."""
+    sweep is one chain (``whole_chain``): a fold between two chains would go unseen.
+    The rows carry no multipliers (:data:`RESULT_KEYS`), so the points are solved without
+    Hill's stability (its matrix exponential costs several times the solve on a fine
+    grid): ``freepiston periodic`` gives it at a point."""
 
     name = "harmonic"
     whole_chain = True
@@ -226,7 +229,7 @@ class HarmonicMethod:
     def __init__(self, elements: str = "all", physics: str = "full"):
         from ..harmonic import HarmonicOptions
 
-        self.options = HarmonicOptions(physics=physics)
+        self.options = HarmonicOptions(physics=physics, stability=False)
 
     def check(self) -> None:
         """Nothing to check: the solver has no optional dependency."""

@@ -2,11 +2,12 @@
 
 The free predictions of section 4.1 mix two questions: does the model's gas circuit
 produce the test's forces at the test's motion, and do the bodies then settle at that
-motion? Imposing the measured motion (the nodal ``kinematic`` mode) removes the
-second: :func:`freepiston.nodal.balance.body_balance` gives the mass each body would
-need to resonate at the measured frequency and the damping that would absorb the
-power the gas gives it, to set against the engine's masses (docs/nodal.md, "The
-force balance at an imposed motion"). The Schmidt analysis at the same motion, at
+motion? Imposing the measured motion (the nodal ``kinematic`` mode, its periodic
+state by harmonic balance) removes the second: the bodies' balance
+(:func:`freepiston.harmonic.balance.body_balance`) gives the mass each body would need
+to resonate at the measured frequency and the damping that would absorb the power the
+gas gives it, to set against the engine's masses (docs/nodal.md, "The force balance at
+an imposed motion"). The Schmidt analysis at the same motion, at
 the test's own gas temperatures, is the closed-form reference of the gas circuit.
 """
 
@@ -17,8 +18,8 @@ import math
 from collections.abc import Sequence
 
 from ..engine.fields import with_field
-from ..nodal import NodalOptions, simulate
-from ..nodal.balance import body_balance
+from ..harmonic import HarmonicOptions, find_periodic_state
+from ..harmonic.balance import body_balance
 from ..physics.schmidt import schmidt_cycle
 from ..results import PERIODIC
 from .re1000_test import MEASURED, STROKE
@@ -30,14 +31,16 @@ FIELD = "compression_space.mid_stroke_length"
 
 
 def imposed(engine, thermal: str = "normal") -> dict:
-    """The nodal model at the measured motion: its cycle and the bodies' balance."""
-    options = NodalOptions(mode="kinematic", frequency=MEASURED["frequency_hz"],
-                           piston_amplitude=STROKE, thermal=thermal,
-                           displacer_amplitude=MEASURED["displacer_amplitude_m"], phase=PHASE)
-    result = simulate(engine, options)
-    if result.status != PERIODIC:
-        return {"status": result.status, "message": result.message}
-    return {"status": PERIODIC, "cycle": result.final, "balance": body_balance(engine, result)}
+    """The nodal model at the measured motion, its periodic state by harmonic balance (on
+    the engine's grid, at the solver's default N): its cycle and the bodies' balance."""
+    options = HarmonicOptions(mode="kinematic", frequency=MEASURED["frequency_hz"],
+                              piston_amplitude=STROKE, thermal=thermal,
+                              displacer_amplitude=MEASURED["displacer_amplitude_m"],
+                              phase=PHASE, stability=False)
+    state = find_periodic_state(engine, options)
+    if state.status != PERIODIC:
+        return {"status": state.status, "message": state.message}
+    return {"status": PERIODIC, "cycle": state.summary, "balance": body_balance(engine, state)}
 
 
 def _schmidt_at_test_temperatures(engine):
@@ -116,9 +119,10 @@ def section_lines(engine) -> list[str]:
     schmidt = _schmidt_at_test_temperatures(engine)
     xd = f"{1e3 * MEASURED['displacer_amplitude_m']:.5g} mm"
     lines = [f"The measured motion (30.1 Hz, piston 14.0 mm, displacer {xd} leading by "
-             "57.5 deg) imposed on the nodal model (`freepiston simulate re1000 --mode "
-             "kinematic --frequency \"30.1 Hz\" --piston-amplitude \"14 mm\" "
-             f"--displacer-amplitude \"{xd}\" --phase 57.5`): the gas forces are then "
+             "57.5 deg) imposed on the nodal model, its periodic state by harmonic balance on "
+             "the file's grid (`freepiston periodic re1000 --mode kinematic --frequency "
+             f"\"30.1 Hz\" --piston-amplitude \"14 mm\" --displacer-amplitude \"{xd}\" "
+             "--phase 57.5 --no-stability`): the gas forces are then "
              "outputs, and the balance of each body says what a free engine would need to "
              "run this motion (docs/nodal.md, \"The force balance at an imposed motion\").", "",
              *balance_table(run, schmidt, engine, isothermal), ""]

@@ -2,8 +2,9 @@
 
 The test set the piston stroke with its dashpot, so each solver is run at the
 run's piston amplitude (14.0 mm) with ``load.damping`` solved by an operating
-target (:mod:`freepiston.studies.targets`): the nodal limit cycle by shooting and
-the linearized model with the elements ``seed`` and ``all``. The report compares
+target (:mod:`freepiston.studies.targets`): the nodal model's periodic state by
+harmonic balance on the file's (converged) grid, as ``freepiston periodic --target``
+finds it, and the linearized model with the elements ``seed`` and ``all``. The report compares
 the outputs with the measurement (``shared`` data of the test, transcribed in
 :data:`MEASURED`) and with the published errors of other models, gives the stroke
 series, the heat balance and the sensitivity to the inputs without a primary value.
@@ -22,13 +23,14 @@ from pathlib import Path
 
 from ..engine.fields import field_value
 from ..engine.loading import apply_overrides, load_engine, read_engine_file
+from ..harmonic import HarmonicOptions
 from .targets import (
     Target,
     TargetError,
     engine_evaluator,
+    harmonic_run,
     linearized_run,
     parse_unknown,
-    shooting_run,
     solve_targets,
 )
 from .validation import Quantity
@@ -142,9 +144,12 @@ def outputs(engine, data: Mapping[str, object]) -> dict[str, float | None]:
 
 
 def runner(solver: str) -> Callable:
-    """The target evaluation of a solver name of :data:`SOLVERS`."""
+    """The target evaluation of a solver name of :data:`SOLVERS`: ``nodal`` is the
+    periodic state by harmonic balance at the solver's default N on the file's grid,
+    without Hill's stability (the section reports none; its matrix exponential costs
+    several times the solve on the converged grid)."""
     if solver == "nodal":
-        return shooting_run
+        return harmonic_run(HarmonicOptions(stability=False))
     return linearized_run(solver.split()[-1])
 
 
@@ -243,12 +248,12 @@ def stroke_series(overrides: Mapping[str, object], out: Path, workers: int | Non
     rows with the total swept volume added, by solver."""
     from .sweep import SweepSpec, run_sweep
 
-    spec = SweepSpec(ENGINE, "piston_amplitude", SERIES, ("linearized", "shooting"), "all",
+    spec = SweepSpec(ENGINE, "piston_amplitude", SERIES, ("linearized", "harmonic"), "all",
                      overrides=tuple(overrides.items()), batch_size=len(SERIES),
                      targets=(("piston_amplitude", None),), vary=(LOAD,))
     result = run_sweep(spec, out, workers=workers, progress=False, overwrite=True)
     series: dict[str, list[dict]] = {}
-    for method, label in (("shooting", "nodal"), ("linearized", "linearized all")):
+    for method, label in (("harmonic", "nodal"), ("linearized", "linearized all")):
         rows = []
         for row in result.by_method(method):
             engine = load_engine(ENGINE, overrides=dict(overrides))
@@ -477,10 +482,17 @@ section 4.4 adds them) the displacer of run
 #1011's engine is unstable on its own in both solvers: it grows to its stroke limit at
 every load tried, from a tenth to fifty times the file's (table 4.1b), so no prediction
 exists. `{calibrated}` is the stand-in for
-those missing losses, calibrated once, by the nodal limit cycle, to the measured
-displacer amplitude at the test's stroke (two targets, two unknowns); it is
-{value:.4g} N s/m in the file. The displacer amplitude is therefore not a prediction
-of the nodal solver; every other output is."""
+those missing losses, calibrated once, by the nodal periodic state on the file's grid,
+to the measured displacer amplitude at the test's stroke (two targets, two unknowns;
+docs/re1000-test-engine.md); it is {value:.4g} N s/m in the file, and this section
+uses the file's value, fitting nothing. The displacer amplitude is therefore not a
+prediction of the nodal solver; every other output is.
+
+**The nodal solver** is the nodal model on the file's grid ({grid} heater/regenerator/
+cooler cells, converged to 1 % in power and heat in: `freepiston convergence re1000`),
+its periodic state by harmonic balance at N = {n} (`freepiston periodic`), the load
+solved for the stroke as `freepiston periodic re1000 --target piston_amplitude="14 mm"
+--vary load.damping` solves it."""
 
 
 def section(out: Path, figures: Path, workers: int | None = None,
@@ -509,7 +521,8 @@ def section(out: Path, figures: Path, workers: int | None = None,
               "their power and efficiency only as plots (power about 0.6 to 1.1 kW), so "
               "the measured point shown is run #1011. Each point solves the load for its "
               "stroke (`freepiston sweep re1000 --target piston_amplitude --vary "
-              "load.damping --from \"10 mm\" --to \"15 mm\" --points 6 --method both`).", "",
+              "load.damping --from \"10 mm\" --to \"15 mm\" --points 6 --method "
+              "linearized,harmonic`).", "",
               f"![stroke series]({_relative(png, figures)})", "", *series_table(series), ""]
     balance = heat_balance(base["nodal"], engine)
     bar = plot_balance(balance, figures / "re1000-test-heat.png")
@@ -532,18 +545,23 @@ def section(out: Path, figures: Path, workers: int | None = None,
     lines += ["### 4.6 Reading the errors", "", *reading(base, engine), ""]
     minutes = (time.perf_counter() - clock) / 60.0
     date = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    head = INTRO.format(date=date, minutes=minutes, calibrated=CALIBRATED, value=calibrated)
+    s = engine.solver
+    head = INTRO.format(date=date, minutes=minutes, calibrated=CALIBRATED, value=calibrated,
+                        grid=f"{s.heater_cells}/{s.regenerator_cells}/{s.cooler_cells}",
+                        n=HarmonicOptions.harmonics)
     return [head, "", *lines]
 
 
-BARE_LOADS = (38.4, 384.0, 3840.0, 19200.0)  # N s/m: the file's load / 10 ... x 50
+BARE_LOADS = (0.1, 1.0, 10.0, 50.0)  # times the file's load
 
 
 def bare_scan(overrides: Mapping[str, object] | None = None) -> list[str]:
-    """Each solver's status without the calibrated input at a few loads."""
+    """Each solver's status without the calibrated input at a few loads (the file's times
+    :data:`BARE_LOADS`)."""
     lines = ["| load.damping (N s/m) | " + " | ".join(SOLVERS) + " |",
              "|" + "---|" * (len(SOLVERS) + 1)]
-    for load in BARE_LOADS:
+    file_load = field_value(load_engine(ENGINE, overrides=dict(overrides or {})), LOAD)
+    for load in (factor * file_load for factor in BARE_LOADS):
         engine = load_engine(ENGINE, overrides={**(overrides or {}), CALIBRATED: 0.0,
                                                 LOAD: load})
         cells = []
@@ -552,7 +570,7 @@ def bare_scan(overrides: Mapping[str, object] | None = None) -> list[str]:
             amp = data.get("displacer_amplitude_m")
             cells.append(f"{data.get('status')}" + (f", X_d {1e3 * amp:.1f} mm"
                                                     if isinstance(amp, float) else ""))
-        lines.append(f"| {load:g} | " + " | ".join(cells) + " |")
+        lines.append(f"| {load:.5g} | " + " | ".join(cells) + " |")
     return lines
 
 
