@@ -106,3 +106,20 @@ def test_where_the_pistons_balance_closes_is_interpolated_between_the_runs(engin
     assert closes["added_m3"] == pytest.approx(engine.piston.area * 0.03, rel=1e-12)
     assert (closes["heat_in_w"], closes["heat_out_w"]) == pytest.approx((5000.0, 3500.0))
     assert balance_closes(runs[:2], engine) is None  # not bracketed: no closure claimed
+
+
+COARSE = {"solver.heater_cells": 1, "solver.regenerator_cells": 4, "solver.cooler_cells": 1}
+
+
+def test_the_nodal_prediction_is_the_periodic_state_by_harmonic_balance_at_the_stroke():
+    """Section 4's nodal solver (a coarse grid here): the periodic state by harmonic balance,
+    the load solved for the test's 14.0 mm with the file's displacer damping; the solved
+    dashpot takes the useful power, c (w X_p)^2 / 2 for the nearly sinusoidal piston."""
+    p = re1000_test.predict("nodal", COARSE)
+    assert p.status == "ok", p.message
+    assert p.data["method"] == "harmonic_balance" and p.data["stable"] is None
+    assert p.data["settings"]["regenerator_cells"] is None  # the engine's grid, set above
+    assert p.data["piston_amplitude_m"] == pytest.approx(re1000_test.STROKE, rel=1e-3)
+    w = 2 * math.pi * p.values["frequency_hz"]
+    assert p.values["power_useful_w"] == pytest.approx(
+        0.5 * p.load_damping * (w * p.data["piston_amplitude_m"]) ** 2, rel=1e-2)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -150,6 +151,10 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
     assert "finds no steady state for load.damping from 400 to 800" in text  # matched
     assert "frequency: largest difference 0.5%" in text
     assert "(goal 5%): met" in text and "(goal 3 deg): met" in text
+    # the energy checks by kinematic harmonic balance: every one converged (one of them
+    # started from a stepped period whose last sample fell beyond the run by round-off)
+    assert re.search(r"\| load \| load power \(W\) \|.*\n\|---.*\n\| [0-9]", text)
+    assert "has no periodic state by harmonic balance" not in text
 
 
 def test_the_stable_range_is_where_the_linearized_model_is_steady():
@@ -157,3 +162,34 @@ def test_the_stable_range_is_where_the_linearized_model_is_steady():
 
     lo, hi = stable_range("spre", "seed", workers=1)
     assert lo < load_engine("spre").load.resistance * 1.2 < hi
+
+
+def test_the_report_sweeps_by_harmonic_balance_on_the_engines_grid():
+    """Both physics by the harmonic method, without Hill's stability (the rows carry no
+    multipliers), and the report's note says so with the engine's own grid."""
+    from freepiston.studies import methods, validation
+
+    assert {validation.nonlinear_method(p) for p in ("full", "matched")} == {"harmonic"}
+    method = methods.make_method("harmonic", physics="matched")
+    assert method.options.stability is False and method.options.physics == "matched"
+    s = load_engine("re1000").solver
+    assert validation.method_text("harmonic", "re1000") == (
+        f"harmonic balance at N = {method.options.harmonics}, {s.heater_cells}/"
+        f"{s.regenerator_cells}/{s.cooler_cells} heater/regenerator/cooler cells, continued "
+        "along the load")
+    assert "1/8/2 heater" in validation.method_text("harmonic", "re1000", (
+        ("solver.heater_cells", 1), ("solver.regenerator_cells", 8), ("solver.cooler_cells", 2)))
+
+
+def test_a_failed_energy_check_is_reported_below_its_table(monkeypatch):
+    from freepiston.errors import SolverError
+    from freepiston.studies import agreement, validation
+
+    def failing(engine, param, value, *args, **kwargs):
+        raise SolverError("not_converged", "tried: the gas at rest")
+
+    monkeypatch.setattr(agreement, "energy_check", failing)
+    ok = {"value": 500.0, "status": "ok"}
+    comparison = Comparison("re1000", "matched", "load.damping", "N s/m", [(ok, ok)])
+    text = "\n".join(validation.energy_section(comparison))
+    assert "At load.damping = 500 N s/m: not_converged: tried: the gas at rest." in text

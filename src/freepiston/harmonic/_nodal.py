@@ -198,15 +198,16 @@ def summarize(system: NodalSystem, times: np.ndarray, traj: np.ndarray) -> Cycle
 def prescribed_run(system: NodalSystem, cycles: int, samples: int
                    ) -> tuple[np.ndarray, np.ndarray] | None:
     """``(theta, states)``: the last of ``cycles`` periods of the prescribed motion stepped
-    from rest (adaptive DOPRI5), sampled at ``samples + 1`` phases from 0 to ``2 pi``;
-    None if the run fails (a collision, an unphysical state)."""
+    from rest (adaptive DOPRI5), sampled at ``samples + 1`` phases from 0 to ``2 pi`` (the
+    last one may fall beyond the run's end by round-off: then ``samples``, which serve a
+    fit as well); None if the run fails (a collision, an unphysical state)."""
     period = 2.0 * math.pi / prescribed_omega(system)
     y = system.y_initial
     y[system.i_acc:] = 0.0
     seg = driver.Stepper(system.model, samples + 8, 10**8).advance(
         y, 0.0, 1e-3 * period, cycles * period, 0.05 * period,
         sample_start=(cycles - 1) * period, sample_step=period / samples)
-    if seg.status != "cycle" or seg.times.size < samples + 1:
+    if seg.status != "cycle" or seg.times.size < samples:
         return None
     ts, ys = seg.times[: samples + 1], seg.states[: samples + 1]
     return 2.0 * math.pi * (ts / period - (cycles - 1)), ys

@@ -24,12 +24,13 @@ from ..engine import load_engine
 from ..errors import SolverError
 from .onset import compare_onset
 
-# label, linearized elements, nodal options (as NodalOptions keywords)
+# label, linearized elements, nodal options (as NodalOptions keywords; none: the file's grid)
 ONSET_LADDER: tuple[tuple[str, str, dict], ...] = (
     ("matched", "matched", {"physics": "matched"}),
     ("full", "all", {}),
-    ("full, 16 regenerator cells", "all", {"regenerator_cells": 16}),
-    ("full, 16 cells; linearized: seed 000's elements", "seed", {"regenerator_cells": 16}),
+    ("full, nodal on a coarse 1/4/1 grid", "all",
+     {"heater_cells": 1, "regenerator_cells": 4, "cooler_cells": 1}),
+    ("full; linearized: seed 000's elements", "seed", {}),
 )
 
 
@@ -117,9 +118,9 @@ def energy_check(engine: str, param: str, value: float, elements: str, physics: 
         piston_amplitude=d["piston_amplitude_m"], displacer_amplitude=d["displacer_amplitude_m"],
         phase=math.radians(d["phase_deg"]), stability=False))
     if state.summary is None:
-        raise SolverError(f"the nodal model driven through the linearized motion at {param} = "
-                          f"{value:.6g}: {state.status} ({state.message}; tried: "
-                          + "; ".join(state.tried) + ")")
+        raise SolverError(state.status, f"the nodal model driven through the linearized "
+                          f"motion at {param} = {value:.6g} has no periodic state by harmonic "
+                          f"balance ({state.message}; tried: " + "; ".join(state.tried) + ")")
     nodal = state.summary
     coef = d["coefficients"]
     flow_lin = 0.5 * coef["Psi_wl"] * coef["Vdot_max"] ** 2
