@@ -97,6 +97,7 @@ class Prediction:
     load_damping: float | None = None
     seconds: float = 0.0
     data: dict = field(default_factory=dict, repr=False)
+    state: object = field(default=None, repr=False)  # the solver's, a warm start of another
 
     def error(self, q: Quantity) -> float | None:
         return error(self.values.get(q.key), MEASURED.get(q.key), q.difference)
@@ -154,8 +155,9 @@ def runner(solver: str) -> Callable:
 
 
 def predict(solver: str, overrides: Mapping[str, object] | None = None,
-            stroke: float = STROKE) -> Prediction:
-    """``solver`` at piston amplitude ``stroke``, the load damping solved for it."""
+            stroke: float = STROKE, warm: object = None) -> Prediction:
+    """``solver`` at piston amplitude ``stroke``, the load damping solved for it, its first
+    solve started from ``warm`` (another prediction's ``state``: a neighbouring engine's)."""
     clock = time.perf_counter()
     raw = apply_overrides(read_engine_file(ENGINE)[0], dict(overrides or {}))
     for path, value in (overrides or {}).items():  # None: the field removed from the file
@@ -166,7 +168,7 @@ def predict(solver: str, overrides: Mapping[str, object] | None = None,
     try:
         sol = solve_targets(engine_evaluator(raw, {}, runner(solver)),
                             [parse_unknown(LOAD, start[LOAD])],
-                            [Target("piston_amplitude_m", repr(stroke))], start)
+                            [Target("piston_amplitude_m", repr(stroke))], start, warm=warm)
     except TargetError as exc:
         status = str(exc).split(" ", 1)[0] if str(exc).startswith(("collision", "stall")) \
             else "not met"
@@ -175,7 +177,7 @@ def predict(solver: str, overrides: Mapping[str, object] | None = None,
     data = sol.result if isinstance(sol.result, dict) else {}
     return Prediction(solver, str(data.get("status")), str(data.get("message", "")),
                       outputs(engine, data), sol.fields[LOAD], time.perf_counter() - clock,
-                      data)
+                      data, sol.state)
 
 
 # --- the tables ---------------------------------------------------------------------
@@ -439,7 +441,7 @@ def sensitivity(base: Mapping[str, Prediction], solvers: Sequence[str]) -> list[
     for label, overrides in rows:
         cells = [label]
         for s in solvers:
-            p = base[s] if not overrides else predict(s, overrides)
+            p = base[s] if not overrides else predict(s, overrides, warm=base[s].state)
             w, eta = p.values.get("power_useful_w"), p.values.get("efficiency")
             w0, eta0 = base[s].values.get("power_useful_w"), base[s].values.get("efficiency")
             ok = p.status == "ok" and w is not None
