@@ -83,6 +83,13 @@ GOALS: dict[str, tuple[str, float]] = {
     "heat_in_w": ("pct", 15.0), "efficiency": ("pct", 15.0),
 }
 SOLVERS = ("nodal", "linearized all", "linearized seed")
+# the nodal solver: harmonic balance on the file's grid, without Hill's stability (none is
+# reported; its matrix exponential costs several times the solve on the converged grid),
+# the free run from rest (the last start, after the coarser grid's state and the onset
+# mode) cut at 46 cycles (6 and two retries of 20): where no start reaches a cycle by then
+# (a collision the run approaches slowly) the point is `not_converged`, not sought for
+# minutes
+NODAL = HarmonicOptions(stability=False, max_warmup_cycles=46)
 
 
 # --- one prediction -----------------------------------------------------------------
@@ -146,11 +153,9 @@ def outputs(engine, data: Mapping[str, object]) -> dict[str, float | None]:
 
 def runner(solver: str) -> Callable:
     """The target evaluation of a solver name of :data:`SOLVERS`: ``nodal`` is the
-    periodic state by harmonic balance at the solver's default N on the file's grid,
-    without Hill's stability (the section reports none; its matrix exponential costs
-    several times the solve on the converged grid)."""
+    periodic state by harmonic balance (:data:`NODAL`) on the file's grid."""
     if solver == "nodal":
-        return harmonic_run(HarmonicOptions(stability=False))
+        return harmonic_run(NODAL)
     return linearized_run(solver.split()[-1])
 
 
@@ -494,7 +499,8 @@ prediction of the nodal solver; every other output is.
 cooler cells, converged to 1 % in power and heat in: `freepiston convergence re1000`),
 its periodic state by harmonic balance at N = {n} (`freepiston periodic`), the load
 solved for the stroke as `freepiston periodic re1000 --target piston_amplitude="14 mm"
---vary load.damping` solves it."""
+--vary load.damping` solves it; a solve that no start reaches within {warmup} cycles of
+the free run from rest is reported `not_converged`."""
 
 
 def section(out: Path, figures: Path, workers: int | None = None,
@@ -550,7 +556,7 @@ def section(out: Path, figures: Path, workers: int | None = None,
     s = engine.solver
     head = INTRO.format(date=date, minutes=minutes, calibrated=CALIBRATED, value=calibrated,
                         grid=f"{s.heater_cells}/{s.regenerator_cells}/{s.cooler_cells}",
-                        n=HarmonicOptions.harmonics)
+                        n=NODAL.harmonics, warmup=NODAL.max_warmup_cycles)
     return [head, "", *lines]
 
 
