@@ -346,10 +346,10 @@ casing.
   Section 4b) recovers most of it. The remaining few percent are its lumping (one
   relaxation time, a uniform displacement along the regenerator).
 * **Critical loads** compare growth rates where they cross zero. Where the growth rate
-  at rest depends little on the load (the SPRE under full physics: about 31 1/s per
+  at rest depends little on the load (the SPRE under full physics: about 30 1/s per
   ohm near its onset), a growth-rate difference of a few 1/s moves the critical load
-  by tens of percent (1.055 against 1.289 ohm) although the eigenvalues agree to
-  about 1 %.
+  by tens of percent (1.066 against 1.284 ohm, `freepiston onset spre --critical
+  load.resistance`) although the frequencies agree to 0.3 %.
 * **At finite stroke** the equivalent linearization keeps the fundamental of each
   motion and the describing function of each nonlinear force. The energy check shows
   where it parts from the nodal model: at small stroke the terms agree closely; as the
