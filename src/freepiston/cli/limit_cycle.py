@@ -58,7 +58,7 @@ def register(subparsers) -> None:
         "multipliers",
         description="Newton iteration on the one-period map of the nodal model (slow thermal "
         "states included) after a short free run; prints the cycle, its Floquet multipliers "
-        "and the time taken. Cells from the engine's [solver] table.")
+        "and the time taken. Cells from the engine's [solver] table or --cells.")
     add_engine_arguments(p, cells=True)
     from ..studies.targets import add_target_arguments
 
