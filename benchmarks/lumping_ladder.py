@@ -31,6 +31,7 @@ import numpy as np
 from scipy.optimize import root
 
 from freepiston import load_engine
+from freepiston.engine.loading import cell_overrides
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, simulate
@@ -153,9 +154,7 @@ def _row(label: str, lin: dict, nl: dict) -> str:
 def ladder(name: str, fine: bool, cells: str = "1/4/1") -> list[str]:
     """The rungs on the nodal grid ``cells`` (heater/regenerator/cooler), the fine rungs
     on theirs."""
-    grid = zip(("solver.heater_cells", "solver.regenerator_cells", "solver.cooler_cells"),
-               map(int, cells.split("/")), strict=True)
-    engine = load_engine(name, overrides=dict(grid))
+    engine = load_engine(name, overrides=cell_overrides(cells))
     s = steady(engine, "all")
     state = (s.piston_amplitude_abs, s.amplitude_ratio_abs, s.phase_abs, s.omega)
     motion = dict(frequency=s.omega / (2 * math.pi), piston_amplitude=s.piston_amplitude,

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from engine_files import RE1000_COARSE_CALIBRATION, coarse_engine
+from engine_files import COARSE, RE1000_COARSE_CALIBRATION, coarse_engine
 from freepiston import load_engine
 from freepiston.studies import re1000_test, validation
 from freepiston.studies.re1000_test import MEASURED, Prediction, volumes
@@ -109,8 +109,6 @@ def test_where_the_pistons_balance_closes_is_interpolated_between_the_runs(engin
     assert (closes["heat_in_w"], closes["heat_out_w"]) == pytest.approx((5000.0, 3500.0))
     assert balance_closes(runs[:2], engine) is None  # not bracketed: no closure claimed
 
-
-COARSE = {"solver.heater_cells": 1, "solver.regenerator_cells": 4, "solver.cooler_cells": 1}
 
 
 def test_the_nodal_prediction_is_the_periodic_state_by_harmonic_balance_at_the_stroke():

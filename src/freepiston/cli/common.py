@@ -37,9 +37,9 @@ def add_engine_arguments(parser: argparse.ArgumentParser,
 
 def overrides_from_args(args: argparse.Namespace) -> dict[str, object]:
     """The ``--set`` overrides (and ``--cells``) as ``{dotted path: value}``."""
-    from ..engine.loading import cell_overrides, parse_overrides
+    from ..engine.loading import command_overrides
 
-    return {**parse_overrides(args.overrides), **cell_overrides(getattr(args, "cells", None))}
+    return command_overrides(args.overrides, getattr(args, "cells", None))
 
 
 def engine_from_args(args: argparse.Namespace, solved: dict[str, float] | None = None):

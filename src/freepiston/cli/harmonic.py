@@ -208,8 +208,7 @@ def report(state: PeriodicState) -> None:
 def _grid(engine, options: HarmonicOptions) -> str:
     """``H/R/K``: the cells the solve uses (the options' counts, else the engine file's)."""
     given = (options.heater_cells, options.regenerator_cells, options.cooler_cells)
-    own = (engine.solver.heater_cells, engine.solver.regenerator_cells, engine.solver.cooler_cells)
-    return "/".join(str(g or o) for g, o in zip(given, own, strict=True))
+    return "/".join(str(g or o) for g, o in zip(given, engine.solver.cells, strict=True))
 
 
 def run(args: argparse.Namespace) -> int:

@@ -113,6 +113,12 @@ def cell_overrides(text: str | None) -> dict[str, int]:
     return dict(zip(CELL_FIELDS, (int(p) for p in parts), strict=True))
 
 
+def command_overrides(sets: Sequence[str], cells: str | None = None) -> dict[str, object]:
+    """The command line's ``--set PATH=VALUE`` items and ``--cells H/R/K`` as one
+    ``{dotted path: value}`` (``--cells`` wins over a ``--set`` of the same cell count)."""
+    return {**parse_overrides(sets), **cell_overrides(cells)}
+
+
 def _literal(text: str) -> object:
     try:
         return tomllib.loads(f"v = {text}")["v"]

@@ -368,6 +368,16 @@ class SolverSettings:
     steady_tolerance: float = 1e-4
     initial_displacement: float = 1e-4
 
+    @property
+    def cells(self) -> tuple[int, int, int]:
+        """The nodal grid: heater, regenerator and cooler cells."""
+        return self.heater_cells, self.regenerator_cells, self.cooler_cells
+
+    @property
+    def grid(self) -> str:
+        """The nodal grid as the command line's ``--cells`` writes it, ``H/R/K``."""
+        return "/".join(map(str, self.cells))
+
 
 @dataclass(frozen=True)
 class Engine:

@@ -26,13 +26,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from ..engine import load_engine
+from ..engine.loading import cell_overrides
 from .validation import Quantity, difference
 
 CONVERGED_HARMONICS = 16
-COARSE = (1, 4, 1)  # heater, regenerator, cooler cells of the method's cross-check
-_COARSE = "/".join(map(str, COARSE))
+COARSE = "1/4/1"  # heater/regenerator/cooler cells of the method's cross-check
 COLUMNS = ("lumped", "N = 1", f"N = {CONVERGED_HARMONICS}",
-           f"N = {CONVERGED_HARMONICS}, {_COARSE}", f"shooting, {_COARSE}")
+           f"N = {CONVERGED_HARMONICS}, {COARSE}", f"shooting, {COARSE}")
 QUANTITIES = (
     Quantity("frequency_hz", "frequency (Hz)", 1.0, "pct"),
     Quantity("piston_amplitude_m", "piston amplitude (mm)", 1e3, "pct"),
@@ -73,9 +73,7 @@ def solutions(engine_name: str) -> dict[str, Solution]:
     from .targets import linearized_run
 
     engine = load_engine(engine_name)
-    coarse = load_engine(engine_name, overrides=dict(zip(
-        ("solver.heater_cells", "solver.regenerator_cells", "solver.cooler_cells"), COARSE,
-        strict=True)))
+    coarse = load_engine(engine_name, overrides=cell_overrides(COARSE))
     lumped, _ = linearized_run()(engine, None)
     runs = {"lumped": lumped}
     for name, n, eng in zip(COLUMNS[1:4], (1, CONVERGED_HARMONICS, CONVERGED_HARMONICS),
@@ -182,6 +180,6 @@ def section(engines: Sequence[str]) -> list[str]:
         verdicts.append(verdict(engine, sols))
     date = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     intro = INTRO.format(date=date, minutes=(time.perf_counter() - clock) / 60.0,
-                         n=CONVERGED_HARMONICS, coarse=_COARSE)
+                         n=CONVERGED_HARMONICS, coarse=COARSE)
     return [intro, *body, f"### 5.{len(verdicts) + 1} Reading the differences", "",
             *verdicts]

@@ -553,10 +553,8 @@ def section(out: Path, figures: Path, workers: int | None = None,
     lines += ["### 4.6 Reading the errors", "", *reading(base, engine), ""]
     minutes = (time.perf_counter() - clock) / 60.0
     date = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    s = engine.solver
     head = INTRO.format(date=date, minutes=minutes, calibrated=CALIBRATED, value=calibrated,
-                        grid=f"{s.heater_cells}/{s.regenerator_cells}/{s.cooler_cells}",
-                        n=NODAL.harmonics, warmup=NODAL.max_warmup_cycles)
+                        grid=engine.solver.grid, n=NODAL.harmonics, warmup=NODAL.max_warmup_cycles)
     return [head, "", *lines]
 
 

@@ -573,15 +573,9 @@ def linearized_run(elements: str = "all", coefficients: str = "quadrature", orde
 def solve_from_args(args, run: Callable[[object, object], tuple[Result, object]]
                     ) -> TargetSolution:
     """Solve the command line's targets with ``run(engine, warm)`` (limit-cycle, steady)."""
-    from ..engine.loading import (
-        apply_overrides,
-        cell_overrides,
-        parse_overrides,
-        read_engine_file,
-    )
+    from ..engine.loading import apply_overrides, command_overrides, read_engine_file
 
-    overrides = {**parse_overrides(args.overrides),
-                 **cell_overrides(getattr(args, "cells", None))}
+    overrides = command_overrides(args.overrides, getattr(args, "cells", None))
     raw = apply_overrides(read_engine_file(args.engine)[0], overrides)
     targets, unknowns, start = problem(args.targets, args.vary, raw)
     return solve_targets(engine_evaluator(raw, {}, run), unknowns, targets, start,

@@ -291,10 +291,9 @@ def method_text(method: str, engine: str, overrides: Overrides = ()) -> str:
     empty for another method)."""
     if method != "harmonic":
         return ""
-    s = load_engine(engine, overrides=dict(overrides)).solver
-    return (f"harmonic balance at N = {make_method(method).options.harmonics}, "
-            f"{s.heater_cells}/{s.regenerator_cells}/{s.cooler_cells} heater/regenerator/"
-            "cooler cells, continued along the load")
+    grid = load_engine(engine, overrides=dict(overrides)).solver.grid
+    return (f"harmonic balance at N = {make_method(method).options.harmonics}, {grid} "
+            "heater/regenerator/cooler cells, continued along the load")
 
 
 INTRO = """# Cross-validation: linearized against nonlinear
