@@ -3,10 +3,13 @@
     python benchmarks/linearized.py [--engine re1000] [--elements all] [--json]
 
 ``point_ms``: one steady state from scratch (linear mode, amplitude bracketing, solve),
-best of several repeats; ``sweep_1000_s``: 1000 load values, warm-started along the
-branch. Compilation happens once beforehand and is not counted. Times are CPU time
-of this (single-threaded) process, so that other jobs on the machine do not count;
-the wall-clock figures are printed alongside.
+best of several repeats; ``kernel_us``: one kernel call at a finite stroke, and
+``kernel_ratio_vs_no_thermal_lag``: over the same call without the ``thermal_lag``
+element, in the same process (the machine-independent cost of the regenerator's
+profile, docs/linearized.md, Section 11); ``sweep_1000_s``: 1000 load values,
+warm-started along the branch. Compilation happens once beforehand and is not
+counted. Times are CPU time of this (single-threaded) process, so that other jobs on
+the machine do not count; the wall-clock figures are printed alongside.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import time
 import numpy as np
 
 from freepiston import load_engine
+from freepiston.linearized.elements import parse_elements
 from freepiston.linearized.solver import machine, solve_machine, sweep
 
 
@@ -48,6 +52,19 @@ def bench_point(engine, elements: str, repeats: int = 50) -> tuple[float, float]
     return best[0] * 1e3, best[1] * 1e3
 
 
+def bench_kernel(engine, elements: str, calls: int = 20000) -> float:
+    """Best of 5 over ``calls`` kernel evaluations at the RE-1000's order of stroke (us)."""
+    m = machine(engine, elements)
+    m.evaluate(0.014, 0.9, 0.7, 250.0)  # compile
+    best = float("inf")
+    for _ in range(5):
+        start = time.process_time()
+        for _ in range(calls):
+            m.evaluate(0.014, 0.9, 0.7, 250.0)
+        best = min(best, (time.process_time() - start) / calls)
+    return best * 1e6
+
+
 def bench_sweep(engine, elements: str, n: int = 1000) -> tuple[float, float, dict]:
     path = load_path(engine)
     base = getattr(engine.load, path.split(".")[1])
@@ -68,16 +85,21 @@ def main() -> None:
     args = parser.parse_args()
     engine = load_engine(args.engine)
     point_ms, point_wall_ms = bench_point(engine, args.elements)
+    kernel_us = bench_kernel(engine, args.elements)
+    no_lag = ",".join(e for e in parse_elements(args.elements).names if e != "thermal_lag")
+    kernel_ratio = kernel_us / bench_kernel(engine, no_lag)
     sweep_s, sweep_wall_s, counts = bench_sweep(engine, args.elements)
     data = {"engine": args.engine, "elements": args.elements, "point_ms": point_ms,
+            "kernel_us": kernel_us, "kernel_ratio_vs_no_thermal_lag": kernel_ratio,
             "sweep_1000_s": sweep_s, "point_wall_ms": point_wall_ms,
             "sweep_1000_wall_s": sweep_wall_s, "sweep_statuses": counts}
     if args.json:
         print(json.dumps(data, indent=2))
     else:
         print(f"{args.engine} ({args.elements}): one point {point_ms:.3f} ms CPU "
-              f"({point_wall_ms:.3f} ms wall), 1000-point sweep of {load_path(engine)} "
-              f"{sweep_s:.3f} s CPU ({sweep_wall_s:.3f} s wall)  {counts}")
+              f"({point_wall_ms:.3f} ms wall), one kernel call {kernel_us:.2f} us "
+              f"({kernel_ratio:.3f} x without thermal_lag), 1000-point sweep of "
+              f"{load_path(engine)} {sweep_s:.3f} s CPU ({sweep_wall_s:.3f} s wall)  {counts}")
 
 
 if __name__ == "__main__":

@@ -134,6 +134,83 @@ def converged_rows(engine, lin: dict, motion: dict) -> list[str]:
     return [*head, *rows, ""]
 
 
+def lumped_forces(engine, elements: str, state: tuple) -> dict:
+    """The lumped model's gas forces at the motion ``state = (X_p, r, phi, omega)`` (its
+    exchanger temperatures solved at that motion): for each body the stiffness ``-Re(F/y)``
+    (N/m) and the power ``w Im(F conj(y))/2`` (W) of the working gas, the springs and the
+    circuit's friction and inertia on it (the mechanical parts and the load left out, as
+    the nodal balance leaves them), and the heat in."""
+    from freepiston.linearized import kernel as kn
+    from freepiston.linearized import parameters as par_index
+
+    lumped = lumped_at(engine, elements, state)
+    m = machine(engine, elements)
+    xp, r, phi, omega = state
+    o = m.evaluate(xp, r, phi, omega, lumped["t_h"], lumped["t_k"])
+    par = m.par
+    k, c, _ = kn.relative_stiffness_damping(par, o)
+    dk, dc = kn.spring_wall_terms(par, omega, o)
+    k = k + dk
+    c = c + dc + kn.gas_hysteresis_damping(par, omega, o) + kn.seal_leakage_damping(par, omega, o)
+    k[0, 0] -= o[O.b_ldS] * o[O.S_ld] + par[par_index.KPM]
+    k[1, 1] -= par[par_index.KDM]
+    c[0, 0] -= par[par_index.CPM]
+    c[1, 1] -= par[par_index.CDM]
+    y = np.array([o[O.Yp] * complex(math.cos(o[O.theta]), -math.sin(o[O.theta])), o[O.Yd]])
+    force = -(k + 1j * omega * c - omega**2 * kn.gas_inertia_matrix(par, o)) @ y
+    out = {"heat_in": lumped["heat_in"]}
+    for i, body in enumerate(("piston", "displacer")):
+        out[f"k_{body}"] = -(force[i] / y[i]).real
+        out[f"w_{body}"] = 0.5 * omega * (force[i] * np.conj(y[i])).imag
+    return out
+
+
+def operating_point_rows(name: str) -> list[str]:
+    """At the nodal model's own operating point (the file's grid, harmonic balance): its
+    bodies' mean positions, the gas forces on them with the motion imposed about the
+    centres, and the lumped model's at the same motion (centred, as Eqs. 23-24 assume)."""
+    from freepiston.harmonic import HarmonicOptions, find_periodic_state
+    from freepiston.harmonic.balance import body_balance
+    from freepiston.physics.loads import equivalent_load
+
+    engine = load_engine(name)
+    free = find_periodic_state(engine, HarmonicOptions(stability=False))
+    s = free.summary
+    f, phase = 1.0 / free.period, math.radians(s.phase_deg)
+    w = 2 * math.pi * f
+    motion = dict(frequency=f, piston_amplitude=s.piston_amplitude_m,
+                  displacer_amplitude=s.displacer_amplitude_m, phase=phase)
+    centred = find_periodic_state(engine, HarmonicOptions(stability=False, mode="kinematic",
+                                                          **motion))
+    bal = body_balance(engine, centred)
+    lin = lumped_forces(engine, "all", (s.piston_amplitude_m,
+                                        s.displacer_amplitude_m / s.piston_amplitude_m, phase,
+                                        w))
+    load = equivalent_load(engine.load, w)
+    k_free = {"piston": engine.piston.mass * w**2 - engine.piston.spring_stiffness
+              - load.stiffness,
+              "displacer": engine.displacer.mass * w**2 - engine.displacer.spring_stiffness}
+    mean = {b: free.content[f"{b}_m"]["mean"] for b in ("piston", "displacer")}
+    lines = [f"**{name}**, the nodal operating point: {f:.4g} Hz, X_p "
+             f"{1e3 * s.piston_amplitude_m:.4g} mm, X_d {1e3 * s.displacer_amplitude_m:.4g} mm, "
+             f"{s.phase_deg:.4g} deg; mean positions: piston {1e3 * mean['piston']:+.3g} mm, "
+             f"displacer {1e3 * mean['displacer']:+.3g} mm", "",
+             "| at this motion | nodal, free (its mean positions) | nodal, centred | lumped "
+             "(centred) | lumped - nodal centred |", "|---|---|---|---|---|"]
+    for body in ("piston", "displacer"):
+        nl = bal[body]
+        lines.append(f"| {body}: gas stiffness (N/m) | {k_free[body]:.0f} | "
+                     f"{nl.gas_stiffness_n_per_m:.0f} | {lin[f'k_{body}']:.0f} | "
+                     f"{100 * (lin[f'k_{body}'] / nl.gas_stiffness_n_per_m - 1):+.1f} % |")
+        lines.append(f"| {body}: power from the gas (W) | - | {nl.gas_power_w:.0f} | "
+                     f"{lin[f'w_{body}']:.0f} | "
+                     f"{100 * (lin[f'w_{body}'] / nl.gas_power_w - 1):+.1f} % |")
+    q_c = centred.summary.heat_in_w
+    lines.append(f"| heat in (W) | {s.heat_in_w:.0f} | {q_c:.0f} | {lin['heat_in']:.0f} | "
+                 f"{100 * (lin['heat_in'] / q_c - 1):+.1f} % |")
+    return [*lines, ""]
+
+
 COLUMNS = (("heat_in", "Q_in W", 1.0, "pct"), ("expansion", "W_e W", 1.0, "pct"),
            ("regenerator", "H_reg W", 1.0, "pct"), ("indicated", "W_ind W", 1.0, "pct"),
            ("flow", "W_flow W", 1.0, "pct"), ("eff", "W_ind/Q_in", 1.0, "pct"),
@@ -185,6 +262,7 @@ def main() -> None:
     args = ap.parse_args()
     for name in args.engines:
         print("\n".join(ladder(name, args.fine, args.cells)), flush=True)
+        print("\n".join(operating_point_rows(name)), flush=True)
 
 
 if __name__ == "__main__":

@@ -237,7 +237,7 @@ def test_sweep_reports_folds_and_branches(spre_step, tmp_path):
 
 def test_hopf_point_of_the_branch_against_the_onset_at_rest():
     """spre's small cycles (past the fold) shrink into the rest state at the branch's Hopf
-    point, below the onset's critical resistance (1.289 ohm). Measured reasons
+    point, below the onset's critical resistance (1.301 ohm). Measured reasons
     (docs/harmonic.md, section 7): the rest state is not unique (no static conduction in
     spre's regenerator: its temperatures at rest are free, zero eigenvalues), and the
     vanishing cycle selects regenerator temperatures well below the nominal profile the
@@ -249,22 +249,24 @@ def test_hopf_point_of_the_branch_against_the_onset_at_rest():
     from freepiston.harmonic.continuation import HOPF_FRACTION
     from freepiston.nodal.onset import dominant_mode, mode_at_rest
 
-    # from the large cycle at 0.99 ohm, down through the fold (0.959 ohm at N = 4) and up
-    # the small cycles' branch (from 1.0 ohm the tracer's first steps straddle the fold)
-    engine = coarse_engine("spre", {"load.resistance": 0.99})
+    # from the large cycle at 1.2 ohm (a cold start near the fold may land on the small
+    # cycles, which are periodic states too), down through the fold (0.956 ohm at N = 4)
+    # and up the small cycles' branch
+    engine = coarse_engine("spre", {"load.resistance": 1.2})
     start = find_periodic_state(engine, SPRE)
     assert start.status == "ok", start.message
-    problem = FieldProblem(engine, "load.resistance", 0.99, SPRE)
+    problem = FieldProblem(engine, "load.resistance", 1.2, SPRE)
     floor = HOPF_FRACTION * problem.first.displacer_limit
-    u0 = problem(0.99).pack(start.coefficients, 2.0 * math.pi / start.period)
-    arc = trace(problem, u0, 0.99, (0.9, 1.4), -1.0, ArcOptions(tolerance=SPRE.tolerance),
+    u0 = problem(1.2).pack(start.coefficients, 2.0 * math.pi / start.period)
+    assert problem.amplitude(u0, 1.2) > 0.1 * problem.first.displacer_limit  # the large one
+    arc = trace(problem, u0, 1.2, (0.9, 1.4), -1.0, ArcOptions(tolerance=SPRE.tolerance),
                 lambda u, p: "rest" if problem.amplitude(u, p) < floor else None,
                 problem.fundamental)
     assert [p.kind for p in arc.points if p.kind] == ["fold", "event"], arc.message
     end = arc.points[-1]
     r_end = end.parameter
     assert problem.amplitude(end.u, r_end) < 1e-3 * problem.first.displacer_limit
-    assert 1.15 < r_end < 1.289  # past the 1e-3 amplitude floor, short of the onset
+    assert 1.15 < r_end < 1.301  # past the 1e-3 amplitude floor, short of the onset
     onset = mode_at_rest(coarse_engine("spre", {"load.resistance": r_end}), NodalOptions())
     assert onset.eigenvalue.real < 0.0  # the nominal rest is still stable there
     hb, system = problem(r_end), problem.system(r_end)

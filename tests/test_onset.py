@@ -11,10 +11,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from engine_files import RE1000_2019
 from freepiston import load_engine
+from freepiston.linearized import parameters as P  # noqa: N812
 from freepiston.linearized.elements import ELEMENT_NAMES
 from freepiston.linearized.solver import critical
 from freepiston.nodal import NodalOptions
@@ -79,8 +81,18 @@ def test_gas_inertia_element_is_the_nodal_flow_inertia(engine):
     assert without.eigenvalue_difference > 5.0 * with_it.eigenvalue_difference
 
 
-@pytest.mark.parametrize("engine", ENGINES)
-def test_thermal_lag_brings_the_full_models_together_at_rest(engine):
+# engine, the bound on the onset phase difference (deg) and on the growth-rate
+# difference (relative to the nodal one): measured 3.9 deg, 0.3 % (re1000_2019); 11.3 deg,
+# 15 % (spre_seed_sizing, whose strong lag, w tau_r = 7.8, makes the regenerator's flow
+# uneven along it, so that the lumped pressure drop on one circuit flow parts from the
+# nodal one: 2.2 deg and 22 % with the friction 1000 times smaller in both)
+LAG_BOUNDS = [(RE1000_2019, 5.0, 0.05), pytest.param(SPRE_SEED, 12.5, 0.2, id="spre_seed_sizing")]
+EVERY_BUT_WALLS = ",".join(name for name in ELEMENT_NAMES if name != "wall_heat_transfer")
+
+
+@pytest.mark.parametrize(("engine", "phase_bound", "growth_bound"), LAG_BOUNDS)
+def test_thermal_lag_brings_the_full_models_together_at_rest(engine, phase_bound,
+                                                             growth_bound):
     """Full physics at rest: the nodal model's finite gas-to-matrix heat transfer (16
     regenerator cells, converged) shifts frequency, phase and growth; the linearized
     thermal_lag element (regenerator lag, exchanger gas relaxation) follows it, the seed's
@@ -89,19 +101,50 @@ def test_thermal_lag_brings_the_full_models_together_at_rest(engine):
     only, at the eigenvalue's frequency: docs/linearized.md, Section 4d)."""
     eng = load_engine(engine)
     grid = NodalOptions(regenerator_cells=16, wall_heat_transfer=False)
-    every = ",".join(name for name in ELEMENT_NAMES if name != "wall_heat_transfer")
     nodal = nodal_onset(eng, grid)
-    best = compare_onset(eng, every, grid)
+    best = compare_onset(eng, EVERY_BUT_WALLS, grid)
     seed = compare_onset(eng, "seed", grid)
-    assert abs(best.frequency_difference) < 0.05  # measured -3.4 % (re1000), -2.4 % (spre)
-    assert abs(best.linearized.phase_deg - nodal.phase_deg) < 3.0  # 1.9, 2.1 deg
+    assert abs(best.frequency_difference) < 0.04  # measured -3.3 % (re1000), -1.6 % (spre)
+    assert abs(best.linearized.phase_deg - nodal.phase_deg) < phase_bound
+    assert abs(best.linearized.growth_rate / nodal.growth_rate - 1.0) < growth_bound
     assert abs(seed.frequency_difference) > 0.10  # +12.8 %, +46 %
     assert abs(seed.linearized.phase_deg - nodal.phase_deg) > 15.0
 
 
+@pytest.mark.parametrize("engine", [RE1000_2019, pytest.param(SPRE_SEED, id="spre_seed_sizing"),
+                                    "re1000", "spre"])
+def test_thermal_lag_gives_the_nodal_gas_response(engine):
+    """The working gas's pressure per unit motion of each body at rest, the bodies'
+    dynamics aside (:func:`freepiston.nodal.pressure_response`, 16 regenerator cells): the
+    linearized ``P_p``, ``P_d`` with the regenerator's profile integrated
+    (``kernel.regenerator_transfer``) against the nodal working spaces' mean, at half and at
+    the onset frequency. Measured within 1.8 % and 0.7 deg on all four; the seed's model
+    (isothermal exchanger gas, ideal regenerator) 19 % to 315 % off for the displacer."""
+    from freepiston.linearized.kernel import O
+    from freepiston.linearized.solver import machine
+    from freepiston.nodal import pressure_response
+
+    eng = load_engine(engine)
+    grid = NodalOptions(regenerator_cells=16, wall_heat_transfer=False)
+    f0 = nodal_onset(eng, grid).frequency_hz
+    for f in (0.5 * f0, f0):
+        nodal = pressure_response(eng, f, grid)
+        for elements in (EVERY_BUT_WALLS, "seed"):
+            m = machine(eng, elements)
+            o = m.evaluate(1e-12 * m.x_ref, 1.0, 0.0, 2.0 * math.pi * f)
+            ratios = {"piston": complex(o[O.P_p], o[O.P_p_im]) / nodal.mean("piston"),
+                      "displacer": complex(o[O.P_d], o[O.P_d_im]) / nodal.mean("displacer")}
+            if elements == "seed":
+                if f == f0:
+                    assert abs(ratios["displacer"] - 1.0) > 0.15
+                continue
+            for body, z in ratios.items():
+                assert abs(abs(z) - 1.0) < 0.025, (body, f)
+                assert abs(math.degrees(math.atan2(z.imag, z.real))) < 1.0, (body, f)
+
+
 def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
-    from freepiston.linearized import parameters as P  # noqa: N812
-    from freepiston.linearized.kernel import regenerator_lag_terms, relaxing_volume
+    from freepiston.linearized.kernel import relaxing_volume
     from freepiston.linearized.solver import machine
 
     par = machine(load_engine(RE1000_2019), "all").par
@@ -110,12 +153,76 @@ def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():
     assert relaxing_volume(v, t, p0, 1e-12, w, par) == pytest.approx(v / (gam * t), rel=1e-8)
     lossy = relaxing_volume(v, t, p0, 30.0, w, par)
     assert lossy.imag < 0.0 and v / (gam * t) < lossy.real < v / t
-    # no heat exchange with the matrix: most of the displacer's drive k_d vanishes (82 %)
-    th, tk = 2.0 * 300.0, 300.0
-    kd = par[P.AD] / th - (par[P.AD] - par[P.AR]) / tk
-    dkp, dkd, _ = regenerator_lag_terms(par, 1.0 + 0j, th, tk, th, tk, par[P.GAMMA],
-                                       par[P.GAMMA])
-    assert abs((kd + dkd).real) < 0.25 * abs(kd) and dkp.real < 0.0
+
+
+def _regenerator_par(film_scale: float):
+    from freepiston.linearized.solver import machine
+
+    par = machine(load_engine(RE1000_2019), "all").par.copy()
+    par[P.KAR] *= film_scale
+    return par
+
+
+def test_regenerator_transfer_limits():
+    """Isothermal matrix: the gas stored at the log-mean temperature, the flow through
+    unchanged; no heat exchange: the volume flow through unchanged (q T constant) and the
+    gas compressed adiabatically, seen at the hot face."""
+    from freepiston.linearized.kernel import regenerator_transfer
+
+    th, tk, p0, w = 873.0, 298.0, 7e6, 190.0
+    t_log = (th - tk) / np.log(th / tk)
+    iso = _regenerator_par(1e12)
+    iso[P.CMAT] = 0.0  # a matrix of unlimited heat capacity
+    alpha, beta = regenerator_transfer(iso, p0, 0.0, w, th, tk)
+    assert alpha == pytest.approx(1.0, abs=1e-6)
+    assert beta == pytest.approx(-iso[P.VR] / t_log, rel=1e-6)
+    ada = _regenerator_par(0.0)
+    alpha, beta = regenerator_transfer(ada, p0, 0.0, w, th, tk)
+    assert alpha == pytest.approx(tk / th, rel=1e-12)
+    assert beta == pytest.approx(-ada[P.VR] / (ada[P.GAMMA] * th), rel=1e-12)
+    # with thermal_lag off the regenerator is isothermal whatever its film
+    off = ada.copy()
+    off[P.F_THERMAL_LAG] = 0.0
+    assert regenerator_transfer(off, p0, 0.0, w, th, tk) == (1.0, -off[P.VR] / t_log)
+
+
+def test_regenerator_transfer_integrates_its_profile():
+    """The segments' exact solutions against a fine integration of the same ODE
+    (dq/ds = -(A/T') f p'/p0 - g q in s = ln T, local film), at a lag of the engine's
+    order (w tau about 1 at the hot end)."""
+    from scipy.integrate import solve_ivp
+
+    from freepiston.linearized.kernel import lag_fraction, regenerator_transfer
+
+    th, tk, p0, w, m_mean = 873.0, 298.0, 7e6, 190.0, 0.0
+    par = _regenerator_par(0.05)
+    n = 4000  # the film per unit length at T: KAR (T/TRN)^KEXR at rest (Nu constant)
+    nu = (1.0 + 0.0) * par[P.POR] ** par[P.NUB]
+    length_film = nu * par[P.KAR]
+    c_m = par[P.CMAT]
+
+    def lag(t):
+        ua = length_film / n * (t / par[P.TRN]) ** par[P.KEXR]
+        ua = ua / (1.0 + ua * n / (1j * w * c_m))
+        return lag_fraction(par[P.VR] / n, t, p0, ua, w, par)
+
+    def rhs(s, y, pressure):
+        t = np.exp(s)
+        g = lag(t)
+        f = 1.0 - (1.0 - 1.0 / par[P.GAMMA]) * g
+        q = y[0] + 1j * y[1]
+        dq = -(par[P.VR] / (th - tk)) * f * pressure - g * q
+        return [dq.real, dq.imag]
+
+    def through(q0, pressure):
+        sol = solve_ivp(rhs, (np.log(tk), np.log(th)), [q0.real, q0.imag], args=(pressure,),
+                        rtol=1e-10, atol=1e-16)
+        return sol.y[0, -1] + 1j * sol.y[1, -1]
+
+    alpha, beta = regenerator_transfer(par, p0, m_mean, w, th, tk)
+    assert abs(lag(th)) > 0.3  # a real lag, not a limit
+    assert alpha == pytest.approx(through(1.0 + 0j, 0.0), rel=2e-3)
+    assert beta == pytest.approx(through(0j, 1.0), rel=2e-3)
 
 
 def test_cli_onset_json_and_critical(capsys):

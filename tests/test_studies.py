@@ -47,6 +47,22 @@ def test_analyse_bisects_onset_and_collision(monkeypatch):
     assert (coarse.onset, coarse.collision) == pytest.approx((1.7, 2.9), rel=2e-4)
 
 
+def test_analyse_keeps_the_sweeps_collision_when_the_cold_solve_misses_it(monkeypatch):
+    """A stroke limit reached only just: the sweep, warm-started along the branch, reports
+    the collision, the point solved from scratch at the same load does not; the curve's
+    collision is then the sweep's row, not "beyond the range"."""
+    def status_at(spec, value):
+        return {"value": value, "status": "ok", "message": "periodic steady state"}
+
+    monkeypatch.setattr(spre, "status_at", status_at)
+    curve = Curve("all", "all", "all", ())
+    curve.rows = rows(["ok", "ok", "collision"])
+    curve.rows[2]["message"] = "steady piston amplitude exceeds its stroke limit (1 x)"
+    analyse(curve, SweepSpec("spre", "load.resistance", (1.0, 3.0)))
+    assert curve.collision == pytest.approx(curve.rows[2]["value"])
+    assert curve.collision_body == "piston"
+
+
 def test_the_table_ranks_elements_by_reach_beyond_the_critical_load():
     table = StudyTable("spre", (1.0, 4.0), critical=1.66)
     ok = rows(["ok", "ok", "collision"])
@@ -135,7 +151,7 @@ def test_validate_writes_the_side_by_side_report(tmp_path, monkeypatch):
             return data
 
     monkeypatch.setitem(methods._METHODS, "nonlinear", ScaledLinearized)
-    monkeypatch.setattr(validation, "nonlinear_method", lambda physics: "nonlinear")
+    monkeypatch.setattr(validation, "NONLINEAR_METHOD", "nonlinear")
     monkeypatch.setitem(validation.CASES, RE1000_2019, ("load.damping", 400.0, 800.0, "N s/m"))
     monkeypatch.setitem(validation.MATCHED_FRICTION_VARIANTS, RE1000_2019, 2.0)
     spans = {"all": (500.0, 700.0), validation.MATCHED_ELEMENTS: None}
@@ -169,7 +185,7 @@ def test_the_report_sweeps_by_harmonic_balance_on_the_engines_grid():
     multipliers), and the report's note says so with the engine's own grid."""
     from freepiston.studies import methods, validation
 
-    assert {validation.nonlinear_method(p) for p in ("full", "matched")} == {"harmonic"}
+    assert validation.NONLINEAR_METHOD == "harmonic"
     method = methods.make_method("harmonic", physics="matched")
     assert method.options.stability is False and method.options.physics == "matched"
     s = load_engine("re1000").solver

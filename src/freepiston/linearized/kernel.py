@@ -79,6 +79,7 @@ from .parameters import (
     KAR,
     KDM,
     KEMF,
+    KEXR,
     KPM,
     LCOIL,
     LD,
@@ -117,6 +118,7 @@ from .parameters import (
     RLOAD,
     THS,
     TKS,
+    TRN,
     TWC,
     TWE,
     VB,
@@ -515,50 +517,68 @@ def relaxing_volume(volume: float, temp: float, p0: float, ua: complex, omega: f
     return volume / temp * (1.0 - (1.0 - 1.0 / par[GAMMA]) * lag)
 
 
+REGENERATOR_SEGMENTS = 16  # of the regenerator's first-order response along its profile
+
+
 @njit(cache=True, error_model="numpy")
-def dead_volume(par, p0: float, vmax: float, omega: float, twh: float, twk: float,
-                tr: float) -> tuple:
-    """``(S_d, g)``: ``V_h/T_wh + V_r/T_r + V_k/T_wk`` with finite heat transfer, each term
-    times its relaxation factor (:func:`relaxing_volume`), and the regenerator's thermal
-    lag ``g = i w tau_r/(1 + i w tau_r)`` (:func:`regenerator_lag_terms`); the matrix
-    enters through its capacity, ``UA_eff = UA/(1 + UA/(i w C_m))``. Real ``S_d`` and
-    ``g = 0`` (isothermal exchangers, ideal regenerator) with ``thermal_lag`` off."""
+def exchanger_volumes(par, p0: float, m_mean: float, omega: float, twh: float,
+                      twk: float) -> tuple:
+    """``(s_h, s_k)``: the reduced volumes ``f V/T`` of heater and cooler gas, each term times
+    its relaxation factor (:func:`relaxing_volume`; ``f = 1``, isothermal, with
+    ``thermal_lag`` off)."""
     if par[F_THERMAL_LAG] != 1.0 or omega <= 0.0:
-        return complex(par[VH] / twh + par[VR] / tr + par[VK] / twk, 0.0), 0j
-    ua_h, ua_r, ua_k = exchanger_ua(par, mean_mass_flow(par, p0, vmax, twh, twk)[1])
-    ua_m = ua_r / (1.0 + ua_r / (1j * omega * par[CMAT])) if par[CMAT] > 0.0 else ua_r
-    sd = (relaxing_volume(par[VH], twh, p0, ua_h, omega, par)
-          + relaxing_volume(par[VR], tr, p0, ua_m, omega, par)
-          + relaxing_volume(par[VK], twk, p0, ua_k, omega, par))
-    return sd, lag_fraction(par[VR], tr, p0, ua_m, omega, par)
+        return complex(par[VH] / twh, 0.0), complex(par[VK] / twk, 0.0)
+    ua_h, _, ua_k = exchanger_ua(par, m_mean)
+    return (relaxing_volume(par[VH], twh, p0, ua_h, omega, par),
+            relaxing_volume(par[VK], twk, p0, ua_k, omega, par))
 
 
 @njit(cache=True, error_model="numpy")
-def regenerator_lag_terms(par, g: complex, te: float, tc: float, twh: float, twk: float,
-                          n_e: complex, n_c: complex) -> tuple:
-    """``(dk_p, dk_d, dS)``: additions to ``k_p``, ``k_d`` and to the compliance
-    ``S_s0/gamma + S_d`` from gas carried along the regenerator's gradient.
+def regenerator_transfer(par, p0: float, m_mean: float, omega: float, twh: float,
+                         twk: float) -> tuple:
+    """``(alpha, beta)``: the regenerator's gas at first order, ``q_h = alpha q_k + beta p'/p0``.
 
-    A gas element displaced through the regenerator keeps part ``g`` of its temperature
-    instead of taking the local matrix temperature (``T' = -g xi dT/dx``, relaxation time
-    ``tau_r = m_r c_p/UA_r``). With the mass displaced hot to cold ``dm`` the same along
-    the regenerator and a linear mean profile, the regenerator then holds
-    ``-g L dm`` more gas than the isothermal one, ``L = ln(T_wh/T_wk)``. ``dm`` is the mean
-    of what crosses its two faces: at the cold face the gas pushed out of compression
-    space and cooler, ``R dm_k/p0 = V_c/T_wk + (p'/p0) S_k``, at the hot face
-    ``R dm_h/p0 = -V_e/T_wh - (p'/p0) S_h`` (``S_k = V_c0/(n_c T_c) + V_k/T_wk``,
-    ``S_h = V_e0/(n_e T_e) + V_h/T_wh``, ``n`` the spaces' indices, ``gamma`` without
-    walls). Mass conservation then adds
-    ``-g L A_p/(2 T_wk)`` to ``k_p``, ``g L ((A_d - A_r)/T_wk + A_d/T_wh)/2`` to ``k_d`` and
-    ``-g L (S_k - S_h)/2`` to the compliance. At ``g = 1`` (no heat exchange with the
-    matrix) ``dk_d`` cancels most of the displacer's drive: the gas shuttles without
-    being heated or cooled. Derivation in docs/linearized.md, Section 4b.
+    ``q`` is the gas displaced through a section towards the hot end, in reduced volume
+    (``R/p0`` times the mass, m^3/K), ``q_k`` at the cold face and ``q_h`` at the hot one.
+    With the pressure uniform and a linear mean profile ``T(x)`` from ``T_wk`` to ``T_wh``,
+    the open-cell energy balance of the gas against the matrix, in ``s = ln T``, is
+
+        dq/ds = -(A/T') f p'/p0 - g q,   g = i w tau/(1 + i w tau),   f = 1 - (1 - 1/gamma) g
+
+    (``A`` the free-flow area, ``T' = dT/dx``, ``tau = m c_p/UA`` of the gas and the film per
+    unit length at the local temperature: the film's conductivity ``~ T^KEXR``, its
+    Reynolds number at the local viscosity, the matrix through its capacity; derivation in
+    docs/linearized.md, Section 4b). Exact in each of :data:`REGENERATOR_SEGMENTS`
+    segments at its mid temperature. Isothermal (``thermal_lag`` off, or an ideal
+    matrix): ``alpha = 1``, ``beta = -V_r/T_r`` (its storage at the log-mean temperature).
     """
-    lg = g * math.log(twh / twk) * 0.5
-    s_cold = par[VC0] / (n_c * tc) + par[VK] / twk
-    s_hot = par[VE0] / (n_e * te) + par[VH] / twh
-    return (-lg * par[AP] / twk, lg * ((par[AD] - par[AR]) / twk + par[AD] / twh),
-            -lg * (s_cold - s_hot))
+    tr = twh if abs(twh - twk) < 1e-9 * twh else (twh - twk) / math.log(twh / twk)
+    if par[F_THERMAL_LAG] != 1.0 or omega <= 0.0:
+        return 1.0 + 0j, complex(-par[VR] / tr, 0.0)
+    n = REGENERATOR_SEGMENTS
+    mu_n = _viscosity(par[TRN], math.log(par[TRN]), par[MUKIND], par[MUA], par[MUB],
+                      par[MUT0], par[MUS])
+    alpha, beta = 1.0 + 0j, 0j
+    for i in range(n):
+        ta = twk + (twh - twk) * i / n
+        tb = twk + (twh - twk) * (i + 1) / n
+        tm = 0.5 * (ta + tb)
+        vol = par[VR] / n
+        mu = _viscosity(tm, math.log(tm), par[MUKIND], par[MUA], par[MUB], par[MUT0],
+                        par[MUS])
+        ua = (_matrix_nu(m_mean * par[RER] * mu_n / mu, par[PR], par[POR], par[NUA],
+                         par[NUB]) * par[KAR] / n * (tm / par[TRN]) ** par[KEXR] + 0j)
+        if par[CMAT] > 0.0:
+            ua = ua / (1.0 + ua * n / (1j * omega * par[CMAT]))
+        g = lag_fraction(vol, tm, p0, ua, omega, par)
+        f = 1.0 - (1.0 - 1.0 / par[GAMMA]) * g
+        ds = math.log(tb / ta) if tb != ta else 0.0
+        gds = g * ds
+        decay = np.exp(-gds)
+        spread = (1.0 - decay) / gds if abs(gds) > 1e-8 else 1.0 - 0.5 * gds
+        storage = vol * (ds / (tb - ta) if tb != ta else 1.0 / tm) * f * spread
+        alpha, beta = decay * alpha, decay * beta - storage
+    return alpha, beta
 
 
 @njit(cache=True, error_model="numpy")
@@ -573,15 +593,22 @@ def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, o
         te, tc, q_we, q_wc = adiabatic_mean_temperatures(par, yph, ydh, omega, twh, twk)
     p0, a, ss0, kp, kd, _, _, tr = gas_state(par, te, tc, twh, twk, gam)
     n_e, n_c = space_indices(par, te, tc, p0, omega, gam)
-    sd, g = dead_volume(par, p0, out[O.Vdot_max], omega, twh, twk, tr)
-    dkp, dkd, dsd = regenerator_lag_terms(par, g, te, tc, twh, twk, n_e, n_c)
-    dpdu = -p0 / (space_compliance(par, te, tc, n_e, n_c) + sd + dsd)
+    m_mean = mean_mass_flow(par, p0, out[O.Vdot_max], twh, twk)[1]
+    s_h, s_k = exchanger_volumes(par, p0, m_mean, omega, twh, twk)
+    alpha, beta = regenerator_transfer(par, p0, m_mean, omega, twh, twk)
+    # mass conservation: the hot side's gain M_h, the cold side's M_k and the regenerator's
+    # q_h = alpha q_k + beta p'/p0 with q_k = -M_k, q_h = M_h, normalised by (1 + alpha)/2
+    norm = 2.0 / (1.0 + alpha)
+    dpdu = -p0 / (norm * (par[VE0] / (n_e * te) + s_h
+                          + alpha * (par[VC0] / (n_c * tc) + s_k) - beta))
+    kp_lag = norm * alpha * kp
+    kd_lag = norm * (par[AD] / te - alpha * (par[AD] - par[AR]) / tc)
     b_w, a_w = 1.0, 1.0
     if par[F_GAS] == 1.0:
         b_w, a_w = gas_b_a(a, gam, kp, kd, ss0, yp, yd, theta, par[AP], par[AR], series, order)
     out[O.T_e], out[O.T_c], out[O.T_r], out[O.p_w0] = te, tc, tr, p0
     out[O.Q_we], out[O.Q_wc] = q_we, q_wc
-    pp, pd = dpdu * (kp + dkp), dpdu * (kd + dkd)
+    pp, pd = dpdu * kp_lag, dpdu * kd_lag
     out[O.P_p], out[O.P_d], out[O.P_p_im], out[O.P_d_im] = pp.real, pd.real, pp.imag, pd.imag
     out[O.dpdm_w] = -par[RGAS] * dpdu.real / p0  # pressure per unit mass added, R / S
     out[O.b_w], out[O.a_w] = b_w, a_w

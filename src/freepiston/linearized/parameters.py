@@ -48,6 +48,9 @@ _NAMES = (
     "LKIND", "LS", "LNS", "LD", "LND", "KEMF", "RCOIL", "LCOIL", "RLOAD", "CTUNE",
     # heat transfer: Re per unit mass flow, k A_w / d_h, Pr, fluid capacity rate (0: wall held)
     "REH", "KAH", "CH", "REK", "KAK", "CK", "RER", "KAR", "POR", "NUA", "NUB", "CMAT", "PR",
+    # the regenerator gas's properties along its profile: the temperature RER and KAR are
+    # taken at (K) and the exponent of its conductivity k ~ T^KEXR
+    "TRN", "KEXR",
     # static conduction from the hot to the cold end (W/K): the walls past the gas, the matrix
     "GCOND", "GCONDM",
     # clearance seals: leak conductances kg/(s Pa) and m^3/(s Pa) to bounce space and gas
@@ -73,8 +76,8 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW,
     FLH, FLR, FLK, FTH, FTR, FTK, MUKIND, MUA, MUB, MUT0, MUS, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
-    NUB, CMAT, PR, GCOND, GCONDM, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR, CSHU, KAPP, GWH,
-    GWK, QBS, EGS, EB, HWE, HWC, TWE, TWC, F_GAS, F_GAS_SPRING, F_BOUNCE,
+    NUB, CMAT, PR, TRN, KEXR, GCOND, GCONDM, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR,
+    CSHU, KAPP, GWH, GWK, QBS, EGS, EB, HWE, HWC, TWE, TWC, F_GAS, F_GAS_SPRING, F_BOUNCE,
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
     F_SHUTTLE, F_APPENDIX_GAP, F_EXCHANGER_WALLS, F_BODY_SEAL, F_WALL_HEAT_TRANSFER,
@@ -235,6 +238,11 @@ def _fill_heat_transfer(p: np.ndarray, engine: Engine) -> None:
     p[[NUA, NUB]] = MATRIX_NUSSELT.get(engine.regenerator.matrix, MATRIX_NUSSELT["woven_screen"])
     p[CMAT] = engine.regenerator.matrix_heat_capacity
     p[PR] = gas.prandtl
+    th, tk = engine.hot_temperature, engine.cold_temperature
+    p[TRN] = engine.regenerator_temperature
+    k_ratio = float(gas.conductivity(th, engine.gas.mean_pressure)
+                    / gas.conductivity(tk, engine.gas.mean_pressure))
+    p[KEXR] = math.log(k_ratio) / math.log(th / tk) if abs(th - tk) > 1e-9 * th else 0.0
     p[CH] = engine.heater.fluid_heat_capacity_rate or 0.0
     p[CK] = engine.cooler.fluid_heat_capacity_rate or 0.0
     for i, hx in ((GWH, engine.heater), (GWK, engine.cooler)):

@@ -85,3 +85,59 @@ def mode_at_rest(engine: Engine, options: NodalOptions | None = None) -> RestMod
                           f"{lo:.3g} and {hi:.3g} Hz at rest")
     ratio = vec[model.body_index("y_d"), i] / vec[model.body_index("y_p"), i]
     return RestMode(complex(lam[i]), complex(ratio))
+
+
+@dataclass(frozen=True)
+class PressureResponse:
+    """The working gas's first-order pressure per unit displacement of each body (Pa/m,
+    complex: ``p' = P y'`` for ``y = Re(y' e^{i w t})``) at ``frequency_hz``, the other body
+    at rest: ``expansion_*`` and ``compression_*`` of the two working spaces."""
+
+    frequency_hz: float
+    expansion_piston: complex
+    compression_piston: complex
+    expansion_displacer: complex
+    compression_displacer: complex
+
+    def mean(self, body: str) -> complex:
+        """The two spaces' mean for ``body`` (``piston``, ``displacer``): the lumped model's
+        working-gas pressure, which splits the circuit's pressure drop evenly."""
+        return 0.5 * (getattr(self, f"expansion_{body}") + getattr(self, f"compression_{body}"))
+
+
+def pressure_response(engine: Engine, frequency_hz: float,
+                      options: NodalOptions | None = None) -> PressureResponse:
+    """The gas circuit's linear response at rest to each body's sinusoidal motion.
+
+    With the Jacobian ``J`` at rest (:func:`state_jacobian`) split into the bodies'
+    positions and velocities ``b`` and every other state ``g``, a motion ``y e^{i w t}``
+    of one body (``v = i w y``) drives ``(i w - J_gg) g = J_gb b``; the pressures follow
+    from the states to first order. The linearized model's complex ``P_p``, ``P_d`` are the
+    same quantity (docs/linearized.md, Section 4b): this is the check of its gas circuit
+    without the bodies' dynamics.
+    """
+    from . import rhs as compiled
+
+    opts = replace(options or NodalOptions(), mode="free", initial_displacement=0.0)
+    model = build_model(engine, opts)
+    n = model.n_physical
+    jac = state_jacobian(model)
+    bodies = [model.body_index(k) for k in ("y_p", "v_p", "y_d", "v_d", "x_c", "v_c")]
+    gas = np.array([i for i in range(n) if i not in bodies])
+    steps = FD_STEP * model.scale[:n]
+    probes = np.repeat(model.y0[None, :], 2 * n, axis=0)
+    probes[np.arange(n), np.arange(n)] += steps
+    probes[n + np.arange(n), np.arange(n)] -= steps
+    p = compiled.diagnostics(np.zeros(2 * n), probes, model.scal, model.cell, model.ip)[0]
+    ends = [0, model.n_cells - 1]  # expansion and compression space
+    grad = (p[:n, ends] - p[n:, ends]) / (2.0 * steps[:, None])  # (state, space)
+    w = 2.0 * math.pi * frequency_hz
+    solve = np.linalg.inv(1j * w * np.eye(gas.size) - jac[np.ix_(gas, gas)])
+    out = []
+    for body in ("p", "d"):
+        iy, iv = model.body_index(f"y_{body}"), model.body_index(f"v_{body}")
+        ds = np.zeros(n, complex)
+        ds[gas] = solve @ (jac[gas, iy] + 1j * w * jac[gas, iv])
+        ds[iy], ds[iv] = 1.0, 1j * w
+        out += list(ds @ grad)
+    return PressureResponse(frequency_hz, *(complex(z) for z in out))

@@ -120,7 +120,13 @@ def analyse(curve: Curve, spec: SweepSpec) -> None:
                 found += refine(spec, curve.onset, hi, "ok")
             _add(curve, found)
         elif a == "ok" and b == "collision" and curve.collision is None:
-            _add(curve, refine(spec, lo, hi, "ok"))
+            found = refine(spec, lo, hi, "ok")
+            if all(r["status"] != "collision" for r in found):
+                # the point solved from scratch at the sweep's first collision came out
+                # on the other side of a stroke limit it only just reaches: the sweep's
+                # own row, warm-started along the branch, places the collision
+                found.append(rows[i + 1])
+            _add(curve, found)
     statuses = {str(r["status"]) for r in rows}
     if "ok" not in statuses:
         band = curve.onset is not None and curve.collision is not None and \

@@ -36,6 +36,10 @@ SCAN_POINTS = 41
 Overrides = tuple[tuple[str, object], ...]  # (dotted field, value) pairs set on an engine
 # the linearized elements of matched physics: all but heat_transfer and thermal_lag
 MATCHED_ELEMENTS = "gas,gas_spring,bounce,pressure_drop,load,adiabatic,gas_inertia"
+NONLINEAR_METHOD = "harmonic"
+"""The sweep method the report names, under either physics: the nodal model's periodic
+state by harmonic balance, continued along the load, on the engine's own (converged) grid,
+where the time-domain solvers take minutes a point."""
 GOALS = {"frequency_pct": 1.0, "piston_pct": 5.0, "phase_deg": 3.0}
 # matched physics, a variant at smaller strokes: the RE-1000 with its pressure drop doubled
 MATCHED_FRICTION_VARIANTS: dict[str, float] = {"re1000": 2.0}
@@ -186,7 +190,7 @@ def compare(engine: str, physics: str, points: int, out: Path, workers: int | No
     fixed, overrides = overrides, (*given, *overrides)
     param, lo, hi, unit = CASES[engine]
     elements = MATCHED_ELEMENTS if physics == "matched" else "all"
-    method = nonlinear_method(physics)
+    method = NONLINEAR_METHOD
     try:
         make_method(method, elements, physics).check()
     except MethodUnavailableError as exc:
@@ -279,13 +283,6 @@ def energy_section(comparison: Comparison, count: int = 3) -> list[str]:
             *([""] if failed else [])]
 
 
-def nonlinear_method(physics: str) -> str:
-    """The sweep method the report names, under either physics: the nodal model's
-    periodic state by harmonic balance (``harmonic``), continued along the load, on the
-    engine's own (converged) grid, where the time-domain solvers take minutes a point."""
-    return "harmonic"
-
-
 def method_text(method: str, engine: str, overrides: Overrides = ()) -> str:
     """What the sweep's nonlinear method runs, in words (its N and grid: harmonic balance;
     empty for another method)."""
@@ -342,13 +339,16 @@ casing.
   gas-to-matrix heat transfer at the frequency of the motion (the regenerator's
   thermal lag) moves frequency, phase and growth rate far from the seed's model
   (last row of each table); the linearized `thermal_lag` element (docs/linearized.md,
-  Section 4b) recovers most of it. The remaining few percent are its lumping (one
-  relaxation time, a uniform displacement along the regenerator).
+  Section 4b: the regenerator's gas integrated along its profile) recovers it: the
+  gas's pressure response to each body agrees within 2 %, the frequency within 1.3 %
+  and the phase within 1 deg. What remains in the growth rate (1 to 4 1/s) is the
+  lumping of the exchangers into one gas each and of the circuit's friction into one
+  flow.
 * **Critical loads** compare growth rates where they cross zero. Where the growth rate
   at rest depends little on the load (the SPRE under full physics: about 30 1/s per
   ohm near its onset), a growth-rate difference of a few 1/s moves the critical load
-  by tens of percent (1.066 against 1.284 ohm, `freepiston onset spre --critical
-  load.resistance`) although the frequencies agree to 0.3 %.
+  by about ten percent (1.143 against 1.284 ohm, `freepiston onset spre --critical
+  load.resistance`) although the frequencies agree to 0.4 %.
 * **At finite stroke** the equivalent linearization keeps the fundamental of each
   motion and the describing function of each nonlinear force. The energy check shows
   where it parts from the nodal model: at small stroke the terms agree closely; as the
