@@ -32,12 +32,16 @@ from scipy.optimize import root
 
 from freepiston import load_engine
 from freepiston.engine.loading import cell_overrides
+from freepiston.linearized.elements import ELEMENT_NAMES
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, simulate
 
 MATCHED = "gas,gas_spring,bounce,pressure_drop,load,adiabatic,gas_inertia"
 HEAT = MATCHED + ",heat_transfer,thermal_lag"
+# the driven nodal model keeps its charge (its springs sealed, its bodies centred): the
+# lumped model's shared charge (charge_exchange) is compared at the operating point instead
+ALL_BUT_SHARED_CHARGE = ",".join(n for n in ELEMENT_NAMES if n != "charge_exchange")
 OFF = dict(conduction=False, seals=False, seal_drag=False, shuttle=False, appendix_gap=False,
            exchanger_walls=False, body_seal=False, wall_heat_transfer=False)
 # label, lumped elements, nodal options
@@ -49,7 +53,7 @@ RUNGS = (
     ("+ static conduction", HEAT + ",friction_state,conduction", {**OFF, "conduction": None}),
     ("+ working-space walls", HEAT + ",friction_state,conduction,wall_heat_transfer",
      {**OFF, "conduction": None, "wall_heat_transfer": None}),
-    ("full (every element)", "all", {}),
+    ("full (every element but the shared charge)", ALL_BUT_SHARED_CHARGE, {}),
 )
 FINE = tuple((f"full, nodal grid {h}/{r}/{k}", "all",
               dict(heater_cells=h, regenerator_cells=r, cooler_cells=k))
@@ -165,10 +169,15 @@ def lumped_forces(engine, elements: str, state: tuple) -> dict:
     return out
 
 
+def _pct(a: float, b: float) -> str:
+    return f"{100 * (a / b - 1):+.1f} %"
+
+
 def operating_point_rows(name: str) -> list[str]:
     """At the nodal model's own operating point (the file's grid, harmonic balance): its
     bodies' mean positions, the gas forces on them with the motion imposed about the
-    centres, and the lumped model's at the same motion (centred, as Eqs. 23-24 assume)."""
+    centres, and the lumped model's at the same motion (every element: centred, as Eqs.
+    23-24 assume, its springs sharing the working gas's charge)."""
     from freepiston.harmonic import HarmonicOptions, find_periodic_state
     from freepiston.harmonic.balance import body_balance
     from freepiston.physics.loads import equivalent_load
@@ -196,18 +205,19 @@ def operating_point_rows(name: str) -> list[str]:
              f"{s.phase_deg:.4g} deg; mean positions: piston {1e3 * mean['piston']:+.3g} mm, "
              f"displacer {1e3 * mean['displacer']:+.3g} mm", "",
              "| at this motion | nodal, free (its mean positions) | nodal, centred | lumped "
-             "(centred) | lumped - nodal centred |", "|---|---|---|---|---|"]
+             "(centred) | lumped - nodal free | lumped - nodal centred |",
+             "|---|---|---|---|---|---|"]
     for body in ("piston", "displacer"):
         nl = bal[body]
+        k_lin = lin[f"k_{body}"]
         lines.append(f"| {body}: gas stiffness (N/m) | {k_free[body]:.0f} | "
-                     f"{nl.gas_stiffness_n_per_m:.0f} | {lin[f'k_{body}']:.0f} | "
-                     f"{100 * (lin[f'k_{body}'] / nl.gas_stiffness_n_per_m - 1):+.1f} % |")
+                     f"{nl.gas_stiffness_n_per_m:.0f} | {k_lin:.0f} | "
+                     f"{_pct(k_lin, k_free[body])} | {_pct(k_lin, nl.gas_stiffness_n_per_m)} |")
         lines.append(f"| {body}: power from the gas (W) | - | {nl.gas_power_w:.0f} | "
-                     f"{lin[f'w_{body}']:.0f} | "
-                     f"{100 * (lin[f'w_{body}'] / nl.gas_power_w - 1):+.1f} % |")
+                     f"{lin[f'w_{body}']:.0f} | - | {_pct(lin[f'w_{body}'], nl.gas_power_w)} |")
     q_c = centred.summary.heat_in_w
     lines.append(f"| heat in (W) | {s.heat_in_w:.0f} | {q_c:.0f} | {lin['heat_in']:.0f} | "
-                 f"{100 * (lin['heat_in'] / q_c - 1):+.1f} % |")
+                 f"{_pct(lin['heat_in'], s.heat_in_w)} | {_pct(lin['heat_in'], q_c)} |")
     return [*lines, ""]
 
 

@@ -17,6 +17,7 @@ import pytest
 
 from engine_files import SMALL_CELLS, load_refused
 from freepiston import load_engine
+from freepiston.linearized.elements import ELEMENT_NAMES
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, simulate
@@ -101,9 +102,8 @@ def test_appendix_profile_integrals_solve_the_transverse_conduction():
 
 def test_linearized_gap_heats_are_leaks_past_the_gas(engine):
     on = steady(engine)
-    off = steady(engine, elements="gas,gas_spring,bounce,pressure_drop,load,adiabatic,"
-                 "heat_transfer,gas_inertia,thermal_lag,conduction,seal_leakage,seal_drag,"
-                 "exchanger_walls,body_seal,wall_heat_transfer,friction_state")
+    off = steady(engine, elements=",".join(n for n in ELEMENT_NAMES
+                                           if n not in ("shuttle", "appendix_gap")))
     gaps = gap_coefficients(engine)
     assert on.heat_shuttle == pytest.approx(gaps.shuttle_heat(on.displacer_amplitude), rel=1e-12)
     assert on.heat_appendix_gap > 0

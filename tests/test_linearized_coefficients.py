@@ -16,7 +16,7 @@ from freepiston.engine.model import AlternatorLoad, Casing
 from freepiston.linearized import kernel as k
 from freepiston.linearized import parameters as P  # noqa: N812
 from freepiston.linearized.adiabatic import ideal_adiabatic_cycle
-from freepiston.linearized.elements import Elements
+from freepiston.linearized.elements import ELEMENT_NAMES, Elements
 from freepiston.linearized.kernel import O
 from freepiston.linearized.solver import machine
 from freepiston.physics.correlations import pressure_drop_coefficients
@@ -111,6 +111,37 @@ def test_springs_are_charged_to_the_working_gas_mean_pressure(re1000, volume):
     assert mean / (2 * math.pi) == pytest.approx(o[O.a_w] * o[O.p_w0], rel=1e-10)
     assert stiffness == pytest.approx(n * p0 * area / v0, rel=1e-12)
     assert p0 < o[O.a_w] * o[O.p_w0]  # a compressed polytrope's mean exceeds its mid value
+
+
+def test_the_three_volumes_share_one_charge(re1000):
+    """charge_exchange: at a finite stroke with the gas heated (exchanger temperatures off
+    their nominal values) the working gas, gas spring and bounce space hold together the
+    charge of the nominal state, at equal cycle means; without the element the working gas
+    keeps its own charge and its mean rises above the file's; at vanishing stroke and
+    nominal temperatures both give the file's mean pressure."""
+    from freepiston.linearized.kernel import gas_state
+
+    xp, r, phi, omega = 0.012, 1.1, 0.7, 240.0
+    twh, twk = 0.95 * re1000.hot_temperature, 1.12 * re1000.cold_temperature
+    shared = machine(re1000, "all")
+    par = shared.par
+    o = shared.evaluate(xp, r, phi, omega, twh, twk)
+    s_w = par[P.MR] / gas_state(par, o[O.T_e], o[O.T_c], twh, twk, par[P.GAMMA])[0]
+    held = o[O.p_w0] * s_w + o[O.p_gs0] * par[P.SGS] + o[O.p_b0] * par[P.SBS]
+    nominal = par[P.MR] + par[P.PM] * (par[P.SGS] + par[P.SBS])
+    assert held == pytest.approx(nominal, rel=1e-12)
+    mean = o[O.a_w] * o[O.p_w0]
+    assert o[O.a_gs] * o[O.p_gs0] == pytest.approx(mean, rel=1e-12)
+    assert o[O.a_b] * o[O.p_b0] == pytest.approx(mean, rel=1e-12)
+    own = machine(re1000, ",".join(n for n in ELEMENT_NAMES if n != "charge_exchange"))
+    o_own = own.evaluate(xp, r, phi, omega, twh, twk)
+    assert o_own[O.p_w0] * s_w == pytest.approx(par[P.MR], rel=1e-12)  # its own charge
+    # the heated gas gives most of its excess to the springs (ten times its reduced volume)
+    assert par[P.PM] < mean < o_own[O.a_w] * o_own[O.p_w0]
+    assert mean - par[P.PM] < 0.15 * (o_own[O.a_w] * o_own[O.p_w0] - par[P.PM])
+    for m in (shared, own):
+        rest = m.evaluate(1e-9, r, phi, omega)  # nominal temperatures, no stroke
+        assert rest[O.a_w] * rest[O.p_w0] == pytest.approx(par[P.PM], rel=1e-9)
 
 
 def test_isothermal_b_w_reproduces_the_schmidt_work(re1000):

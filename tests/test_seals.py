@@ -26,6 +26,7 @@ from freepiston.engine.model import Seals
 from freepiston.engine.writing import engine_to_toml
 from freepiston.errors import EngineWarning
 from freepiston.limit_cycle.shooting import LimitCycleOptions, find_limit_cycle
+from freepiston.linearized.elements import ELEMENT_NAMES
 from freepiston.linearized.kernel import O, seal_leakage_damping
 from freepiston.linearized.solver import machine, steady
 from freepiston.nodal import NodalOptions, simulate
@@ -165,8 +166,8 @@ def test_seals_switched_off_reproduce_the_engine_without_seals(sealed_re1000):
     for key in ("piston_amplitude_m", "power_indicated_w", "heat_in_w", "energy_closure"):
         assert plain[key] == off[key]
     assert off["power_seal_leakage_w"] == off["power_seal_drag_w"] == 0.0
-    names = ("gas,gas_spring,bounce,pressure_drop,load,adiabatic,heat_transfer,gas_inertia,"
-             "thermal_lag,conduction,shuttle,appendix_gap,wall_heat_transfer,friction_state")
+    names = ",".join(n for n in ELEMENT_NAMES
+                     if n not in ("seal_leakage", "seal_drag", "exchanger_walls", "body_seal"))
     lin_plain, lin_off = steady(load_engine("re1000")), steady(sealed_re1000, elements=names)
     assert lin_plain.to_dict()["piston_amplitude_m"] == lin_off.to_dict()["piston_amplitude_m"]
     assert lin_plain.power_useful == lin_off.power_useful

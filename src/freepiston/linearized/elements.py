@@ -15,7 +15,7 @@ ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
     "gas_inertia", "thermal_lag", "conduction", "seal_leakage", "seal_drag",
     "shuttle", "appendix_gap", "exchanger_walls", "body_seal", "wall_heat_transfer",
-    "friction_state",
+    "friction_state", "charge_exchange",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -66,6 +66,10 @@ class Elements:
       gas's own state, its cycle-mean pressure and the exchangers' gas temperatures
       ``T_wh``, ``T_r``, ``T_wk``, as the nodal model's cells take their friction, instead of
       the file's mean pressure and the source temperatures (docs/linearized.md, section 4).
+    * ``charge_exchange``: the working gas, the gas spring and the bounce space share one
+      charge, so that at their common mean pressure (Eqs. 23-24) the gas the working gas
+      loses by heating up goes to the springs, instead of the springs being re-charged to
+      the working gas's mean (docs/linearized.md, section 3).
 
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
@@ -91,6 +95,7 @@ class Elements:
     body_seal: bool = True
     wall_heat_transfer: bool = True
     friction_state: bool = True
+    charge_exchange: bool = True
 
     @classmethod
     def all(cls) -> Elements:

@@ -41,6 +41,7 @@ from .parameters import (
     F_APPENDIX_GAP,
     F_BODY_SEAL,
     F_BOUNCE,
+    F_CHARGE_EXCHANGE,
     F_CONDUCTION,
     F_EXCHANGER_WALLS,
     F_FRICTION_STATE,
@@ -103,6 +104,7 @@ from .parameters import (
     NUA,
     NUB,
     ORDER,
+    PM,
     POR,
     PR,
     PSILM,
@@ -116,6 +118,8 @@ from .parameters import (
     RER,
     RGAS,
     RLOAD,
+    SBS,
+    SGS,
     THS,
     TKS,
     TRN,
@@ -582,6 +586,36 @@ def regenerator_transfer(par, p0: float, m_mean: float, omega: float, twh: float
 
 
 @njit(cache=True, error_model="numpy")
+def spring_means(par, yp: float, yd: float, series: bool, order: int) -> tuple:
+    """``(a_gs, a_b)``: the springs' cycle-mean pressure over their mid-stroke pressure
+    (Eq. 16; 1 with the element ``gas_spring`` or ``bounce`` off, or without the volume)."""
+    xi_gs = par[AR] * yd / par[VGS] if par[VGS] > 0 else 0.0
+    xi_b = par[AP] * yp / par[VB] if par[VB] > 0 else 0.0
+    a_gs = spring_a(xi_gs, par[NGS], series, order) if par[F_GAS_SPRING] == 1.0 else 1.0
+    a_b = spring_a(xi_b, par[NB], series, order) if par[F_BOUNCE] == 1.0 else 1.0
+    return a_gs, a_b
+
+
+@njit(cache=True, error_model="numpy")
+def shared_charge_pressure(par, p0: float, a_w: float, yp: float, yd: float, series: bool,
+                           order: int) -> float:
+    """The working gas's mid-stroke pressure when it shares one charge with the gas spring
+    and the bounce space (``charge_exchange``; ``p0``, its own fixed charge's, otherwise).
+
+    Equal cycle means ``P = a_w p_w0 = a_gs p_gs0 = a_b p_b0`` (Eqs. 23-24) and the total
+    charge ``M R = p0 S + p_gs0 S_gs + p_b0 S_b`` (``S = S_s0 + S_d`` the working gas's
+    reduced volume at its temperatures, ``S_gs``, ``S_b`` the springs' at mid-stroke), the
+    whole charged at ``p_m`` at the nominal state, give
+    ``p_w0 = M R / (S + a_w (S_gs/a_gs + S_b/a_b))`` (docs/linearized.md, section 3)."""
+    if par[F_CHARGE_EXCHANGE] != 1.0:
+        return p0
+    a_gs, a_b = spring_means(par, yp, yd, series, order)
+    s_w = par[MR] / p0  # S of gas_state's p0 = M_w R / S
+    total = par[MR] + par[PM] * (par[SGS] + par[SBS])
+    return total / (s_w + a_w * (par[SGS] / a_gs + par[SBS] / a_b))
+
+
+@njit(cache=True, error_model="numpy")
 def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, out):
     """Working-gas pressure: mean state, the complex first derivatives ``P_p``, ``P_d``
     (complex with finite heat transfer in the exchangers or the working spaces' walls)
@@ -592,6 +626,10 @@ def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, o
     if adiabatic:
         te, tc, q_we, q_wc = adiabatic_mean_temperatures(par, yph, ydh, omega, twh, twk)
     p0, a, ss0, kp, kd, _, _, tr = gas_state(par, te, tc, twh, twk, gam)
+    b_w, a_w = 1.0, 1.0
+    if par[F_GAS] == 1.0:
+        b_w, a_w = gas_b_a(a, gam, kp, kd, ss0, yp, yd, theta, par[AP], par[AR], series, order)
+    p0 = shared_charge_pressure(par, p0, a_w, yp, yd, series, order)
     n_e, n_c = space_indices(par, te, tc, p0, omega, gam)
     m_mean = mean_mass_flow(par, p0, out[O.Vdot_max], twh, twk)[1]
     s_h, s_k = exchanger_volumes(par, p0, m_mean, omega, twh, twk)
@@ -603,9 +641,6 @@ def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, o
                           + alpha * (par[VC0] / (n_c * tc) + s_k) - beta))
     kp_lag = norm * alpha * kp
     kd_lag = norm * (par[AD] / te - alpha * (par[AD] - par[AR]) / tc)
-    b_w, a_w = 1.0, 1.0
-    if par[F_GAS] == 1.0:
-        b_w, a_w = gas_b_a(a, gam, kp, kd, ss0, yp, yd, theta, par[AP], par[AR], series, order)
     out[O.T_e], out[O.T_c], out[O.T_r], out[O.p_w0] = te, tc, tr, p0
     out[O.Q_we], out[O.Q_wc] = q_we, q_wc
     pp, pd = dpdu * kp_lag, dpdu * kd_lag
@@ -629,8 +664,7 @@ def _springs(par, yp, yd, series, order, out):
     on_gs, on_b = par[F_GAS_SPRING] == 1.0, par[F_BOUNCE] == 1.0
     out[O.b_gs] = spring_b(xi_gs, par[NGS], series, order) if on_gs else 1.0
     out[O.b_b] = spring_b(xi_b, par[NB], series, order) if on_b else 1.0
-    out[O.a_gs] = spring_a(xi_gs, par[NGS], series, order) if on_gs else 1.0
-    out[O.a_b] = spring_a(xi_b, par[NB], series, order) if on_b else 1.0
+    out[O.a_gs], out[O.a_b] = spring_means(par, yp, yd, series, order)
     p_mean = out[O.a_w] * out[O.p_w0]
     out[O.p_gs0], out[O.p_b0] = p_mean / out[O.a_gs], p_mean / out[O.a_b]
     out[O.G_gs] = par[NGS] * out[O.p_gs0] * par[AR] / par[VGS] if par[VGS] > 0 else 0.0

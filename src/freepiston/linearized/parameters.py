@@ -37,8 +37,8 @@ _NAMES = (
     "AP", "AD", "AR", "MP", "MD", "MUP", "MUD", "KPM", "KDM", "CPM", "CDM", "LIMP", "LIMD",
     # working gas: charge x R, volumes, gamma, source temperatures
     "MR", "VE0", "VC0", "VH", "VR", "VK", "GAMMA", "RGAS", "CP", "THS", "TKS",
-    # gas spring and bounce space
-    "PM", "VGS", "NGS", "DGS", "VB", "NB", "DBH",
+    # gas spring and bounce space; their reduced volumes V/T at mid-stroke (m^3/K)
+    "PM", "VGS", "NGS", "DGS", "VB", "NB", "DBH", "SGS", "SBS",
     # pressure drop (Eq. 9), gas inertance of the circuit
     "PSILM", "PSITR", "IW",
     # the pressure drop at the gas state: heater, regenerator and cooler weights of the
@@ -73,7 +73,7 @@ _NAMES = (
 INDEX = {name: i for i, name in enumerate(_NAMES)}
 (
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
-    GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, PSILM, PSITR, IW,
+    GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, SGS, SBS, PSILM, PSITR, IW,
     FLH, FLR, FLK, FTH, FTR, FTK, MUKIND, MUA, MUB, MUT0, MUS, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
     NUB, CMAT, PR, TRN, KEXR, GCOND, GCONDM, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR,
@@ -81,7 +81,7 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
     F_SHUTTLE, F_APPENDIX_GAP, F_EXCHANGER_WALLS, F_BODY_SEAL, F_WALL_HEAT_TRANSFER,
-    F_FRICTION_STATE, METHOD, ORDER,
+    F_FRICTION_STATE, F_CHARGE_EXCHANGE, METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -138,6 +138,7 @@ def engine_parameters(engine: Engine, elements: Elements, method: str = "quadrat
     gs, bs = engine.gas_spring, engine.bounce_space
     p[[VGS, NGS, DGS]] = gs.mean_volume, volume_exponent(gs, gas.gamma), gs.damping
     p[[VB, NB, DBH]] = bs.mean_volume, volume_exponent(bs, gas.gamma), bs.damping
+    p[[SGS, SBS]] = gs.mean_volume / gs.temperature, bs.mean_volume / bs.temperature
     _fill_spring_walls(p, engine)
     p[[PSILM, PSITR]] = pressure_drop_coefficients(engine)
     p[IW] = lumped_inertance(engine)

@@ -45,9 +45,9 @@ the rounded results (a test keeps the two in agreement).
    the displacer, ``N_dd = I_w (2 A_d - A_r)^2/4``, is the RE-1000's fraction of the
    displacer mass.
 7. Stroke limits at 90 % of the mid-stroke lengths (as for the bundled RE-1000).
-8. Design mode with every element on but the working spaces' wall heat transfer and
-   the pressure drop at the gas state (:data:`DESIGN_ELEMENTS`; they came after the
-   sizing): 12.5 kWe into
+8. Design mode with every element on but the working spaces' wall heat transfer, the
+   pressure drop at the gas state and the shared charge (:data:`DESIGN_ELEMENTS`; they
+   came after the sizing): 12.5 kWe into
    1.66 ohm at 105 Hz,
    with the stroke ratio 1.2 and the phase 45 deg as design targets, for the four
    least-known estimates: the EMF constant, the piston mass, the gas-spring volume
@@ -92,12 +92,14 @@ DESIGN_UNKNOWNS = ("load.emf_constant", "piston.mass", "gas_spring.mean_volume",
                    "displacer.rod_area")
 DESIGN_STROKE_RATIO = 1.2
 DESIGN_PHASE_DEG = 45.0
-# the elements the file was sized with: every element but two that came after the sizing,
+# the elements the file was sized with: every element but three that came after the sizing,
 # the working spaces' wall heat transfer (its gas spring keeps its given damping, so the
-# element's springs' part is off in it anyway) and the pressure drop at the gas state
-# (``friction_state``); with them the design load runs otherwise (docs/spre-sizing.md)
+# element's springs' part is off in it anyway), the pressure drop at the gas state
+# (``friction_state``) and the springs' shared charge (``charge_exchange``); with them the
+# design load runs otherwise (docs/spre-sizing.md)
 DESIGN_ELEMENTS = ",".join(name for name in ELEMENT_NAMES
-                           if name not in ("wall_heat_transfer", "friction_state"))
+                           if name not in ("wall_heat_transfer", "friction_state",
+                                           "charge_exchange"))
 
 # The RE-1000 as tabulated in shared/data/engines.md (Majidniya et al. 2019, Table 2),
 # with the stroke limits at 90 % of its mid-stroke lengths: the reference of the

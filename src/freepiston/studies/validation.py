@@ -368,7 +368,13 @@ casing.
 * **Full physics** adds, beyond the thermal lag at rest, the finite-stroke heat
   transfer and flow losses each model resolves its own way (per cell in the nodal
   model; lumped, Eqs. 9 and 43-44, in the linearized one): those gaps measure
-  modelling, not the method.
+  modelling, not the method. It also moves the nodal bodies off their centres: with
+  the files' sealed springs the mean pressures equalize through the bodies' mean
+  positions (the RE-1000's piston 2.75 mm out at its operating point, which softens the
+  working gas on it by 7.5 % against the same motion centred), while the linearized
+  model's bodies are centred (Eqs. 23-24) and its springs share the working gas's
+  charge; at the nodal operating point's motion the two agree on the heat in within 6 %
+  (docs/linearized.md, section 13).
 """
 
 
