@@ -136,7 +136,7 @@ def test_the_three_volumes_share_one_charge(re1000):
     own = machine(re1000, ",".join(n for n in ELEMENT_NAMES if n != "charge_exchange"))
     o_own = own.evaluate(xp, r, phi, omega, twh, twk)
     assert o_own[O.p_w0] * s_w == pytest.approx(par[P.MR], rel=1e-12)  # its own charge
-    # the heated gas gives most of its excess to the springs (ten times its reduced volume)
+    # the heated gas gives most of its excess to the springs (many times its reduced volume)
     assert par[P.PM] < mean < o_own[O.a_w] * o_own[O.p_w0]
     assert mean - par[P.PM] < 0.15 * (o_own[O.a_w] * o_own[O.p_w0] - par[P.PM])
     for m in (shared, own):
