@@ -173,17 +173,17 @@ def test_regenerator_transfer_limits():
     t_log = (th - tk) / np.log(th / tk)
     iso = _regenerator_par(1e12)
     iso[P.CMAT] = 0.0  # a matrix of unlimited heat capacity
-    alpha, beta = regenerator_transfer(iso, p0, 0.0, w, th, tk)
+    alpha, beta = regenerator_transfer(iso, p0, 0.0, w, th, tk, t_log)
     assert alpha == pytest.approx(1.0, abs=1e-6)
     assert beta == pytest.approx(-iso[P.VR] / t_log, rel=1e-6)
     ada = _regenerator_par(0.0)
-    alpha, beta = regenerator_transfer(ada, p0, 0.0, w, th, tk)
+    alpha, beta = regenerator_transfer(ada, p0, 0.0, w, th, tk, t_log)
     assert alpha == pytest.approx(tk / th, rel=1e-12)
     assert beta == pytest.approx(-ada[P.VR] / (ada[P.GAMMA] * th), rel=1e-12)
     # with thermal_lag off the regenerator is isothermal whatever its film
     off = ada.copy()
     off[P.F_THERMAL_LAG] = 0.0
-    assert regenerator_transfer(off, p0, 0.0, w, th, tk) == (1.0, -off[P.VR] / t_log)
+    assert regenerator_transfer(off, p0, 0.0, w, th, tk, t_log) == (1.0, -off[P.VR] / t_log)
 
 
 def test_regenerator_transfer_integrates_its_profile():
@@ -219,7 +219,8 @@ def test_regenerator_transfer_integrates_its_profile():
                         rtol=1e-10, atol=1e-16)
         return sol.y[0, -1] + 1j * sol.y[1, -1]
 
-    alpha, beta = regenerator_transfer(par, p0, m_mean, w, th, tk)
+    t_log = (th - tk) / np.log(th / tk)
+    alpha, beta = regenerator_transfer(par, p0, m_mean, w, th, tk, t_log)
     assert abs(lag(th)) > 0.3  # a real lag, not a limit
     assert alpha == pytest.approx(through(1.0 + 0j, 0.0), rel=2e-3)
     assert beta == pytest.approx(through(0j, 1.0), rel=2e-3)

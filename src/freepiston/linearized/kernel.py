@@ -464,6 +464,7 @@ def evaluate(par, xp, r, phi, omega, twh, twk, out):
     out[O.Yp], out[O.Yd], out[O.theta] = yp, yd, theta
     out[O.phi_yd] = -math.atan2(ydh.imag, ydh.real)
     out[O.Vdot_max] = 0.5 * omega * abs(par[AP] * yph - (2.0 * par[AD] - par[AR]) * ydh)
+    out[O.a_gs], out[O.a_b] = spring_means(par, yp, yd, series, order)
     _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, out)
     _pressure_drop(par, omega, twh, twk, out)
     _springs(par, yp, yd, series, order, out)
@@ -539,7 +540,7 @@ def exchanger_volumes(par, p0: float, m_mean: float, omega: float, twh: float,
 
 @njit(cache=True, error_model="numpy")
 def regenerator_transfer(par, p0: float, m_mean: float, omega: float, twh: float,
-                         twk: float) -> tuple:
+                         twk: float, tr: float) -> tuple:
     """``(alpha, beta)``: the regenerator's gas at first order, ``q_h = alpha q_k + beta p'/p0``.
 
     ``q`` is the gas displaced through a section towards the hot end, in reduced volume
@@ -555,11 +556,12 @@ def regenerator_transfer(par, p0: float, m_mean: float, omega: float, twh: float
     docs/linearized.md, Section 4b). Exact in each of :data:`REGENERATOR_SEGMENTS`
     segments at its mid temperature. Isothermal (``thermal_lag`` off, or an ideal
     matrix): ``alpha = 1``, ``beta = -V_r/T_r`` (its storage at the log-mean temperature).
+    ``tr``: the log-mean of ``T_wh`` and ``T_wk`` (:func:`gas_state`).
     """
-    tr = twh if abs(twh - twk) < 1e-9 * twh else (twh - twk) / math.log(twh / twk)
     if par[F_THERMAL_LAG] != 1.0 or omega <= 0.0:
         return 1.0 + 0j, complex(-par[VR] / tr, 0.0)
     n = REGENERATOR_SEGMENTS
+    vol = par[VR] / n
     mu_n = _viscosity(par[TRN], math.log(par[TRN]), par[MUKIND], par[MUA], par[MUB],
                       par[MUT0], par[MUS])
     alpha, beta = 1.0 + 0j, 0j
@@ -567,7 +569,6 @@ def regenerator_transfer(par, p0: float, m_mean: float, omega: float, twh: float
         ta = twk + (twh - twk) * i / n
         tb = twk + (twh - twk) * (i + 1) / n
         tm = 0.5 * (ta + tb)
-        vol = par[VR] / n
         mu = _viscosity(tm, math.log(tm), par[MUKIND], par[MUA], par[MUB], par[MUT0],
                         par[MUS])
         ua = (_matrix_nu(m_mean * par[RER] * mu_n / mu, par[PR], par[POR], par[NUA],
@@ -597,8 +598,7 @@ def spring_means(par, yp: float, yd: float, series: bool, order: int) -> tuple:
 
 
 @njit(cache=True, error_model="numpy")
-def shared_charge_pressure(par, p0: float, a_w: float, yp: float, yd: float, series: bool,
-                           order: int) -> float:
+def shared_charge_pressure(par, p0: float, a_w: float, a_gs: float, a_b: float) -> float:
     """The working gas's mid-stroke pressure when it shares one charge with the gas spring
     and the bounce space (``charge_exchange``; ``p0``, its own fixed charge's, otherwise).
 
@@ -609,7 +609,6 @@ def shared_charge_pressure(par, p0: float, a_w: float, yp: float, yd: float, ser
     ``p_w0 = M R / (S + a_w (S_gs/a_gs + S_b/a_b))`` (docs/linearized.md, section 3)."""
     if par[F_CHARGE_EXCHANGE] != 1.0:
         return p0
-    a_gs, a_b = spring_means(par, yp, yd, series, order)
     s_w = par[MR] / p0  # S of gas_state's p0 = M_w R / S
     total = par[MR] + par[PM] * (par[SGS] + par[SBS])
     return total / (s_w + a_w * (par[SGS] / a_gs + par[SBS] / a_b))
@@ -629,11 +628,11 @@ def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, o
     b_w, a_w = 1.0, 1.0
     if par[F_GAS] == 1.0:
         b_w, a_w = gas_b_a(a, gam, kp, kd, ss0, yp, yd, theta, par[AP], par[AR], series, order)
-    p0 = shared_charge_pressure(par, p0, a_w, yp, yd, series, order)
+    p0 = shared_charge_pressure(par, p0, a_w, out[O.a_gs], out[O.a_b])
     n_e, n_c = space_indices(par, te, tc, p0, omega, gam)
     m_mean = mean_mass_flow(par, p0, out[O.Vdot_max], twh, twk)[1]
     s_h, s_k = exchanger_volumes(par, p0, m_mean, omega, twh, twk)
-    alpha, beta = regenerator_transfer(par, p0, m_mean, omega, twh, twk)
+    alpha, beta = regenerator_transfer(par, p0, m_mean, omega, twh, twk, tr)
     # mass conservation: the hot side's gain M_h, the cold side's M_k and the regenerator's
     # q_h = alpha q_k + beta p'/p0 with q_k = -M_k, q_h = M_h, normalised by (1 + alpha)/2
     norm = 2.0 / (1.0 + alpha)
@@ -657,14 +656,14 @@ def _springs(par, yp, yd, series, order, out):
     working gas are equal (centering ports make them so). A volume whose pressure at
     mid-stroke is ``p_x0`` has the cycle mean ``a_x p_x0``, so equal means fix its charge:
     ``p_x0 = a_w p_w0 / a_x``, and its stiffness is ``n p_x0 A/V_x0`` (docs/linearized.md).
-    Must run after :func:`_working_gas` (it reads ``a_w``, ``p_w0``).
+    Must run after :func:`_working_gas` (it reads ``a_w``, ``p_w0``, and the springs'
+    ``a_gs``, ``a_b`` that :func:`evaluate` puts in ``out`` for both).
     """
     xi_gs = par[AR] * yd / par[VGS] if par[VGS] > 0 else 0.0
     xi_b = par[AP] * yp / par[VB] if par[VB] > 0 else 0.0
     on_gs, on_b = par[F_GAS_SPRING] == 1.0, par[F_BOUNCE] == 1.0
     out[O.b_gs] = spring_b(xi_gs, par[NGS], series, order) if on_gs else 1.0
     out[O.b_b] = spring_b(xi_b, par[NB], series, order) if on_b else 1.0
-    out[O.a_gs], out[O.a_b] = spring_means(par, yp, yd, series, order)
     p_mean = out[O.a_w] * out[O.p_w0]
     out[O.p_gs0], out[O.p_b0] = p_mean / out[O.a_gs], p_mean / out[O.a_b]
     out[O.G_gs] = par[NGS] * out[O.p_gs0] * par[AR] / par[VGS] if par[VGS] > 0 else 0.0

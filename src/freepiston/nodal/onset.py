@@ -23,7 +23,7 @@ import numpy as np
 
 from ..engine.model import Engine
 from ..errors import SolverError
-from .model import NodalModel, NodalOptions, build_model
+from .model import BODY_STATES, NodalModel, NodalOptions, build_model
 from .reference import make_rhs
 
 FD_STEP = 1e-7  # central-difference step, relative to each state's nominal size
@@ -122,7 +122,7 @@ def pressure_response(engine: Engine, frequency_hz: float,
     model = build_model(engine, opts)
     n = model.n_physical
     jac = state_jacobian(model)
-    bodies = [model.body_index(k) for k in ("y_p", "v_p", "y_d", "v_d", "x_c", "v_c")]
+    bodies = [model.body_index(k) for k in BODY_STATES]
     gas = np.array([i for i in range(n) if i not in bodies])
     steps = FD_STEP * model.scale[:n]
     probes = np.repeat(model.y0[None, :], 2 * n, axis=0)
