@@ -4,9 +4,10 @@
 
 ``point_ms``: one steady state from scratch (linear mode, amplitude bracketing, solve),
 best of several repeats; ``kernel_us``: one kernel call at a finite stroke, and
-``kernel_ratio_vs_no_thermal_lag``: over the same call without the ``thermal_lag``
-element, in the same process (the machine-independent cost of the regenerator's
-profile, docs/linearized.md, Section 11); ``sweep_1000_s``: 1000 load values,
+``kernel_ratio_vs_no_thermal_lag`` and ``kernel_ratio_vs_no_passage_flows``: over the
+same call without that element, in the same process (the machine-independent cost of
+the regenerator's profile and of the passages' own flows, docs/linearized.md, Section
+11); ``sweep_1000_s``: 1000 load values,
 warm-started along the branch. Compilation happens once beforehand and is not
 counted. Times are CPU time of this (single-threaded) process, so that other jobs on
 the machine do not count; the wall-clock figures are printed alongside.
@@ -77,6 +78,11 @@ def bench_sweep(engine, elements: str, n: int = 1000) -> tuple[float, float, dic
     return cpu, wall, counts
 
 
+def without(elements: str, name: str) -> str:
+    """``elements`` as a comma list without ``name``."""
+    return ",".join(e for e in parse_elements(elements).names if e != name)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--engine", default="re1000")
@@ -86,19 +92,21 @@ def main() -> None:
     engine = load_engine(args.engine)
     point_ms, point_wall_ms = bench_point(engine, args.elements)
     kernel_us = bench_kernel(engine, args.elements)
-    no_lag = ",".join(e for e in parse_elements(args.elements).names if e != "thermal_lag")
-    kernel_ratio = kernel_us / bench_kernel(engine, no_lag)
+    ratios = {f"kernel_ratio_vs_no_{name}": kernel_us / bench_kernel(engine, without(
+        args.elements, name)) for name in ("thermal_lag", "passage_flows")}
     sweep_s, sweep_wall_s, counts = bench_sweep(engine, args.elements)
     data = {"engine": args.engine, "elements": args.elements, "point_ms": point_ms,
-            "kernel_us": kernel_us, "kernel_ratio_vs_no_thermal_lag": kernel_ratio,
-            "sweep_1000_s": sweep_s, "point_wall_ms": point_wall_ms,
+            "kernel_us": kernel_us, **ratios, "sweep_1000_s": sweep_s,
+            "point_wall_ms": point_wall_ms,
             "sweep_1000_wall_s": sweep_wall_s, "sweep_statuses": counts}
     if args.json:
         print(json.dumps(data, indent=2))
     else:
         print(f"{args.engine} ({args.elements}): one point {point_ms:.3f} ms CPU "
-              f"({point_wall_ms:.3f} ms wall), one kernel call {kernel_us:.2f} us "
-              f"({kernel_ratio:.3f} x without thermal_lag), 1000-point sweep of "
+              f"({point_wall_ms:.3f} ms wall), one kernel call {kernel_us:.2f} us ("
+              + ", ".join(f"{v:.3f} x {k.removeprefix('kernel_ratio_vs_')}"
+                          for k, v in ratios.items())
+              + f"), 1000-point sweep of "
               f"{load_path(engine)} {sweep_s:.3f} s CPU ({sweep_wall_s:.3f} s wall)  {counts}")
 
 

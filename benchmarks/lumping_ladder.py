@@ -8,13 +8,13 @@ that motion). From matched physics to full physics one law is switched on per ru
 both solvers where both have it, so each row's change of the gap is that law's lumping.
 
 Columns: heat in; the gas's indicated power at the working spaces (lumped: ``W_t`` less
-its flow dissipation ``Psi_wl V_max^2/2``, the work the space pressures ``p_w +- dp/2``
-do; nodal: ``oint p_e dV_e + oint p_c dV_c``); the flow dissipation; their ratio; the
-mean pressure and the pressure amplitude of the fundamental (lumped: ``|p_hat|`` of the
-circuit-mean pressure; nodal: the mean of the expansion and compression spaces'
-fundamentals); the mean gas temperatures of heater, cooler and working spaces (nodal:
-time means of the cells, averaged over the exchanger's cells; lumped: ``T_wh``, ``T_wk``,
-``T_e``, ``T_c``).
+its flow dissipation ``W_flow``, the friction's mean power on the bodies: the work the
+space pressures ``p_w +- dp/2`` do; nodal: ``oint p_e dV_e + oint p_c dV_c``); the flow
+dissipation; their ratio; the mean pressure and the pressure amplitude of the
+fundamental (lumped: ``|p_hat|`` of the circuit-mean pressure; nodal: the mean of the
+expansion and compression spaces' fundamentals); the mean gas temperatures of heater,
+cooler and working spaces (nodal: time means of the cells, averaged over the exchanger's
+cells; lumped: ``T_wh``, ``T_wk``, ``T_e``, ``T_c``).
 
     PYTHONPATH=src python benchmarks/lumping_ladder.py [ENGINE ...] [--fine]
 
@@ -39,6 +39,7 @@ from freepiston.nodal import NodalOptions, simulate
 
 MATCHED = "gas,gas_spring,bounce,pressure_drop,load,adiabatic,gas_inertia"
 HEAT = MATCHED + ",heat_transfer,thermal_lag"
+FRICTION = ",friction_state,passage_flows"
 # the driven nodal model keeps its charge (its springs sealed, its bodies centred): the
 # lumped model's shared charge (charge_exchange) is compared at the operating point instead
 ALL_BUT_SHARED_CHARGE = ",".join(n for n in ELEMENT_NAMES if n != "charge_exchange")
@@ -50,8 +51,9 @@ RUNGS = (
     ("+ per-cell friction", MATCHED, dict(thermal="ideal", **OFF)),
     ("+ finite heat transfer", HEAT, dict(OFF)),
     ("+ lumped friction at the gas state", HEAT + ",friction_state", dict(OFF)),
-    ("+ static conduction", HEAT + ",friction_state,conduction", {**OFF, "conduction": None}),
-    ("+ working-space walls", HEAT + ",friction_state,conduction,wall_heat_transfer",
+    ("+ each passage at its own flow", HEAT + FRICTION, dict(OFF)),
+    ("+ static conduction", HEAT + FRICTION + ",conduction", {**OFF, "conduction": None}),
+    ("+ working-space walls", HEAT + FRICTION + ",conduction,wall_heat_transfer",
      {**OFF, "conduction": None, "wall_heat_transfer": None}),
     ("full (every element but the shared charge)", ALL_BUT_SHARED_CHARGE, {}),
 )
@@ -73,7 +75,7 @@ def lumped_at(engine, elements: str, state: tuple) -> dict:
         sol = root(residual, [0.95, 1.05], tol=1e-12)
         twh, twk = sol.x[0] * m.t_hot, sol.x[1] * m.t_cold
     o = m.evaluate(xp, r, phi, omega, twh, twk).copy()
-    flow = 0.5 * o[O.Psi_wl] * o[O.Vdot_max] ** 2
+    flow = o[O.W_flow]
     yph = o[O.Yp] * complex(math.cos(o[O.theta]), -math.sin(o[O.theta]))
     p_hat = o[O.b_w] * (complex(o[O.P_p], o[O.P_p_im]) * yph
                         + complex(o[O.P_d], o[O.P_d_im]) * o[O.Yd])

@@ -324,3 +324,27 @@ def test_friction_at_the_gas_state_is_the_nodal_cells_sum(name):
                             eng.cold_temperature) == pytest.approx(nominal, rel=1e-12)
     off = P.engine_parameters(eng, Elements.seed())
     assert k.state_friction(off, p, twh, tr, twk) == pytest.approx(nominal, rel=0)
+
+
+@pytest.mark.parametrize("name", ["re1000", "spre"])
+def test_passages_with_one_flow_and_one_temperature_are_eq_9(name):
+    """Each passage at its own flow (``kernel.passage_friction``) with the gas at one
+    temperature and every face carrying the same flow, no gas stored in the regenerator:
+    the one circuit flow of seed 000 (Eqs. 9-12), ``p_e - p_c = Psi_wl V_w``,
+    ``Psi_wl = Psi_lm + 8/(3 pi) V_max Psi_tr`` at that state, to round-off."""
+    eng = load_engine(name)
+    par = P.engine_parameters(eng, Elements.all())
+    t, p, w = 0.5 * (eng.hot_temperature + eng.cold_temperature), eng.gas.mean_pressure, 300.0
+    ap, ad, ar = eng.piston.area, eng.displacer.area, eng.displacer.rod_area
+    e = 2.0 * ad - ar
+    y = np.array([0.011 * complex(math.cos(0.7), -math.sin(0.7)), 0.009 + 0j])
+    flow = np.array([-ap / (2.0 * t), e / (2.0 * t)], dtype=complex)  # towards expansion
+    flows = np.array([flow] * 4)
+    n = k.REGENERATOR_SEGMENTS
+    g, _ = k.passage_friction(par, w, y, np.zeros(2, complex), flows, np.ones(n, complex),
+                              np.zeros(n, complex), p, t, t)
+    psi_lm, psi_tr = k.state_friction(par, p, t, t, t)
+    v_max = 0.5 * w * abs(ap * y[0] - e * y[1])
+    psi = psi_lm + 8.0 / (3.0 * math.pi) * v_max * psi_tr
+    assert g[0] == pytest.approx(-0.5 * psi * ap, rel=1e-12)
+    assert g[1] == pytest.approx(0.5 * psi * e, rel=1e-12)

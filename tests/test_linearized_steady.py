@@ -105,12 +105,21 @@ def test_power_balance_and_closed_forms_against_cycle_integration(solved):
     w_c = -mean(p * (ap * v_p - (ad - ar) * v_d))
     assert o[O.W_e] == pytest.approx(w_e, rel=1e-10)  # Eq. (39)
     assert o[O.W_c] == pytest.approx(w_c, rel=1e-10)  # Eq. (40)
-    dp = o[O.Psi_wl] * 0.5 * (ap * v_p - (2 * ad - ar) * v_d)  # Eqs. (10), (12)
+    passages = m.elements.passage_flows
+    if passages:  # p_e - p_c of each passage's own flow (friction and inertia), as phasors
+        yph = yp * complex(math.cos(th), -math.sin(th))
+        dph = complex(o[O.DP_p], o[O.DP_p_im]) * yph + complex(o[O.DP_d], o[O.DP_d_im]) * yd
+        dp = np.imag(dph * np.exp(1j * t))
+        assert abs(dph) == pytest.approx(o[O.dp_w], rel=1e-12)
+    else:
+        dp = o[O.Psi_wl] * 0.5 * (ap * v_p - (2 * ad - ar) * v_d)  # Eqs. (10), (12)
     f_ld = -o[O.b_ldS] * o[O.S_ld] * y_p - o[O.b_ldD] * o[O.D_ld] * v_p  # Eq. (19)
     assert o[O.W_u] == pytest.approx(-mean(f_ld * v_p), rel=1e-10)  # Eqs. (37), (41)
     dbh, dgs = e.bounce_space.hysteresis_damping, e.gas_spring.hysteresis_damping
     w_dis = mean((dp * ap / 2 + dbh * v_p) * v_p + (dgs * v_d - dp * (ad - ar / 2)) * v_d)
     assert o[O.W_dis] == pytest.approx(w_dis, rel=1e-10)  # Eq. (38)
+    if passages:  # Eq. (42) is the one circuit flow's closed form
+        return
     sg = yd / yp
     eq42 = 0.5 * ((o[O.D_fldp] - o[O.D_flp] + dbh) - 2 * sg * math.cos(th) * o[O.D_fldp]
                   + sg**2 * (o[O.D_fldp] + o[O.D_fld] + dgs)) * (w * yp) ** 2

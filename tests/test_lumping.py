@@ -52,3 +52,19 @@ def test_section_replaces_only_its_part_of_the_report(tmp_path, monkeypatch):
         validation.TEST_MARK, "test part"]
     with pytest.raises(Exception, match="allowed: solvers, re1000-test, harmonic"):
         validation.run_validation(["re1000"], 3, report, tmp_path, sections=("bogus",))
+
+
+def test_the_lumped_column_counts_the_power_into_the_load():
+    """The nodal ``power_useful_w`` of an alternator is the load resistance's ``R i^2``:
+    the lumped column takes its ``power_electric_w`` (the coil's loss left out) and the
+    efficiency on that basis; a dashpot's power is the same on both."""
+    from freepiston import load_engine
+    from freepiston.linearized.solver import steady
+    from freepiston.studies.lumping import in_the_load
+
+    spre = steady(load_engine("spre")).to_dict()
+    d = in_the_load(spre)
+    assert d["power_useful_w"] == spre["power_electric_w"] < spre["power_useful_w"]
+    assert d["efficiency"] == pytest.approx(spre["power_electric_w"] / spre["heat_in_w"])
+    re1000 = steady(load_engine("re1000")).to_dict()
+    assert in_the_load(re1000)["efficiency"] == pytest.approx(re1000["efficiency"], rel=1e-12)

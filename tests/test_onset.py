@@ -82,10 +82,10 @@ def test_gas_inertia_element_is_the_nodal_flow_inertia(engine):
 
 
 # engine, the bound on the onset phase difference (deg) and on the growth-rate
-# difference (relative to the nodal one): measured 3.9 deg, 0.3 % (re1000_2019); 11.3 deg,
-# 15 % (spre_seed_sizing, whose strong lag, w tau_r = 7.8, makes the regenerator's flow
-# uneven along it, so that the lumped pressure drop on one circuit flow parts from the
-# nodal one: 2.2 deg and 22 % with the friction 1000 times smaller in both)
+# difference (relative to the nodal one): measured 3.7 deg, 4.6 % (re1000_2019; 3.9 deg,
+# 0.3 % on one circuit flow, without passage_flows); 11.5 deg, 14 % (spre_seed_sizing,
+# whose strong lag, w tau_r = 7.8, parts the two: 2.2 deg and 22 % with the friction 1000
+# times smaller in both; each passage at its own flow leaves it as it is)
 LAG_BOUNDS = [(RE1000_2019, 5.0, 0.05), pytest.param(SPRE_SEED, 12.5, 0.2, id="spre_seed_sizing")]
 EVERY_BUT_WALLS = ",".join(name for name in ELEMENT_NAMES if name != "wall_heat_transfer")
 
@@ -104,7 +104,7 @@ def test_thermal_lag_brings_the_full_models_together_at_rest(engine, phase_bound
     nodal = nodal_onset(eng, grid)
     best = compare_onset(eng, EVERY_BUT_WALLS, grid)
     seed = compare_onset(eng, "seed", grid)
-    assert abs(best.frequency_difference) < 0.04  # measured -3.3 % (re1000), -1.6 % (spre)
+    assert abs(best.frequency_difference) < 0.04  # measured -2.6 % (re1000), -1.6 % (spre)
     assert abs(best.linearized.phase_deg - nodal.phase_deg) < phase_bound
     assert abs(best.linearized.growth_rate / nodal.growth_rate - 1.0) < growth_bound
     assert abs(seed.frequency_difference) > 0.10  # +12.8 %, +46 %
@@ -141,6 +141,38 @@ def test_thermal_lag_gives_the_nodal_gas_response(engine):
             for body, z in ratios.items():
                 assert abs(abs(z) - 1.0) < 0.025, (body, f)
                 assert abs(math.degrees(math.atan2(z.imag, z.real))) < 1.0, (body, f)
+
+
+@pytest.mark.parametrize("engine", ["re1000", "spre"])
+def test_passage_flows_give_the_nodal_pressure_drop(engine):
+    """The exchangers' drop ``p_e - p_c`` per unit motion of each body at rest against the
+    nodal model's (:func:`freepiston.nodal.pressure_response`, 16 regenerator cells), at
+    half and at the onset frequency: each passage at its own first-order flow and
+    temperature (``passage_flows``) measured within 1.5 % and 3.9 deg on both engines; one
+    circuit flow (seed 000 Eq. 10) 2 % to 14 % low and 2.3 to 9.0 deg off."""
+    from freepiston.linearized.kernel import O
+    from freepiston.linearized.solver import machine
+    from freepiston.nodal import pressure_response
+
+    eng = load_engine(engine)
+    grid = NodalOptions(regenerator_cells=16, wall_heat_transfer=False)
+    circuit = ",".join(n for n in EVERY_BUT_WALLS.split(",") if n != "passage_flows")
+    f0 = nodal_onset(eng, grid).frequency_hz
+    for f in (0.5 * f0, f0):
+        nodal = pressure_response(eng, f, grid)
+        for elements in (EVERY_BUT_WALLS, circuit):
+            m = machine(eng, elements)
+            o = m.evaluate(1e-12 * m.x_ref, 1.0, 0.0, 2.0 * math.pi * f)
+            for body, key in (("piston", "DP_p"), ("displacer", "DP_d")):
+                lumped = complex(o[getattr(O, key)], o[getattr(O, f"{key}_im")])
+                z = lumped / (getattr(nodal, f"expansion_{body}")
+                              - getattr(nodal, f"compression_{body}"))
+                phase = abs(math.degrees(math.atan2(z.imag, z.real)))
+                if elements == circuit:
+                    assert abs(z) < 0.985 and phase > 2.0, (body, f)
+                else:
+                    assert abs(abs(z) - 1.0) < 0.02, (body, f)
+                    assert phase < 4.5, (body, f)
 
 
 def test_relaxing_exchanger_gas_spans_isothermal_to_adiabatic():

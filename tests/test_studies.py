@@ -83,8 +83,11 @@ def test_turbulent_dissipation_matches_the_linearized_coefficient():
     from freepiston.linearized.elements import ELEMENT_NAMES
     from freepiston.linearized.solver import steady
 
-    engine = load_engine("spre")  # the nominal Psi_tr: without the pressure drop at the gas state
-    result = steady(engine, ",".join(n for n in ELEMENT_NAMES if n != "friction_state"))
+    # the nominal Psi_tr on one circuit flow: without the pressure drop at the gas state and
+    # without the passages' own flows
+    engine = load_engine("spre")
+    result = steady(engine, ",".join(n for n in ELEMENT_NAMES
+                                     if n not in ("friction_state", "passage_flows")))
     assert turbulent_power(engine, result.to_dict()) == pytest.approx(
         result.coefficients["W_dis_tr"], rel=1e-9)
     assert turbulent_power(engine, {"frequency_hz": math.nan}) is None
@@ -209,3 +212,13 @@ def test_a_failed_energy_check_is_reported_below_its_table(monkeypatch):
     comparison = Comparison("re1000", "matched", "load.damping", "N s/m", [(ok, ok)])
     text = "\n".join(validation.energy_section(comparison))
     assert "At load.damping = 500 N s/m: not_converged: tried: the gas at rest." in text
+
+
+def test_the_stable_range_is_the_branch_of_the_files_load():
+    """The RE-1000 with every element runs at its file's load and stalls above about
+    600 N s/m; a second, slow branch (17 Hz, the displacer's stroke 2.4 times the
+    piston's) comes back above 4000 N s/m. The report's range is the file load's branch."""
+    from freepiston.studies.validation import stable_range
+
+    lo, hi = stable_range("re1000", "all", workers=1)
+    assert lo < load_engine("re1000").load.damping < hi < 1000.0

@@ -301,3 +301,20 @@ def test_nonlinear_method_is_shooting_with_full_physics_and_nodal_when_matched()
     assert isinstance(make_method("nonlinear"), ShootingMethod)
     assert isinstance(make_method("nonlinear", physics="matched"), NodalMethod)
     assert isinstance(make_method("nodal", physics="full"), NodalMethod)
+
+
+def test_rows_of_another_engine_file_are_not_resumed(tmp_path):
+    """A sweep resumes only rows made by the same solver sources and engine file: after the
+    file changes, the directory is refused, and with ``overwrite`` every row is new."""
+    from freepiston.engine.loading import bundled_engines
+
+    path = tmp_path / "engine.toml"
+    path.write_text(bundled_engines()["re1000"].read_text())
+    spec = SweepSpec(str(path), "load.damping", (400.0, 450.0))
+    assert run_sweep(spec, tmp_path / "out", workers=1, progress=False).computed == 2
+    assert run_sweep(spec, tmp_path / "out", workers=1, progress=False).computed == 0
+    path.write_text(path.read_text().replace('damping = "418.7 N*s/m"', 'damping = "420 N*s/m"'))
+    with pytest.raises(FreepistonError, match="another version of freepiston or of the engine"):
+        run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    again = run_sweep(spec, tmp_path / "out", workers=1, progress=False, overwrite=True)
+    assert again.computed == 2

@@ -15,7 +15,7 @@ ELEMENT_NAMES = (
     "gas", "gas_spring", "bounce", "pressure_drop", "load", "adiabatic", "heat_transfer",
     "gas_inertia", "thermal_lag", "conduction", "seal_leakage", "seal_drag",
     "shuttle", "appendix_gap", "exchanger_walls", "body_seal", "wall_heat_transfer",
-    "friction_state", "charge_exchange",
+    "friction_state", "charge_exchange", "passage_flows",
 )
 SEED_ELEMENTS = ELEMENT_NAMES[:7]  # the stabilizing elements of seed 000
 
@@ -70,6 +70,11 @@ class Elements:
       charge, so that at their common mean pressure (Eqs. 23-24) the gas the working gas
       loses by heating up goes to the springs, instead of the springs being re-charged to
       the working gas's mean (docs/linearized.md, section 3).
+    * ``passage_flows``: each passage's friction (Eq. 9) at its own first-order mass flow,
+      from the working gas's mass balance (the flows at the exchangers' faces and along the
+      regenerator's profile, whose gas stores and gives back mass), and at its own gas
+      temperature, the regenerator's segment by segment, instead of seed 000's one circuit
+      flow ``V_w`` (Eq. 10) at the reference temperature (docs/linearized.md, section 4).
 
     ``gas_inertia`` and ``thermal_lag`` are not in seed 000 (which neglects them;
     docs/linearized.md, Section 4b). Both are linear, so they do not limit the stroke, but
@@ -96,6 +101,7 @@ class Elements:
     wall_heat_transfer: bool = True
     friction_state: bool = True
     charge_exchange: bool = True
+    passage_flows: bool = True
 
     @classmethod
     def all(cls) -> Elements:

@@ -50,6 +50,7 @@ from .parameters import (
     F_GAS_SPRING,
     F_HEAT_TRANSFER,
     F_LOAD,
+    F_PASSAGE_FLOWS,
     F_PRESSURE_DROP,
     F_SEAL_DRAG,
     F_SEAL_LEAKAGE,
@@ -120,6 +121,8 @@ from .parameters import (
     RLOAD,
     SBS,
     SGS,
+    TFH,
+    TFK,
     THS,
     TKS,
     TRN,
@@ -143,7 +146,9 @@ OUT_NAMES = (
     "S_ld", "D_ld", "Vdot_max", "Psi_wl", "D_fldp", "D_flp", "D_fld", "UA_h", "UA_k",
     "eps_h", "eps_k", "m_dot_max", "W_dis_tr", "Q_cond", "dpdm_w", "W_seal", "W_drag",
     "Q_shu", "Q_app", "Q_bs", "T_wall_h", "T_wall_k", "I_w", "W_hgs", "W_hb", "Q_we", "Q_wc",
-    "Psi_lm", "Psi_tr",
+    "Psi_lm", "Psi_tr", "G_fp", "G_fp_im", "G_fd", "G_fd_im", "Kf_pp", "Kf_pd", "Kf_dp",
+    "Kf_dd", "Cf_pp", "Cf_pd", "Cf_dp", "Cf_dd", "W_flow", "dp_w", "DP_p", "DP_p_im", "DP_d",
+    "DP_d_im",
 )
 OUT = {name: i for i, name in enumerate(OUT_NAMES)}
 O = namedtuple("OutIndex", OUT_NAMES)(*range(len(OUT_NAMES)))  # noqa: E741 (short on purpose)
@@ -466,7 +471,7 @@ def evaluate(par, xp, r, phi, omega, twh, twk, out):
     out[O.Vdot_max] = 0.5 * omega * abs(par[AP] * yph - (2.0 * par[AD] - par[AR]) * ydh)
     out[O.a_gs], out[O.a_b] = spring_means(par, yp, yd, series, order)
     _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, out)
-    _pressure_drop(par, omega, twh, twk, out)
+    _pressure_drop(par, omega, yph, ydh, twh, twk, out)
     _springs(par, yp, yd, series, order, out)
     _load(par, yp, omega, out)
     _matrices(par, omega, out)
@@ -560,15 +565,31 @@ def regenerator_transfer(par, p0: float, m_mean: float, omega: float, twh: float
     """
     if par[F_THERMAL_LAG] != 1.0 or omega <= 0.0:
         return 1.0 + 0j, complex(-par[VR] / tr, 0.0)
+    return chain_segments(*regenerator_segments(par, p0, m_mean, omega, twh, twk))
+
+
+@njit(cache=True, error_model="numpy")
+def regenerator_segments(par, p0: float, m_mean: float, omega: float, twh: float,
+                         twk: float) -> tuple:
+    """``(decay, storage)`` of each segment of :func:`regenerator_transfer`, cold face to
+    hot: the gas displaced through a segment's hot face is ``q_b = decay q_a - storage
+    p'/p0``, ``q_a`` through its cold face. Without ``thermal_lag`` the isothermal gas:
+    ``decay = 1``, ``storage`` its ``V/T`` (their sum ``V_r/T_r``, the log-mean's)."""
     n = REGENERATOR_SEGMENTS
     vol = par[VR] / n
+    lagging = par[F_THERMAL_LAG] == 1.0 and omega > 0.0
+    decays, storages = np.ones(n, dtype=np.complex128), np.zeros(n, dtype=np.complex128)
     mu_n = _viscosity(par[TRN], math.log(par[TRN]), par[MUKIND], par[MUA], par[MUB],
                       par[MUT0], par[MUS])
-    alpha, beta = 1.0 + 0j, 0j
     for i in range(n):
         ta = twk + (twh - twk) * i / n
         tb = twk + (twh - twk) * (i + 1) / n
         tm = 0.5 * (ta + tb)
+        ds = math.log(tb / ta) if tb != ta else 0.0
+        per_kelvin = ds / (tb - ta) if tb != ta else 1.0 / tm
+        if not lagging:
+            storages[i] = vol * per_kelvin
+            continue
         mu = _viscosity(tm, math.log(tm), par[MUKIND], par[MUA], par[MUB], par[MUT0],
                         par[MUS])
         ua = (_matrix_nu(m_mean * par[RER] * mu_n / mu, par[PR], par[POR], par[NUA],
@@ -577,13 +598,75 @@ def regenerator_transfer(par, p0: float, m_mean: float, omega: float, twh: float
             ua = ua / (1.0 + ua * n / (1j * omega * par[CMAT]))
         g = lag_fraction(vol, tm, p0, ua, omega, par)
         f = 1.0 - (1.0 - 1.0 / par[GAMMA]) * g
-        ds = math.log(tb / ta) if tb != ta else 0.0
         gds = g * ds
-        decay = np.exp(-gds)
-        spread = (1.0 - decay) / gds if abs(gds) > 1e-8 else 1.0 - 0.5 * gds
-        storage = vol * (ds / (tb - ta) if tb != ta else 1.0 / tm) * f * spread
-        alpha, beta = decay * alpha, decay * beta - storage
+        decays[i] = np.exp(-gds)
+        spread = (1.0 - decays[i]) / gds if abs(gds) > 1e-8 else 1.0 - 0.5 * gds
+        storages[i] = vol * per_kelvin * f * spread
+    return decays, storages
+
+
+@njit(cache=True, error_model="numpy")
+def chain_segments(decays, storages) -> tuple:
+    """``(alpha, beta)`` of ``q_h = alpha q_k + beta p'/p0`` through the segments of
+    :func:`regenerator_segments`, cold face to hot."""
+    alpha, beta = 1.0 + 0j, 0j
+    for i in range(decays.size):
+        alpha, beta = decays[i] * alpha, decays[i] * beta - storages[i]
     return alpha, beta
+
+
+@njit(cache=True, error_model="numpy")
+def passage_friction(par, omega: float, y, pi, flows, decays, storages, p_mean: float,
+                     twh: float, twk: float) -> tuple:
+    """``(G, W_tr)``: the exchangers' friction ``p_e - p_c = -i w (G_p y_p + G_d y_d)`` with
+    each passage at its own first-order flow and gas temperature (``passage_flows``,
+    docs/linearized.md, section 4), and the mean power of its turbulent part (W).
+
+    ``y`` the motions ``(y_p, y_d)``, ``pi`` the pressure ``p'/p0`` per unit motion,
+    ``flows`` the reduced-volume displacements (m^3/K per unit motion) towards the expansion
+    space at the four faces: expansion-heater, heater-regenerator, regenerator-cooler,
+    cooler-compression. Heater and cooler carry the mean of their faces' flows at ``T_wh``,
+    ``T_wk``; the regenerator segment by segment (:func:`regenerator_segments`) at its
+    profile's temperature. A passage at ``T`` carrying ``u`` (reduced volume) moves the volume
+    ``Q = i w T u`` and needs ``dp = i w z u``, ``z = Psi_lm w_l mu T + (8/3 pi) w Psi_tr w_t
+    (p/T_s) T^2 |u|`` (Eq. 9 per passage with the describing function of Eq. 11; ``w_l``,
+    ``w_t`` its weights, the gas state ``mu``, ``p/T_s`` at the passage's temperature with
+    ``friction_state``, at the nominal one otherwise)."""
+    state = par[F_FRICTION_STATE] == 1.0
+    p_s = p_mean if state else par[PM]
+    g = np.zeros(2, dtype=np.complex128)
+    w_tr = 0.0
+    passages = ((0.5 * (flows[0] + flows[1]), twh, par[TFH], par[FLH], par[FTH]),
+                (0.5 * (flows[2] + flows[3]), twk, par[TFK], par[FLK], par[FTK]))
+    for c, t, t_nominal, w_l, w_t in passages:
+        dg, dw = _passage_term(par, omega, c, y, t, t if state else t_nominal, p_s, w_l, w_t)
+        g += dg
+        w_tr += dw
+    n = decays.size
+    q = flows[2].copy()
+    for i in range(n):
+        q_next = decays[i] * q - storages[i] * pi
+        t = twk + (twh - twk) * (i + 0.5) / n
+        t_s = t if state else par[TFK] + (par[TFH] - par[TFK]) * (i + 0.5) / n
+        dg, dw = _passage_term(par, omega, 0.5 * (q + q_next), y, t, t_s, p_s, par[FLR] / n,
+                               par[FTR] / n)
+        g += dg
+        w_tr += dw
+        q = q_next
+    return g, w_tr
+
+
+@njit(cache=True, error_model="numpy")
+def _passage_term(par, omega: float, c, y, t: float, t_s: float, p_s: float, w_l: float,
+                  w_t: float) -> tuple:
+    """``(z c, W_tr)`` of one passage or segment of :func:`passage_friction`."""
+    u = abs(c[0] * y[0] + c[1] * y[1])
+    mu = _viscosity(t_s, math.log(t_s), par[MUKIND], par[MUA], par[MUB], par[MUT0], par[MUS])
+    z_tr = 0.0
+    if par[F_PRESSURE_DROP] == 1.0:
+        z_tr = 8.0 / (3.0 * math.pi) * omega * par[PSITR] * w_t * p_s / t_s * t * t * u
+    z = par[PSILM] * w_l * mu * t + z_tr
+    return z * c, 0.5 * z_tr * omega * omega * t * u * u
 
 
 @njit(cache=True, error_model="numpy")
@@ -615,6 +698,26 @@ def shared_charge_pressure(par, p0: float, a_w: float, a_gs: float, a_b: float) 
 
 
 @njit(cache=True, error_model="numpy")
+def face_flows(par, pi, te: float, tc: float, c_e: complex, c_c: complex, s_h: complex,
+               s_k: complex) -> np.ndarray:
+    """Reduced-volume displacements (m^3/K per unit ``y_p``, ``y_d``; rows: the faces
+    expansion-heater, heater-regenerator, regenerator-cooler, cooler-compression) towards
+    the expansion space, from the first-order mass balance of the gas each side holds:
+    ``A_d y_d/T_e + c_e p'/p0`` into the expansion space, ``s_h p'/p0`` more through the
+    heater; ``-(V_c'/T_c + c_c p'/p0)`` out of the compression space, ``s_k p'/p0`` less
+    through the cooler (``c = V_0/(n T)`` a space's compliance, ``s`` an exchanger's
+    reduced volume, :func:`exchanger_volumes`; ``pi`` the pressure ``p'/p0`` per unit
+    motion)."""
+    flows = np.empty((4, 2), dtype=np.complex128)
+    flows[0, 0], flows[0, 1] = c_e * pi[0], par[AD] / te + c_e * pi[1]
+    flows[3, 0] = -(par[AP] / tc + c_c * pi[0])
+    flows[3, 1] = -(-(par[AD] - par[AR]) / tc + c_c * pi[1])
+    flows[1] = flows[0] + s_h * pi
+    flows[2] = flows[3] - s_k * pi
+    return flows
+
+
+@njit(cache=True, error_model="numpy")
 def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, out):
     """Working-gas pressure: mean state, the complex first derivatives ``P_p``, ``P_d``
     (complex with finite heat transfer in the exchangers or the working spaces' walls)
@@ -632,7 +735,13 @@ def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, o
     n_e, n_c = space_indices(par, te, tc, p0, omega, gam)
     m_mean = mean_mass_flow(par, p0, out[O.Vdot_max], twh, twk)[1]
     s_h, s_k = exchanger_volumes(par, p0, m_mean, omega, twh, twk)
-    alpha, beta = regenerator_transfer(par, p0, m_mean, omega, twh, twk, tr)
+    passages = par[F_PASSAGE_FLOWS] == 1.0
+    if passages:
+        decays, storages = regenerator_segments(par, p0, m_mean, omega, twh, twk)
+        alpha, beta = chain_segments(decays, storages)
+    else:
+        decays = storages = np.empty(0, dtype=np.complex128)
+        alpha, beta = regenerator_transfer(par, p0, m_mean, omega, twh, twk, tr)
     # mass conservation: the hot side's gain M_h, the cold side's M_k and the regenerator's
     # q_h = alpha q_k + beta p'/p0 with q_k = -M_k, q_h = M_h, normalised by (1 + alpha)/2
     norm = 2.0 / (1.0 + alpha)
@@ -644,6 +753,14 @@ def _working_gas(par, yph, ydh, yp, yd, theta, omega, twh, twk, series, order, o
     out[O.Q_we], out[O.Q_wc] = q_we, q_wc
     pp, pd = dpdu * kp_lag, dpdu * kd_lag
     out[O.P_p], out[O.P_d], out[O.P_p_im], out[O.P_d_im] = pp.real, pd.real, pp.imag, pd.imag
+    if passages:
+        pi = np.array([b_w * pp / p0, b_w * pd / p0])
+        flows = face_flows(par, pi, te, tc, par[VE0] / (n_e * te), par[VC0] / (n_c * tc),
+                           s_h, s_k)
+        g, out[O.W_dis_tr] = passage_friction(par, omega, np.array([yph, ydh]), pi, flows,
+                                              decays, storages, p0 * a_w, twh, twk)
+        out[O.G_fp], out[O.G_fp_im], out[O.G_fd], out[O.G_fd_im] = (
+            g[0].real, g[0].imag, g[1].real, g[1].imag)
     out[O.dpdm_w] = -par[RGAS] * dpdu.real / p0  # pressure per unit mass added, R / S
     out[O.b_w], out[O.a_w] = b_w, a_w
 
@@ -692,12 +809,15 @@ def state_friction(par, p_mean: float, twh: float, tr: float, twk: float) -> tup
 
 
 @njit(cache=True, error_model="numpy")
-def _pressure_drop(par, omega, twh, twk, out):
+def _pressure_drop(par, omega, yph, ydh, twh, twk, out):
     """``b_wD = 8/(3 pi) V_max`` (Eq. 11), ``Psi_wl = Psi_lm + b_wD Psi_tr`` (Eq. 12,
     :func:`state_friction`) and the gas inertance ``I_w``; with the leak past the displacer
     body (conductance ``K/mu``) in parallel, the real and imaginary parts of
-    ``Z/(1 + Z K/mu)``, ``Z = Psi_wl + i w I_w`` (docs/linearized.md, section 7). Reads
-    ``V_max`` and the gas state (:func:`_working_gas`) from ``out``."""
+    ``Z/(1 + Z K/mu)``, ``Z = Psi_wl + i w I_w`` (docs/linearized.md, section 7). The
+    friction's stiffness and damping on the motions (:func:`friction_matrices`), the
+    exchangers' ``p_e - p_c = DP_p y_p + DP_d y_d`` (friction and inertia) and its
+    amplitude ``dp_w``. Reads ``V_max``, the gas state and, with
+    ``passage_flows``, the passages' friction (:func:`_working_gas`) from ``out``."""
     ap, ad, ar = par[AP], par[AD], par[AR]
     vmax = out[O.Vdot_max]
     b_wd = 8.0 / (3.0 * math.pi) * vmax if par[F_PRESSURE_DROP] == 1.0 else 0.0
@@ -705,14 +825,55 @@ def _pressure_drop(par, omega, twh, twk, out):
     out[O.Psi_lm], out[O.Psi_tr] = psi_lm, psi_tr
     psi = psi_lm + b_wd * psi_tr
     iw = par[IW] if par[F_GAS_INERTIA] == 1.0 else 0.0
+    leak = 1.0 + 0j  # the share of the exchangers' flow the leak leaves them
     if par[F_BODY_SEAL] == 1.0 and par[QBS] > 0.0:  # the leak in parallel: Z / (1 + Z K/mu)
-        z = complex(psi, omega * iw)
-        z = z / (1.0 + z * par[QBS])
+        leak = 1.0 / (1.0 + complex(psi, omega * iw) * par[QBS])
+    e = 2.0 * ad - ar
+    if par[F_PASSAGE_FLOWS] == 1.0:
+        # the leak's share of the inertia's drop in phase with the flow acts as friction
+        extra = -omega * iw * leak.imag
+        g_p = leak * complex(out[O.G_fp], out[O.G_fp_im]) - 0.5 * extra * ap
+        g_d = leak * complex(out[O.G_fd], out[O.G_fd_im]) + 0.5 * extra * e
+        iw = leak.real * iw
+    else:
+        z = complex(psi, omega * iw) * leak
         psi, iw = z.real, (z.imag / omega if omega > 0.0 else iw)
+        g_p, g_d = -0.5 * psi * ap + 0j, 0.5 * psi * e + 0j
     out[O.Vdot_max], out[O.b_wD], out[O.Psi_wl], out[O.I_w] = vmax, b_wd, psi, iw
     out[O.D_fldp] = 0.5 * psi * ap * (ad - 0.5 * ar)
     out[O.D_flp] = 0.25 * psi * ap * ((2.0 * ad - ar) - ap)
     out[O.D_fld] = 0.5 * psi * ((2.0 * ad - ar) - ap) * (ad - 0.5 * ar)
+    friction_matrices(par, omega, g_p, g_d, out)
+    # p_e - p_c = DP_p y_p + DP_d y_d: the friction and the inertia dp = I_w dV_w/dt
+    dp_p = -1j * omega * g_p - 0.5 * omega * omega * iw * ap
+    dp_d = -1j * omega * g_d + 0.5 * omega * omega * iw * e
+    out[O.DP_p], out[O.DP_p_im], out[O.DP_d], out[O.DP_d_im] = (dp_p.real, dp_p.imag,
+                                                                 dp_d.real, dp_d.imag)
+    out[O.dp_w] = abs(dp_p * yph + dp_d * ydh)
+
+
+@njit(cache=True, error_model="numpy")
+def friction_matrices(par, omega: float, g_p: complex, g_d: complex, out) -> None:
+    """Stiffness ``K_f`` and damping ``C_f`` (N/m, N s/m; ``F = -K_f y - C_f y'``) of the
+    friction ``dp = p_e - p_c = -i w (G_p y_p + G_d y_d)``, which acts as ``p_c = p_w -
+    dp/2`` on the piston and ``p_e = p_w + dp/2`` on the displacer: ``F_p = -A_p dp/2``,
+    ``F_d = e dp/2``, ``e = 2 A_d - A_r``. One circuit flow (Eq. 10): ``G_p = -Psi A_p/2``,
+    ``G_d = Psi e/2``, so ``C_f = Psi/4 [[A_p^2, -A_p e], [-A_p e, e^2]]``, ``K_f = 0``."""
+    e = 2.0 * par[AD] - par[AR]
+    for i, arm in enumerate((-0.5 * par[AP], 0.5 * e)):
+        for j, g in enumerate((g_p, g_d)):
+            out[O.Cf_pp + 2 * i + j] = arm * g.real
+            out[O.Kf_pp + 2 * i + j] = -arm * omega * g.imag
+
+
+@njit(cache=True)
+def friction_of(out) -> tuple:
+    """``(K_f, C_f)`` of :func:`friction_matrices`, as new 2 x 2 arrays."""
+    k, c = np.empty((2, 2)), np.empty((2, 2))
+    for i in range(2):
+        for j in range(2):
+            k[i, j], c[i, j] = out[O.Kf_pp + 2 * i + j], out[O.Cf_pp + 2 * i + j]
+    return k, c
 
 
 @njit(cache=True, error_model="numpy")
@@ -731,22 +892,19 @@ def relative_stiffness_damping(par, out) -> tuple:
     """Stiffness ``K`` and damping ``C`` (N/m, N s/m) on the relative motions y.
 
     Forces: ``F = -K y - C y'`` from Eqs. (1)-(2) with the linearized pressures,
-    pressure drop (Eqs. 13-14), hysteresis, load (Eq. 19) and mechanical parts.
+    pressure drop (Eqs. 13-14, :func:`friction_matrices`), hysteresis, load (Eq. 19) and
+    mechanical parts.
     """
-    ap, ar, ad = par[AP], par[AR], par[AD]
+    ap, ar = par[AP], par[AR]
     bw = out[O.b_w]
-    k = np.empty((2, 2))
-    k[0, 0] = (-ap * bw * out[O.P_p] + ap * out[O.b_b] * out[O.B_b]
-               + out[O.b_ldS] * out[O.S_ld] + par[KPM])
-    k[0, 1] = -ap * bw * out[O.P_d]
-    k[1, 0] = -ar * bw * out[O.P_p]
-    k[1, 1] = -ar * bw * out[O.P_d] + ar * out[O.b_gs] * out[O.G_gs] + par[KDM]
-    c = np.empty((2, 2))
-    psi, e = out[O.Psi_wl], 2.0 * ad - ar
-    c[0, 0] = 0.25 * psi * ap * ap + par[DBH] + par[CPM]
-    c[0, 1] = -0.25 * psi * ap * e
-    c[1, 0] = -0.25 * psi * ap * e
-    c[1, 1] = 0.25 * psi * e * e + par[DGS] + par[CDM]
+    k, c = friction_of(out)
+    k[0, 0] += (-ap * bw * out[O.P_p] + ap * out[O.b_b] * out[O.B_b]
+                + out[O.b_ldS] * out[O.S_ld] + par[KPM])
+    k[0, 1] += -ap * bw * out[O.P_d]
+    k[1, 0] += -ar * bw * out[O.P_p]
+    k[1, 1] += -ar * bw * out[O.P_d] + ar * out[O.b_gs] * out[O.G_gs] + par[KDM]
+    c[0, 0] += par[DBH] + par[CPM]
+    c[1, 1] += par[DGS] + par[CDM]
     if par[F_SEAL_DRAG] == 1.0:
         c[0, 0] += par[CSP]
         c[1, 1] += par[CSR]
@@ -842,6 +1000,18 @@ def _quadratic_power(c, yph: complex, ydh: complex, omega: float) -> float:
 
 
 @njit(cache=True, error_model="numpy")
+def _force_power(k, c, yph: complex, ydh: complex, omega: float) -> float:
+    """Mean power (W) the force ``-K y - C y'`` takes from the motions,
+    ``Re(sum_i ((K + i w C) y)_i conj(i w y_i))/2`` (``K``, ``C`` need not be symmetric)."""
+    y = (yph, ydh)
+    p = 0.0
+    for i in range(2):
+        f = (k[i, 0] + 1j * omega * c[i, 0]) * y[0] + (k[i, 1] + 1j * omega * c[i, 1]) * y[1]
+        p += 0.5 * (f * (1j * omega * y[i]).conjugate()).real
+    return p
+
+
+@njit(cache=True, error_model="numpy")
 def _gap_heats(par, yph: complex, ydh: complex, omega: float, out):
     """Heat leaks of the displacer gap (docs/physics.md, "The displacer gap"), the means of
     ``C y_d^2`` (shuttle) and ``K p'^2`` (appendix gap) for the sinusoidal motion:
@@ -912,9 +1082,13 @@ def _powers(par, yph, ydh, omega, out):
     leak = _quadratic_power(seal_leakage_damping(par, omega, out), yph, ydh, omega)
     dc = spring_wall_terms(par, omega, out)[1]
     out[O.W_hb], out[O.W_hgs] = w2 * dc[0, 0] * abs(yph) ** 2, w2 * dc[1, 1] * abs(ydh) ** 2
-    out[O.W_dis] = _quadratic_power(c, yph, ydh, omega) + leak + out[O.W_hb] + out[O.W_hgs]
-    on = par[F_PRESSURE_DROP] == 1.0  # b_wD Psi_tr V_max^2 / 2 with b_wD = 8/(3 pi) V_max
-    out[O.W_dis_tr] = _turbulent_dissipation(out[O.Psi_tr], out[O.Vdot_max]) if on else 0.0
+    k_f, c_f = friction_of(out)
+    out[O.W_flow] = _force_power(k_f, c_f, yph, ydh, omega)
+    out[O.W_dis] = (_quadratic_power(c - c_f, yph, ydh, omega) + out[O.W_flow] + leak
+                    + out[O.W_hb] + out[O.W_hgs])
+    if par[F_PASSAGE_FLOWS] != 1.0:  # the passages' own, from _working_gas otherwise
+        on = par[F_PRESSURE_DROP] == 1.0  # b_wD Psi_tr V_max^2 / 2, b_wD = 8/(3 pi) V_max
+        out[O.W_dis_tr] = _turbulent_dissipation(out[O.Psi_tr], out[O.Vdot_max]) if on else 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -945,7 +1119,7 @@ def _heat(par, omega, twh, twk, out):
     conduction = par[F_CONDUCTION] == 1.0
     # the matrix conducts between its ends, which the gas holds: the exchangers carry it
     matrix = par[GCONDM] * (twh - twk) if conduction else 0.0
-    loss = q_rg * (1.0 - eps_rg) + _body_seal_heat(par, omega, out) + matrix
+    loss = q_rg * (1.0 - eps_rg) + _body_seal_heat(par, out) + matrix
     out[O.Q_rg], out[O.eps_rg] = q_rg, eps_rg
     out[O.UA_h], out[O.UA_k], out[O.G_h], out[O.G_k] = ua_h, ua_k, g_h, g_k
     out[O.eps_h], out[O.eps_k] = eps_h, eps_k
@@ -973,10 +1147,10 @@ def _with_wall(ua: float, g_wall: float, on: bool) -> float:
 
 
 @njit(cache=True, error_model="numpy")
-def _body_seal_heat(par, omega: float, out) -> float:
+def _body_seal_heat(par, out) -> float:
     """Mean enthalpy (W) the leak past the displacer body carries from the expansion to the
     compression space, ``c_p (T_e - T_c) rho (K/mu) |dp| / pi``: the laminar flow of the
-    exchangers' pressure drop ``dp = (Psi_wl + i w I_w) V_w`` (:func:`_pressure_drop`, the
+    exchangers' pressure drop ``dp_w`` (friction and inertia, :func:`_pressure_drop`, the
     leak in parallel), at the mean density ``rho`` of the two spaces, carries ``c_p T_e``
     while positive and ``c_p T_c`` while negative, and the mean of a sinusoid's positive
     half is its amplitude over pi (docs/linearized.md, section 7). Zero with the element
@@ -984,7 +1158,7 @@ def _body_seal_heat(par, omega: float, out) -> float:
     q = 0.0
     if par[F_BODY_SEAL] == 1.0 and par[QBS] > 0.0:
         te, tc = out[O.T_e], out[O.T_c]
-        dp = abs(complex(out[O.Psi_wl], omega * out[O.I_w])) * out[O.Vdot_max]
+        dp = out[O.dp_w]
         rho = 0.5 * out[O.p_w0] / par[RGAS] * (1.0 / te + 1.0 / tc)
         q = par[CP] * (te - tc) * rho * par[QBS] * dp / math.pi
     out[O.Q_bs] = q

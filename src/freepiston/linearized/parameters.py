@@ -44,6 +44,8 @@ _NAMES = (
     # the pressure drop at the gas state: heater, regenerator and cooler weights of the
     # laminar and turbulent terms, the viscosity law (kind, a, b, t0, s)
     "FLH", "FLR", "FLK", "FTH", "FTR", "FTK", "MUKIND", "MUA", "MUB", "MUT0", "MUS",
+    # the nominal gas temperatures of heater and cooler the weights were taken at (K)
+    "TFH", "TFK",
     # load: kind (0 dashpot, 1 alternator), dashpot S, nS, D, nD, alternator K, Rc, Lc, R, C
     "LKIND", "LS", "LNS", "LD", "LND", "KEMF", "RCOIL", "LCOIL", "RLOAD", "CTUNE",
     # heat transfer: Re per unit mass flow, k A_w / d_h, Pr, fluid capacity rate (0: wall held)
@@ -74,14 +76,14 @@ INDEX = {name: i for i, name in enumerate(_NAMES)}
 (
     AP, AD, AR, MP, MD, MUP, MUD, KPM, KDM, CPM, CDM, LIMP, LIMD, MR, VE0, VC0, VH, VR, VK,
     GAMMA, RGAS, CP, THS, TKS, PM, VGS, NGS, DGS, VB, NB, DBH, SGS, SBS, PSILM, PSITR, IW,
-    FLH, FLR, FLK, FTH, FTR, FTK, MUKIND, MUA, MUB, MUT0, MUS, LKIND, LS, LNS,
+    FLH, FLR, FLK, FTH, FTR, FTK, MUKIND, MUA, MUB, MUT0, MUS, TFH, TFK, LKIND, LS, LNS,
     LD, LND, KEMF, RCOIL, LCOIL, RLOAD, CTUNE, REH, KAH, CH, REK, KAK, CK, RER, KAR, POR, NUA,
     NUB, CMAT, PR, TRN, KEXR, GCOND, GCONDM, GSB, GSGS, QSB, QSGS, KAPB, KAPGS, CSP, CSR,
     CSHU, KAPP, GWH, GWK, QBS, EGS, EB, HWE, HWC, TWE, TWC, F_GAS, F_GAS_SPRING, F_BOUNCE,
     F_PRESSURE_DROP, F_LOAD, F_ADIABATIC,
     F_HEAT_TRANSFER, F_GAS_INERTIA, F_THERMAL_LAG, F_CONDUCTION, F_SEAL_LEAKAGE, F_SEAL_DRAG,
     F_SHUTTLE, F_APPENDIX_GAP, F_EXCHANGER_WALLS, F_BODY_SEAL, F_WALL_HEAT_TRANSFER,
-    F_FRICTION_STATE, F_CHARGE_EXCHANGE, METHOD, ORDER,
+    F_FRICTION_STATE, F_CHARGE_EXCHANGE, F_PASSAGE_FLOWS, METHOD, ORDER,
 ) = range(len(_NAMES))
 NPAR = len(_NAMES)
 
@@ -171,6 +173,7 @@ def _fill_friction_state(p: np.ndarray, engine: Engine) -> None:
         p[fl] = lm / lam / (float(gas.viscosity(t)) * t / t_ref) if lam > 0.0 else 0.0
         p[ft] = tr / tur / (engine.gas.mean_pressure * t / t_ref**2) if tur > 0.0 else 0.0
     p[[MUKIND, MUA, MUB, MUT0, MUS]] = gas.viscosity_law.coefficients
+    p[[TFH, TFK]] = engine.hot_temperature, engine.cold_temperature
 
 
 def _fill_load(p: np.ndarray, engine: Engine) -> None:

@@ -33,7 +33,7 @@ SCAN = np.geomspace(1e-4, 1.0, 13)  # piston amplitudes scanned, as fractions of
 QUICK = np.geomspace(1e-3, 1.0, 10)  # the same, for the quick bracketing pass
 COEFFICIENT_KEYS = ("b_w", "a_w", "b_gs", "a_gs", "b_b", "a_b", "b_wD", "b_ldS", "b_ldD",
                     "P_p", "P_d", "p_w0", "p_gs0", "p_b0", "Psi_wl", "S_ld", "D_ld", "eps_rg",
-                    "eps_h", "eps_k", "G_h", "G_k", "W_dis_tr", "Vdot_max")
+                    "eps_h", "eps_k", "G_h", "G_k", "W_dis_tr", "Vdot_max", "W_flow")
 
 
 def machine(engine: Engine, elements: Elements | str | None = None, method: str = "quadrature",

@@ -75,7 +75,7 @@ class EnergyCheck:
     load_w: float
     gas_lin_w: float  # W_t: the working gas' indicated power, flow friction included
     gas_nl_w: float  # nodal P_ind + its flow dissipation: the same quantity
-    flow_lin_w: float  # Psi_wl V_max^2 / 2
+    flow_lin_w: float  # the friction's mean power on the bodies (Psi_wl V_max^2 / 2, one flow)
     flow_nl_w: float
     other_lin_w: float  # hysteresis (dampers or wall heat transfer) and mechanical dampers
     other_nl_w: float
@@ -123,7 +123,7 @@ def energy_check(engine: str, param: str, value: float, elements: str, physics: 
                           f"balance ({state.message}; tried: " + "; ".join(state.tried) + ")")
     nodal = state.summary
     coef = d["coefficients"]
-    flow_lin = 0.5 * coef["Psi_wl"] * coef["Vdot_max"] ** 2
+    flow_lin = coef["W_flow"]
     return EnergyCheck(value, d["power_useful_w"], d["power_indicated_w"],
                        nodal.power_indicated_w + nodal.power_dissipated_w, flow_lin,
                        nodal.power_dissipated_w, d["power_dissipated_w"] - flow_lin,

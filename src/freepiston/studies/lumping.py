@@ -75,13 +75,24 @@ def solutions(engine_name: str) -> dict[str, Solution]:
     engine = load_engine(engine_name)
     coarse = load_engine(engine_name, overrides=cell_overrides(COARSE))
     lumped, _ = linearized_run()(engine, None)
-    runs = {"lumped": lumped}
+    runs = {"lumped": in_the_load(lumped)}
     for name, n, eng in zip(COLUMNS[1:4], (1, CONVERGED_HARMONICS, CONVERGED_HARMONICS),
                             (engine, engine, coarse), strict=True):
         runs[name] = find_periodic_state(eng, HarmonicOptions(harmonics=n,
                                                               stability=False)).to_dict()
     runs[COLUMNS[4]] = find_limit_cycle(coarse).to_dict()
     return {name: Solution(name, data) for name, data in runs.items()}
+
+
+def in_the_load(lumped: Mapping[str, object]) -> dict[str, object]:
+    """The lumped result with the nodal model's meaning of ``power_useful_w`` and
+    ``efficiency``: the power into the load and that over the heat in (the lumped model's
+    own are at the piston, an alternator's coil loss included)."""
+    data = dict(lumped)
+    electric, heat = data.get("power_electric_w"), data.get("heat_in_w")
+    if isinstance(electric, int | float) and isinstance(heat, int | float) and heat > 0:
+        data["power_useful_w"], data["efficiency"] = electric, electric / heat
+    return data
 
 
 def _cell(value: float | None, scale: float) -> str:
@@ -157,12 +168,16 @@ cross-checked on the coarse {coarse} grid (`--cells {coarse}`), where the nodal 
 cycle by **shooting** (`freepiston limit-cycle`) takes seconds instead of minutes: the
 same N = {n} there, and shooting.
 
-*lumped - N = 1* shares the linearization and differs in the lumping (one circuit flow,
-lumped heat transfer and friction laws, Eqs. 9 and 43-44 of seed 000); *N = 1 - N = {n}*
+*lumped - N = 1* shares the linearization and differs in the lumping (one gas
+temperature per exchanger, lumped heat transfer and friction laws, Eqs. 9 and 43-44 of
+seed 000); *N = 1 - N = {n}*
 shares the nodal model and differs in the linearization (the harmonics of motion,
 pressure and flow); *grid* is what the coarse grid costs at N = {n}; *method* solves
-the same model on the same grid two ways, the check of the method. Differences relative
-to the second column named (%), absolute for the phase. A solver whose status is not
+the same model on the same grid two ways, the check of the method. *Useful power* is the
+power into the load, for an alternator the load resistance's `R i^2` in every column
+(the lumped model's `power_electric_w`), and *efficiency* that over the heat in.
+Differences relative to the second column named (%), absolute for the phase. A solver
+whose status is not
 `ok` is listed below its table with its message; its figures are those of the orbit it
 found.
 """

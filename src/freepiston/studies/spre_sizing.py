@@ -99,7 +99,7 @@ DESIGN_PHASE_DEG = 45.0
 # design load runs otherwise (docs/spre-sizing.md)
 DESIGN_ELEMENTS = ",".join(name for name in ELEMENT_NAMES
                            if name not in ("wall_heat_transfer", "friction_state",
-                                           "charge_exchange"))
+                                           "charge_exchange", "passage_flows"))
 
 # The RE-1000 as tabulated in shared/data/engines.md (Majidniya et al. 2019, Table 2),
 # with the stroke limits at 90 % of its mid-stroke lengths: the reference of the

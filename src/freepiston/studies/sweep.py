@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
 import io
 import json
 import math
@@ -32,7 +33,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..engine.fields import field_of, numeric_field
-from ..engine.loading import load_engine, read_engine_file
+from ..engine.loading import bundled_engines, load_engine, read_engine_file
 from ..engine.model import Engine
 from ..errors import EngineInputError, FreepistonError, FreepistonWarning, SolverError
 from .methods import RESULT_KEYS, PointInput, make_method, method_names
@@ -218,7 +219,7 @@ def turbulent_power(engine: Engine, result: Mapping[str, object]) -> float | Non
     ``V_max = (w/2) |A_p X_p e^{-i phi} - (2 A_d - A_r) X_d|`` and mean
     ``Psi_tr <|V|^3> = Psi_tr (4/(3 pi)) V_max^3``, with the nominal ``Psi_tr`` (the file's
     mean pressure and the source temperatures: the linearized element ``friction_state``
-    takes it at the gas state instead).
+    takes it at the gas state instead, and ``passage_flows`` each passage at its own flow).
     """
     from ..physics.correlations import pressure_drop_coefficients
     from ..physics.laws import turbulent_dissipation
@@ -370,6 +371,27 @@ def _line(row: Row) -> str:
     return buf.getvalue()
 
 
+def model_fingerprint(engine: str) -> str:
+    """A digest of the models a sweep's rows come from: freepiston's Python sources and the
+    engine file (a bundled name or a path). A sweep resumes only rows of the same
+    fingerprint, so that a changed solver or engine file never passes off old rows."""
+    h = hashlib.sha256(_sources_digest().encode())
+    path = bundled_engines().get(engine) or Path(engine)
+    if path.is_file():
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+@lru_cache(maxsize=1)
+def _sources_digest() -> str:
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
 class SweepStore:
     """``DIR/sweep.csv`` (rows) and ``DIR/sweep.json`` (the spec that wrote them)."""
 
@@ -388,13 +410,15 @@ class SweepStore:
             raise EngineInputError("--out", str(self.dir), "a directory for the sweep's files; "
                                    "this is a file")
         self.dir.mkdir(parents=True, exist_ok=True)
-        spec_json = json.dumps(self.spec.to_json(), indent=1, sort_keys=True)
+        data = {**self.spec.to_json(), "model": model_fingerprint(self.spec.engine)}
+        spec_json = json.dumps(data, indent=1, sort_keys=True)
         if self.spec_file.exists():
             same = self.spec_file.read_text(encoding="utf-8") == spec_json
             if not same and not overwrite:
                 raise FreepistonError(
-                    f"{self.dir} holds a different sweep ({self.spec_file}); "
-                    "use another --out, or --overwrite to start again")
+                    f"{self.dir} holds a different sweep ({self.spec_file}: another spec, "
+                    "or made by another version of freepiston or of the engine file); use "
+                    "another --out, or --overwrite to start again")
             self.rows = self._read() if same else {}
         self._atomic_write(self.spec_file, spec_json)
         self._atomic_write(self.csv, self._text(self.rows.values()))

@@ -172,13 +172,27 @@ def _num(value: object, scale: float) -> str:
 def stable_range(engine: str, elements: str, workers: int | None = None,
                  overrides: tuple[tuple[str, object], ...] = ()) -> tuple[float, float] | None:
     """The span of loads where the linearized model finds a steady state, scanned over
-    the case's range (log-spaced); None if there is none."""
+    the case's range (log-spaced): the run of steady points nearest to the file's load
+    (a second branch elsewhere in the range is left out); None if there is none."""
+    from ..engine.fields import field_value
+
     param, lo, hi, _ = CASES[engine]
     spec = SweepSpec(engine, param, linear_values(lo, hi, SCAN_POINTS, "log"),
                      ("linearized",), elements, overrides=overrides)
-    ok = [float(r["value"]) for r in run_sweep(spec, None, workers=workers, progress=False).rows
-          if r["status"] == "ok"]
-    return (min(ok), max(ok)) if ok else None
+    rows = sorted(run_sweep(spec, None, workers=workers, progress=False).rows,
+                  key=lambda r: float(r["value"]))
+    runs: list[list[float]] = []
+    for previous, row in zip([None, *rows], rows, strict=False):
+        if row["status"] != "ok":
+            continue
+        if previous is None or previous["status"] != "ok":
+            runs.append([])
+        runs[-1].append(float(row["value"]))
+    if not runs:
+        return None
+    file_value = field_value(load_engine(engine, overrides=dict(overrides)), param)
+    nearest = min(runs, key=lambda r: min(abs(math.log(v / file_value)) for v in r))
+    return nearest[0], nearest[-1]
 
 
 def compare(engine: str, physics: str, points: int, out: Path, workers: int | None,
@@ -340,22 +354,25 @@ casing.
   thermal lag) moves frequency, phase and growth rate far from the seed's model
   (last row of each table); the linearized `thermal_lag` element (docs/linearized.md,
   Section 4b: the regenerator's gas integrated along its profile) recovers it: the
-  gas's pressure response to each body agrees within 2 %, the frequency within 1.3 %
-  and the phase within 1 deg. What remains in the growth rate (1 to 4 1/s) is the
-  lumping of the exchangers into one gas each and of the circuit's friction into one
-  flow.
+  gas's pressure response to each body agrees within 2 %, the frequency within 1 %
+  and the phase within 1 deg; with each passage's friction at its own flow
+  (`passage_flows`, docs/linearized.md, Section 4) the exchangers' pressure drop agrees
+  within 1.5 % as well. What remains in the growth rate (0.2 to 1.4 1/s on the
+  bundled engines) is the lumping of the exchangers into one gas each.
 * **Critical loads** compare growth rates where they cross zero. Where the growth rate
   at rest depends little on the load (the SPRE under full physics: about 30 1/s per
   ohm near its onset), a growth-rate difference of a few 1/s moves the critical load
-  by about ten percent (1.143 against 1.284 ohm, `freepiston onset spre --critical
-  load.resistance`) although the frequencies agree to 0.4 %.
+  by several percent (1.214 against 1.279 ohm, `freepiston onset spre --critical
+  load.resistance --from "0.8 ohm" --to "2 ohm"`) although the frequencies agree to
+  0.3 %.
 * **At finite stroke** the equivalent linearization keeps the fundamental of each
   motion and the describing function of each nonlinear force. The energy check shows
   where it parts from the nodal model: at small stroke the terms agree closely; as the
   stroke grows the nodal working gas delivers less than the linearized indicated power
   (the harmonics of pressure and motion, and the non-sinusoidal flows), and the nodal
-  flow friction exceeds the lumped law's (its mass flow differs along the circuit,
-  and the turbulent loss grows with the cube of the local flow). Where the engine's
+  flow friction exceeds the lumped law's (the lumped passages carry the fundamental of
+  their first-order flows, the nodal cells their own, whose turbulent loss grows with
+  the cube of the local flow). Where the engine's
   net gain is small, near the critical load, a small deficit at the linearized motion
   becomes a large amplitude difference: the steady stroke is where a small surplus
   changes sign. Frequency and phase are not sensitive in this way and agree closely.
