@@ -527,6 +527,7 @@ def relaxing_volume(volume: float, temp: float, p0: float, ua: complex, omega: f
     return volume / temp * (1.0 - (1.0 - 1.0 / par[GAMMA]) * lag)
 
 
+NO_STIFFNESS = np.zeros((2, 2))
 REGENERATOR_SEGMENTS = 16  # of the regenerator's first-order response along its profile
 
 
@@ -992,17 +993,10 @@ def seal_leakage_damping(par, omega: float, out) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
-def _quadratic_power(c, yph: complex, ydh: complex, omega: float) -> float:
-    """Mean power ``w^2/2 Re(y^H C y)`` (W) a damping ``C`` absorbs from the motions."""
-    q = (c[0, 0] * abs(yph) ** 2 + c[0, 1] * (yph.conjugate() * ydh).real
-         + c[1, 0] * (ydh.conjugate() * yph).real + c[1, 1] * abs(ydh) ** 2)
-    return 0.5 * omega * omega * q
-
-
-@njit(cache=True, error_model="numpy")
 def _force_power(k, c, yph: complex, ydh: complex, omega: float) -> float:
     """Mean power (W) the force ``-K y - C y'`` takes from the motions,
-    ``Re(sum_i ((K + i w C) y)_i conj(i w y_i))/2`` (``K``, ``C`` need not be symmetric)."""
+    ``Re(sum_i ((K + i w C) y)_i conj(i w y_i))/2``: ``w^2/2 Re(y^H C y)`` for a damping,
+    and the antisymmetric part of ``K`` (``K``, ``C`` need not be symmetric)."""
     y = (yph, ydh)
     p = 0.0
     for i in range(2):
@@ -1079,13 +1073,12 @@ def _powers(par, yph, ydh, omega, out):
     on = par[F_SEAL_DRAG] == 1.0
     out[O.W_drag] = w2 * (par[CSP] * abs(yph) ** 2 + par[CSR] * abs(ydh) ** 2) if on else 0.0
     out[O.W_seal] = _seal_throttling(par, yph, ydh, out)
-    leak = _quadratic_power(seal_leakage_damping(par, omega, out), yph, ydh, omega)
+    leak = _force_power(NO_STIFFNESS, seal_leakage_damping(par, omega, out), yph, ydh, omega)
     dc = spring_wall_terms(par, omega, out)[1]
     out[O.W_hb], out[O.W_hgs] = w2 * dc[0, 0] * abs(yph) ** 2, w2 * dc[1, 1] * abs(ydh) ** 2
     k_f, c_f = friction_of(out)
     out[O.W_flow] = _force_power(k_f, c_f, yph, ydh, omega)
-    out[O.W_dis] = (_quadratic_power(c - c_f, yph, ydh, omega) + out[O.W_flow] + leak
-                    + out[O.W_hb] + out[O.W_hgs])
+    out[O.W_dis] = _force_power(k_f, c, yph, ydh, omega) + leak + out[O.W_hb] + out[O.W_hgs]
     if par[F_PASSAGE_FLOWS] != 1.0:  # the passages' own, from _working_gas otherwise
         on = par[F_PRESSURE_DROP] == 1.0  # b_wD Psi_tr V_max^2 / 2, b_wD = 8/(3 pi) V_max
         out[O.W_dis_tr] = _turbulent_dissipation(out[O.Psi_tr], out[O.Vdot_max]) if on else 0.0

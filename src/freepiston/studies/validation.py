@@ -21,6 +21,7 @@ import math
 import shutil
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from itertools import groupby
 from pathlib import Path
 
 from ..engine import load_engine
@@ -181,13 +182,8 @@ def stable_range(engine: str, elements: str, workers: int | None = None,
                      ("linearized",), elements, overrides=overrides)
     rows = sorted(run_sweep(spec, None, workers=workers, progress=False).rows,
                   key=lambda r: float(r["value"]))
-    runs: list[list[float]] = []
-    for previous, row in zip([None, *rows], rows, strict=False):
-        if row["status"] != "ok":
-            continue
-        if previous is None or previous["status"] != "ok":
-            runs.append([])
-        runs[-1].append(float(row["value"]))
+    runs = [[float(r["value"]) for r in run]
+            for ok, run in groupby(rows, key=lambda r: r["status"] == "ok") if ok]
     if not runs:
         return None
     file_value = field_value(load_engine(engine, overrides=dict(overrides)), param)
